@@ -1,0 +1,43 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Named exceptions of the zcbf_assist core."""
+
+
+class ZcbfError(Exception):
+    """Base class of every error the zcbf_assist core raises."""
+
+
+class ParameterError(ZcbfError, ValueError):
+    """A parameter has an invalid value; the message names the parameter and the problem."""
+
+    def __init__(self, name: str, problem: str) -> None:
+        """Store the parameter name and the problem."""
+        super().__init__(f'{name}: {problem}')
+        self.name = name
+        self.problem = problem
+
+
+class InvalidBarrierError(ZcbfError):
+    """The barrier candidate is not valid at a state: L_g h = 0 while I < J (Remark 3.3)."""
+
+
+def require_finite_positive(name: str, value: float) -> float:
+    """Return value as float if it is finite and > 0, else raise ParameterError."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(name, f'must be a number, got {value!r}') from None
+    if not number > 0.0 or number == float('inf'):
+        raise ParameterError(name, f'must be finite and > 0, got {value!r}')
+    return number
+
+
+def require_finite_nonnegative(name: str, value: float) -> float:
+    """Return value as float if it is finite and >= 0, else raise ParameterError."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(name, f'must be a number, got {value!r}') from None
+    if not number >= 0.0 or number == float('inf'):
+        raise ParameterError(name, f'must be finite and >= 0, got {value!r}')
+    return number
