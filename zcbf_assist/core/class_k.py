@@ -70,7 +70,7 @@ class ReciprocalBeta:
             return np.where(value > 0.0, self.gamma / np.where(value > 0.0, value, 1.0), np.inf)
 
     def rho(self, disturbance_norm: ArrayLike) -> FloatArray:
-        """Return the class-L function rho(|d|) = gamma / |d|^2 of eq. (4.81)."""
+        """Return the class-L function gamma / |d|^2 of eq. (4.81) at |d| = disturbance_norm."""
         value = np.asarray(disturbance_norm, dtype=float)
         with np.errstate(divide='ignore'):
             return self.gamma / (value * value)
