@@ -19,7 +19,6 @@ setup(
         ('share/' + PACKAGE + '/config/scenarios', glob('config/scenarios/*.yaml')),
         ('share/' + PACKAGE + '/launch', glob('launch/*.launch.py')),
     ],
-    package_data={PACKAGE: ['data/*.yaml']},
     python_requires='>=3.10',
     # ROS 2 itself (rclpy, message packages) comes from the ROS install or requirements.txt.
     install_requires=['numpy', 'scipy', 'matplotlib', 'pyyaml'],
@@ -28,7 +27,6 @@ setup(
     maintainer_email='maintainers@zcbf-assist.invalid',
     description='ISCSf-ZCBF safety assist for a WHILL Model CR wheelchair (ROS 2 Jazzy).',
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [
             'zcbf-assist = zcbf_assist.cli:main',

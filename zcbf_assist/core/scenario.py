@@ -1,0 +1,224 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Scenario files: YAML (safe loader) describing the obstacle, joystick and camera over time."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+import math
+import os
+from pathlib import Path
+import sys
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+import yaml
+
+from zcbf_assist.core.errors import ZcbfError
+from zcbf_assist.core.expression import compile_expression, ExpressionError
+
+FloatArray = NDArray[np.float64]
+
+
+def config_dir() -> Path:
+    """Return the package's config/ folder: the source tree's, or the installed share/ one."""
+    source = Path(__file__).resolve().parents[2] / 'config'
+    if (source / 'scenarios').is_dir():
+        return source
+    for prefix in (Path(sys.prefix), *(Path(p) for p in
+                                       os.environ.get('AMENT_PREFIX_PATH', '').split(':') if p)):
+        installed = prefix / 'share' / 'zcbf_assist' / 'config'
+        if installed.is_dir():
+            return installed
+    return source
+
+
+class ScenarioError(ZcbfError, ValueError):
+    """A scenario file is invalid; the message names the key and the problem."""
+
+
+@dataclass(frozen=True)
+class Piecewise:
+    """A function of t [s] given as pieces {from: t0, <key>: expression}, sorted by t0."""
+
+    starts: tuple[float, ...]
+    pieces: tuple[Callable[[ArrayLike], FloatArray], ...]
+    sources: tuple[str, ...]
+
+    def __call__(self, t: ArrayLike) -> FloatArray:
+        """Evaluate at t (scalar or array); before the first piece, the first piece applies."""
+        times = np.atleast_1d(np.asarray(t, dtype=float))
+        index = np.clip(np.searchsorted(self.starts, times, side='right') - 1, 0, None)
+        out = np.empty_like(times)
+        for k, piece in enumerate(self.pieces):
+            mask = index == k
+            if mask.any():
+                out[mask] = piece(times[mask])
+        return out if np.ndim(t) else out[0]
+
+
+@dataclass(frozen=True)
+class CameraSpec:
+    """Simulated D435i stream: rate [Hz], resolution [px], noise, dropout fraction, seed."""
+
+    rate_hz: float = 90.0
+    width: int = 848
+    height: int = 480
+    noise: bool = True
+    dropout: float = 0.0
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Expectation:
+    """Expected outcome of a scenario (asserted by the tests)."""
+
+    safe: bool = True                    # 0 violations of the true h <= 0
+    intervenes: bool | None = None       # the assist corrects u_h at some point
+    failsafe: bool | None = None         # at least one fail-safe event
+    min_clearance_m_at_least: float | None = None
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A parsed scenario (see config/scenarios/*.yaml and the README)."""
+
+    name: str
+    duration: float
+    x0: float
+    obstacle: Piecewise
+    joystick: Piecewise
+    camera: CameraSpec
+    observer_z0: tuple[float, float] | None
+    expect: Expectation
+    source: dict[str, Any] = field(repr=False, default_factory=dict)
+
+
+def _number(value: Any, key: str, *, low: float | None = None, high: float | None = None,
+            integer: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ScenarioError(f'{key}: must be a number, got {value!r}')
+    number = float(value)
+    if not math.isfinite(number):
+        raise ScenarioError(f'{key}: must be finite, got {value!r}')
+    if low is not None and number < low:
+        raise ScenarioError(f'{key}: must be >= {low:g}, got {value!r}')
+    if high is not None and number > high:
+        raise ScenarioError(f'{key}: must be <= {high:g}, got {value!r}')
+    if integer and number != int(number):
+        raise ScenarioError(f'{key}: must be an integer, got {value!r}')
+    return number
+
+
+def _mapping(value: Any, key: str, allowed: set[str]) -> dict[str, Any]:
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise ScenarioError(f'{key}: must be a mapping, got {type(value).__name__}')
+    unknown = set(value) - allowed
+    if unknown:
+        raise ScenarioError(f'{key}: unknown key(s) {sorted(unknown)} (allowed: {sorted(allowed)})')
+    return value
+
+
+def _piecewise(value: Any, key: str, field_name: str) -> Piecewise:
+    if not isinstance(value, list) or not value:
+        raise ScenarioError(f'{key}: must be a non-empty list of {{from, {field_name}}}')
+    starts, pieces, sources = [], [], []
+    for k, item in enumerate(value):
+        item_key = f'{key}[{k}]'
+        item = _mapping(item, item_key, {'from', field_name})
+        if 'from' not in item or field_name not in item:
+            raise ScenarioError(f'{item_key}: needs both "from" and "{field_name}"')
+        start = _number(item['from'], f'{item_key}.from', low=0.0)
+        if starts and start <= starts[-1]:
+            raise ScenarioError(f'{item_key}.from: must increase, got {start:g} after '
+                                f'{starts[-1]:g}')
+        try:
+            pieces.append(compile_expression(item[field_name]))
+        except ExpressionError as error:
+            raise ScenarioError(f'{item_key}.{field_name}: {error}') from None
+        starts.append(start)
+        sources.append(str(item[field_name]))
+    return Piecewise(tuple(starts), tuple(pieces), tuple(sources))
+
+
+def parse_scenario(data: Any) -> Scenario:
+    """Validate a scenario mapping (as loaded from YAML) and return it parsed."""
+    top = _mapping(data, 'scenario', {'name', 'description', 'duration', 'wheelchair',
+                                      'obstacle', 'joystick', 'observer', 'camera', 'expect'})
+    for required in ('name', 'duration', 'obstacle', 'joystick'):
+        if required not in top:
+            raise ScenarioError(f'{required}: missing')
+    if not isinstance(top['name'], str) or not top['name']:
+        raise ScenarioError(f'name: must be a non-empty string, got {top["name"]!r}')
+    duration = _number(top['duration'], 'duration', low=0.1, high=3600.0)
+    chair = _mapping(top.get('wheelchair'), 'wheelchair', {'x0'})
+    x0 = _number(chair.get('x0', 0.0), 'wheelchair.x0')
+    obstacle = _piecewise(top['obstacle'], 'obstacle', 'x')
+    joystick = _piecewise(top['joystick'], 'joystick', 'u')
+    probe = np.linspace(0.0, duration, 2001)
+    joystick_values = joystick(probe)
+    if np.any(~np.isfinite(joystick_values)) or np.any(np.abs(joystick_values) > 100.0):
+        raise ScenarioError('joystick: u(t) must stay finite and within +-100 % over the '
+                            'duration')
+    if np.any(np.isnan(obstacle(probe))):
+        raise ScenarioError('obstacle: x(t) is NaN somewhere in the duration ("inf" means '
+                            'nothing in view)')
+    observer = _mapping(top.get('observer'), 'observer', {'z0'})
+    z0 = None
+    if 'z0' in observer:
+        raw = observer['z0']
+        if not (isinstance(raw, list) and len(raw) == 2):
+            raise ScenarioError(f'observer.z0: must be [position, velocity], got {raw!r}')
+        z0 = (_number(raw[0], 'observer.z0[0]'), _number(raw[1], 'observer.z0[1]'))
+    cam = _mapping(top.get('camera'), 'camera',
+                   {'rate_hz', 'width', 'height', 'noise', 'dropout', 'seed'})
+    noise = cam.get('noise', True)
+    if not isinstance(noise, bool):
+        raise ScenarioError(f'camera.noise: must be true or false, got {noise!r}')
+    camera = CameraSpec(
+        rate_hz=_number(cam.get('rate_hz', 90.0), 'camera.rate_hz', low=1.0, high=300.0),
+        width=int(_number(cam.get('width', 848), 'camera.width', low=16, high=1920,
+                          integer=True)),
+        height=int(_number(cam.get('height', 480), 'camera.height', low=16, high=1080,
+                           integer=True)),
+        noise=noise, dropout=_number(cam.get('dropout', 0.0), 'camera.dropout', low=0.0,
+                                     high=0.9),
+        seed=int(_number(cam.get('seed', 0), 'camera.seed', low=0, integer=True)))
+    exp = _mapping(top.get('expect'), 'expect',
+                   {'safe', 'intervenes', 'failsafe', 'min_clearance_m_at_least'})
+    for key in ('safe', 'intervenes', 'failsafe'):
+        if key in exp and not isinstance(exp[key], bool):
+            raise ScenarioError(f'expect.{key}: must be true or false, got {exp[key]!r}')
+    clearance = exp.get('min_clearance_m_at_least')
+    expect = Expectation(
+        safe=exp.get('safe', True), intervenes=exp.get('intervenes'),
+        failsafe=exp.get('failsafe'),
+        min_clearance_m_at_least=None if clearance is None else _number(
+            clearance, 'expect.min_clearance_m_at_least'))
+    return Scenario(name=top['name'], duration=duration, x0=x0, obstacle=obstacle,
+                    joystick=joystick, camera=camera, observer_z0=z0, expect=expect,
+                    source=dict(top))
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Load a shipped scenario by name (config/scenarios/NAME.yaml) or a YAML file by path."""
+    path = Path(name_or_path)
+    if not path.suffix:
+        path = config_dir() / 'scenarios' / f'{name_or_path}.yaml'
+    if not path.is_file():
+        known = shipped_scenarios()
+        raise ScenarioError(f'scenario: no file {path} (shipped: {known})')
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        raise ScenarioError(f'{path}: not valid YAML: {error}') from None
+    return parse_scenario(data)
+
+
+def shipped_scenarios() -> list[str]:
+    """Return the names of the shipped scenarios."""
+    return sorted(p.stem for p in (config_dir() / 'scenarios').glob('*.yaml'))
