@@ -207,7 +207,7 @@ def parse_scenario(data: Any) -> Scenario:
 def load_scenario(name_or_path: str | Path) -> Scenario:
     """Load a shipped scenario by name (config/scenarios/NAME.yaml) or a YAML file by path."""
     path = Path(name_or_path)
-    if not path.suffix:
+    if path.suffix not in ('.yaml', '.yml') and '/' not in str(name_or_path):
         path = config_dir() / 'scenarios' / f'{name_or_path}.yaml'
     if not path.is_file():
         known = shipped_scenarios()

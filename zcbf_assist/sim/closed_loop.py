@@ -1,0 +1,221 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The closed loop of a scenario, offline: the node logic driven in bag-time order, no DDS.
+
+Events (camera frames at the scenario rate, joystick at 50 Hz, odometry and the assist timer at
+their node rates) are processed in time order; each event calls the same core logic the live
+node calls with the same message content. Deterministic for a given scenario and config.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import heapq
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from zcbf_assist.core.depth import decode_depth, DepthParams, DepthProcessor, Intrinsics
+from zcbf_assist.core.logic import (
+    AssistLogic, AssistParams, ObserverLogic, ObserverParams, WhillSimLogic, WhillSimParams)
+from zcbf_assist.core.scenario import Scenario
+from zcbf_assist.core.wheelchair import WheelchairBarrier
+from zcbf_assist.params import load_node_params
+from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
+
+FloatArray = NDArray[np.float64]
+JOYSTICK_RATE_HZ = 50.0
+
+
+@dataclass(frozen=True)
+class LoopConfig:
+    """Node parameters of one closed-loop run (defaults: config/*.yaml)."""
+
+    depth: DepthParams
+    observer: ObserverParams
+    assist: AssistParams
+    whill: WhillSimParams
+
+    @classmethod
+    def from_config(cls, scenario: Scenario | None = None) -> LoopConfig:
+        """Load config/*.yaml; a scenario's observer.z0 and wheelchair.x0 apply on top."""
+        observer = load_node_params('observer_node')
+        whill = load_node_params('whill_sim_node')
+        if scenario is not None:
+            if scenario.observer_z0 is not None:
+                observer = ObserverParams(**{**observer.__dict__,
+                                             'initial_state': scenario.observer_z0})
+            whill = WhillSimParams(**{**whill.__dict__, 'x0': scenario.x0})
+        return cls(load_node_params('depth_node'), observer, load_node_params('assist_node'),
+                   whill)
+
+
+def camera_for(scenario: Scenario, depth: DepthParams) -> SimulatedD435i:
+    """Return the simulated D435i of a scenario, mounted as the depth node assumes."""
+    spec = scenario.camera
+    return SimulatedD435i(SimCameraParams(
+        width=spec.width, height=spec.height, camera_height=depth.camera_height,
+        camera_pitch=depth.camera_pitch, noise=spec.noise, seed=spec.seed))
+
+
+@dataclass
+class Record:
+    """Signals of one run (lists during the run, arrays after)."""
+
+    data: dict[str, list[float]] = field(default_factory=dict)
+
+    def add(self, **values: float) -> None:
+        """Append one sample of each named signal."""
+        for key, value in values.items():
+            self.data.setdefault(key, []).append(float(value))
+
+    def arrays(self) -> dict[str, FloatArray]:
+        """Return the signals as arrays."""
+        return {k: np.asarray(v, dtype=float) for k, v in self.data.items()}
+
+
+def run_offline(scenario: Scenario, config: LoopConfig | None = None) -> dict[str, FloatArray]:
+    """Simulate the scenario through the node logic; return the recorded signals."""
+    config = config or LoopConfig.from_config(scenario)
+    camera = camera_for(scenario, config.depth)
+    fx, fy, cx, cy = camera.params.intrinsics
+    depth_logic = DepthProcessor(config.depth)
+    depth_logic.set_intrinsics(Intrinsics(fx, fy, cx, cy, scenario.camera.width,
+                                          scenario.camera.height))
+    observer = ObserverLogic(config.observer)
+    assist = AssistLogic(config.assist)
+    chair = WhillSimLogic(config.whill)
+    dropout = np.random.default_rng(scenario.camera.seed + 1)
+    events: list[tuple[float, int, str]] = []
+    periods = {'camera': 1.0 / scenario.camera.rate_hz, 'joy': 1.0 / JOYSTICK_RATE_HZ,
+               'odom': 1.0 / config.whill.rate, 'assist': 1.0 / config.assist.rate}
+    order = {'camera': 0, 'joy': 1, 'odom': 2, 'assist': 3}
+    for kind, period in periods.items():
+        for k in range(int(math.floor(scenario.duration / period)) + 1):
+            heapq.heappush(events, (k * period, order[kind], kind))
+    truth, sensing, commands = Record(), Record(), Record()
+    last_time = 0.0
+    width, height = scenario.camera.width, scenario.camera.height
+    while events:
+        now, _, kind = heapq.heappop(events)
+        if now > scenario.duration:
+            break
+        x_o = float(scenario.obstacle(now))
+        if now > last_time or not truth.data:
+            chair.step(now, now - last_time)
+            last_time = now
+            truth.add(t=now, x=chair.position, x_o=x_o, v=chair.velocity)
+        if kind == 'camera':
+            if dropout.random() < scenario.camera.dropout:
+                continue
+            frame = camera.render(x_o - chair.position)
+            depth = decode_depth('16UC1', width, height, 2 * width, 0, frame.tobytes())
+            reading = depth_logic.process(depth, now)
+            assist.on_range(now, reading.value)
+            estimate = observer.on_range(now, reading.value)
+            if estimate is not None:
+                assist.on_estimate(now, estimate.velocity, estimate.converged)
+            sensing.add(t=now, range=reading.value,
+                        z1=estimate.position if estimate else math.nan,
+                        z2=estimate.velocity if estimate else math.nan,
+                        converged=estimate.converged if estimate else 0.0)
+        elif kind == 'joy':
+            assist.on_joy(now, [0.0, float(scenario.joystick(now)) / 100.0], [])
+        elif kind == 'odom':
+            observer.on_odom(now, chair.position, chair.velocity)
+        else:
+            cmd = assist.step(now)
+            chair.on_joy(now, [cmd.turn, cmd.total / 100.0])
+            commands.add(t=now, total=cmd.total, u_h=cmd.u_h, u=cmd.u, h=cmd.h,
+                         intervening=cmd.intervening, failsafe=cmd.failsafe)
+    result = {f'truth_{k}': v for k, v in truth.arrays().items()}
+    result.update({f'sensing_{k}': v for k, v in sensing.arrays().items()})
+    result.update({f'cmd_{k}': v for k, v in commands.arrays().items()})
+    return result
+
+
+def summarize(scenario: Scenario, record: dict[str, FloatArray], assist: AssistParams,
+              mode: str) -> dict[str, Any]:
+    """Return the run's summary: safety, input limits, intervention and fail-safe figures."""
+    barrier = WheelchairBarrier(assist.margin, assist.curvature, assist.simplified_barrier)
+    t = record['truth_t']
+    gap = record['truth_x_o'] - record['truth_x']
+    visible = np.isfinite(gap)
+    h_true = np.where(visible, barrier.value(np.where(visible, gap, 1.0)), np.inf)
+    k_min = int(np.argmin(h_true)) if visible.any() else 0
+    total = record['cmd_total']
+    u = record['cmd_u']
+    failsafe = record['cmd_failsafe'] > 0.5
+    intervening = np.abs(u) > 1e-9
+    events = int(np.count_nonzero(np.diff(failsafe.astype(int)) == 1) + int(failsafe[0]))
+    return {
+        'scenario': scenario.name, 'mode': mode, 'duration_s': scenario.duration,
+        'samples': int(total.size),
+        'min_h': float(h_true[k_min]) if visible.any() else math.inf,
+        't_min_h': float(t[k_min]) if visible.any() else math.nan,
+        'min_clearance_m': float(np.min(gap[visible]) - assist.margin) if visible.any()
+        else math.inf,
+        'violations': int(np.count_nonzero(h_true <= 0.0)),
+        'max_abs_total_input_pct': float(np.max(np.abs(total))),
+        'input_limit_violations': int(np.count_nonzero(np.abs(total) > assist.input_limit)),
+        'intervention_fraction': float(np.mean(intervening)),
+        'failsafe_events': events,
+        'failsafe_fraction': float(np.mean(failsafe)),
+        'final_position_m': float(record['truth_x'][-1]),
+    }
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    return value
+
+
+def write_outputs(out_dir: Path, scenario: Scenario, record: dict[str, FloatArray],
+                  summary: dict[str, Any]) -> None:
+    """Write summary.json and the Figs. 4.9-4.11 panels of the run (closed_loop.png)."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / 'summary.json').write_text(json.dumps(_jsonable(summary), indent=2) + '\n')
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(3, 1, figsize=(8, 8.4), sharex=True)
+    t = record['truth_t']
+    ax[0].plot(t, record['truth_x'], label='wheelchair x')
+    ax[0].plot(t, record['truth_x_o'], 'k', label='obstacle x_o (truth)')
+    ax[0].plot(t, record['truth_x_o'] - 0.3, 'r--', label='safe boundary x_o - margin')
+    ax[0].set_ylabel('position [m]')
+    ts = record['sensing_t']
+    with np.errstate(invalid='ignore'):
+        xo_dot = (scenario.obstacle(t + 1e-4) - scenario.obstacle(t - 1e-4)) / 2e-4
+    ax[1].plot(t, np.where(np.isfinite(xo_dot), xo_dot, np.nan), 'k', label='true dx_o/dt')
+    ax[1].plot(ts, record['sensing_z2'], label='observer estimate z2 (4.69)')
+    ax[1].set_ylabel('velocity [m/s]')
+    ax[1].set_ylim(-2.0, 2.0)
+    tc = record['cmd_t']
+    ax[2].plot(tc, record['cmd_u'], label='u (assist)')
+    ax[2].plot(tc, record['cmd_u_h'], 'k:', label='u_h (joystick)')
+    ax[2].plot(tc, record['cmd_total'], '--', label='u + u_h (to WHILL)')
+    fs = record['cmd_failsafe'] > 0.5
+    if fs.any():
+        ax[2].fill_between(tc, -100, 100, where=fs, color='orange', alpha=0.2,
+                           label='fail-safe')
+    for sign in (1, -1):
+        ax[2].axhline(sign * 100.0, color='r', lw=1.0, ls='--')
+    ax[2].set_ylabel('input [%]')
+    ax[2].set_xlabel('t [s]')
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7, loc='best')
+    fig.suptitle(f'{scenario.name} ({summary["mode"]}): min clearance '
+                 f'{summary["min_clearance_m"]:.3f} m, violations {summary["violations"]}',
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out_dir / 'closed_loop.png', dpi=110)
+    plt.close(fig)
