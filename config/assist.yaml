@@ -22,3 +22,4 @@ assist_node:
       yaw: 1.0
     enable_button: -1
     require_enable_button: false
+    output: both               # joy, twist or both

@@ -74,6 +74,7 @@ DESCRIPTIONS = {
     'acceleration_limit': 'WHILL acceleration limit, 0 = none [m/s^2]',
     'command_timeout': 'stop after this silence, 0 = hold like the real driver [s]',
     'x0': 'initial chair position [m]',
+    'output': 'command outputs: joy (/whill/controller/joy), twist (cmd_vel) or both',
 }
 
 
@@ -117,6 +118,9 @@ def build(cls: type[T], values: dict[str, Any], base: T | None = None) -> T:
         elif isinstance(default, int):
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ParameterError(ros_name, f'must be an integer, got {value!r}')
+        elif isinstance(default, str):
+            if not isinstance(value, str):
+                raise ParameterError(ros_name, f'must be a string, got {value!r}')
         elif isinstance(default, float):
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ParameterError(ros_name, f'must be a number, got {value!r}')

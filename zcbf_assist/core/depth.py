@@ -112,7 +112,8 @@ class DepthParams:
 @dataclass(frozen=True)
 class RangeReading:
     """A REP 117 range [m]: finite, +inf (nothing within max_range), -inf (closer than
-    min_range), NaN (this frame tells nothing); with the supporting pixel count and a reason."""
+    min_range), NaN (this frame tells nothing); with the supporting pixel count and a reason.
+    """
 
     value: float
     support: int

@@ -17,7 +17,11 @@ from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.observer import HighGainObserver, ObserverGains
 from zcbf_assist.core.wheelchair import (
-    AssistStatus, WheelchairAssist, WheelchairBarrier, WHILL_GAIN_MPS_PER_PCT)
+    WHILL_GAIN_MPS_PER_PCT,
+    AssistStatus,
+    WheelchairAssist,
+    WheelchairBarrier,
+)
 
 
 class Level(IntEnum):
@@ -172,9 +176,13 @@ class AssistParams:
     scale_angular: float = 1.0
     enable_button: int = -1
     require_enable_button: bool = False
+    output: str = 'both'              # joy, twist or both
 
     def __post_init__(self) -> None:
         """Validate every field; ParameterError names it."""
+        if self.output not in ('joy', 'twist', 'both'):
+            raise ParameterError('output', f"must be 'joy', 'twist' or 'both', got "
+                                 f'{self.output!r}')
         for name in ('eta1', 'gamma', 'curvature', 'input_limit', 'rate', 'joy_timeout',
                      'sensor_timeout', 'failsafe_deceleration'):
             _positive(name, getattr(self, name))

@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 import yaml
 
 from zcbf_assist.core.errors import ZcbfError
-from zcbf_assist.core.expression import compile_expression, ExpressionError
+from zcbf_assist.core.expression import ExpressionError, compile_expression
 
 FloatArray = NDArray[np.float64]
 

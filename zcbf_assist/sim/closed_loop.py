@@ -19,9 +19,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from zcbf_assist.core.depth import decode_depth, DepthParams, DepthProcessor, Intrinsics
+from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, decode_depth
 from zcbf_assist.core.logic import (
-    AssistLogic, AssistParams, ObserverLogic, ObserverParams, WhillSimLogic, WhillSimParams)
+    AssistLogic,
+    AssistParams,
+    ObserverLogic,
+    ObserverParams,
+    WhillSimLogic,
+    WhillSimParams,
+)
 from zcbf_assist.core.scenario import Scenario
 from zcbf_assist.core.wheelchair import WheelchairBarrier
 from zcbf_assist.params import load_node_params

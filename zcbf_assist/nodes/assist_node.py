@@ -1,0 +1,120 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""assist_node: the ISCSf-ZCBF filter (4.83)-(4.85) between the joystick and the WHILL.
+
+Timer-driven: it publishes at `rate` whatever arrives. assist/state is a
+std_msgs/Float64MultiArray with layout labels STATE_LABELS.
+"""
+
+from __future__ import annotations
+
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Joy, Range
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+from zcbf_assist.core.logic import AssistLogic, AssistParams
+from zcbf_assist.nodes.common import Diagnostics, ValidatedParameters, spin_node
+
+JOY_OUT = '/whill/controller/joy'
+TWIST_OUT = '/whill/controller/cmd_vel'
+STATE_LABELS = ('total_pct', 'u_h_pct', 'u_pct', 'h', 'I', 'J', 'intervening', 'failsafe',
+                'level')
+
+
+class AssistNode(Node):
+    """Subscribe to joy, cmd_vel_in, obstacle_range, obstacle_estimate; publish commands."""
+
+    def __init__(self) -> None:
+        """Declare parameters, topics and the timer."""
+        super().__init__('assist_node')
+        self.params = ValidatedParameters(self, AssistParams, self._apply)
+        self.logic = AssistLogic(self.params.value)
+        self.diagnostics = Diagnostics(self, 'zcbf_assist: assist_node')
+        qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self.joy_pub = self.create_publisher(Joy, JOY_OUT, qos)
+        self.twist_pub = self.create_publisher(Twist, TWIST_OUT, qos)
+        self.state_pub = self.create_publisher(Float64MultiArray, 'assist/state', 10)
+        self.create_subscription(Joy, 'joy', self._on_joy, 10)
+        self.create_subscription(Twist, 'cmd_vel_in', self._on_twist, 10)
+        self.create_subscription(Range, 'obstacle_range', self._on_range, 10)
+        self.create_subscription(Odometry, 'obstacle_estimate', self._on_estimate, 10)
+        self.timer = self.create_timer(1.0 / self.params.value.rate, self._step)
+        self.create_timer(1.0, self._check_bypass)
+        self._last_level = -1
+        self._last_diag = 0.0
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _apply(self, params: AssistParams) -> None:
+        rate_changed = params.rate != self.logic.params.rate
+        self.logic.set_params(params)
+        if rate_changed:
+            self.timer.cancel()
+            self.timer = self.create_timer(1.0 / params.rate, self._step)
+
+    def _on_joy(self, msg: Joy) -> None:
+        reason = self.logic.on_joy(self._now(), list(msg.axes), list(msg.buttons))
+        if reason:
+            self.diagnostics.publish(1, f'joy rejected: {reason}')
+
+    def _on_twist(self, msg: Twist) -> None:
+        reason = self.logic.on_twist(self._now(), float(msg.linear.x), float(msg.angular.z))
+        if reason:
+            self.diagnostics.publish(1, f'cmd_vel_in rejected: {reason}')
+
+    def _on_range(self, msg: Range) -> None:
+        self.logic.on_range(self._now(), float(msg.range))
+
+    def _on_estimate(self, msg: Odometry) -> None:
+        self.logic.on_estimate(self._now(), float(msg.twist.twist.linear.x),
+                               msg.twist.covariance[0] >= 0.0)
+
+    def _check_bypass(self) -> None:
+        others = 0
+        for topic in (JOY_OUT, TWIST_OUT):
+            others += max(self.count_publishers(topic) - 1, 0)
+        self.logic.bypass_publishers = others
+
+    def _step(self) -> None:
+        now = self._now()
+        cmd = self.logic.step(now)
+        stamp = self.get_clock().now().to_msg()
+        output = self.logic.params.output
+        if output in ('joy', 'both'):
+            joy = Joy()
+            joy.header.stamp = stamp
+            joy.header.frame_id = 'base_link'
+            joy.axes = [float(cmd.turn), float(cmd.total) / 100.0]
+            joy.buttons = []
+            self.joy_pub.publish(joy)
+        if output in ('twist', 'both'):
+            twist = Twist()
+            twist.linear.x = float(cmd.total) / 80.0
+            twist.angular.z = float(cmd.turn)
+            self.twist_pub.publish(twist)
+        state = Float64MultiArray()
+        state.layout.dim = [MultiArrayDimension(label=','.join(STATE_LABELS),
+                                                size=len(STATE_LABELS), stride=1)]
+        state.data = [float(cmd.total), float(cmd.u_h), float(cmd.u), float(cmd.h),
+                      float(cmd.I), float(cmd.J), float(cmd.intervening),
+                      float(cmd.failsafe), float(int(cmd.level))]
+        self.state_pub.publish(state)
+        if int(cmd.level) != self._last_level or now - self._last_diag >= 1.0:
+            self.diagnostics.publish(int(cmd.level), cmd.reason, {
+                'total_pct': f'{cmd.total:.2f}', 'u_h_pct': f'{cmd.u_h:.2f}',
+                'u_pct': f'{cmd.u:.2f}', 'h': f'{cmd.h:.4f}'})
+            self._last_level = int(cmd.level)
+            self._last_diag = now
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run assist_node."""
+    return spin_node(AssistNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

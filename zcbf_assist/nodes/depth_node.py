@@ -1,0 +1,88 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""depth_node: D435i depth image -> sensor_msgs/Range of the obstacle ahead (REP 117)."""
+
+from __future__ import annotations
+
+import math
+
+from rclpy.node import Node
+import rclpy.qos
+from sensor_msgs.msg import CameraInfo, Image, Range
+
+from zcbf_assist.core.depth import (
+    DepthFormatError,
+    DepthParams,
+    DepthProcessor,
+    Intrinsics,
+    decode_depth,
+)
+from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.nodes.common import Diagnostics, ValidatedParameters, spin_node, stamp_to_seconds
+
+
+class DepthNode(Node):
+    """Subscribe to depth (+ optional camera_info), publish obstacle_range."""
+
+    def __init__(self) -> None:
+        """Declare parameters and topics."""
+        super().__init__('depth_node')
+        self.params = ValidatedParameters(self, DepthParams, self._apply)
+        self.processor = DepthProcessor(self.params.value)
+        self.diagnostics = Diagnostics(self, 'zcbf_assist: depth_node')
+        self.publisher = self.create_publisher(Range, 'obstacle_range', 10)
+        qos = rclpy.qos.qos_profile_sensor_data
+        self.create_subscription(Image, 'depth', self._on_image, qos)
+        self.create_subscription(CameraInfo, 'depth_camera_info', self._on_info, qos)
+        self.frames = 0
+        self.bad_frames = 0
+
+    def _apply(self, params: DepthParams) -> None:
+        intrinsics = self.processor.intrinsics
+        self.processor = DepthProcessor(params)
+        self.processor.set_intrinsics(intrinsics)
+
+    def _on_info(self, msg: CameraInfo) -> None:
+        k = list(msg.k)
+        try:
+            self.processor.set_intrinsics(Intrinsics(k[0], k[4], k[2], k[5], int(msg.width),
+                                                     int(msg.height)))
+        except (ParameterError, IndexError) as error:
+            self.processor.set_intrinsics(None)
+            self.diagnostics.publish(1, f'camera_info unusable ({error}): central window')
+
+    def _on_image(self, msg: Image) -> None:
+        stamp = stamp_to_seconds(msg.header.stamp)
+        try:
+            depth = decode_depth(msg.encoding, int(msg.width), int(msg.height), int(msg.step),
+                                 int(msg.is_bigendian), msg.data)
+        except DepthFormatError as error:
+            self.bad_frames += 1
+            self.diagnostics.publish(2, f'depth image rejected: {error}',
+                                     {'bad_frames': self.bad_frames})
+            return
+        reading = self.processor.process(depth, stamp)
+        out = Range()
+        out.header.stamp = msg.header.stamp
+        out.header.frame_id = 'camera_depth_frame'
+        out.radiation_type = Range.INFRARED
+        out.field_of_view = math.radians(87.0)
+        out.min_range = float(self.processor.params.min_range)
+        out.max_range = float(self.processor.params.max_range)
+        out.range = float(reading.value)
+        self.publisher.publish(out)
+        self.frames += 1
+        if reading.reason != 'ok' and not math.isinf(reading.value) or self.frames % 90 == 0:
+            level = 0 if reading.reason in ('ok', 'nothing within max_range') else 1
+            self.diagnostics.publish(level, reading.reason, {'range_m': reading.value,
+                                                             'support': reading.support,
+                                                             'frames': self.frames})
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run depth_node."""
+    return spin_node(DepthNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

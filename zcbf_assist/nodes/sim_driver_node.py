@@ -1,0 +1,148 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""sim_driver_node: a simulated D435i and a scripted joystick playing a scenario.
+
+Publishes depth (16UC1 mm) and depth_camera_info at the scenario's camera rate, rendered from
+/whill/odom and the scenario's x_o(t); joy (sensor_msgs/Joy, axes[1] = u_h/100) at 50 Hz; and
+the ground truth sim/obstacle (geometry_msgs/PointStamped: point.x = x_o [m], point.z =
+scenario time [s]). The scenario clock starts once the graph is connected; the node exits
+when the scenario ends.
+"""
+
+from __future__ import annotations
+
+import math
+
+from geometry_msgs.msg import PointStamped
+from nav_msgs.msg import Odometry
+import numpy as np
+import rclpy
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import CameraInfo, Image, Joy
+
+from zcbf_assist.core.scenario import load_scenario
+from zcbf_assist.nodes.common import spin_node
+from zcbf_assist.params import load_node_params
+from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
+
+JOYSTICK_RATE_HZ = 50.0
+
+
+class SimDriverNode(Node):
+    """Play one scenario into the graph."""
+
+    def __init__(self) -> None:
+        """Load the scenario and create the camera, publishers and timers."""
+        super().__init__('sim_driver_node')
+        name = self.declare_parameter('scenario', 'paper-4.3').value
+        self.scenario = load_scenario(str(name))
+        depth = load_node_params('depth_node')
+        spec = self.scenario.camera
+        self.camera = SimulatedD435i(SimCameraParams(
+            width=spec.width, height=spec.height, camera_height=depth.camera_height,
+            camera_pitch=depth.camera_pitch, noise=spec.noise, seed=spec.seed))
+        self.rng = np.random.default_rng(spec.seed + 1)
+        self.image_pub = self.create_publisher(Image, 'depth', qos_profile_sensor_data)
+        self.info_pub = self.create_publisher(CameraInfo, 'depth_camera_info',
+                                              qos_profile_sensor_data)
+        self.joy_pub = self.create_publisher(Joy, 'joy', 10)
+        self.truth_pub = self.create_publisher(PointStamped, 'sim/obstacle', 10)
+        self.create_subscription(Odometry, '/whill/odom', self._on_odom, 10)
+        self.chair_x: float | None = None
+        self.t0: float | None = None
+        self.create_timer(1.0 / spec.rate_hz, self._camera)
+        self.create_timer(1.0 / JOYSTICK_RATE_HZ, self._joy)
+        self.create_timer(0.1, self._check_start)
+        self.info = self._camera_info()
+        self.finished = False
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _camera_info(self) -> CameraInfo:
+        info = CameraInfo()
+        fx, fy, cx, cy = self.camera.params.intrinsics
+        info.header.frame_id = 'camera_depth_optical_frame'
+        info.width, info.height = self.camera.params.width, self.camera.params.height
+        info.distortion_model = 'plumb_bob'
+        info.d = [0.0] * 5
+        info.k = [fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0]
+        info.r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+        info.p = [fx, 0.0, cx, 0.0, 0.0, fy, cy, 0.0, 0.0, 0.0, 1.0, 0.0]
+        return info
+
+    def _on_odom(self, msg: Odometry) -> None:
+        self.chair_x = float(msg.pose.pose.position.x)
+
+    def _check_start(self) -> None:
+        if self.t0 is not None or self.chair_x is None:
+            return
+        connected = (self.image_pub.get_subscription_count() >= 1 and
+                     self.joy_pub.get_subscription_count() >= 1)
+        if connected:
+            self.t0 = self._now()
+            self.get_logger().info(f'scenario {self.scenario.name} started')
+
+    def _scenario_time(self) -> float | None:
+        if self.t0 is None:
+            return None
+        t = self._now() - self.t0
+        if t > self.scenario.duration:
+            if not self.finished:
+                self.finished = True
+                self.get_logger().info('scenario finished')
+                raise SystemExit(0)
+            return None
+        return t
+
+    def _camera(self) -> None:
+        t = self._scenario_time()
+        if t is None or self.chair_x is None:
+            return
+        x_o = float(self.scenario.obstacle(t))
+        stamp = self.get_clock().now().to_msg()
+        truth = PointStamped()
+        truth.header.stamp = stamp
+        truth.header.frame_id = 'odom'
+        truth.point.x = x_o if math.isfinite(x_o) else float('inf')
+        truth.point.z = t
+        self.truth_pub.publish(truth)
+        if self.rng.random() < self.scenario.camera.dropout:
+            return
+        frame = self.camera.render(x_o - self.chair_x)
+        image = Image()
+        image.header.stamp = stamp
+        image.header.frame_id = 'camera_depth_optical_frame'
+        image.height, image.width = frame.shape
+        image.encoding = '16UC1'
+        image.is_bigendian = 0
+        image.step = 2 * frame.shape[1]
+        image.data = frame.tobytes()
+        self.image_pub.publish(image)
+        self.info.header.stamp = stamp
+        self.info_pub.publish(self.info)
+
+    def _joy(self) -> None:
+        t = self._scenario_time()
+        if t is None:
+            return
+        joy = Joy()
+        joy.header.stamp = self.get_clock().now().to_msg()
+        joy.axes = [0.0, float(self.scenario.joystick(t)) / 100.0]
+        joy.buttons = []
+        self.joy_pub.publish(joy)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run sim_driver_node until its scenario ends."""
+    try:
+        return spin_node(SimDriverNode, args)
+    except SystemExit as done:
+        if rclpy.ok():
+            rclpy.try_shutdown()
+        return int(done.code or 0)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

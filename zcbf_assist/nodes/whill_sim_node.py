@@ -1,0 +1,61 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""whill_sim_node: a simulated WHILL Model CR (eq. 4.76) publishing /whill/odom."""
+
+from __future__ import annotations
+
+from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import Joy
+
+from zcbf_assist.core.logic import WhillSimLogic, WhillSimParams
+from zcbf_assist.nodes.common import ValidatedParameters, spin_node
+
+
+class WhillSimNode(Node):
+    """Subscribe to the WHILL driver's command topics; integrate; publish odometry."""
+
+    def __init__(self) -> None:
+        """Declare parameters, topics and the integration timer."""
+        super().__init__('whill_sim_node')
+        self.params = ValidatedParameters(self, WhillSimParams)
+        self.logic = WhillSimLogic(self.params.value)
+        qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self.create_subscription(Joy, '/whill/controller/joy', self._on_joy, qos)
+        self.create_subscription(Twist, '/whill/controller/cmd_vel', self._on_twist, qos)
+        self.publisher = self.create_publisher(Odometry, '/whill/odom', 10)
+        self._last = self._now()
+        self.create_timer(1.0 / self.params.value.rate, self._step)
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_joy(self, msg: Joy) -> None:
+        self.logic.on_joy(self._now(), list(msg.axes))
+
+    def _on_twist(self, msg: Twist) -> None:
+        self.logic.on_cmd_vel(self._now(), float(msg.linear.x), float(msg.angular.z))
+
+    def _step(self) -> None:
+        now = self._now()
+        self.logic.step(now, max(now - self._last, 0.0))
+        self._last = now
+        odom = Odometry()
+        odom.header.stamp = self.get_clock().now().to_msg()
+        odom.header.frame_id = 'odom'
+        odom.child_frame_id = 'base_link'
+        odom.pose.pose.position.x = float(self.logic.position)
+        odom.pose.pose.orientation.w = 1.0
+        odom.twist.twist.linear.x = float(self.logic.velocity)
+        self.publisher.publish(odom)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run whill_sim_node."""
+    return spin_node(WhillSimNode, args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

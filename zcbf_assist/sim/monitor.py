@@ -1,0 +1,107 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""An in-process rclpy node that records what a ros-mode run does, in scenario time."""
+
+from __future__ import annotations
+
+import math
+
+from geometry_msgs.msg import PointStamped
+from nav_msgs.msg import Odometry
+import numpy as np
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import Range
+from std_msgs.msg import Float64MultiArray
+
+from zcbf_assist.core.scenario import Scenario
+from zcbf_assist.sim.closed_loop import Record
+
+
+class Monitor:
+    """Subscribe to odometry, truth, range, estimate and assist state; record them."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        """Create the node in its own context."""
+        self.scenario = scenario
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, signal_handler_options=rclpy.SignalHandlerOptions.NO)
+        self.node = rclpy.create_node('zcbf_monitor', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.t0: float | None = None
+        self.truth, self.sensing, self.commands = Record(), Record(), Record()
+        self._estimate = (math.nan, 0.0)
+        n = self.node
+        n.create_subscription(PointStamped, '/sim/obstacle', self._on_truth, 10)
+        n.create_subscription(Odometry, '/whill/odom', self._on_odom, 50)
+        n.create_subscription(Range, '/zcbf/obstacle_range', self._on_range, 50)
+        n.create_subscription(Odometry, '/zcbf/obstacle_estimate', self._on_estimate, 50)
+        n.create_subscription(Float64MultiArray, '/zcbf/assist/state', self._on_state, 50)
+
+    def _now(self) -> float:
+        return self.node.get_clock().now().nanoseconds * 1e-9
+
+    def _t(self) -> float | None:
+        if self.t0 is None:
+            return None
+        return self._now() - self.t0
+
+    def _on_truth(self, msg: PointStamped) -> None:
+        if self.t0 is None:
+            stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+            self.t0 = stamp - msg.point.z
+
+    def _on_odom(self, msg: Odometry) -> None:
+        t = self._t()
+        if t is None or t < 0 or t > self.scenario.duration:
+            return
+        self.truth.add(t=t, x=msg.pose.pose.position.x, x_o=float(self.scenario.obstacle(t)),
+                       v=msg.twist.twist.linear.x)
+
+    def _on_estimate(self, msg: Odometry) -> None:
+        self._estimate = (msg.twist.twist.linear.x, float(msg.twist.covariance[0] >= 0))
+
+    def _on_range(self, msg: Range) -> None:
+        t = self._t()
+        if t is None or t < 0:
+            return
+        self.sensing.add(t=t, range=msg.range, z1=math.nan, z2=self._estimate[0],
+                         converged=self._estimate[1])
+
+    def _on_state(self, msg: Float64MultiArray) -> None:
+        t = self._t()
+        if t is None or t < 0 or t > self.scenario.duration or len(msg.data) < 8:
+            return
+        total, u_h, u, h = msg.data[0], msg.data[1], msg.data[2], msg.data[3]
+        self.commands.add(t=t, total=total, u_h=u_h, u=u, h=h, intervening=msg.data[6],
+                          failsafe=msg.data[7])
+
+    def spin_once(self, timeout: float) -> None:
+        """Process callbacks for up to timeout seconds."""
+        self.executor.spin_once(timeout_sec=timeout)
+
+    def spin_for(self, seconds: float) -> None:
+        """Process callbacks for the given wall time."""
+        end = self._now() + seconds
+        while self._now() < end:
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def record(self) -> dict[str, np.ndarray]:
+        """Return the recorded signals, named as closed_loop.run_offline names them."""
+        out = {f'truth_{k}': v for k, v in self.truth.arrays().items()}
+        out.update({f'sensing_{k}': v for k, v in self.sensing.arrays().items()})
+        out.update({f'cmd_{k}': v for k, v in self.commands.arrays().items()})
+        for prefix, keys in (('truth', ('t', 'x', 'x_o', 'v')),
+                             ('sensing', ('t', 'range', 'z1', 'z2', 'converged')),
+                             ('cmd', ('t', 'total', 'u_h', 'u', 'h', 'intervening',
+                                      'failsafe'))):
+            for key in keys:
+                out.setdefault(f'{prefix}_{key}', np.zeros(0))
+        return out
+
+    def close(self) -> None:
+        """Destroy the node and its context."""
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)

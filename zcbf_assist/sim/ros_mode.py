@@ -1,0 +1,168 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Bring-up of the node graph in separate OS processes (as the launch file would), a monitor,
+and a clean teardown: no process outlives the run, also on Ctrl-C or when a node fails.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+from zcbf_assist.core.scenario import Scenario, config_dir
+
+#: (executable module, config file, remaps) of every node, as launch/zcbf_assist.launch.py.
+GRAPH = (
+    ('depth_node', 'depth.yaml', ['depth:=/camera/camera/depth/image_rect_raw',
+                                  'depth_camera_info:=/camera/camera/depth/camera_info',
+                                  'obstacle_range:=/zcbf/obstacle_range']),
+    ('observer_node', 'observer.yaml', ['obstacle_range:=/zcbf/obstacle_range',
+                                        'obstacle_estimate:=/zcbf/obstacle_estimate',
+                                        'odom:=/whill/odom',
+                                        'cmd_vel:=/whill/controller/cmd_vel']),
+    ('assist_node', 'assist.yaml', ['joy:=/joy', 'obstacle_range:=/zcbf/obstacle_range',
+                                    'obstacle_estimate:=/zcbf/obstacle_estimate',
+                                    'assist/state:=/zcbf/assist/state']),
+    ('whill_sim_node', 'whill_sim.yaml', []),
+)
+DRIVER_REMAPS = ['depth:=/camera/camera/depth/image_rect_raw',
+                 'depth_camera_info:=/camera/camera/depth/camera_info', 'joy:=/joy']
+
+
+def ros_environment(domain_id: int | None = None) -> dict[str, str]:
+    """Return os.environ with a private domain id and localhost-only discovery."""
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(domain_id if domain_id is not None else 1 + os.getpid() % 100)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+@dataclass
+class ProcessGroup:
+    """Child processes, each in its own session, ended together."""
+
+    env: dict[str, str]
+    log_dir: Path
+    processes: dict[str, subprocess.Popen] = field(default_factory=dict)
+
+    def start(self, name: str, module: str, ros_args: list[str]) -> subprocess.Popen:
+        """Start python -m module --ros-args ... with output to log_dir/name.log."""
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        log = open(self.log_dir / f'{name}.log', 'wb')  # noqa: SIM115 - closed by the child
+        process = subprocess.Popen([sys.executable, '-m', module, '--ros-args', *ros_args],
+                                   env=self.env, stdout=log, stderr=subprocess.STDOUT,
+                                   stdin=subprocess.DEVNULL, start_new_session=True)
+        log.close()
+        self.processes[name] = process
+        return process
+
+    def failed(self) -> list[str]:
+        """Return the names of children that exited with an error."""
+        return [n for n, p in self.processes.items() if p.poll() not in (None, 0)]
+
+    def stop(self, timeout: float = 5.0) -> dict[str, int]:
+        """SIGINT every child, then SIGKILL what is left after timeout; return exit codes."""
+        for process in self.processes.values():
+            if process.poll() is None:
+                try:
+                    os.killpg(process.pid, signal.SIGINT)
+                except ProcessLookupError:
+                    pass
+        deadline = time.monotonic() + timeout
+        for process in self.processes.values():
+            try:
+                process.wait(max(deadline - time.monotonic(), 0.01))
+            except subprocess.TimeoutExpired:
+                pass
+        for process in self.processes.values():
+            if process.poll() is None:
+                try:
+                    os.killpg(process.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+                process.wait()
+        return {n: int(p.returncode) for n, p in self.processes.items()}
+
+
+def node_arguments(name: str, config_file: str, remaps: list[str],
+                   overrides: dict[str, Any] | None = None) -> list[str]:
+    """Return the --ros-args of one node: its params file, remaps and overrides."""
+    args = ['--params-file', str(config_dir() / config_file)]
+    for remap in remaps:
+        args += ['-r', remap]
+    for key, value in (overrides or {}).items():
+        if isinstance(value, (list, tuple)):
+            value = '[' + ', '.join(repr(float(v)) for v in value) + ']'
+        elif isinstance(value, bool):
+            value = 'true' if value else 'false'
+        args += ['-p', f'{key}:={value}']
+    return args
+
+
+def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
+            startup_timeout: float = 30.0) -> dict[str, np.ndarray]:
+    """Run the scenario over DDS with every node in its own process; return the record."""
+    env = ros_environment()
+    os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    group = ProcessGroup(env, out_dir / 'logs')
+    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+
+    def interrupted(signum: int, _frame: Any) -> None:
+        group.stop()
+        raise KeyboardInterrupt(f'signal {signum}')
+
+    for sig in previous:
+        signal.signal(sig, interrupted)
+    from zcbf_assist.sim.monitor import Monitor
+    monitor = Monitor(scenario)
+    try:
+        for name, config_file, remaps in GRAPH:
+            overrides = {}
+            if name == 'observer_node' and scenario.observer_z0 is not None:
+                overrides['initial_state'] = list(scenario.observer_z0)
+            if name == 'whill_sim_node':
+                overrides['x0'] = scenario.x0
+            group.start(name, f'zcbf_assist.nodes.{name}',
+                        node_arguments(name, config_file, remaps, overrides))
+        driver = group.start('sim_driver_node', 'zcbf_assist.nodes.sim_driver_node',
+                             ['-p', f'scenario:={scenario_arg}',
+                              *sum((['-r', r] for r in DRIVER_REMAPS), [])])
+        deadline = time.monotonic() + startup_timeout + scenario.duration + 10.0
+        while driver.poll() is None:
+            monitor.spin_once(0.05)
+            failed = group.failed()
+            if failed:
+                raise RuntimeError(f'node(s) {failed} exited with an error; see '
+                                   f'{group.log_dir}')
+            if time.monotonic() > deadline:
+                raise TimeoutError(f'scenario did not finish in time; see {group.log_dir}')
+        monitor.spin_for(0.3)
+        if driver.returncode != 0:
+            raise RuntimeError(f'sim_driver_node exited with {driver.returncode}; see '
+                               f'{group.log_dir}')
+    finally:
+        group.stop()
+        monitor.close()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    record = monitor.record()
+    if record['cmd_t'].size == 0 or record['truth_t'].size == 0:
+        raise RuntimeError('the monitor received no commands or odometry')
+    return record
+
+
+def finite_or_nan(value: float) -> float:
+    """Return value, or NaN for a non-finite one."""
+    return value if math.isfinite(value) else math.nan
