@@ -30,6 +30,11 @@ setup(
     entry_points={
         'console_scripts': [
             'zcbf-assist = zcbf_assist.cli:main',
+            'depth_node = zcbf_assist.nodes.depth_node:main',
+            'observer_node = zcbf_assist.nodes.observer_node:main',
+            'assist_node = zcbf_assist.nodes.assist_node:main',
+            'whill_sim_node = zcbf_assist.nodes.whill_sim_node:main',
+            'sim_driver_node = zcbf_assist.nodes.sim_driver_node:main',
         ],
     },
 )

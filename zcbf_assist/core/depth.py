@@ -111,8 +111,10 @@ class DepthParams:
 
 @dataclass(frozen=True)
 class RangeReading:
-    """A REP 117 range [m]: finite, +inf (nothing within max_range), -inf (closer than
-    min_range), NaN (this frame tells nothing); with the supporting pixel count and a reason.
+    """A REP 117 range [m] with its supporting pixel count and a reason.
+
+    value: finite, +inf (nothing within max_range), -inf (closer than min_range) or NaN (this
+    frame tells nothing).
     """
 
     value: float

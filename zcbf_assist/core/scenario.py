@@ -119,7 +119,8 @@ def _mapping(value: Any, key: str, allowed: set[str]) -> dict[str, Any]:
         raise ScenarioError(f'{key}: must be a mapping, got {type(value).__name__}')
     unknown = set(value) - allowed
     if unknown:
-        raise ScenarioError(f'{key}: unknown key(s) {sorted(unknown)} (allowed: {sorted(allowed)})')
+        raise ScenarioError(f'{key}: unknown key(s) {sorted(unknown)} '
+                            f'(allowed: {sorted(allowed)})')
     return value
 
 

@@ -1,7 +1,9 @@
 # Copyright 2026 The zcbf_assist Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Bring-up of the node graph in separate OS processes (as the launch file would), a monitor,
-and a clean teardown: no process outlives the run, also on Ctrl-C or when a node fails.
+"""Bring-up of the node graph in separate OS processes, as the launch file would.
+
+A monitor records the run; the teardown leaves no process behind, also on Ctrl-C or when a node
+fails.
 """
 
 from __future__ import annotations

@@ -1,0 +1,221 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Node logic: assist timeouts, ramp, saturation, bad input; observer re-initialisation."""
+
+import math
+
+import pytest
+
+from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.logic import AssistLogic, AssistParams, Level, ObserverLogic, \
+    ObserverParams, WhillSimLogic, WhillSimParams
+from zcbf_assist.params import build
+
+RATE = 100.0
+DECEL_PCT = 1.33 * 80.0     # %/s
+
+
+def _ready(logic: AssistLogic, now: float, u_h: float, distance: float = 2.5,
+           velocity: float = 0.0) -> None:
+    logic.on_joy(now, [0.0, u_h / 100.0], [])
+    logic.on_range(now, distance)
+    logic.on_estimate(now, velocity, True)
+
+
+def test_clear_path_passes_the_joystick_through() -> None:
+    logic = AssistLogic()
+    _ready(logic, 0.0, 40.0, distance=math.inf)
+    cmd = logic.step(0.01)
+    assert cmd.total == 40.0 and not cmd.failsafe and cmd.level == Level.OK
+
+
+def test_joystick_silence_gives_u_h_zero_after_joy_timeout() -> None:
+    logic = AssistLogic()
+    _ready(logic, 0.0, 40.0)
+    logic.on_range(0.4, 2.5)
+    logic.on_estimate(0.4, 0.0, True)
+    assert logic.step(0.45).u_h == 40.0
+    logic.on_range(0.55, 2.5)
+    logic.on_estimate(0.55, 0.0, True)
+    cmd = logic.step(0.51 + 0.05)
+    assert cmd.u_h == 0.0 and 'joystick silent' in cmd.reason
+
+
+@pytest.mark.parametrize('event,reason', [
+    ('silent', 'range silent'), ('nan', 'NaN'), ('minus_inf', 'closer than min_range'),
+    ('not_converged', 'not yet converged'), ('estimate_silent', 'estimate silent'),
+])
+def test_failsafe_ramps_forward_command_down_at_the_deceleration(event: str,
+                                                                  reason: str) -> None:
+    logic = AssistLogic()
+    now = 0.0
+    _ready(logic, now, 60.0)
+    assert logic.step(now).total == 60.0
+    totals = []
+    for k in range(1, 200):
+        now = k / RATE
+        logic.on_joy(now, [0.0, 0.6], [])
+        if event == 'silent':
+            pass
+        elif event == 'nan':
+            logic.on_range(now, math.nan)
+            logic.on_estimate(now, 0.0, True)
+        elif event == 'minus_inf':
+            logic.on_range(now, -math.inf)
+            logic.on_estimate(now, 0.0, True)
+        elif event == 'not_converged':
+            logic.on_range(now, 2.5)
+            logic.on_estimate(now, 0.0, False)
+        elif event == 'estimate_silent':
+            logic.on_range(now, 2.5)
+        cmd = logic.step(now)
+        totals.append(cmd.total)
+        if cmd.failsafe:
+            assert reason in cmd.reason and cmd.level == Level.ERROR
+    assert totals[-1] == 0.0
+    steps = [a - b for a, b in zip([60.0] + totals[:-1], totals)]
+    assert max(steps) <= DECEL_PCT / RATE + 1e-9        # never faster than 1.33 m/s^2
+    assert any(s > 0 for s in steps)
+    stop_time = totals.index(0.0) / RATE
+    timeout = 0.2 if event in ('silent', 'estimate_silent') else 0.0
+    assert stop_time == pytest.approx(timeout + 60.0 / DECEL_PCT, abs=0.03)
+
+
+def test_reversing_stays_allowed_in_failsafe() -> None:
+    logic = AssistLogic()
+    logic.on_joy(0.0, [0.0, -0.3], [])
+    logic.on_range(0.0, math.nan)
+    cmd = logic.step(0.0)
+    assert cmd.failsafe and cmd.total == -30.0
+
+
+def test_total_is_saturated_to_the_input_limit() -> None:
+    logic = AssistLogic()
+    _ready(logic, 0.0, 100.0, distance=0.32, velocity=-1.5)
+    cmd = logic.step(0.0)
+    assert cmd.total == -100.0 and cmd.intervening
+
+
+def test_nan_and_short_joy_are_rejected_with_a_reason() -> None:
+    logic = AssistLogic()
+    assert 'axes' in logic.on_joy(0.0, [0.5], [])
+    assert 'not finite' in logic.on_joy(0.0, [0.0, math.nan], [])
+    assert 'not finite' in logic.on_twist(0.0, math.inf, 0.0)
+    logic.on_range(0.0, math.inf)
+    cmd = logic.step(0.0)
+    assert cmd.u_h == 0.0 and cmd.level == Level.WARN and 'rejected' in cmd.reason
+
+
+def test_enable_button_and_scale() -> None:
+    logic = AssistLogic(AssistParams(require_enable_button=True, enable_button=0,
+                                     scale_linear=0.5))
+    logic.on_range(0.0, math.inf)
+    logic.on_joy(0.0, [0.0, 1.0], [0])
+    assert logic.step(0.0).total == 0.0
+    logic.on_joy(0.01, [0.0, 1.0], [1])
+    assert logic.step(0.01).total == 50.0
+
+
+def test_bypass_publisher_is_an_error() -> None:
+    logic = AssistLogic()
+    _ready(logic, 0.0, 10.0, distance=math.inf)
+    logic.bypass_publishers = 1
+    cmd = logic.step(0.0)
+    assert cmd.level == Level.ERROR and 'bypass' in cmd.reason
+
+
+def test_twist_input_through_the_model() -> None:
+    logic = AssistLogic()
+    logic.on_twist(0.0, 0.25, 0.3)
+    logic.on_range(0.0, math.inf)
+    cmd = logic.step(0.0)
+    assert cmd.total == pytest.approx(20.0) and cmd.turn == pytest.approx(0.3)
+
+
+@pytest.mark.parametrize('name,value', [('eta1', 0.0), ('gamma', -1.0), ('input_limit', 150.0),
+                                        ('scale_linear.x', 2.0), ('output', 'both!'),
+                                        ('axis_linear.x', -1), ('joy_timeout', 0.0)])
+def test_assist_parameters_rejected_with_their_ros_name(name: str, value) -> None:
+    with pytest.raises(ParameterError) as error:
+        build(AssistParams, {name: value})
+    assert error.value.name == name
+
+
+def test_unknown_and_mistyped_parameters() -> None:
+    with pytest.raises(ParameterError, match='unknown parameter'):
+        build(AssistParams, {'eta_1': 0.5})
+    with pytest.raises(ParameterError, match='number'):
+        build(AssistParams, {'eta1': 'fast'})
+
+
+# -------------------------------------------------------------------------------- observer
+def _observer(**kwargs) -> ObserverLogic:
+    logic = ObserverLogic(ObserverParams(**kwargs))
+    return logic
+
+
+def test_observer_reinitialises_when_the_obstacle_appears() -> None:
+    logic = _observer()
+    assert logic.on_range(0.0, math.inf).reason == 'nothing in view'
+    estimate = logic.on_range(0.1, 2.0)
+    assert estimate.position == 2.0 and estimate.velocity == 0.0 and not estimate.converged
+    assert 'appeared' in estimate.reason
+    for k in range(2, 200):
+        estimate = logic.on_range(0.1 + k / 90.0, 2.0)
+    assert estimate.converged                   # after settle_time = 1.5 s
+
+
+def test_observer_reinitialises_on_a_jump_and_after_a_gap() -> None:
+    logic = _observer(settle_time=0.0)
+    for k in range(90):
+        logic.on_range(k / 90.0, 2.0)
+    jumped = logic.on_range(1.0 + 1 / 90.0, 1.0)
+    assert 'jumped' in jumped.reason and jumped.position == 1.0 and jumped.velocity == 0.0
+    back = logic.on_range(3.0, 1.0)
+    assert 'gap' in back.reason
+    assert logic.reinitialisations == 3
+
+
+def test_observer_rejects_duplicate_and_backward_stamps() -> None:
+    logic = _observer()
+    assert logic.on_range(1.0, 2.0) is not None
+    assert logic.on_range(1.0, 2.0) is None
+    assert logic.on_range(0.5, 2.0) is None
+    assert logic.rejected_stamps == 2
+
+
+def test_observer_uses_odometry_for_the_obstacle_position() -> None:
+    """A still obstacle seen from a moving chair has zero estimated velocity."""
+    logic = _observer(initial_state=(3.0, 0.0))
+    for k in range(900):
+        t = k / 90.0
+        chair = 0.2 * t
+        logic.on_odom(t, chair, 0.2)
+        estimate = logic.on_range(t, 3.0 - chair)
+    assert estimate.converged and abs(estimate.velocity) < 1e-6
+    assert estimate.position == pytest.approx(3.0, abs=1e-6)
+
+
+def test_observer_falls_back_to_the_commanded_velocity() -> None:
+    logic = _observer(initial_state=(3.0, 0.0))
+    logic.on_command(0.0, 0.2)
+    for k in range(1, 900):
+        t = k / 90.0
+        estimate = logic.on_range(t, 3.0 - 0.2 * t)
+    assert abs(estimate.velocity) < 1e-3
+
+
+def test_whill_sim_joy_scaling_and_hold() -> None:
+    chair = WhillSimLogic()
+    assert chair.on_joy(0.0, [0.1, 0.5])
+    chair.step(1.0, 1.0)
+    assert chair.position == pytest.approx(50.0 / 80.0)
+    chair.step(2.0, 1.0)                        # holds the last command (no timeout)
+    assert chair.position == pytest.approx(2 * 50.0 / 80.0)
+    assert not chair.on_joy(2.0, [0.0])
+    limited = WhillSimLogic(WhillSimParams(acceleration_limit=1.0, command_timeout=0.5))
+    limited.on_joy(0.0, [0.0, 1.0])
+    limited.step(0.1, 0.1)
+    assert limited.velocity == pytest.approx(0.1)
+    limited.step(1.0, 0.9)
+    assert limited.velocity == pytest.approx(0.0, abs=1e-12)   # timed out, decelerated
