@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: demo test lint reproduce colcon clean
+.PHONY: demo test lint reproduce clean
 
 $(STAMP): requirements.txt setup.py package.xml
 	$(PYTHON) -m venv $(VENV)
@@ -15,7 +15,7 @@ $(STAMP): requirements.txt setup.py package.xml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/zcbf-assist reproduce sec4.3 --out $(OUT)/demo
+	$(VENV)/bin/zcbf-assist sim --scenario paper-4.3 --mode ros --out $(OUT)/demo
 
 reproduce: $(STAMP)
 	$(VENV)/bin/zcbf-assist reproduce --out $(OUT)/reproduce

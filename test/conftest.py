@@ -5,3 +5,6 @@
 import os
 
 os.environ.setdefault('MPLBACKEND', 'Agg')
+# DDS isolation: a private domain id per test run and localhost-only discovery.
+os.environ['ROS_DOMAIN_ID'] = str(101 + os.getpid() % 100)
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'

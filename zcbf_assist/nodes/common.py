@@ -13,6 +13,7 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 import rclpy
+from rclpy.exceptions import ParameterUninitializedException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -50,7 +51,10 @@ class ValidatedParameters:
             default = getattr(defaults, f.name)
             if f.name in ARRAY_FIELDS:
                 node.declare_parameter(name, Parameter.Type.DOUBLE_ARRAY, descriptor)
-                value = node.get_parameter(name).value
+                try:
+                    value = node.get_parameter(name).value
+                except ParameterUninitializedException:
+                    value = None
                 values[name] = list(value) if value is not None else None
             else:
                 node.declare_parameter(name, default, descriptor)

@@ -1,0 +1,225 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The nodes with real rclpy over DDS (no mocks): depth, assist and observer."""
+
+import math
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
+import numpy as np
+import pytest
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import CameraInfo, Image, Joy, Range
+
+from test_depth import _d435_frames
+from zcbf_assist.nodes.assist_node import AssistNode
+from zcbf_assist.nodes.depth_node import DepthNode
+from zcbf_assist.nodes.observer_node import ObserverNode
+from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
+
+
+@pytest.fixture()
+def ros():
+    rclpy.init()
+    executor = SingleThreadedExecutor()
+    probe = rclpy.create_node('zcbf_test_probe')
+    executor.add_node(probe)
+    yield executor, probe
+    executor.shutdown()
+    for node in list(executor.get_nodes()):
+        node.destroy_node()
+    rclpy.try_shutdown()
+
+
+def spin_until(executor, condition, timeout: float = 5.0) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.01)
+        if condition():
+            return True
+    return False
+
+
+def spin_for(executor, seconds: float) -> None:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.01)
+
+
+def _collect(probe, msg_type, topic: str, qos=10) -> list:
+    box: list = []
+    probe.create_subscription(msg_type, topic, box.append, qos)
+    return box
+
+
+def _image(mm: np.ndarray, stamp, encoding: str = '16UC1') -> Image:
+    msg = Image()
+    msg.header.stamp = stamp
+    msg.height, msg.width = mm.shape
+    msg.encoding = encoding
+    msg.step = 2 * mm.shape[1]
+    msg.data = mm.astype('<u2').tobytes()
+    return msg
+
+
+def test_depth_node_on_synthetic_frames_and_bad_images(ros) -> None:
+    executor, probe = ros
+    executor.add_node(DepthNode())
+    ranges = _collect(probe, Range, 'obstacle_range')
+    diags = _collect(probe, DiagnosticArray, '/diagnostics')
+    images = probe.create_publisher(Image, 'depth', qos_profile_sensor_data)
+    infos = probe.create_publisher(CameraInfo, 'depth_camera_info', qos_profile_sensor_data)
+    camera = SimulatedD435i(SimCameraParams(seed=11))
+    fx, fy, cx, cy = camera.params.intrinsics
+    info = CameraInfo(width=848, height=480, k=[fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0])
+    assert spin_until(executor, lambda: images.get_subscription_count() > 0)
+    stamp = probe.get_clock().now().to_msg()
+    for _ in range(3):
+        infos.publish(info)
+        spin_for(executor, 0.05)
+    images.publish(_image(camera.render(1.2), stamp))
+    assert spin_until(executor, lambda: ranges)
+    assert ranges[-1].range == pytest.approx(1.2, abs=0.05)
+    assert ranges[-1].header.stamp == stamp and ranges[-1].header.frame_id == \
+        'camera_depth_frame'
+    assert ranges[-1].min_range == pytest.approx(0.28) and ranges[-1].max_range == 3.0
+    count = len(ranges)
+    bad = _image(camera.render(1.2), stamp)
+    bad.encoding = 'rgb8'
+    images.publish(bad)
+    truncated = _image(camera.render(1.2), stamp)
+    truncated.data = truncated.data[:1000]
+    images.publish(truncated)
+    wanted = ('encoding', 'data has')
+    assert spin_until(executor, lambda: all(any(w in s.message for d in diags
+                                                for s in d.status) for w in wanted))
+    assert len(ranges) == count                      # no output for bad frames
+    assert any(s.level == bytes([2]) for d in diags for s in d.status)
+
+
+def test_depth_node_on_the_real_d435_recording(ros) -> None:
+    executor, probe = ros
+    node = DepthNode()
+    node.set_parameters([Parameter('window_fraction', value=0.1)])
+    executor.add_node(node)
+    ranges = _collect(probe, Range, 'obstacle_range')
+    images = probe.create_publisher(Image, 'depth', qos_profile_sensor_data)
+    assert spin_until(executor, lambda: images.get_subscription_count() > 0)
+    frames, _info = _d435_frames()
+    for frame in frames:
+        msg = Image(height=frame.height, width=frame.width, encoding=frame.encoding,
+                    is_bigendian=frame.is_bigendian, step=frame.step,
+                    data=frame.data.tobytes())
+        msg.header.stamp = probe.get_clock().now().to_msg()
+        images.publish(msg)
+        spin_for(executor, 0.1)
+    assert spin_until(executor, lambda: len(ranges) == 2)
+    assert all(1.3 <= r.range <= 1.8 for r in ranges)
+
+
+def _assist(ros):
+    executor, probe = ros
+    node = AssistNode()
+    executor.add_node(node)
+    joy_out = _collect(probe, Joy, '/whill/controller/joy')
+    diags = _collect(probe, DiagnosticArray, '/diagnostics')
+    pubs = {'joy': probe.create_publisher(Joy, 'joy', 10),
+            'range': probe.create_publisher(Range, 'obstacle_range', 10),
+            'estimate': probe.create_publisher(Odometry, 'obstacle_estimate', 10)}
+    assert spin_until(executor, lambda: all(p.get_subscription_count() for p in pubs.values()))
+    return executor, probe, node, pubs, joy_out, diags
+
+
+def _feed(pubs, joy: float | None, distance: float | None, velocity: float = 0.0,
+          converged: bool = True) -> None:
+    if joy is not None:
+        pubs['joy'].publish(Joy(axes=[0.0, joy]))
+    if distance is not None:
+        pubs['range'].publish(Range(range=distance))
+        estimate = Odometry()
+        estimate.twist.twist.linear.x = velocity
+        estimate.twist.covariance[0] = 0.0 if converged else -1.0
+        pubs['estimate'].publish(estimate)
+
+
+def _drive(executor, pubs, seconds: float, **feed) -> None:
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        _feed(pubs, **feed)
+        spin_for(executor, 0.02)
+
+
+def test_assist_node_passes_through_then_times_out_the_joystick(ros) -> None:
+    executor, _probe, _node, pubs, joy_out, _d = _assist(ros)
+    _drive(executor, pubs, 0.5, joy=0.6, distance=math.inf)
+    assert joy_out[-1].axes[1] == pytest.approx(0.6) and len(joy_out[-1].axes) >= 2
+    silent_at = time.monotonic()
+    stopped = spin_until(executor, lambda: (_feed(pubs, None, math.inf) or
+                                            joy_out[-1].axes[1] == 0.0), timeout=3.0)
+    assert stopped
+    elapsed = time.monotonic() - silent_at
+    assert 0.4 <= elapsed <= 1.0                     # joy_timeout = 0.5 s
+
+
+def test_assist_node_failsafe_ramp_on_nan_and_recovery(ros) -> None:
+    executor, _probe, _node, pubs, joy_out, diags = _assist(ros)
+    _drive(executor, pubs, 0.4, joy=0.6, distance=math.inf)
+    assert joy_out[-1].axes[1] == pytest.approx(0.6)
+    start = len(joy_out)
+    _drive(executor, pubs, 1.2, joy=0.6, distance=math.nan)
+    ramp = [m.axes[1] for m in joy_out[start:]]
+    assert ramp[-1] == 0.0
+    assert max(a - b for a, b in zip(ramp, ramp[1:])) <= 1.33 * 80 / 100 * 0.05 + 1e-6
+    assert any('fail-safe' in s.message and 'NaN' in s.message for d in diags
+               for s in d.status)
+    _drive(executor, pubs, 0.4, joy=0.6, distance=math.inf)
+    assert joy_out[-1].axes[1] == pytest.approx(0.6)  # recovered
+
+
+def test_assist_node_saturates_and_flags_a_bypass(ros) -> None:
+    executor, probe, _node, pubs, joy_out, diags = _assist(ros)
+    _drive(executor, pubs, 0.4, joy=1.0, distance=0.32, velocity=-1.5)
+    assert joy_out[-1].axes[1] == pytest.approx(-1.0)
+    rogue = probe.create_publisher(Joy, '/whill/controller/joy', 10)
+    assert rogue is not None
+    assert spin_until(executor, lambda: any('bypass' in s.message for d in diags
+                                            for s in d.status), timeout=4.0)
+
+
+def test_assist_node_rejects_invalid_runtime_parameters(ros) -> None:
+    _executor, _probe, node, _pubs, _joy_out, _d = _assist(ros)
+    result = node.set_parameters([Parameter('eta1', value=-1.0)])[0]
+    assert not result.successful and 'eta1' in result.reason
+    result = node.set_parameters([Parameter('scale_linear.x', value=0.5)])[0]
+    assert result.successful and node.logic.params.scale_linear == 0.5
+
+
+def test_observer_node_reinitialises_on_appearance(ros) -> None:
+    executor, probe = ros
+    executor.add_node(ObserverNode())
+    estimates = _collect(probe, Odometry, 'obstacle_estimate')
+    ranges = probe.create_publisher(Range, 'obstacle_range', 10)
+    assert spin_until(executor, lambda: ranges.get_subscription_count() > 0)
+    t0 = 1000.0
+
+    def send(t: float, value: float) -> None:
+        msg = Range(range=value)
+        msg.header.stamp.sec = int(t)
+        msg.header.stamp.nanosec = int(round((t - int(t)) * 1e9))
+        ranges.publish(msg)
+
+    send(t0, math.inf)
+    send(t0 + 0.1, 2.0)
+    assert spin_until(executor, lambda: len(estimates) >= 2)
+    first = estimates[1]
+    assert first.pose.pose.position.x == pytest.approx(2.0)
+    assert first.twist.covariance[0] == -1.0          # not converged
+    for k in range(1, 200):
+        send(t0 + 0.1 + k / 90.0, 2.0)
+        spin_for(executor, 0.002)
+    assert spin_until(executor, lambda: len(estimates) >= 150)
+    assert estimates[-1].twist.covariance[0] == 0.0   # converged after settle_time

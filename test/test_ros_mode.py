@@ -1,0 +1,39 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Closed loop over real DDS, every node in its own process: paper-4.3 in real time."""
+
+import json
+import os
+from pathlib import Path
+import subprocess
+
+import pytest
+
+from zcbf_assist.cli import main
+from zcbf_assist.core.scenario import load_scenario
+from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize
+
+#: ros mode runs on wall time with real scheduling; the offline run is the reference.
+MIN_H_TOLERANCE_M = 0.03
+
+
+def _leftover_node_processes() -> list[str]:
+    out = subprocess.run(['ps', '-eo', 'pid,args'], capture_output=True, text=True).stdout
+    return [line for line in out.splitlines() if 'zcbf_assist.nodes.' in line
+            and str(os.getpid()) not in line]
+
+
+def test_paper_43_over_dds_is_safe_and_matches_offline(tmp_path: Path, capsys) -> None:
+    assert main(['sim', '--scenario', 'paper-4.3', '--mode', 'ros', '--out',
+                 str(tmp_path)]) == 0
+    summary = json.loads((tmp_path / 'summary.json').read_text())
+    assert summary['violations'] == 0
+    assert summary['samples'] > 1500                 # ~100 Hz over 20 s, few lost
+    scenario = load_scenario('paper-4.3')
+    config = LoopConfig.from_config(scenario)
+    offline = summarize(scenario, run_offline(scenario, config), config.assist, 'offline')
+    assert summary['min_h'] == pytest.approx(offline['min_h'], abs=MIN_H_TOLERANCE_M)
+    assert summary['max_abs_total_input_pct'] <= 100.0
+    assert (tmp_path / 'closed_loop.png').stat().st_size > 10_000
+    assert not _leftover_node_processes()
+    assert 'violations' in capsys.readouterr().out
