@@ -8,10 +8,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
-from rosbags.typesys import get_typestore, Stores
+from rosbags.typesys import Stores, get_typestore
 
-from zcbf_assist.core.depth import decode_depth, DepthFormatError, DepthParams, \
-    DepthProcessor, Intrinsics
+from zcbf_assist.core.depth import (
+    DepthFormatError,
+    DepthParams,
+    DepthProcessor,
+    Intrinsics,
+    decode_depth,
+)
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 
 D435_BAG = Path(__file__).parent / 'data' / 'd435_depth_ros2'

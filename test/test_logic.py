@@ -7,8 +7,15 @@ import math
 import pytest
 
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import AssistLogic, AssistParams, Level, ObserverLogic, \
-    ObserverParams, WhillSimLogic, WhillSimParams
+from zcbf_assist.core.logic import (
+    AssistLogic,
+    AssistParams,
+    Level,
+    ObserverLogic,
+    ObserverParams,
+    WhillSimLogic,
+    WhillSimParams,
+)
 from zcbf_assist.params import build
 
 RATE = 100.0

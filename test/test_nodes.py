@@ -14,8 +14,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image, Joy, Range
-
 from test_depth import _d435_frames
+
 from zcbf_assist.nodes.assist_node import AssistNode
 from zcbf_assist.nodes.depth_node import DepthNode
 from zcbf_assist.nodes.observer_node import ObserverNode

@@ -8,9 +8,13 @@ import numpy as np
 import pytest
 import yaml
 
-from zcbf_assist.core.expression import compile_expression, ExpressionError
-from zcbf_assist.core.scenario import load_scenario, parse_scenario, ScenarioError, \
-    shipped_scenarios
+from zcbf_assist.core.expression import ExpressionError, compile_expression
+from zcbf_assist.core.scenario import (
+    ScenarioError,
+    load_scenario,
+    parse_scenario,
+    shipped_scenarios,
+)
 
 EXPECTED = {'paper-4.3', 'stationary-stop', 'fast-approach', 'appear-from-out-of-range',
             'too-close-start', 'joystick-reversing'}
