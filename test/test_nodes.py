@@ -223,3 +223,15 @@ def test_observer_node_reinitialises_on_appearance(ros) -> None:
         spin_for(executor, 0.002)
     assert spin_until(executor, lambda: len(estimates) >= 150)
     assert estimates[-1].twist.covariance[0] == 0.0   # converged after settle_time
+
+
+def test_parameters_are_declared_with_descriptions_and_ranges(ros) -> None:
+    executor, _probe = ros
+    node = AssistNode()
+    executor.add_node(node)
+    descriptor = node.describe_parameter('eta1')
+    assert 'eq. (4.85)' in descriptor.description
+    assert descriptor.floating_point_range[0].to_value == 1000.0
+    assert node.describe_parameter('axis_linear.x').integer_range[0].to_value == 64
+    # out of the declared range: rejected by rclpy before the core's validation
+    assert not node.set_parameters([Parameter('input_limit', value=250.0)])[0].successful

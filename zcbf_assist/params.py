@@ -78,6 +78,21 @@ DESCRIPTIONS = {
 }
 
 
+#: Declared ranges (ParameterDescriptor floating_point_range / integer_range), inclusive.
+RANGES: dict[str, tuple[float, float]] = {
+    'eta1': (1e-6, 1000.0), 'eta2': (0.0, 1000.0), 'gamma': (1e-9, 10.0), 'margin': (0.0, 5.0),
+    'curvature': (1e-6, 10.0), 'input_limit': (1.0, 100.0), 'rate': (1.0, 1000.0),
+    'joy_timeout': (0.01, 10.0), 'sensor_timeout': (0.01, 10.0),
+    'failsafe_deceleration': (0.05, 10.0), 'scale_linear': (0.0, 1.0),
+    'scale_angular': (0.0, 1.0), 'alpha1': (1e-6, 1e6), 'alpha2': (1e-6, 1e6),
+    'epsilon': (1e-4, 100.0), 'jump_threshold': (0.01, 100.0), 'gap_timeout': (0.01, 100.0),
+    'settle_time': (0.0, 100.0), 'odom_timeout': (0.001, 10.0), 'min_range': (0.01, 10.0),
+    'max_range': (0.1, 100.0), 'percentile': (0.0, 100.0), 'min_points': (1, 10_000_000),
+    'stride': (1, 64), 'window_fraction': (0.01, 1.0), 'acceleration_limit': (0.0, 100.0),
+    'command_timeout': (0.0, 100.0), 'axis_linear': (0, 64), 'axis_angular': (0, 64),
+}
+
+
 def ros_names(cls: type) -> dict[str, str]:
     """Return ROS parameter name -> field name for a parameter dataclass."""
     return {FIELD_TO_ROS.get(f.name, f.name): f.name for f in fields(cls)}

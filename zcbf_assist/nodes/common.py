@@ -11,7 +11,12 @@ import sys
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
 import rclpy
 from rclpy.exceptions import ParameterUninitializedException
 from rclpy.executors import ExternalShutdownException
@@ -19,7 +24,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.params import DESCRIPTIONS, FIELD_TO_ROS, build
+from zcbf_assist.params import DESCRIPTIONS, FIELD_TO_ROS, RANGES, build
 
 ARRAY_FIELDS = {'initial_state'}
 
@@ -49,6 +54,14 @@ class ValidatedParameters:
             name = FIELD_TO_ROS.get(f.name, f.name)
             descriptor = ParameterDescriptor(description=DESCRIPTIONS.get(f.name, f.name))
             default = getattr(defaults, f.name)
+            if f.name in RANGES and not isinstance(default, bool):
+                low, high = RANGES[f.name]
+                if isinstance(default, int):
+                    descriptor.integer_range = [IntegerRange(from_value=int(low),
+                                                             to_value=int(high), step=1)]
+                else:
+                    descriptor.floating_point_range = [FloatingPointRange(
+                        from_value=float(low), to_value=float(high), step=0.0)]
             if f.name in ARRAY_FIELDS:
                 node.declare_parameter(name, Parameter.Type.DOUBLE_ARRAY, descriptor)
                 try:
