@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import heapq
-import json
 import math
 from pathlib import Path
 from typing import Any
@@ -32,6 +31,7 @@ from zcbf_assist.core.scenario import Scenario
 from zcbf_assist.core.wheelchair import WheelchairBarrier
 from zcbf_assist.params import load_node_params
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
+from zcbf_assist.sim.output import write_json
 
 FloatArray = NDArray[np.float64]
 JOYSTICK_RATE_HZ = 50.0
@@ -175,19 +175,11 @@ def summarize(scenario: Scenario, record: dict[str, FloatArray], assist: AssistP
     }
 
 
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, float) and not math.isfinite(value):
-        return str(value)
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    return value
-
-
 def write_outputs(out_dir: Path, scenario: Scenario, record: dict[str, FloatArray],
                   summary: dict[str, Any]) -> None:
     """Write summary.json and the Figs. 4.9-4.11 panels of the run (closed_loop.png)."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / 'summary.json').write_text(json.dumps(_jsonable(summary), indent=2) + '\n')
+    write_json(out_dir / 'summary.json', summary)
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt

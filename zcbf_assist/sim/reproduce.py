@@ -11,7 +11,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-import json
 import math
 from pathlib import Path
 import time
@@ -31,6 +30,7 @@ from zcbf_assist.sim.integrate import (
     lie_converged,
     rk4,
 )
+from zcbf_assist.sim.output import write_json
 
 FloatArray = NDArray[np.float64]
 
@@ -624,19 +624,6 @@ REPRODUCTIONS: dict[str, Reproduction] = {r.id: r for r in (
 )}
 
 
-def _jsonable(value):
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, (np.floating, float)):
-        v = float(value)
-        return v if math.isfinite(v) else str(v)
-    if isinstance(value, (np.integer, np.bool_)):
-        return value.item()
-    return value
-
-
 def run(ids: list[str], out_dir: Path) -> dict[str, Result]:
     """Simulate, check, plot and write ID.png and ID.json for each ID; return the results."""
     unknown = [i for i in ids if i not in REPRODUCTIONS]
@@ -654,7 +641,7 @@ def run(ids: list[str], out_dir: Path) -> dict[str, Result]:
                    'horizon_s': HORIZONS_S[rid], 'metrics': result.metrics,
                    'checks': result.checks, 'ok': all(result.checks.values()),
                    'elapsed_s': result.elapsed_s}
-        (out_dir / f'{rid}.json').write_text(json.dumps(_jsonable(payload), indent=2) + '\n')
+        write_json(out_dir / f'{rid}.json', payload)
         results[rid] = result
     return results
 
