@@ -36,6 +36,8 @@ class SimDriverNode(Node):
         """Load the scenario and create the camera, publishers and timers."""
         super().__init__('sim_driver_node')
         name = self.declare_parameter('scenario', 'paper-4.3').value
+        self.wait_for_truth_subscriber = bool(
+            self.declare_parameter('wait_for_truth_subscriber', True).value)
         self.scenario = load_scenario(str(name))
         depth = load_node_params('depth_node')
         spec = self.scenario.camera
@@ -78,8 +80,11 @@ class SimDriverNode(Node):
     def _check_start(self) -> None:
         if self.t0 is not None or self.chair_x is None:
             return
+        # the depth node, the assist node and a recorder of the ground truth (the monitor)
         connected = (self.image_pub.get_subscription_count() >= 1 and
-                     self.joy_pub.get_subscription_count() >= 1)
+                     self.joy_pub.get_subscription_count() >= 1 and
+                     (self.truth_pub.get_subscription_count() >= 1 or
+                      not self.wait_for_truth_subscriber))
         if connected:
             self.t0 = self._now()
             self.get_logger().info(f'scenario {self.scenario.name} started')

@@ -33,7 +33,10 @@ class Monitor:
         self.truth, self.sensing, self.commands = Record(), Record(), Record()
         self._estimate = (math.nan, 0.0)
         n = self.node
-        n.create_subscription(PointStamped, '/sim/obstacle', self._on_truth, 10)
+        # The driver starts the scenario once the ground truth has a subscriber; subscribing to
+        # it only after odometry and assist state arrive makes the record start at t = 0.
+        self._seen: set[str] = set()
+        self._truth_subscription = None
         n.create_subscription(Odometry, '/whill/odom', self._on_odom, 50)
         n.create_subscription(Range, '/zcbf/obstacle_range', self._on_range, 50)
         n.create_subscription(Odometry, '/zcbf/obstacle_estimate', self._on_estimate, 50)
@@ -52,7 +55,15 @@ class Monitor:
             stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
             self.t0 = stamp - msg.point.z
 
+    def _saw(self, what: str) -> None:
+        if self._truth_subscription is None:
+            self._seen.add(what)
+            if {'odom', 'state'} <= self._seen:
+                self._truth_subscription = self.node.create_subscription(
+                    PointStamped, '/sim/obstacle', self._on_truth, 10)
+
     def _on_odom(self, msg: Odometry) -> None:
+        self._saw('odom')
         t = self._t()
         if t is None or t < 0 or t > self.scenario.duration:
             return
@@ -70,6 +81,7 @@ class Monitor:
                          converged=self._estimate[1])
 
     def _on_state(self, msg: Float64MultiArray) -> None:
+        self._saw('state')
         t = self._t()
         if t is None or t < 0 or t > self.scenario.duration or len(msg.data) < 8:
             return
