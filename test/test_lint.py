@@ -31,3 +31,12 @@ def test_every_python_file_has_copyright_and_licence_header() -> None:
                 any('SPDX-License-Identifier: Apache-2.0' in line for line in head)):
             missing.append(str(path.relative_to(ROOT)))
     assert not missing, f'files without the copyright/licence header: {missing}'
+
+
+def test_mypy_on_the_core() -> None:
+    """Type checking where it pays: the numerical core every node and simulation uses."""
+    mypy = shutil.which('mypy') or str(Path(sys.executable).parent / 'mypy')
+    result = subprocess.run([mypy, '--ignore-missing-imports', '--no-incremental',
+                             str(ROOT / 'zcbf_assist' / 'core')], capture_output=True,
+                            text=True, cwd=ROOT)
+    assert result.returncode == 0, result.stdout + result.stderr

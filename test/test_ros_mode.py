@@ -28,7 +28,7 @@ def test_paper_43_over_dds_is_safe_and_matches_offline(tmp_path: Path, capsys) -
                  str(tmp_path)]) == 0
     summary = json.loads((tmp_path / 'summary.json').read_text())
     assert summary['violations'] == 0
-    assert summary['samples'] > 1500                 # ~100 Hz over 20 s, few lost
+    assert summary['samples'] > 1900                 # 100 Hz over 20 s, recorded from t = 0
     scenario = load_scenario('paper-4.3')
     config = LoopConfig.from_config(scenario)
     offline = summarize(scenario, run_offline(scenario, config), config.assist, 'offline')

@@ -19,8 +19,10 @@ from zcbf_assist.core.errors import ParameterError, ZcbfError
 
 FloatArray = NDArray[np.float64]
 
-ENCODINGS = {'16UC1': (np.dtype('<u2'), 2, 0.001), 'mono16': (np.dtype('<u2'), 2, 0.001),
-             '32FC1': (np.dtype('<f4'), 4, 1.0)}
+#: encoding -> (little-endian dtype, bytes per pixel, metres per unit)
+ENCODINGS: dict[str, tuple[np.dtype, int, float]] = {
+    '16UC1': (np.dtype('<u2'), 2, 0.001), 'mono16': (np.dtype('<u2'), 2, 0.001),
+    '32FC1': (np.dtype('<f4'), 4, 1.0)}
 
 
 class DepthFormatError(ZcbfError, ValueError):
@@ -43,7 +45,7 @@ def decode_depth(encoding: str, width: int, height: int, step: int, is_bigendian
     if is_bigendian:
         dtype = dtype.newbyteorder('>')
     buffer = np.frombuffer(data, dtype=np.uint8, count=step * height).reshape(height, step)
-    raw = buffer[:, :width * size].view(dtype).reshape(height, width)
+    raw = buffer[:, :width * size].view(dtype).reshape(height, width)  # type: ignore[call-overload]
     if size == 2:
         depth = raw.astype(np.float32) * np.float32(scale)
         depth[raw == 0] = np.nan

@@ -27,6 +27,9 @@ from zcbf_assist.core.errors import InvalidBarrierError, ParameterError
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
+#: A result field: an array for a batch, a numpy scalar for one state.
+Floats = NDArray[np.float64] | np.float64
+Bools = NDArray[np.bool_] | np.bool_
 ClassK = Callable[[ArrayLike], FloatArray]
 
 
@@ -43,11 +46,11 @@ class FilterResult:
             non-finite inputs); u is 0 there, never NaN.
     """
 
-    u: FloatArray
-    I: FloatArray  # noqa: E741 - the dissertation's name
-    J: FloatArray
-    intervening: BoolArray
-    valid: BoolArray
+    u: Floats
+    I: Floats  # noqa: E741 - the dissertation's name
+    J: Floats
+    intervening: Bools
+    valid: Bools
 
 
 def _as_class_k(alpha: ClassK | float) -> ClassK:
@@ -112,6 +115,11 @@ def _is_scalar(*values: object) -> bool:
     return all(isinstance(v, (float, int, np.floating, np.integer)) for v in values)
 
 
+def _f(value: object) -> float:
+    """Return a plain float of a value _is_scalar accepted."""
+    return float(value)  # type: ignore[arg-type]
+
+
 def _min_norm_scalar(constraint_value: float, bound: float, lgh: float,
                      on_invalid: str) -> FilterResult:
     """Single-state, single-input form of min_norm_filter with plain float arithmetic."""
@@ -131,7 +139,7 @@ def _min_norm_scalar(constraint_value: float, bound: float, lgh: float,
 
 def _single(result: FilterResult) -> FilterResult:
     """Drop the input axis of a single-input result."""
-    return FilterResult(u=result.u[..., 0], I=result.I, J=result.J,
+    return FilterResult(u=np.asarray(result.u)[..., 0], I=result.I, J=result.J,
                         intervening=result.intervening, valid=result.valid)
 
 
@@ -157,8 +165,8 @@ def szcbf_filter_1d(h: ArrayLike, lfh: ArrayLike, lgh: ArrayLike, u_h: ArrayLike
     """Single-input (m = 1) form of szcbf_filter, eqs. (3.23)-(3.24); arrays without input axis."""
     if _is_scalar(h, lfh, lgh, u_h):
         alpha_fn = _as_class_k(alpha)
-        return _min_norm_scalar(float(lfh) + float(lgh) * float(u_h), -float(alpha_fn(h)),
-                                float(lgh), _checked(on_invalid))
+        return _min_norm_scalar(_f(lfh) + _f(lgh) * _f(u_h), -_f(alpha_fn(h)), _f(lgh),
+                                _checked(on_invalid))
     lgh_arr = np.asarray(lgh, float)[..., None]
     u_h_arr = np.asarray(u_h, float)[..., None]
     return _single(szcbf_filter(h, lfh, lgh_arr, u_h_arr, alpha, on_invalid=on_invalid))
@@ -207,8 +215,8 @@ def tv_zcbf_filter(h: ArrayLike, lfh: ArrayLike, lgh: ArrayLike, dh_dt: ArrayLik
     """
     alpha_fn = _as_class_k(alpha)
     if _is_scalar(h, lfh, lgh, dh_dt, u_h):
-        return _min_norm_scalar(float(lfh) + float(lgh) * float(u_h) + float(dh_dt),
-                                -float(alpha_fn(h)), float(lgh), _checked(on_invalid))
+        return _min_norm_scalar(_f(lfh) + _f(lgh) * _f(u_h) + _f(dh_dt),
+                                -_f(alpha_fn(h)), _f(lgh), _checked(on_invalid))
     constraint_value = np.asarray(lfh, float) + _dot(lgh, u_h) + np.asarray(dh_dt, float)
     return min_norm_filter(constraint_value, -alpha_fn(h), lgh, on_invalid=on_invalid)
 

@@ -127,7 +127,9 @@ def _mapping(value: Any, key: str, allowed: set[str]) -> dict[str, Any]:
 def _piecewise(value: Any, key: str, field_name: str) -> Piecewise:
     if not isinstance(value, list) or not value:
         raise ScenarioError(f'{key}: must be a non-empty list of {{from, {field_name}}}')
-    starts, pieces, sources = [], [], []
+    starts: list[float] = []
+    pieces: list[Callable[[ArrayLike], FloatArray]] = []
+    sources: list[str] = []
     for k, item in enumerate(value):
         item_key = f'{key}[{k}]'
         item = _mapping(item, item_key, {'from', field_name})

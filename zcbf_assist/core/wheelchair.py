@@ -175,7 +175,7 @@ class WheelchairAssist:
         result = iscsf_tv_filter(h_safe, 0.0, lgh[..., None], slope[..., None], v[..., None],
                                  uh[..., None], self.alpha, self.beta, on_invalid='flag')
         computed = ~invalid & ~no_obstacle & ~outside & result.valid
-        u_filter = np.where(computed, result.u[..., 0], 0.0)
+        u_filter = np.where(computed, np.asarray(result.u)[..., 0], 0.0)
         desired = uh + u_filter
         # h <= 0: the limit of (4.83) as h -> 0+ is J -> +inf, i.e. full retreat.
         desired = np.where(outside, -np.inf, desired)
