@@ -18,11 +18,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, decode_depth
+from zcbf_assist.core.depth import DepthParams, RangeReading
 from zcbf_assist.core.logic import (
-    AssistLogic,
+    AssistCommand,
     AssistParams,
-    ObserverLogic,
+    Estimate,
     ObserverParams,
     WhillSimLogic,
     WhillSimParams,
@@ -31,6 +31,7 @@ from zcbf_assist.core.scenario import Scenario
 from zcbf_assist.core.wheelchair import WheelchairBarrier
 from zcbf_assist.params import load_node_params
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
+from zcbf_assist.sim.graph import GraphLogic, GraphOutputs
 from zcbf_assist.sim.output import write_json
 
 FloatArray = NDArray[np.float64]
@@ -88,12 +89,26 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None) -> dict[st
     """Simulate the scenario through the node logic; return the recorded signals."""
     config = config or LoopConfig.from_config(scenario)
     camera = camera_for(scenario, config.depth)
+    width, height = scenario.camera.width, scenario.camera.height
+    truth, sensing, commands = Record(), Record(), Record()
+    last_range: list[float] = [math.nan]
+
+    def on_range(_stamp: float, reading: RangeReading) -> None:
+        last_range[0] = reading.value
+
+    def on_estimate(stamp: float, estimate: Estimate) -> None:
+        sensing.add(t=stamp, range=last_range[0], z1=estimate.position, z2=estimate.velocity,
+                    converged=estimate.converged)
+
+    def on_command(now: float, cmd: AssistCommand) -> None:
+        commands.add(t=now, total=cmd.total, u_h=cmd.u_h, u=cmd.u, h=cmd.h,
+                     intervening=cmd.intervening, failsafe=cmd.failsafe)
+
+    graph = GraphLogic(config.depth, config.observer, config.assist,
+                       GraphOutputs(on_range=on_range, on_estimate=on_estimate,
+                                    on_command=on_command))
     fx, fy, cx, cy = camera.params.intrinsics
-    depth_logic = DepthProcessor(config.depth)
-    depth_logic.set_intrinsics(Intrinsics(fx, fy, cx, cy, scenario.camera.width,
-                                          scenario.camera.height))
-    observer = ObserverLogic(config.observer)
-    assist = AssistLogic(config.assist)
+    graph.camera_info([fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0], width, height)
     chair = WhillSimLogic(config.whill)
     dropout = np.random.default_rng(scenario.camera.seed + 1)
     events: list[tuple[float, int, str]] = []
@@ -103,9 +118,7 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None) -> dict[st
     for kind, period in periods.items():
         for k in range(int(math.floor(scenario.duration / period)) + 1):
             heapq.heappush(events, (k * period, order[kind], kind))
-    truth, sensing, commands = Record(), Record(), Record()
     last_time = 0.0
-    width, height = scenario.camera.width, scenario.camera.height
     while events:
         now, _, kind = heapq.heappop(events)
         if now > scenario.duration:
@@ -119,25 +132,14 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None) -> dict[st
             if dropout.random() < scenario.camera.dropout:
                 continue
             frame = camera.render(x_o - chair.position)
-            depth = decode_depth('16UC1', width, height, 2 * width, 0, frame.tobytes())
-            reading = depth_logic.process(depth, now)
-            assist.on_range(now, reading.value)
-            estimate = observer.on_range(now, reading.value)
-            if estimate is not None:
-                assist.on_estimate(now, estimate.velocity, estimate.converged)
-            sensing.add(t=now, range=reading.value,
-                        z1=estimate.position if estimate else math.nan,
-                        z2=estimate.velocity if estimate else math.nan,
-                        converged=estimate.converged if estimate else 0.0)
+            graph.depth_image(now, '16UC1', width, height, 2 * width, 0, frame.tobytes())
         elif kind == 'joy':
-            assist.on_joy(now, [0.0, float(scenario.joystick(now)) / 100.0], [])
+            graph.joy(now, [0.0, float(scenario.joystick(now)) / 100.0], [])
         elif kind == 'odom':
-            observer.on_odom(now, chair.position, chair.velocity)
+            graph.odom(now, chair.position, chair.velocity)
         else:
-            cmd = assist.step(now)
+            cmd = graph.tick(now)
             chair.on_joy(now, [cmd.turn, cmd.total / 100.0])
-            commands.add(t=now, total=cmd.total, u_h=cmd.u_h, u=cmd.u, h=cmd.h,
-                         intervening=cmd.intervening, failsafe=cmd.failsafe)
     result = {f'truth_{k}': v for k, v in truth.arrays().items()}
     result.update({f'sensing_{k}': v for k, v in sensing.arrays().items()})
     result.update({f'cmd_{k}': v for k, v in commands.arrays().items()})

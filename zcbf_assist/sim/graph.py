@@ -1,0 +1,102 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The node graph's logic in one process: depth -> observer -> assist, fed in time order.
+
+The offline closed loop (simulated camera and chair) and the offline bag replay both drive this
+class with the content of the messages the live nodes receive; it calls the same core classes
+the nodes call (DepthProcessor, ObserverLogic, AssistLogic).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from zcbf_assist.core.depth import (
+    DepthFormatError,
+    DepthParams,
+    DepthProcessor,
+    Intrinsics,
+    RangeReading,
+    decode_depth,
+)
+from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.logic import (
+    AssistCommand,
+    AssistLogic,
+    AssistParams,
+    Estimate,
+    ObserverLogic,
+    ObserverParams,
+)
+
+
+@dataclass(frozen=True)
+class GraphOutputs:
+    """Callbacks for what the nodes publish (all optional)."""
+
+    on_range: Callable[[float, RangeReading], None] | None = None
+    on_estimate: Callable[[float, Estimate], None] | None = None
+    on_command: Callable[[float, AssistCommand], None] | None = None
+    on_rejected_image: Callable[[float, str], None] | None = None
+
+
+class GraphLogic:
+    """depth_node + observer_node + assist_node logic with instantaneous message passing."""
+
+    def __init__(self, depth: DepthParams, observer: ObserverParams, assist: AssistParams,
+                 outputs: GraphOutputs | None = None) -> None:
+        """Create the three nodes' logic."""
+        self.depth = DepthProcessor(depth)
+        self.observer = ObserverLogic(observer)
+        self.assist = AssistLogic(assist)
+        self.outputs = outputs or GraphOutputs()
+
+    def camera_info(self, k: Sequence[float], width: int, height: int) -> bool:
+        """Take a CameraInfo K matrix [px]; return False (window fallback) if unusable."""
+        try:
+            self.depth.set_intrinsics(Intrinsics(float(k[0]), float(k[4]), float(k[2]),
+                                                 float(k[5]), int(width), int(height)))
+        except (ParameterError, IndexError):
+            self.depth.set_intrinsics(None)
+            return False
+        return True
+
+    def depth_image(self, stamp: float, encoding: str, width: int, height: int, step: int,
+                    is_bigendian: int, data: bytes | memoryview) -> RangeReading | None:
+        """Take a depth Image stamped at capture time; return the range (None: rejected)."""
+        try:
+            depth = decode_depth(encoding, width, height, step, is_bigendian, data)
+        except DepthFormatError as error:
+            if self.outputs.on_rejected_image:
+                self.outputs.on_rejected_image(stamp, str(error))
+            return None
+        reading = self.depth.process(depth, stamp)
+        if self.outputs.on_range:
+            self.outputs.on_range(stamp, reading)
+        self.range(stamp, stamp, reading.value)
+        return reading
+
+    def range(self, now: float, stamp: float, value: float) -> None:
+        """Deliver a range [m] to the observer and the assist (as obstacle_range)."""
+        self.assist.on_range(now, value)
+        estimate = self.observer.on_range(stamp, value)
+        if estimate is not None:
+            if self.outputs.on_estimate:
+                self.outputs.on_estimate(stamp, estimate)
+            self.assist.on_estimate(now, estimate.velocity, estimate.converged)
+
+    def joy(self, now: float, axes: Sequence[float], buttons: Sequence[int]) -> None:
+        """Deliver a sensor_msgs/Joy to the assist."""
+        self.assist.on_joy(now, list(axes), list(buttons))
+
+    def odom(self, stamp: float, position: float, velocity: float) -> None:
+        """Deliver /whill/odom to the observer."""
+        self.observer.on_odom(stamp, position, velocity)
+
+    def tick(self, now: float) -> AssistCommand:
+        """Run one assist timer step and return its command."""
+        command = self.assist.step(now)
+        if self.outputs.on_command:
+            self.outputs.on_command(now, command)
+        return command
