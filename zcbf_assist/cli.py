@@ -40,8 +40,22 @@ def _sim(args: argparse.Namespace) -> int:
         return 2
     out = Path(args.out)
     if args.mode == 'offline':
-        record = closed_loop.run_offline(scenario, config)
+        if args.record:
+            from zcbf_assist.bags import BagWriter
+            from zcbf_assist.replay import CONFIG_KEY, config_json
+            from zcbf_assist.sim.graph import GraphRecorder
+            with BagWriter(out / 'bag') as writer:
+                writer.writer.set_custom_data(
+                    CONFIG_KEY, config_json(config.depth, config.observer, config.assist))
+                record = closed_loop.run_offline(scenario, config,
+                                                 GraphRecorder(writer, config.depth))
+        else:
+            record = closed_loop.run_offline(scenario, config)
     else:
+        if args.record:
+            print('zcbf-assist sim: --record is implemented for --mode offline only',
+                  file=sys.stderr)
+            return 2
         from zcbf_assist.sim.ros_mode import run_ros
         try:
             record = run_ros(scenario, args.scenario, out)
@@ -59,6 +73,32 @@ def _sim(args: argparse.Namespace) -> int:
     return 0
 
 
+def _replay(args: argparse.Namespace) -> int:
+    from zcbf_assist.core.errors import ZcbfError
+    from zcbf_assist.replay import replay_offline
+
+    remaps = {}
+    for item in args.remap:
+        source, sep, target = item.partition(':=')
+        if not sep or not source or not target:
+            print(f'zcbf-assist replay: --remap {item!r}: expected FROM:=TO', file=sys.stderr)
+            return 2
+        remaps[source] = target
+    try:
+        summary = replay_offline(Path(args.bag), Path(args.out), remaps)
+    except ZcbfError as error:
+        print(f'zcbf-assist replay: {error}', file=sys.stderr)
+        return 2
+    for topic, count in summary['outputs'].items():
+        deviation = summary['deviation'].get(topic)
+        check = (f"max |dev| {deviation['max_abs']:.3g} <= {deviation['tolerance']:g}: "
+                 f"{'pass' if deviation['pass'] else 'FAIL'}") if deviation else 'no reference'
+        print(f'{topic:<32} {count:>7}  {check}')
+    print(f"x real time: {summary['x_realtime']:.1f}; ok: {summary['ok']}; "
+          f"summary: {(Path(args.out) / 'summary.json').resolve()}")
+    return 0 if summary['ok'] else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of `zcbf-assist`."""
     parser = argparse.ArgumentParser(prog='zcbf-assist', description=__doc__)
@@ -74,7 +114,16 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument('--mode', choices=('ros', 'offline'), default='ros',
                      help='ros: every node in its own process over DDS (default); offline: '
                      'the same node logic in one process, deterministic')
+    sim.add_argument('--record', action='store_true',
+                     help='also write every topic into DIR/bag (rosbag2, MCAP; offline mode)')
     sim.set_defaults(func=_sim)
+    rep_bag = sub.add_parser('replay', help='replay a bag through the node logic')
+    rep_bag.add_argument('bag', help='rosbag2 folder (metadata.yaml + .mcap)')
+    rep_bag.add_argument('--out', required=True, help='output folder')
+    rep_bag.add_argument('--mode', choices=('offline',), default='offline')
+    rep_bag.add_argument('--remap', action='append', default=[], metavar='FROM:=TO',
+                         help="take the bag's topic FROM as TO (repeatable)")
+    rep_bag.set_defaults(func=_replay)
     return parser
 
 

@@ -207,6 +207,11 @@ class AssistParams:
             QuadraticClassK(self.eta1, self.eta2), ReciprocalBeta(self.gamma), self.input_limit)
 
 
+#: Labels of the assist/state vector (std_msgs/Float64MultiArray), see AssistCommand.vector().
+STATE_LABELS = ('total_pct', 'u_h_pct', 'u_pct', 'h', 'I', 'J', 'intervening', 'failsafe',
+                'level')
+
+
 @dataclass(frozen=True)
 class AssistCommand:
     """One assist output: the total input [%], turn command [-1, 1] and the internals."""
@@ -222,6 +227,12 @@ class AssistCommand:
     failsafe: bool
     level: Level
     reason: str
+
+    def vector(self) -> list[float]:
+        """Return the internals in STATE_LABELS order (units: %, %, %, m, m/s, m/s, -)."""
+        return [float(self.total), float(self.u_h), float(self.u), float(self.h),
+                float(self.I), float(self.J), float(self.intervening), float(self.failsafe),
+                float(int(self.level))]
 
 
 @dataclass

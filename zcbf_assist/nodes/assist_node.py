@@ -15,13 +15,11 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Joy, Range
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
-from zcbf_assist.core.logic import AssistLogic, AssistParams
+from zcbf_assist.core.logic import STATE_LABELS, AssistLogic, AssistParams
 from zcbf_assist.nodes.common import Diagnostics, ValidatedParameters, spin_node
 
 JOY_OUT = '/whill/controller/joy'
 TWIST_OUT = '/whill/controller/cmd_vel'
-STATE_LABELS = ('total_pct', 'u_h_pct', 'u_pct', 'h', 'I', 'J', 'intervening', 'failsafe',
-                'level')
 
 
 class AssistNode(Node):
@@ -99,9 +97,7 @@ class AssistNode(Node):
         state = Float64MultiArray()
         state.layout.dim = [MultiArrayDimension(label=','.join(STATE_LABELS),
                                                 size=len(STATE_LABELS), stride=1)]
-        state.data = [float(cmd.total), float(cmd.u_h), float(cmd.u), float(cmd.h),
-                      float(cmd.I), float(cmd.J), float(cmd.intervening),
-                      float(cmd.failsafe), float(int(cmd.level))]
+        state.data = cmd.vector()
         self.state_pub.publish(state)
         if int(cmd.level) != self._last_level or now - self._last_diag >= 1.0:
             self.diagnostics.publish(int(cmd.level), cmd.reason, {

@@ -31,7 +31,7 @@ from zcbf_assist.core.scenario import Scenario
 from zcbf_assist.core.wheelchair import WheelchairBarrier
 from zcbf_assist.params import load_node_params
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
-from zcbf_assist.sim.graph import GraphLogic, GraphOutputs
+from zcbf_assist.sim.graph import GraphLogic, GraphOutputs, GraphRecorder, from_ns, to_ns
 from zcbf_assist.sim.output import write_json
 
 FloatArray = NDArray[np.float64]
@@ -85,30 +85,42 @@ class Record:
         return {k: np.asarray(v, dtype=float) for k, v in self.data.items()}
 
 
-def run_offline(scenario: Scenario, config: LoopConfig | None = None) -> dict[str, FloatArray]:
-    """Simulate the scenario through the node logic; return the recorded signals."""
+def run_offline(scenario: Scenario, config: LoopConfig | None = None,
+                recorder: GraphRecorder | None = None) -> dict[str, FloatArray]:
+    """Simulate the scenario through the node logic; return the recorded signals.
+
+    With a recorder, every input and output message is also written to its bag.
+    """
     config = config or LoopConfig.from_config(scenario)
     camera = camera_for(scenario, config.depth)
     width, height = scenario.camera.width, scenario.camera.height
     truth, sensing, commands = Record(), Record(), Record()
     last_range: list[float] = [math.nan]
 
-    def on_range(_stamp: float, reading: RangeReading) -> None:
+    def on_range(stamp: float, reading: RangeReading) -> None:
         last_range[0] = reading.value
+        if recorder:
+            recorder.range(stamp, reading)
 
     def on_estimate(stamp: float, estimate: Estimate) -> None:
         sensing.add(t=stamp, range=last_range[0], z1=estimate.position, z2=estimate.velocity,
                     converged=estimate.converged)
+        if recorder:
+            recorder.estimate(stamp, estimate)
 
     def on_command(now: float, cmd: AssistCommand) -> None:
         commands.add(t=now, total=cmd.total, u_h=cmd.u_h, u=cmd.u, h=cmd.h,
                      intervening=cmd.intervening, failsafe=cmd.failsafe)
+        if recorder:
+            recorder.command(now, cmd)
 
     graph = GraphLogic(config.depth, config.observer, config.assist,
                        GraphOutputs(on_range=on_range, on_estimate=on_estimate,
                                     on_command=on_command))
     fx, fy, cx, cy = camera.params.intrinsics
     graph.camera_info([fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0], width, height)
+    if recorder:
+        recorder.camera_info(0.0, width, height, fx, fy, cx, cy)
     chair = WhillSimLogic(config.whill)
     dropout = np.random.default_rng(scenario.camera.seed + 1)
     events: list[tuple[float, int, str]] = []
@@ -117,7 +129,8 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None) -> dict[st
     order = {'camera': 0, 'joy': 1, 'odom': 2, 'assist': 3}
     for kind, period in periods.items():
         for k in range(int(math.floor(scenario.duration / period)) + 1):
-            heapq.heappush(events, (k * period, order[kind], kind))
+            # times on the nanosecond grid, so that a recorded bag replays bit-identically
+            heapq.heappush(events, (from_ns(to_ns(k * period)), order[kind], kind))
     last_time = 0.0
     while events:
         now, _, kind = heapq.heappop(events)
@@ -129,13 +142,23 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None) -> dict[st
             last_time = now
             truth.add(t=now, x=chair.position, x_o=x_o, v=chair.velocity)
         if kind == 'camera':
+            if recorder:
+                recorder.truth(now, x_o)
             if dropout.random() < scenario.camera.dropout:
                 continue
             frame = camera.render(x_o - chair.position)
+            if recorder:
+                recorder.image(now, frame)
             graph.depth_image(now, '16UC1', width, height, 2 * width, 0, frame.tobytes())
         elif kind == 'joy':
-            graph.joy(now, [0.0, float(scenario.joystick(now)) / 100.0], [])
+            # sensor_msgs/Joy axes are float32, as a live joystick delivers them
+            axes = [0.0, float(np.float32(float(scenario.joystick(now)) / 100.0))]
+            if recorder:
+                recorder.joy(now, axes)
+            graph.joy(now, axes, [])
         elif kind == 'odom':
+            if recorder:
+                recorder.odom(now, chair.position, chair.velocity)
             graph.odom(now, chair.position, chair.velocity)
         else:
             cmd = graph.tick(now)

@@ -1,0 +1,110 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Recording rosbag2 MCAP bags and replaying them through the node logic (offline)."""
+
+from pathlib import Path
+
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+import pytest
+from rosbags.highlevel import AnyReader
+import yaml
+
+from zcbf_assist import replay as replay_module
+from zcbf_assist.bags import BagError, TOPICS
+from zcbf_assist.cli import main
+from zcbf_assist.core.logic import AssistParams
+from zcbf_assist.replay import replay_offline
+
+D435_BAG = Path(__file__).parent / 'data' / 'd435_depth_ros2'
+SCENARIO = """
+name: short-approach
+duration: 3.0
+obstacle:
+  - {from: 0.0, x: "1.2 - 0.2*t"}
+joystick:
+  - {from: 0.0, u: "40"}
+observer: {z0: [1.2, 0.0]}
+camera: {rate_hz: 30, width: 424, height: 240, noise: true, seed: 9}
+"""
+
+
+@pytest.fixture(scope='module')
+def recorded(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp('rec')
+    scenario = root / 'short.yaml'
+    scenario.write_text(SCENARIO)
+    assert main(['sim', '--scenario', str(scenario), '--mode', 'offline', '--record',
+                 '--out', str(root / 'sim')]) == 0
+    return root / 'sim' / 'bag'
+
+
+def test_recorded_bag_reads_with_rosbags_and_mcap(recorded: Path) -> None:
+    meta = yaml.safe_load((recorded / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert meta['storage_identifier'] == 'mcap' and meta['version'] == 9
+    topics = {t['topic_metadata']['name']: t for t in meta['topics_with_message_count']}
+    assert {spec.name for spec in TOPICS.values()} <= set(topics)
+    for entry in topics.values():
+        assert entry['topic_metadata']['type_description_hash'].startswith('RIHS01_')
+        assert entry['topic_metadata']['offered_qos_profiles']
+    with AnyReader([recorded]) as reader:
+        counts: dict[str, int] = {}
+        for connection, _t, raw in reader.messages():
+            reader.deserialize(raw, connection.msgtype)
+            counts[connection.topic] = counts.get(connection.topic, 0) + 1
+    assert counts['/camera/camera/depth/image_rect_raw'] == 91      # 30 Hz over 3 s
+    assert counts['/whill/controller/joy'] == 301                    # 100 Hz over 3 s
+    mcap_file = next(recorded.glob('*.mcap'))
+    with open(mcap_file, 'rb') as stream:
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        assert {c.compression for c in summary.chunk_indexes} == {'zstd'}
+        assert {s.encoding for s in summary.schemas.values()} == {'ros2msg'}
+        decoded = sum(1 for _ in reader.iter_decoded_messages())
+    assert decoded == sum(counts.values())
+
+
+def test_offline_replay_reproduces_the_recording_bit_for_bit(recorded: Path,
+                                                              tmp_path: Path) -> None:
+    first = replay_offline(recorded, tmp_path / 'a')
+    second = replay_offline(recorded, tmp_path / 'b')
+    assert first['ok'] and second['ok']
+    for topic, check in first['deviation'].items():
+        assert check['max_abs'] == 0.0, topic
+    assert set(first['deviation']) == {spec.name for spec in TOPICS.values() if spec.output}
+    a = next((tmp_path / 'a' / 'replay').glob('*.mcap')).read_bytes()
+    b = next((tmp_path / 'b' / 'replay').glob('*.mcap')).read_bytes()
+    assert a == b
+    assert first['inputs']['/joy'] == 151 and first['x_realtime'] > 1.0
+
+
+def test_replay_detects_a_changed_filter(recorded: Path, tmp_path: Path, monkeypatch) -> None:
+    """A regression in the assist (here: eta1 changed) fails the replay."""
+    depth, observer, assist = replay_module._bag_config(recorded)
+    changed = AssistParams(**{**assist.__dict__, 'eta1': 2.0})
+    monkeypatch.setattr(replay_module, '_bag_config', lambda _bag: (depth, observer, changed))
+    summary = replay_offline(recorded, tmp_path / 'changed')
+    assert not summary['ok']
+    assert not summary['deviation']['/whill/controller/joy']['pass']
+
+
+def test_real_d435_bag_replays_with_remaps(tmp_path: Path) -> None:
+    remaps = {'/device_0/sensor_0/Depth_0/image/data': '/camera/camera/depth/image_rect_raw',
+              '/device_0/sensor_0/Depth_0/info/camera_info':
+                  '/camera/camera/depth/camera_info'}
+    summary = replay_offline(D435_BAG, tmp_path, remaps)
+    assert summary['outputs']['/zcbf/obstacle_range'] == 2
+    with AnyReader([tmp_path / 'replay']) as reader:
+        ranges = [reader.deserialize(raw, c.msgtype).range
+                  for c, _t, raw in reader.messages()
+                  if c.topic == '/zcbf/obstacle_range']
+    assert all(0.3 <= r <= 0.8 for r in ranges)     # the nearest object in the corridor
+
+
+def test_bad_bags_get_clear_errors(tmp_path: Path) -> None:
+    with pytest.raises(BagError, match='no such bag'):
+        replay_offline(tmp_path / 'missing', tmp_path / 'out')
+    with pytest.raises(BagError, match='--remap'):
+        replay_offline(D435_BAG, tmp_path / 'out2')
+    assert main(['replay', str(D435_BAG), '--out', str(tmp_path / 'o3'),
+                 '--remap', 'nonsense']) == 2

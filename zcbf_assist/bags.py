@@ -1,0 +1,209 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""rosbag2 MCAP bags of the node graph: topics, message builders and a writer.
+
+Bags are rosbag2 folders (metadata.yaml + .mcap, version 9) written through rosbags with
+zstd-compressed MCAP chunks, the ros2msg definitions and RIHS01 type hashes of Jazzy, and the
+offered QoS of each topic. Times are nanoseconds.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rosbags.interfaces import (
+    Qos,
+    QosDurability,
+    QosHistory,
+    QosLiveliness,
+    QosReliability,
+    QosTime,
+)
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
+from rosbags.typesys import Stores, get_typestore
+
+from zcbf_assist.core.errors import ZcbfError
+from zcbf_assist.core.logic import STATE_LABELS
+
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+_T = TYPESTORE.types
+
+
+class BagError(ZcbfError):
+    """A bag cannot be written or read; the message says which file and why."""
+
+
+@dataclass(frozen=True)
+class Topic:
+    """A role in the graph: default topic name, message type, QoS and direction."""
+
+    name: str
+    msgtype: str
+    sensor_qos: bool
+    output: bool
+
+
+#: Roles -> topics as the bring-up names them (zcbf_assist/sim/ros_mode.py).
+TOPICS: dict[str, Topic] = {
+    'depth': Topic('/camera/camera/depth/image_rect_raw', 'sensor_msgs/msg/Image', True, False),
+    'camera_info': Topic('/camera/camera/depth/camera_info', 'sensor_msgs/msg/CameraInfo', True,
+                         False),
+    'joy': Topic('/joy', 'sensor_msgs/msg/Joy', False, False),
+    'odom': Topic('/whill/odom', 'nav_msgs/msg/Odometry', False, False),
+    'truth': Topic('/sim/obstacle', 'geometry_msgs/msg/PointStamped', False, False),
+    'range': Topic('/zcbf/obstacle_range', 'sensor_msgs/msg/Range', False, True),
+    'estimate': Topic('/zcbf/obstacle_estimate', 'nav_msgs/msg/Odometry', False, True),
+    'command_joy': Topic('/whill/controller/joy', 'sensor_msgs/msg/Joy', False, True),
+    'command_twist': Topic('/whill/controller/cmd_vel', 'geometry_msgs/msg/Twist', False, True),
+    'state': Topic('/zcbf/assist/state', 'std_msgs/msg/Float64MultiArray', False, True),
+}
+
+
+def qos(sensor: bool) -> Qos:
+    """Return the offered QoS: sensor data (best effort, depth 5) or reliable depth 10."""
+    zero = QosTime(0, 0)
+    return Qos(QosHistory.KEEP_LAST, 5 if sensor else 10,
+               QosReliability.BEST_EFFORT if sensor else QosReliability.RELIABLE,
+               QosDurability.VOLATILE, zero, zero, QosLiveliness.AUTOMATIC, zero, False)
+
+
+def _time(t_ns: int) -> Any:
+    return _T['builtin_interfaces/msg/Time'](sec=t_ns // 1_000_000_000,
+                                             nanosec=t_ns % 1_000_000_000)
+
+
+def _header(t_ns: int, frame_id: str) -> Any:
+    return _T['std_msgs/msg/Header'](stamp=_time(t_ns), frame_id=frame_id)
+
+
+def stamp_ns(header: Any) -> int:
+    """Return a message header's stamp in nanoseconds."""
+    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+
+
+def image(t_ns: int, frame: np.ndarray) -> Any:
+    """Return a 16UC1 sensor_msgs/Image of a depth frame [mm]."""
+    height, width = frame.shape
+    return _T['sensor_msgs/msg/Image'](
+        header=_header(t_ns, 'camera_depth_optical_frame'), height=height, width=width,
+        encoding='16UC1', is_bigendian=0, step=2 * width,
+        data=np.frombuffer(frame.astype('<u2').tobytes(), dtype=np.uint8))
+
+
+def camera_info(t_ns: int, width: int, height: int, fx: float, fy: float, cx: float,
+                cy: float) -> Any:
+    """Return a plumb-bob sensor_msgs/CameraInfo with K = [fx 0 cx; 0 fy cy; 0 0 1] [px]."""
+    roi = _T['sensor_msgs/msg/RegionOfInterest'](x_offset=0, y_offset=0, height=0, width=0,
+                                                 do_rectify=False)
+    return _T['sensor_msgs/msg/CameraInfo'](
+        header=_header(t_ns, 'camera_depth_optical_frame'), height=height, width=width,
+        distortion_model='plumb_bob', d=np.zeros(5),
+        k=np.array([fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0]),
+        r=np.array([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]),
+        p=np.array([fx, 0.0, cx, 0.0, 0.0, fy, cy, 0.0, 0.0, 0.0, 1.0, 0.0]),
+        binning_x=0, binning_y=0, roi=roi)
+
+
+def joy(t_ns: int, axes: Sequence[float], frame_id: str = '') -> Any:
+    """Return a sensor_msgs/Joy."""
+    return _T['sensor_msgs/msg/Joy'](header=_header(t_ns, frame_id),
+                                     axes=np.asarray(axes, dtype=np.float32),
+                                     buttons=np.zeros(0, dtype=np.int32))
+
+
+def odometry(t_ns: int, position: float, velocity: float, child: str = 'base_link',
+             converged: bool | None = None) -> Any:
+    """Return nav_msgs/Odometry along x (twist.covariance[0] = -1: not converged)."""
+    point = _T['geometry_msgs/msg/Point'](x=float(position), y=0.0, z=0.0)
+    quaternion = _T['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0)
+    pose = _T['geometry_msgs/msg/PoseWithCovariance'](
+        pose=_T['geometry_msgs/msg/Pose'](position=point, orientation=quaternion),
+        covariance=np.zeros(36))
+    twist_cov = np.zeros(36)
+    if converged is False:
+        twist_cov[0] = -1.0
+    twist = _T['geometry_msgs/msg/TwistWithCovariance'](
+        twist=twist_msg(float(velocity), 0.0), covariance=twist_cov)
+    return _T['nav_msgs/msg/Odometry'](header=_header(t_ns, 'odom'), child_frame_id=child,
+                                       pose=pose, twist=twist)
+
+
+def twist_msg(linear_x: float, angular_z: float) -> Any:
+    """Return a geometry_msgs/Twist."""
+    vector = _T['geometry_msgs/msg/Vector3']
+    return _T['geometry_msgs/msg/Twist'](linear=vector(x=float(linear_x), y=0.0, z=0.0),
+                                         angular=vector(x=0.0, y=0.0, z=float(angular_z)))
+
+
+def range_msg(t_ns: int, value: float, min_range: float, max_range: float) -> Any:
+    """Return a sensor_msgs/Range (REP 117 values) in camera_depth_frame."""
+    cls = _T['sensor_msgs/msg/Range']
+    return cls(header=_header(t_ns, 'camera_depth_frame'), radiation_type=cls.INFRARED,
+               field_of_view=math.radians(87.0), min_range=float(min_range),
+               max_range=float(max_range), range=float(value), variance=0.0)
+
+
+def state(values: Sequence[float]) -> Any:
+    """Return the assist internals as std_msgs/Float64MultiArray labelled STATE_LABELS."""
+    dim = _T['std_msgs/msg/MultiArrayDimension'](label=','.join(STATE_LABELS),
+                                                 size=len(STATE_LABELS), stride=1)
+    layout = _T['std_msgs/msg/MultiArrayLayout'](dim=[dim], data_offset=0)
+    return _T['std_msgs/msg/Float64MultiArray'](layout=layout,
+                                                data=np.asarray(values, dtype=np.float64))
+
+
+def point(t_ns: int, x: float, z: float) -> Any:
+    """Return a geometry_msgs/PointStamped (ground truth: x = x_o [m], z = scenario time)."""
+    return _T['geometry_msgs/msg/PointStamped'](
+        header=_header(t_ns, 'odom'), point=_T['geometry_msgs/msg/Point'](x=x, y=0.0, z=z))
+
+
+class BagWriter:
+    """Write messages by role or topic into a new rosbag2 MCAP bag (a context manager)."""
+
+    def __init__(self, path: Path) -> None:
+        """Prepare; the bag folder must not exist."""
+        self.path = Path(path)
+        if self.path.exists():
+            raise BagError(f'{self.path}: already exists (rosbag2 never overwrites)')
+        self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self.writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        self.connections: dict[str, Any] = {}
+        self.counts: dict[str, int] = {}
+
+    def __enter__(self) -> BagWriter:
+        """Open the bag."""
+        self.writer.open()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        """Close the bag (its metadata.yaml and MCAP summary are written here)."""
+        self.writer.close()
+
+    def connection(self, topic: str, msgtype: str, sensor_qos: bool = False) -> Any:
+        """Return the connection of topic, adding it on first use."""
+        if topic not in self.connections:
+            self.connections[topic] = self.writer.add_connection(
+                topic, msgtype, typestore=TYPESTORE, offered_qos_profiles=[qos(sensor_qos)])
+        return self.connections[topic]
+
+    def write(self, role: str, t_ns: int, message: Any, topic: str | None = None) -> None:
+        """Serialize and write a message of a role (TOPICS) at log time t_ns."""
+        spec = TOPICS[role]
+        name = topic or spec.name
+        connection = self.connection(name, spec.msgtype, spec.sensor_qos)
+        self.writer.write(connection, int(t_ns),
+                          TYPESTORE.serialize_cdr(message, spec.msgtype))
+        self.counts[name] = self.counts.get(name, 0) + 1
+
+    def write_raw(self, topic: str, msgtype: str, t_ns: int, data: bytes,
+                  sensor_qos: bool = False) -> None:
+        """Write an already serialized (CDR) message."""
+        self.writer.write(self.connection(topic, msgtype, sensor_qos), int(t_ns), data)
+        self.counts[topic] = self.counts.get(topic, 0) + 1

@@ -1,0 +1,189 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Replay a rosbag2 bag through the node logic (offline mode) and check it against the bag.
+
+Inputs (depth images, camera_info, joystick, odometry) are fed in log-time order into the same
+logic the nodes run (GraphLogic); the assist timer ticks at the times of the bag's recorded
+commands, or at its rate when the bag has none. Every output goes into a new bag, and where the
+bag holds recorded outputs the largest deviation per topic is checked against a tolerance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+import json
+import math
+from pathlib import Path
+import time
+from typing import Any
+
+import numpy as np
+from rosbags.highlevel import AnyReader
+import yaml
+
+from zcbf_assist.bags import TOPICS, TYPESTORE, BagError, BagWriter, stamp_ns
+from zcbf_assist.core.depth import DepthParams
+from zcbf_assist.core.logic import AssistParams, ObserverParams
+from zcbf_assist.params import load_node_params
+from zcbf_assist.sim.graph import GraphLogic, GraphOutputs, GraphRecorder, from_ns
+from zcbf_assist.sim.output import write_json
+
+CONFIG_KEY = 'zcbf_assist.config'
+#: Largest accepted |replayed - recorded| per output topic in offline mode (same logic, same
+#: inputs, same order: the outputs are expected to be bit-identical).
+OFFLINE_TOLERANCE = 1e-9
+ORDER = {'depth': 0, 'camera_info': 0, 'joy': 1, 'odom': 2, 'tick': 3}
+
+
+def config_json(depth: DepthParams, observer: ObserverParams, assist: AssistParams) -> str:
+    """Return the node parameters of a recording as JSON (stored in the bag's custom_data)."""
+    return json.dumps({'depth': asdict(depth), 'observer': asdict(observer),
+                       'assist': asdict(assist)})
+
+
+def _bag_config(bag: Path) -> tuple[DepthParams, ObserverParams, AssistParams]:
+    """Return the parameters stored in the bag, else config/*.yaml."""
+    meta = yaml.safe_load((bag / 'metadata.yaml').read_text()) if bag.is_dir() else None
+    custom = ((meta or {}).get('rosbag2_bagfile_information', {}).get('custom_data') or {})
+    if CONFIG_KEY in custom:
+        data = json.loads(custom[CONFIG_KEY])
+        observer = dict(data['observer'])
+        if observer.get('initial_state') is not None:
+            observer['initial_state'] = tuple(observer['initial_state'])
+        return (DepthParams(**data['depth']), ObserverParams(**observer),
+                AssistParams(**data['assist']))
+    return (load_node_params('depth_node'), load_node_params('observer_node'),
+            load_node_params('assist_node'))
+
+
+def _values(role: str, msg: Any) -> list[float]:
+    """Return the compared values of an output message."""
+    if role == 'range':
+        return [float(msg.range)]
+    if role == 'estimate':
+        return [float(msg.pose.pose.position.x), float(msg.twist.twist.linear.x),
+                float(msg.twist.covariance[0])]
+    if role == 'command_joy':
+        return [float(a) for a in msg.axes]
+    if role == 'command_twist':
+        return [float(msg.linear.x), float(msg.angular.z)]
+    return [float(v) for v in msg.data]
+
+
+def _deviation(a: list[list[float]], b: list[list[float]]) -> float:
+    """Return max |a - b| over aligned messages; equal non-finite values deviate by 0."""
+    if len(a) != len(b):
+        return math.inf
+    worst = 0.0
+    for row_a, row_b in zip(a, b):
+        if len(row_a) != len(row_b):
+            return math.inf
+        for x, y in zip(row_a, row_b):
+            if x == y or (math.isnan(x) and math.isnan(y)):
+                continue
+            worst = max(worst, abs(x - y))
+    return worst
+
+
+def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None
+                   ) -> dict[str, Any]:
+    """Replay bag through the node logic; write out_dir/replay (bag) and summary.json."""
+    bag = Path(bag)
+    if not bag.exists():
+        raise BagError(f'{bag}: no such bag')
+    remaps = remaps or {}
+    by_topic = {spec.name: role for role, spec in TOPICS.items()}
+    depth, observer, assist = _bag_config(bag)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    out_bag = out_dir / 'replay'
+    if out_bag.exists():
+        raise BagError(f'{out_bag}: already exists')
+    inputs: dict[str, int] = {}
+    recorded: dict[str, list[list[float]]] = {}
+    events: list[tuple[int, int, int, str, Any]] = []
+    tick_times: list[int] = []
+    start = time.perf_counter()
+    try:
+        reader_cm = AnyReader([bag], default_typestore=TYPESTORE)
+        reader = reader_cm.__enter__()
+    except Exception as error:  # rosbags raises several types for unreadable bags
+        raise BagError(f'{bag}: cannot read: {error}') from None
+    try:
+        seq = 0
+        for connection, t_ns, raw in reader.messages():
+            topic = remaps.get(connection.topic, connection.topic)
+            role = by_topic.get(topic)
+            if role is None:
+                continue
+            msg = reader.deserialize(raw, connection.msgtype)
+            if TOPICS[role].output:
+                recorded.setdefault(TOPICS[role].name, []).append(_values(role, msg))
+                if role == 'command_joy':
+                    tick_times.append(t_ns)
+                continue
+            if role == 'truth':
+                continue
+            inputs[connection.topic] = inputs.get(connection.topic, 0) + 1
+            events.append((t_ns, ORDER[role], seq, role, msg))
+            seq += 1
+    finally:
+        reader_cm.__exit__(None, None, None)
+    if not events:
+        raise BagError(f'{bag}: no input topics (depth, camera_info, joy, odom); use --remap '
+                       'FROM:=TO for other names')
+    if not tick_times:
+        first, last = events[0][0], events[-1][0]
+        period = int(round(1e9 / assist.rate))
+        tick_times = list(range(first, last + 1, period))
+    for k, t_ns in enumerate(tick_times):
+        events.append((t_ns, ORDER['tick'], k, 'tick', None))
+    events.sort(key=lambda e: (e[0], e[1], e[2]))
+    with BagWriter(out_bag) as writer:
+        writer.writer.set_custom_data(CONFIG_KEY, config_json(depth, observer, assist))
+        recorder = GraphRecorder(writer, depth)
+        graph = GraphLogic(depth, observer, assist, GraphOutputs(
+            on_range=recorder.range, on_estimate=recorder.estimate,
+            on_command=recorder.command))
+        for t_ns, _order, _seq, role, msg in events:
+            now = from_ns(t_ns)
+            if role == 'depth':
+                graph.depth_image(from_ns(stamp_ns(msg.header)), msg.encoding, int(msg.width),
+                                  int(msg.height), int(msg.step), int(msg.is_bigendian),
+                                  np.asarray(msg.data, dtype=np.uint8).tobytes())
+            elif role == 'camera_info':
+                graph.camera_info([float(v) for v in msg.k], int(msg.width), int(msg.height))
+            elif role == 'joy':
+                graph.joy(now, [float(a) for a in msg.axes], [int(b) for b in msg.buttons])
+            elif role == 'odom':
+                graph.odom(from_ns(stamp_ns(msg.header)), float(msg.pose.pose.position.x),
+                           float(msg.twist.twist.linear.x))
+            else:
+                graph.tick(now)
+        outputs = dict(writer.counts)
+    elapsed = time.perf_counter() - start
+    replayed = _read_outputs(out_bag)
+    deviations = {}
+    for topic, values in recorded.items():
+        worst = _deviation(replayed.get(topic, []), values)
+        deviations[topic] = {'max_abs': worst, 'tolerance': OFFLINE_TOLERANCE,
+                             'pass': bool(worst <= OFFLINE_TOLERANCE)}
+    span_s = (events[-1][0] - events[0][0]) * 1e-9
+    summary = {'bag': str(bag), 'mode': 'offline', 'inputs': inputs, 'outputs': outputs,
+               'deviation': deviations, 'bag_duration_s': span_s, 'replay_wall_s': elapsed,
+               'x_realtime': span_s / elapsed if elapsed > 0 else math.inf,
+               'ok': all(d['pass'] for d in deviations.values()) and bool(outputs)}
+    write_json(out_dir / 'summary.json', summary)
+    return summary
+
+
+def _read_outputs(bag: Path) -> dict[str, list[list[float]]]:
+    """Return the compared values of every output topic of a bag."""
+    by_topic = {spec.name: role for role, spec in TOPICS.items() if spec.output}
+    out: dict[str, list[list[float]]] = {}
+    with AnyReader([bag], default_typestore=TYPESTORE) as reader:
+        for connection, _t, raw in reader.messages():
+            role = by_topic.get(connection.topic)
+            if role:
+                msg = reader.deserialize(raw, connection.msgtype)
+                out.setdefault(connection.topic, []).append(_values(role, msg))
+    return out
