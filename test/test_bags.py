@@ -11,7 +11,7 @@ from rosbags.highlevel import AnyReader
 import yaml
 
 from zcbf_assist import replay as replay_module
-from zcbf_assist.bags import BagError, TOPICS
+from zcbf_assist.bags import TOPICS, BagError
 from zcbf_assist.cli import main
 from zcbf_assist.core.logic import AssistParams
 from zcbf_assist.replay import replay_offline

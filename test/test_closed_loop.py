@@ -47,7 +47,7 @@ def test_paper_43_matches_the_dissertation_reproduction() -> None:
     assert summary['violations'] == 0
     assert 0.4 < summary['min_clearance_m'] < 0.6      # reproduce sec4.3: 0.50 m (p = 1)
     assert record['cmd_u'].min() == pytest.approx(-45.0, abs=5.0)
-    assert record['cmd_total'].max() <= 15.0 + 1e-9
+    assert record['cmd_total'].max() <= record['cmd_u_h'].max() + 1e-12   # never adds forward
 
 
 def test_no_false_intervention_while_the_path_is_clear() -> None:
