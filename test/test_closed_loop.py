@@ -75,7 +75,7 @@ def test_time_to_resume_after_the_user_reverses() -> None:
     before = (t > 4.0) & (t < 6.0)
     assert np.any(record['cmd_u'][before] < 0.0)        # it was holding the chair back
     after = t >= 6.02                                   # one joystick period later
-    released = t[after & (record['cmd_u'] == 0.0) & (record['cmd_total'] == -30.0)]
+    released = t[after & (record['cmd_u'] == 0.0) & (np.abs(record['cmd_total'] + 30.0) < 1e-5)]
     assert released.size and released[0] - 6.0 <= 0.1
     assert np.all(record['cmd_u'][t > 6.5] == 0.0)
 
