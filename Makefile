@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: demo test lint reproduce clean
+.PHONY: demo test lint reproduce bags clean
 
 $(STAMP): requirements.txt setup.py package.xml
 	$(PYTHON) -m venv $(VENV)
@@ -19,6 +19,21 @@ demo: $(STAMP)
 
 reproduce: $(STAMP)
 	$(VENV)/bin/zcbf-assist reproduce --out $(OUT)/reproduce
+
+BAG_SCENARIOS := paper-4.3 stationary-stop fast-approach appear-from-out-of-range \
+	too-close-start joystick-reversing sensor-dropout
+
+bags: $(STAMP)
+	rm -rf bags/*/ $(OUT)/bags
+	for s in $(BAG_SCENARIOS); do \
+	  $(VENV)/bin/zcbf-assist sim --scenario $$s --mode offline --record \
+	    --camera-profile 424x240@30 --depth-noise off --out $(OUT)/bags/$$s > /dev/null && \
+	  mv $(OUT)/bags/$$s/bag bags/$$s || exit 1; \
+	done
+	$(VENV)/bin/zcbf-assist sim --scenario noisy-depth --mode offline --record \
+	  --camera-profile 424x240@6 --out $(OUT)/bags/noisy-depth > /dev/null
+	mv $(OUT)/bags/noisy-depth/bag bags/noisy-depth
+	du -sh bags/*/
 
 test: $(STAMP)
 	$(PY) -m pytest -q

@@ -108,3 +108,32 @@ def test_bad_bags_get_clear_errors(tmp_path: Path) -> None:
         replay_offline(D435_BAG, tmp_path / 'out2')
     assert main(['replay', str(D435_BAG), '--out', str(tmp_path / 'o3'),
                  '--remap', 'nonsense']) == 2
+
+
+SHIPPED = sorted(p for p in (Path(__file__).parents[1] / 'bags').iterdir() if p.is_dir())
+
+
+def test_bags_folder_holds_every_required_scenario_within_budget() -> None:
+    names = {p.name for p in SHIPPED}
+    assert {'paper-4.3', 'stationary-stop', 'fast-approach', 'appear-from-out-of-range',
+            'too-close-start', 'joystick-reversing', 'sensor-dropout', 'noisy-depth'} <= names
+    size = sum(f.stat().st_size for p in SHIPPED for f in p.iterdir())
+    assert size < 30 * 2**20
+
+
+@pytest.mark.parametrize('bag', SHIPPED, ids=[p.name for p in SHIPPED])
+def test_shipped_bag_replays_offline_and_keeps_its_safety_outcome(bag: Path,
+                                                                  tmp_path: Path) -> None:
+    from zcbf_assist.core.scenario import load_scenario
+    from zcbf_assist.replay import bag_clearance, bag_scenario
+
+    summary = replay_offline(bag, tmp_path)
+    assert summary['ok'], summary['deviation']
+    assert summary['inputs']['/camera/camera/depth/image_rect_raw'] > 0
+    scenario = load_scenario(bag_scenario(bag))
+    clearance, samples = bag_clearance(bag)
+    assert samples > 0
+    if scenario.expect.safe:
+        assert clearance > 0.0
+    else:
+        assert clearance < 0.0          # the infeasible scenario is recorded as such

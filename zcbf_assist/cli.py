@@ -27,6 +27,31 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0 if all(all(r.checks.values()) for r in results.values()) else 1
 
 
+def _camera_override(scenario, args: argparse.Namespace):
+    """Apply --camera-profile WxH@HZ and --depth-noise (offline mode) to the scenario."""
+    from dataclasses import replace
+
+    if args.camera_profile is None and args.depth_noise is None:
+        return scenario
+    if args.mode != 'offline':
+        raise ValueError('--camera-profile/--depth-noise: only with --mode offline')
+    camera = scenario.camera
+    if args.camera_profile is not None:
+        try:
+            size, rate = args.camera_profile.split('@')
+            width, height = (int(v) for v in size.lower().split('x'))
+            rate_hz = float(rate)
+        except ValueError:
+            raise ValueError(f'--camera-profile {args.camera_profile!r}: expected WxH@HZ, '
+                             'e.g. 424x240@30') from None
+        if not (16 <= width <= 1920 and 16 <= height <= 1080 and 1.0 <= rate_hz <= 300.0):
+            raise ValueError(f'--camera-profile {args.camera_profile!r}: out of range')
+        camera = replace(camera, width=width, height=height, rate_hz=rate_hz)
+    if args.depth_noise is not None:
+        camera = replace(camera, noise=args.depth_noise == 'on')
+    return replace(scenario, camera=camera)
+
+
 def _sim(args: argparse.Namespace) -> int:
     from zcbf_assist.core.errors import ZcbfError
     from zcbf_assist.core.scenario import load_scenario
@@ -35,7 +60,8 @@ def _sim(args: argparse.Namespace) -> int:
     try:
         scenario = load_scenario(args.scenario)
         config = closed_loop.LoopConfig.from_config(scenario)
-    except ZcbfError as error:
+        scenario = _camera_override(scenario, args)
+    except (ZcbfError, ValueError) as error:
         print(f'zcbf-assist sim: {error}', file=sys.stderr)
         return 2
     out = Path(args.out)
@@ -47,6 +73,7 @@ def _sim(args: argparse.Namespace) -> int:
             with BagWriter(out / 'bag') as writer:
                 writer.writer.set_custom_data(
                     CONFIG_KEY, config_json(config.depth, config.observer, config.assist))
+                writer.writer.set_custom_data('zcbf_assist.scenario', scenario.name)
                 record = closed_loop.run_offline(scenario, config,
                                                  GraphRecorder(writer, config.depth))
         else:
@@ -114,6 +141,10 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument('--mode', choices=('ros', 'offline'), default='ros',
                      help='ros: every node in its own process over DDS (default); offline: '
                      'the same node logic in one process, deterministic')
+    sim.add_argument('--camera-profile', metavar='WxH@HZ',
+                     help="override the scenario's depth stream, e.g. 424x240@30 (offline)")
+    sim.add_argument('--depth-noise', choices=('on', 'off'),
+                     help="override the scenario's depth noise (offline)")
     sim.add_argument('--record', action='store_true',
                      help='also write every topic into DIR/bag (rosbag2, MCAP; offline mode)')
     sim.set_defaults(func=_sim)

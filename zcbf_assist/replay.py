@@ -187,3 +187,31 @@ def _read_outputs(bag: Path) -> dict[str, list[list[float]]]:
                 msg = reader.deserialize(raw, connection.msgtype)
                 out.setdefault(connection.topic, []).append(_values(role, msg))
     return out
+
+
+def bag_clearance(bag: Path, margin: float = 0.3) -> tuple[float, int]:
+    """Return (min clearance [m], samples) of a simulation bag.
+
+    Each /whill/odom sample is paired with the latest /sim/obstacle ground truth before it.
+    """
+    truth_x = math.nan
+    clearance = math.inf
+    samples = 0
+    with AnyReader([bag], default_typestore=TYPESTORE) as reader:
+        wanted = [c for c in reader.connections
+                  if c.topic in (TOPICS['truth'].name, TOPICS['odom'].name)]
+        for connection, _t, raw in reader.messages(connections=wanted):
+            msg = reader.deserialize(raw, connection.msgtype)
+            if connection.topic == TOPICS['truth'].name:
+                truth_x = float(msg.point.x)
+            elif math.isfinite(truth_x):
+                clearance = min(clearance, truth_x - float(msg.pose.pose.position.x) - margin)
+                samples += 1
+    return clearance, samples
+
+
+def bag_scenario(bag: Path) -> str | None:
+    """Return the scenario name stored in a recorded bag, if any."""
+    meta = yaml.safe_load((Path(bag) / 'metadata.yaml').read_text())
+    custom = meta.get('rosbag2_bagfile_information', {}).get('custom_data') or {}
+    return custom.get('zcbf_assist.scenario')

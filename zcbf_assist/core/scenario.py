@@ -69,6 +69,7 @@ class CameraSpec:
     noise: bool = True
     dropout: float = 0.0
     seed: int = 0
+    noise_scale: float = 1.0       # multiplies the D435i noise model
 
 
 @dataclass(frozen=True)
@@ -178,7 +179,7 @@ def parse_scenario(data: Any) -> Scenario:
             raise ScenarioError(f'observer.z0: must be [position, velocity], got {raw!r}')
         z0 = (_number(raw[0], 'observer.z0[0]'), _number(raw[1], 'observer.z0[1]'))
     cam = _mapping(top.get('camera'), 'camera',
-                   {'rate_hz', 'width', 'height', 'noise', 'dropout', 'seed'})
+                   {'rate_hz', 'width', 'height', 'noise', 'dropout', 'seed', 'noise_scale'})
     noise = cam.get('noise', True)
     if not isinstance(noise, bool):
         raise ScenarioError(f'camera.noise: must be true or false, got {noise!r}')
@@ -190,7 +191,9 @@ def parse_scenario(data: Any) -> Scenario:
                            integer=True)),
         noise=noise, dropout=_number(cam.get('dropout', 0.0), 'camera.dropout', low=0.0,
                                      high=0.9),
-        seed=int(_number(cam.get('seed', 0), 'camera.seed', low=0, integer=True)))
+        seed=int(_number(cam.get('seed', 0), 'camera.seed', low=0, integer=True)),
+        noise_scale=_number(cam.get('noise_scale', 1.0), 'camera.noise_scale', low=0.0,
+                            high=20.0))
     exp = _mapping(top.get('expect'), 'expect',
                    {'safe', 'intervenes', 'failsafe', 'min_clearance_m_at_least'})
     for key in ('safe', 'intervenes', 'failsafe'):

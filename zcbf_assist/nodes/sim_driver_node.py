@@ -24,7 +24,7 @@ from sensor_msgs.msg import CameraInfo, Image, Joy
 from zcbf_assist.core.scenario import load_scenario
 from zcbf_assist.nodes.common import spin_node
 from zcbf_assist.params import load_node_params
-from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
+from zcbf_assist.sim.closed_loop import camera_for
 
 JOYSTICK_RATE_HZ = 50.0
 
@@ -39,11 +39,8 @@ class SimDriverNode(Node):
         self.wait_for_truth_subscriber = bool(
             self.declare_parameter('wait_for_truth_subscriber', True).value)
         self.scenario = load_scenario(str(name))
-        depth = load_node_params('depth_node')
         spec = self.scenario.camera
-        self.camera = SimulatedD435i(SimCameraParams(
-            width=spec.width, height=spec.height, camera_height=depth.camera_height,
-            camera_pitch=depth.camera_pitch, noise=spec.noise, seed=spec.seed))
+        self.camera = camera_for(self.scenario, load_node_params('depth_node'))
         self.rng = np.random.default_rng(spec.seed + 1)
         self.image_pub = self.create_publisher(Image, 'depth', qos_profile_sensor_data)
         self.info_pub = self.create_publisher(CameraInfo, 'depth_camera_info',

@@ -32,6 +32,7 @@ class SimCameraParams:
     obstacle_height: float = 1.8
     background_range: float = 8.0
     noise: bool = True
+    noise_scale: float = 1.0
     hole_fraction: float = 0.005
     seed: int = 0
 
@@ -85,7 +86,7 @@ class SimulatedD435i:
         if p.noise:
             offset = int(self._rng.integers(0, n))
             noise = self._noise_bank[offset:offset + n].reshape(p.height, p.width)
-            depth = depth + (0.001 + 0.002 * depth * depth) * noise
+            depth = depth + p.noise_scale * (0.001 + 0.002 * depth * depth) * noise
             holes = self._holes_bank[offset:offset + n].reshape(p.height, p.width)
         else:
             holes = None

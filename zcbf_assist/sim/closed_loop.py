@@ -66,7 +66,8 @@ def camera_for(scenario: Scenario, depth: DepthParams) -> SimulatedD435i:
     spec = scenario.camera
     return SimulatedD435i(SimCameraParams(
         width=spec.width, height=spec.height, camera_height=depth.camera_height,
-        camera_pitch=depth.camera_pitch, noise=spec.noise, seed=spec.seed))
+        camera_pitch=depth.camera_pitch, noise=spec.noise, noise_scale=spec.noise_scale,
+        seed=spec.seed))
 
 
 @dataclass
