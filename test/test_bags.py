@@ -137,3 +137,46 @@ def test_shipped_bag_replays_offline_and_keeps_its_safety_outcome(bag: Path,
         assert clearance > 0.0
     else:
         assert clearance < 0.0          # the infeasible scenario is recorded as such
+
+
+def test_depth_pngs_become_a_bag_that_replays(tmp_path: Path) -> None:
+    import cv2
+    import numpy as np
+
+    from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
+
+    camera = SimulatedD435i(SimCameraParams(width=424, height=240, seed=2))
+    folder = tmp_path / 'pngs'
+    folder.mkdir()
+    for k, distance in enumerate(np.linspace(2.0, 1.0, 10)):
+        assert cv2.imwrite(str(folder / f'{k:04d}.png'), camera.render(float(distance)))
+    fx, fy, cx, cy = camera.params.intrinsics
+    info = tmp_path / 'info.yaml'
+    info.write_text(yaml.safe_dump({'image_width': 424, 'image_height': 240,
+                                    'camera_matrix': {'rows': 3, 'cols': 3,
+                                                      'data': [fx, 0, cx, 0, fy, cy, 0, 0, 1]}}))
+    assert main(['bag', 'from-png', str(folder), '--rate', '15', '--camera-info', str(info),
+                 '--out', str(tmp_path / 'bag')]) == 0
+    summary = replay_offline(tmp_path / 'bag', tmp_path / 'replay')
+    assert summary['outputs']['/zcbf/obstacle_range'] == 10
+    with AnyReader([tmp_path / 'replay' / 'replay']) as reader:
+        ranges = [reader.deserialize(raw, c.msgtype).range for c, _t, raw in reader.messages()
+                  if c.topic == '/zcbf/obstacle_range']
+    assert ranges[0] == pytest.approx(2.0, abs=0.08) and ranges[-1] == pytest.approx(1.0,
+                                                                                      abs=0.05)
+
+
+def test_from_png_rejects_bad_input_naming_the_file(tmp_path: Path) -> None:
+    import cv2
+    import numpy as np
+
+    folder = tmp_path / 'rgb'
+    folder.mkdir()
+    cv2.imwrite(str(folder / 'a.png'), np.zeros((10, 10, 3), np.uint8))
+    assert main(['bag', 'from-png', str(folder), '--rate', '30', '--out',
+                 str(tmp_path / 'b')]) == 2
+    bad_info = tmp_path / 'bad.yaml'
+    bad_info.write_text('image_width: 4\n')
+    from zcbf_assist.bag_tools import load_camera_info
+    with pytest.raises(BagError, match='image_height: missing'):
+        load_camera_info(bad_info)

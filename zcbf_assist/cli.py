@@ -126,6 +126,22 @@ def _replay(args: argparse.Namespace) -> int:
     return 0 if summary['ok'] else 1
 
 
+def _bag_from_png(args: argparse.Namespace) -> int:
+    from zcbf_assist.bag_tools import from_png
+    from zcbf_assist.core.errors import ZcbfError
+
+    try:
+        counts = from_png(Path(args.folder), args.rate, Path(args.out),
+                          Path(args.camera_info) if args.camera_info else None)
+    except ZcbfError as error:
+        print(f'zcbf-assist bag from-png: {error}', file=sys.stderr)
+        return 2
+    for topic, count in counts.items():
+        print(f'{topic:<40} {count:>6}')
+    print(f'bag: {Path(args.out).resolve()}')
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of `zcbf-assist`."""
     parser = argparse.ArgumentParser(prog='zcbf-assist', description=__doc__)
@@ -155,6 +171,14 @@ def build_parser() -> argparse.ArgumentParser:
     rep_bag.add_argument('--remap', action='append', default=[], metavar='FROM:=TO',
                          help="take the bag's topic FROM as TO (repeatable)")
     rep_bag.set_defaults(func=_replay)
+    bag = sub.add_parser('bag', help='bag tools').add_subparsers(dest='bag_command',
+                                                                 required=True)
+    png = bag.add_parser('from-png', help='pack 16-bit depth PNGs into a rosbag2 bag')
+    png.add_argument('folder', help='folder of *.png (16-bit, mm), sorted by name')
+    png.add_argument('--rate', type=float, required=True, help='frame rate [Hz]')
+    png.add_argument('--camera-info', help='ROS camera calibration YAML')
+    png.add_argument('--out', required=True, help='bag folder to create')
+    png.set_defaults(func=_bag_from_png)
     return parser
 
 

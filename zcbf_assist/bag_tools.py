@@ -1,0 +1,67 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Real-world data in: a sequence of 16-bit depth PNGs (RealSense datasets) -> a rosbag2 bag."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from zcbf_assist.bags import BagError, BagWriter, camera_info, image
+
+
+def load_camera_info(path: Path) -> dict[str, Any]:
+    """Read a ROS camera calibration YAML (image_width, image_height, camera_matrix.data)."""
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError) as error:
+        raise BagError(f'{path}: cannot read: {error}') from None
+    if not isinstance(data, dict):
+        raise BagError(f'{path}: expected a mapping')
+    for key in ('image_width', 'image_height', 'camera_matrix'):
+        if key not in data:
+            raise BagError(f'{path}: {key}: missing')
+    matrix = data['camera_matrix']
+    values = matrix.get('data') if isinstance(matrix, dict) else None
+    if not (isinstance(values, list) and len(values) == 9 and
+            all(isinstance(v, (int, float)) for v in values)):
+        raise BagError(f'{path}: camera_matrix.data: expected 9 numbers')
+    width, height = data['image_width'], data['image_height']
+    if not (isinstance(width, int) and isinstance(height, int) and width > 0 and height > 0):
+        raise BagError(f'{path}: image_width/image_height: expected positive integers')
+    return {'width': width, 'height': height, 'fx': float(values[0]), 'fy': float(values[4]),
+            'cx': float(values[2]), 'cy': float(values[5])}
+
+
+def from_png(folder: Path, rate_hz: float, out: Path, camera_info_file: Path | None = None,
+             start_s: float = 0.0) -> dict[str, int]:
+    """Pack folder/*.png (16-bit depth in mm, sorted by name) into a bag at rate_hz."""
+    import cv2
+
+    if not rate_hz > 0:
+        raise BagError(f'--rate: must be > 0, got {rate_hz}')
+    files = sorted(Path(folder).glob('*.png'))
+    if not files:
+        raise BagError(f'{folder}: no .png files')
+    info = load_camera_info(camera_info_file) if camera_info_file else None
+    with BagWriter(out) as writer:
+        for k, path in enumerate(files):
+            frame = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+            if frame is None:
+                raise BagError(f'{path}: not a readable PNG')
+            if frame.dtype != np.uint16 or frame.ndim != 2:
+                raise BagError(f'{path}: expected a single-channel 16-bit depth PNG, got '
+                               f'{frame.dtype} with shape {frame.shape}')
+            if info and (frame.shape[1], frame.shape[0]) != (info['width'], info['height']):
+                raise BagError(f'{path}: {frame.shape[1]}x{frame.shape[0]} does not match the '
+                               f"camera_info {info['width']}x{info['height']}")
+            t_ns = int(round((start_s + k / rate_hz) * 1e9))
+            writer.write('depth', t_ns, image(t_ns, frame))
+            if info:
+                writer.write('camera_info', t_ns, camera_info(
+                    t_ns, info['width'], info['height'], info['fx'], info['fy'], info['cx'],
+                    info['cy']))
+        return dict(writer.counts)
