@@ -142,6 +142,21 @@ def _bag_from_png(args: argparse.Namespace) -> int:
     return 0
 
 
+def _record(args: argparse.Namespace) -> int:
+    from zcbf_assist.core.errors import ZcbfError
+    from zcbf_assist.recorder import record
+
+    try:
+        counts = record(args.topics, Path(args.out), args.duration)
+    except ZcbfError as error:
+        print(f'zcbf-assist record: {error}', file=sys.stderr)
+        return 2
+    for topic in args.topics:
+        print(f'{topic:<40} {counts.get(topic, 0):>7}')
+    print(f'bag: {Path(args.out).resolve()}')
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of `zcbf-assist`."""
     parser = argparse.ArgumentParser(prog='zcbf-assist', description=__doc__)
@@ -171,6 +186,12 @@ def build_parser() -> argparse.ArgumentParser:
     rep_bag.add_argument('--remap', action='append', default=[], metavar='FROM:=TO',
                          help="take the bag's topic FROM as TO (repeatable)")
     rep_bag.set_defaults(func=_replay)
+    rec = sub.add_parser('record', help='record live topics into a rosbag2 MCAP bag')
+    rec.add_argument('topics', nargs='+', metavar='TOPIC')
+    rec.add_argument('--out', required=True, help='bag folder to create')
+    rec.add_argument('--duration', type=float, help='stop after this many seconds '
+                     '(default: at SIGINT/SIGTERM)')
+    rec.set_defaults(func=_record)
     bag = sub.add_parser('bag', help='bag tools').add_subparsers(dest='bag_command',
                                                                  required=True)
     png = bag.add_parser('from-png', help='pack 16-bit depth PNGs into a rosbag2 bag')
