@@ -112,8 +112,12 @@ def _replay(args: argparse.Namespace) -> int:
             return 2
         remaps[source] = target
     try:
-        summary = replay_offline(Path(args.bag), Path(args.out), remaps)
-    except ZcbfError as error:
+        if args.mode == 'offline':
+            summary = replay_offline(Path(args.bag), Path(args.out), remaps)
+        else:
+            from zcbf_assist.replay_ros import replay_ros
+            summary = replay_ros(Path(args.bag), Path(args.out), remaps, args.rate)
+    except (ZcbfError, RuntimeError) as error:
         print(f'zcbf-assist replay: {error}', file=sys.stderr)
         return 2
     for topic, count in summary['outputs'].items():
@@ -121,7 +125,8 @@ def _replay(args: argparse.Namespace) -> int:
         check = (f"max |dev| {deviation['max_abs']:.3g} <= {deviation['tolerance']:g}: "
                  f"{'pass' if deviation['pass'] else 'FAIL'}") if deviation else 'no reference'
         print(f'{topic:<32} {count:>7}  {check}')
-    print(f"x real time: {summary['x_realtime']:.1f}; ok: {summary['ok']}; "
+    speed = f"x real time: {summary['x_realtime']:.1f}; " if 'x_realtime' in summary else ''
+    print(f"{speed}ok: {summary['ok']}; "
           f"summary: {(Path(args.out) / 'summary.json').resolve()}")
     return 0 if summary['ok'] else 1
 
@@ -182,7 +187,10 @@ def build_parser() -> argparse.ArgumentParser:
     rep_bag = sub.add_parser('replay', help='replay a bag through the node logic')
     rep_bag.add_argument('bag', help='rosbag2 folder (metadata.yaml + .mcap)')
     rep_bag.add_argument('--out', required=True, help='output folder')
-    rep_bag.add_argument('--mode', choices=('offline',), default='offline')
+    rep_bag.add_argument('--mode', choices=('offline', 'ros'), default='offline',
+                         help='offline: node logic in bag-time order; ros: a player over DDS '
+                         'with /clock into the node processes (use_sim_time)')
+    rep_bag.add_argument('--rate', type=float, default=1.0, help='ros mode playback rate')
     rep_bag.add_argument('--remap', action='append', default=[], metavar='FROM:=TO',
                          help="take the bag's topic FROM as TO (repeatable)")
     rep_bag.set_defaults(func=_replay)

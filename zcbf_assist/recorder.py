@@ -30,17 +30,41 @@ def message_class(type_name: str) -> Any:
 class Recorder:
     """Record topics of the live graph into a new bag until stop() or a signal."""
 
-    def __init__(self, topics: list[str], out: Path) -> None:
+    def __init__(self, topics: list[str], out: Path,
+                 parameter_overrides: list[Any] | None = None) -> None:
         """Create the node (its own context) and open the bag."""
         self.topics = topics
         self.context = rclpy.Context()
         rclpy.init(context=self.context, signal_handler_options=rclpy.SignalHandlerOptions.NO)
-        self.node = rclpy.create_node('zcbf_recorder', context=self.context)
+        self.node = rclpy.create_node('zcbf_recorder', context=self.context,
+                                      parameter_overrides=parameter_overrides or [])
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.writer = BagWriter(out).__enter__()
         self.subscriptions: dict[str, Any] = {}
         self.stopping = False
+        self._last_discovery = 0.0
+
+    def spin(self, timeout: float) -> None:
+        """Discover new topics (every 0.5 s) and process callbacks for up to timeout [s]."""
+        if time.monotonic() - self._last_discovery > 0.5:
+            self._discover()
+            self._last_discovery = time.monotonic()
+        self.executor.spin_once(timeout_sec=timeout)
+
+    def close(self) -> dict[str, int]:
+        """Drain what already arrived, close the bag and the node; return counts per topic."""
+        for _ in range(1000):
+            before = sum(self.writer.counts.values())
+            self.executor.spin_once(timeout_sec=0.01)
+            if sum(self.writer.counts.values()) == before:
+                break
+        counts = dict(self.writer.counts)
+        self.writer.__exit__(None, None, None)
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+        return counts
 
     def _discover(self) -> None:
         types = dict(self.node.get_topic_names_and_types())
@@ -72,25 +96,11 @@ class Recorder:
         for sig in previous:
             signal.signal(sig, stop)
         end = None if duration is None else time.monotonic() + duration
-        last_discovery = 0.0
         try:
             while not self.stopping and (end is None or time.monotonic() < end):
-                if time.monotonic() - last_discovery > 0.5:
-                    self._discover()
-                    last_discovery = time.monotonic()
-                self.executor.spin_once(timeout_sec=0.05)
-            # drain what already arrived
-            for _ in range(1000):
-                before = sum(self.writer.counts.values())
-                self.executor.spin_once(timeout_sec=0.01)
-                if sum(self.writer.counts.values()) == before:
-                    break
+                self.spin(0.05)
         finally:
-            counts = dict(self.writer.counts)
-            self.writer.__exit__(None, None, None)
-            self.executor.shutdown()
-            self.node.destroy_node()
-            rclpy.try_shutdown(context=self.context)
+            counts = self.close()
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
         return counts

@@ -97,6 +97,19 @@ class ProcessGroup:
         return {n: int(p.returncode) for n, p in self.processes.items()}
 
 
+def _yaml_scalar(value: Any) -> str:
+    """Return value as a YAML 1.1 scalar of the right type (floats always carry a dot)."""
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, float):
+        text = repr(value)
+        if 'e' in text and '.' not in text:
+            mantissa, exponent = text.split('e')
+            text = f'{mantissa}.0e{exponent}'
+        return text
+    return str(value)
+
+
 def node_arguments(name: str, config_file: str, remaps: list[str],
                    overrides: dict[str, Any] | None = None) -> list[str]:
     """Return the --ros-args of one node: its params file, remaps and overrides."""
@@ -105,9 +118,9 @@ def node_arguments(name: str, config_file: str, remaps: list[str],
         args += ['-r', remap]
     for key, value in (overrides or {}).items():
         if isinstance(value, (list, tuple)):
-            value = '[' + ', '.join(repr(float(v)) for v in value) + ']'
-        elif isinstance(value, bool):
-            value = 'true' if value else 'false'
+            value = '[' + ', '.join(_yaml_scalar(float(v)) for v in value) + ']'
+        else:
+            value = _yaml_scalar(value)
         args += ['-p', f'{key}:={value}']
     return args
 

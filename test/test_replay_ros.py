@@ -1,0 +1,25 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""A shipped bag replayed over DDS into the node processes on the bag's time (use_sim_time)."""
+
+import os
+from pathlib import Path
+import subprocess
+
+from zcbf_assist.cli import main
+
+BAGS = Path(__file__).parents[1] / 'bags'
+
+
+def test_too_close_start_bag_replays_in_ros_mode(tmp_path: Path) -> None:
+    code = main(['replay', str(BAGS / 'too-close-start'), '--mode', 'ros', '--out',
+                 str(tmp_path)])
+    import json
+    summary = json.loads((tmp_path / 'summary.json').read_text())
+    assert code == 0 and summary['ok'], summary
+    assert summary['outputs']['/zcbf/obstacle_range'] >= 150          # of 181 frames
+    assert summary['deviation']['/zcbf/obstacle_range']['max_abs'] == 0.0
+    assert summary['deviation']['/whill/controller/joy']['max_abs'] <= 0.05
+    leftover = subprocess.run(['ps', '-eo', 'args'], capture_output=True, text=True).stdout
+    assert not [line for line in leftover.splitlines() if 'zcbf_assist.nodes.' in line and
+                str(os.getpid()) not in line]

@@ -1,0 +1,209 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Replay a bag over DDS into the real node processes, on the bag's time.
+
+A player publishes the bag's inputs with their original timing (or --rate) and /clock, the
+nodes run with use_sim_time, and a recorder keeps their outputs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+import math
+from pathlib import Path
+import time
+from typing import Any
+
+import rclpy
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rosbags.highlevel import AnyReader
+from rosgraph_msgs.msg import Clock
+
+from zcbf_assist.bags import TOPICS, TYPESTORE, BagError
+from zcbf_assist.params import FIELD_TO_ROS
+from zcbf_assist.recorder import Recorder, message_class
+from zcbf_assist.replay import _bag_config, _values
+from zcbf_assist.sim.output import write_json
+from zcbf_assist.sim.ros_mode import GRAPH, ProcessGroup, node_arguments, ros_environment
+
+#: ros-mode tolerances: ranges and estimates see the same frames in the same order; commands
+#: are compared with the recorded command nearest in bag time (the timer phase differs).
+ROS_TOLERANCE = {'/zcbf/obstacle_range': 1e-6, '/zcbf/obstacle_estimate': 0.05,
+                 '/whill/controller/joy': 0.05}
+INPUT_ROLES = ('depth', 'camera_info', 'joy', 'odom')
+EDGE_NS = 500_000_000
+
+
+def _load(bag: Path, remaps: dict[str, str]) -> tuple[list[tuple[int, str, str, bytes]],
+                                                      dict[str, list[tuple[int, list[float]]]]]:
+    by_topic = {spec.name: role for role, spec in TOPICS.items()}
+    inputs: list[tuple[int, str, str, bytes]] = []
+    recorded: dict[str, list[tuple[int, list[float]]]] = {}
+    with AnyReader([bag], default_typestore=TYPESTORE) as reader:
+        for connection, t_ns, raw in reader.messages():
+            topic = remaps.get(connection.topic, connection.topic)
+            role = by_topic.get(topic)
+            if role in INPUT_ROLES:
+                inputs.append((t_ns, topic, connection.msgtype, bytes(raw)))
+            elif role is not None and TOPICS[role].output and role in (
+                    'range', 'estimate', 'command_joy'):
+                msg = reader.deserialize(raw, connection.msgtype)
+                stamp = int(msg.header.stamp.sec) * 10**9 + int(msg.header.stamp.nanosec)
+                recorded.setdefault(topic, []).append((stamp, _values(role, msg)))
+    return inputs, recorded
+
+
+def _nearest_deviation(replayed: list[tuple[int, list[float]]],
+                       recorded: list[tuple[int, list[float]]], by_order: bool) -> float:
+    if not replayed or not recorded:
+        return math.inf
+    if by_order:
+        # same frames, same stamps: pair exactly by header stamp (dropped frames are counted
+        # separately)
+        stamped = {t: values for t, values in recorded}
+        pairs = [((t, v), (t, stamped[t])) for t, v in replayed if t in stamped]
+        if not pairs:
+            return math.inf
+    else:
+        times = [t for t, _v in recorded]
+        import bisect
+        pairs = []
+        for t, values in replayed:
+            k = min(max(bisect.bisect_left(times, t), 0), len(times) - 1)
+            if k > 0 and abs(times[k - 1] - t) < abs(times[k] - t):
+                k -= 1
+            pairs.append(((t, values), recorded[k]))
+    worst = 0.0
+    for (_ta, a), (_tb, b) in pairs:
+        for x, y in zip(a, b):
+            if x == y or (math.isnan(x) and math.isnan(y)):
+                continue
+            worst = max(worst, abs(x - y))
+    return worst
+
+
+def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
+               rate: float = 1.0, startup_timeout: float = 30.0) -> dict[str, Any]:
+    """Publish the bag's inputs over DDS into the node processes; record and compare outputs."""
+    bag = Path(bag)
+    if not bag.exists():
+        raise BagError(f'{bag}: no such bag')
+    if not rate > 0:
+        raise BagError(f'--rate: must be > 0, got {rate}')
+    inputs, recorded = _load(bag, remaps or {})
+    if not inputs:
+        raise BagError(f'{bag}: no input topics; use --remap FROM:=TO')
+    out_dir.mkdir(parents=True, exist_ok=True)
+    env = ros_environment()
+    import os
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    group = ProcessGroup(env, out_dir / 'logs')
+    outputs = [TOPICS[r].name for r in ('range', 'estimate', 'command_joy', 'command_twist',
+                                         'state')]
+    recorder = None
+    context = rclpy.Context()
+    rclpy.init(context=context, signal_handler_options=rclpy.SignalHandlerOptions.NO)
+    player = rclpy.create_node('zcbf_player', context=context)
+    try:
+        configs = dict(zip(('depth_node', 'observer_node', 'assist_node'), _bag_config(bag)))
+        for name, config_file, remap in GRAPH:
+            if name not in configs:
+                continue
+            # the parameters the bag was recorded with, over config/*.yaml
+            overrides = {FIELD_TO_ROS.get(k, k): v for k, v in asdict(configs[name]).items()
+                         if v is not None}
+            args = node_arguments(name, config_file, remap, overrides) + [
+                '-p', 'use_sim_time:=true']
+            group.start(name, f'zcbf_assist.nodes.{name}', args)
+        recorder = Recorder(outputs, out_dir / 'replay', parameter_overrides=[
+            Parameter('use_sim_time', value=True)])
+        clock = player.create_publisher(Clock, '/clock', 10)
+        publishers = {}
+        for _t, topic, msgtype, _raw in inputs:
+            if topic not in publishers:
+                role = next(r for r, s in TOPICS.items() if s.name == topic)
+                qos = qos_profile_sensor_data if TOPICS[role].sensor_qos else QoSProfile(
+                    depth=100, reliability=ReliabilityPolicy.RELIABLE)
+                publishers[topic] = player.create_publisher(message_class(msgtype), topic, qos)
+        deadline = time.monotonic() + startup_timeout
+        ready = False
+        while time.monotonic() < deadline:
+            recorder.spin(0.1)
+            ready = (all(p.get_subscription_count() > 0 for p in publishers.values()) and
+                     len(recorder.subscriptions) >= 3)
+            if ready or group.failed():
+                break
+        if not ready:
+            raise RuntimeError(f'graph not connected after {startup_timeout} s; see '
+                               f'{group.log_dir}')
+        t0 = inputs[0][0]
+        start = time.monotonic()
+        next_clock = t0
+
+        def publish_clock(t_ns: int) -> None:
+            msg = Clock()
+            msg.clock.sec, msg.clock.nanosec = divmod(int(t_ns), 10**9)
+            clock.publish(msg)
+
+        for t_ns, topic, _msgtype, raw in inputs:
+            due = start + (t_ns - t0) * 1e-9 / rate
+            while time.monotonic() < due:
+                if next_clock <= t0 + (time.monotonic() - start) * rate * 1e9:
+                    publish_clock(next_clock)
+                    next_clock += 10**7
+                recorder.spin(0.0005)
+            publish_clock(t_ns)
+            publishers[topic].publish(raw)
+        end = inputs[-1][0]
+        for _ in range(20):
+            end += 10**7
+            publish_clock(end)
+            recorder.spin(0.01)
+        recorder.spin(0.5)
+    finally:
+        group.stop()
+        if recorder is not None:
+            counts = recorder.close()
+        else:
+            counts = {}
+        player.destroy_node()
+        rclpy.try_shutdown(context=context)
+    replayed = _read_stamped(out_dir / 'replay') if (out_dir / 'replay').exists() else {}
+    deviation = {}
+    first, last = inputs[0][0], inputs[-1][0]
+    for topic, tolerance in ROS_TOLERANCE.items():
+        if topic in recorded:
+            candidates = replayed.get(topic, [])
+            if topic == TOPICS['command_joy'].name:
+                # the live graph fills its inputs during the first frames and times out
+                # after the last: commands within EDGE_NS of either end are not compared
+                candidates = [c for c in candidates
+                              if first + EDGE_NS <= c[0] <= last - EDGE_NS]
+            worst = _nearest_deviation(candidates, recorded[topic],
+                                       by_order=topic == '/zcbf/obstacle_range')
+            deviation[topic] = {'max_abs': worst, 'tolerance': tolerance,
+                                'pass': bool(worst <= tolerance)}
+    range_topic = TOPICS['range'].name
+    dropped = len(recorded.get(range_topic, [])) - len(replayed.get(range_topic, []))
+    summary = {'bag': str(bag), 'mode': 'ros', 'rate': rate, 'frames_dropped': dropped,
+               'inputs': {t: sum(1 for i in inputs if i[1] == t) for t in publishers},
+               'outputs': counts, 'deviation': deviation,
+               'ok': bool(counts) and all(d['pass'] for d in deviation.values())}
+    write_json(out_dir / 'summary.json', summary)
+    return summary
+
+
+def _read_stamped(bag: Path) -> dict[str, list[tuple[int, list[float]]]]:
+    by_topic = {spec.name: role for role, spec in TOPICS.items()}
+    out: dict[str, list[tuple[int, list[float]]]] = {}
+    with AnyReader([bag], default_typestore=TYPESTORE) as reader:
+        for connection, _t, raw in reader.messages():
+            role = by_topic.get(connection.topic)
+            if role in ('range', 'estimate', 'command_joy'):
+                msg = reader.deserialize(raw, connection.msgtype)
+                stamp = int(msg.header.stamp.sec) * 10**9 + int(msg.header.stamp.nanosec)
+                out.setdefault(connection.topic, []).append((stamp, _values(role, msg)))
+    return out
+
+
