@@ -33,6 +33,7 @@ ROS_TOLERANCE = {'/zcbf/obstacle_range': 1e-6, '/zcbf/obstacle_estimate': 0.05,
                  '/whill/controller/joy': 0.05}
 INPUT_ROLES = ('depth', 'camera_info', 'joy', 'odom')
 EDGE_NS = 500_000_000
+WINDOW_NS = 15_000_000
 
 
 def _load(bag: Path, remaps: dict[str, str]) -> tuple[list[tuple[int, str, str, bytes]],
@@ -66,20 +67,28 @@ def _nearest_deviation(replayed: list[tuple[int, list[float]]],
         if not pairs:
             return math.inf
     else:
-        times = [t for t, _v in recorded]
+        # the timer phase differs from the recording: compare with the recorded commands
+        # within one timer period (+ jitter) and take the closest, so that a step between two
+        # ticks is not counted as a deviation
         import bisect
-        pairs = []
+        times = [t for t, _v in recorded]
+        worst = 0.0
         for t, values in replayed:
-            k = min(max(bisect.bisect_left(times, t), 0), len(times) - 1)
-            if k > 0 and abs(times[k - 1] - t) < abs(times[k] - t):
-                k -= 1
-            pairs.append(((t, values), recorded[k]))
-    worst = 0.0
-    for (_ta, a), (_tb, b) in pairs:
-        for x, y in zip(a, b):
-            if x == y or (math.isnan(x) and math.isnan(y)):
+            low = bisect.bisect_left(times, t - WINDOW_NS)
+            high = bisect.bisect_right(times, t + WINDOW_NS)
+            if low == high:
                 continue
-            worst = max(worst, abs(x - y))
+            worst = max(worst, min(_max_abs(values, recorded[k][1]) for k in range(low, high)))
+        return worst
+    return max(_max_abs(a, b) for (_ta, a), (_tb, b) in pairs)
+
+
+def _max_abs(a: list[float], b: list[float]) -> float:
+    worst = 0.0
+    for x, y in zip(a, b):
+        if x == y or (math.isnan(x) and math.isnan(y)):
+            continue
+        worst = max(worst, abs(x - y))
     return worst
 
 
