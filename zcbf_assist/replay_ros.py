@@ -146,6 +146,11 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
         if not ready:
             raise RuntimeError(f'graph not connected after {startup_timeout} s; see '
                                f'{group.log_dir}')
+        # discovery completes on the subscriber side a little after the publisher sees the
+        # match; best-effort depth frames sent before that are lost
+        settle_end = time.monotonic() + 1.0
+        while time.monotonic() < settle_end:
+            recorder.spin(0.05)
         t0 = inputs[0][0]
         start = time.monotonic()
         next_clock = t0
