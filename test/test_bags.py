@@ -110,6 +110,14 @@ def test_bad_bags_get_clear_errors(tmp_path: Path) -> None:
                  '--remap', 'nonsense']) == 2
 
 
+def _output_count(bag: Path) -> int:
+    meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    inputs = {'/camera/camera/depth/image_rect_raw', '/camera/camera/depth/camera_info', '/joy',
+              '/whill/odom'}
+    return sum(t['message_count'] for t in meta['topics_with_message_count']
+               if t['topic_metadata']['name'] not in inputs)
+
+
 SHIPPED = sorted(p for p in (Path(__file__).parents[1] / 'bags').iterdir() if p.is_dir())
 
 
@@ -127,9 +135,17 @@ def test_shipped_bag_replays_offline_and_keeps_its_safety_outcome(bag: Path,
     from zcbf_assist.core.scenario import load_scenario
     from zcbf_assist.replay import bag_clearance, bag_scenario
 
-    summary = replay_offline(bag, tmp_path)
+    summary = replay_offline(bag, tmp_path / 'first')
     assert summary['ok'], summary['deviation']
     assert summary['inputs']['/camera/camera/depth/image_rect_raw'] > 0
+    again = replay_offline(bag, tmp_path / 'second')
+    assert (next((tmp_path / 'first' / 'replay').glob('*.mcap')).read_bytes() ==
+            next((tmp_path / 'second' / 'replay').glob('*.mcap')).read_bytes())
+    assert again['deviation'] == summary['deviation']
+    with open(next(bag.glob('*.mcap')), 'rb') as stream:       # independently of rosbags
+        reader = make_reader(stream, decoder_factories=[DecoderFactory()])
+        decoded = sum(1 for _ in reader.iter_decoded_messages())
+    assert decoded == sum(summary['inputs'].values()) + _output_count(bag)
     scenario = load_scenario(bag_scenario(bag))
     clearance, samples = bag_clearance(bag)
     assert samples > 0
