@@ -79,13 +79,10 @@ def _sim(args: argparse.Namespace) -> int:
         else:
             record = closed_loop.run_offline(scenario, config)
     else:
-        if args.record:
-            print('zcbf-assist sim: --record is implemented for --mode offline only',
-                  file=sys.stderr)
-            return 2
         from zcbf_assist.sim.ros_mode import run_ros
         try:
-            record = run_ros(scenario, args.scenario, out)
+            record = run_ros(scenario, args.scenario, out,
+                             record_to=out / 'bag' if args.record else None)
         except (RuntimeError, TimeoutError) as error:
             print(f'zcbf-assist sim: {error}', file=sys.stderr)
             return 1
@@ -182,7 +179,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument('--depth-noise', choices=('on', 'off'),
                      help="override the scenario's depth noise (offline)")
     sim.add_argument('--record', action='store_true',
-                     help='also write every topic into DIR/bag (rosbag2, MCAP; offline mode)')
+                     help='also write every topic into DIR/bag (rosbag2 MCAP)')
     sim.set_defaults(func=_sim)
     rep_bag = sub.add_parser('replay', help='replay a bag through the node logic')
     rep_bag.add_argument('bag', help='rosbag2 folder (metadata.yaml + .mcap)')

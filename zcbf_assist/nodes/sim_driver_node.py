@@ -36,8 +36,8 @@ class SimDriverNode(Node):
         """Load the scenario and create the camera, publishers and timers."""
         super().__init__('sim_driver_node')
         name = self.declare_parameter('scenario', 'paper-4.3').value
-        self.wait_for_truth_subscriber = bool(
-            self.declare_parameter('wait_for_truth_subscriber', True).value)
+        # the monitor (and a recorder, when recording) must see the ground truth from t = 0
+        self.truth_subscribers = int(self.declare_parameter('truth_subscribers', 1).value)
         self.scenario = load_scenario(str(name))
         spec = self.scenario.camera
         self.camera = camera_for(self.scenario, load_node_params('depth_node'))
@@ -80,8 +80,7 @@ class SimDriverNode(Node):
         # the depth node, the assist node and a recorder of the ground truth (the monitor)
         connected = (self.image_pub.get_subscription_count() >= 1 and
                      self.joy_pub.get_subscription_count() >= 1 and
-                     (self.truth_pub.get_subscription_count() >= 1 or
-                      not self.wait_for_truth_subscriber))
+                     self.truth_pub.get_subscription_count() >= self.truth_subscribers)
         if connected:
             self.t0 = self._now()
             self.get_logger().info(f'scenario {self.scenario.name} started')

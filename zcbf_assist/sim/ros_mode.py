@@ -60,10 +60,14 @@ class ProcessGroup:
 
     def start(self, name: str, module: str, ros_args: list[str]) -> subprocess.Popen:
         """Start python -m module --ros-args ... with output to log_dir/name.log."""
+        return self.start_command(name, [sys.executable, '-m', module, '--ros-args',
+                                         *ros_args])
+
+    def start_command(self, name: str, command: list[str]) -> subprocess.Popen:
+        """Start a command in its own session with output to log_dir/name.log."""
         self.log_dir.mkdir(parents=True, exist_ok=True)
         log = open(self.log_dir / f'{name}.log', 'wb')  # noqa: SIM115 - closed by the child
-        process = subprocess.Popen([sys.executable, '-m', module, '--ros-args', *ros_args],
-                                   env=self.env, stdout=log, stderr=subprocess.STDOUT,
+        process = subprocess.Popen(command, env=self.env, stdout=log, stderr=subprocess.STDOUT,
                                    stdin=subprocess.DEVNULL, start_new_session=True)
         log.close()
         self.processes[name] = process
@@ -73,7 +77,7 @@ class ProcessGroup:
         """Return the names of children that exited with an error."""
         return [n for n, p in self.processes.items() if p.poll() not in (None, 0)]
 
-    def stop(self, timeout: float = 5.0) -> dict[str, int]:
+    def stop(self, timeout: float = 15.0) -> dict[str, int]:
         """SIGINT every child, then SIGKILL what is left after timeout; return exit codes."""
         for process in self.processes.values():
             if process.poll() is None:
@@ -126,8 +130,13 @@ def node_arguments(name: str, config_file: str, remaps: list[str],
 
 
 def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
-            startup_timeout: float = 30.0) -> dict[str, np.ndarray]:
-    """Run the scenario over DDS with every node in its own process; return the record."""
+            startup_timeout: float = 30.0, record_to: Path | None = None
+            ) -> dict[str, np.ndarray]:
+    """Run the scenario over DDS with every node in its own process; return the record.
+
+    With record_to, a `zcbf-assist record` process writes every topic of the graph into that
+    bag; it is stopped with SIGINT after the scenario, which closes the bag completely.
+    """
     env = ros_environment()
     os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -151,8 +160,15 @@ def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
                 overrides['x0'] = scenario.x0
             group.start(name, f'zcbf_assist.nodes.{name}',
                         node_arguments(name, config_file, remaps, overrides))
+        recorder = None
+        if record_to is not None:
+            from zcbf_assist.bags import TOPICS
+            recorder = group.start_command('recorder', [
+                sys.executable, '-m', 'zcbf_assist.cli', 'record',
+                *(spec.name for spec in TOPICS.values()), '--out', str(record_to)])
         driver = group.start('sim_driver_node', 'zcbf_assist.nodes.sim_driver_node',
                              ['-p', f'scenario:={scenario_arg}',
+                              '-p', f'truth_subscribers:={2 if recorder else 1}',
                               *sum((['-r', r] for r in DRIVER_REMAPS), [])])
         deadline = time.monotonic() + startup_timeout + scenario.duration + 10.0
         while driver.poll() is None:
