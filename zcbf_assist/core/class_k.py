@@ -79,11 +79,3 @@ class ReciprocalBeta:
         """Return the disturbance bound rho^-1(h) = sqrt(gamma / h) tolerated at h (Thm. 4.3)."""
         return np.sqrt(self(h))
 
-
-@dataclass(frozen=True)
-class ZeroBeta:
-    """beta(h) = 0: the ISCSf filter without the class-L margin (for comparison only)."""
-
-    def __call__(self, h: ArrayLike) -> FloatArray:
-        """Return zeros shaped like h."""
-        return np.zeros_like(np.asarray(h, dtype=float))

@@ -9,7 +9,6 @@ fails.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-import math
 import os
 from pathlib import Path
 import signal
@@ -193,7 +192,3 @@ def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
         raise RuntimeError('the monitor received no commands or odometry')
     return record
 
-
-def finite_or_nan(value: float) -> float:
-    """Return value, or NaN for a non-finite one."""
-    return value if math.isfinite(value) else math.nan
