@@ -7,6 +7,7 @@ from __future__ import annotations
 import ast
 from collections.abc import Callable
 import math
+import warnings
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -89,7 +90,9 @@ def compile_expression(text: str | float | int) -> Callable[[ArrayLike], FloatAr
     if len(source) > MAX_LENGTH:
         raise ExpressionError(f'longer than {MAX_LENGTH} characters')
     try:
-        tree = ast.parse(source.strip(), mode='eval')
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore', SyntaxWarning)
+            tree = ast.parse(source.strip(), mode='eval')
     except (SyntaxError, ValueError, RecursionError, MemoryError) as error:
         raise ExpressionError(f'cannot parse {source!r}: {error}') from None
     compiled = _compile(tree, 0)
