@@ -107,3 +107,24 @@ def test_barrier_parameters_validated() -> None:
         WheelchairBarrier(margin=-0.1)
     with pytest.raises(ParameterError, match='input_limit'):
         WheelchairAssist(input_limit=0.0)
+
+
+@pytest.mark.parametrize('simplified', [False, True])
+def test_one_state_path_equals_the_batch_path(simplified: bool) -> None:
+    assist = WheelchairAssist(WheelchairBarrier(simplified=simplified),
+                              QuadraticClassK(0.5, 0.3), ReciprocalBeta(1e-4))
+    r = np.concatenate([RNG.uniform(-0.5, 12.0, 3000),
+                        [np.inf, -np.inf, np.nan, 0.3, 0.30001, assist.barrier.peak_range]])
+    v = np.concatenate([RNG.normal(0, 1, 3000), [0.0, 0.0, 0.0, np.nan, np.inf, 0.0]])
+    u_h = np.concatenate([RNG.uniform(-120, 120, 3000), [50.0, 50.0, -20.0, 10.0, 10.0, 150.0]])
+    batch = assist.evaluate(r, v, u_h)
+    for k in range(r.size):
+        one = assist.evaluate_one(r[k], v[k], u_h[k])
+        assert one.status == batch.status[k], k
+        for name in ('u', 'u_filter', 'u_h', 'total', 'I', 'J'):
+            np.testing.assert_allclose(getattr(one, name), getattr(batch, name)[k], rtol=1e-12,
+                                       atol=1e-12, equal_nan=True, err_msg=f'{name} at {k}')
+        if one.status != AssistStatus.INVALID_INPUT:
+            np.testing.assert_allclose(one.h, batch.h[k], rtol=1e-12, equal_nan=True)
+        assert bool(one.intervening) == bool(batch.intervening[k])
+        assert bool(one.saturated) == bool(batch.saturated[k])

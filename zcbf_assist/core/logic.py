@@ -352,7 +352,7 @@ class AssistLogic:
             total = max(-p.input_limit, min(p.input_limit, u_h))
             h = math.inf
         else:
-            out = self.controller.evaluate(value, self._estimate.velocity, u_h)
+            out = self.controller.evaluate_one(value, self._estimate.velocity, u_h)
             total = float(out.total)
             h, i_val, j_val = float(out.h), float(out.I), float(out.J)
             intervening = bool(out.intervening)

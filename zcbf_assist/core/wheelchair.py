@@ -120,16 +120,16 @@ class AssistOutput:
         status: AssistStatus codes.
     """
 
-    u: FloatArray
-    u_filter: FloatArray
-    u_h: FloatArray
-    total: FloatArray
-    h: FloatArray
-    I: FloatArray  # noqa: E741 - the dissertation's name
-    J: FloatArray
-    intervening: NDArray[np.bool_]
-    saturated: NDArray[np.bool_]
-    status: NDArray[np.int_]
+    u: FloatArray | float
+    u_filter: FloatArray | float
+    u_h: FloatArray | float
+    total: FloatArray | float
+    h: FloatArray | float
+    I: FloatArray | float  # noqa: E741 - the dissertation's name
+    J: FloatArray | float
+    intervening: NDArray[np.bool_] | bool
+    saturated: NDArray[np.bool_] | bool
+    status: NDArray[np.int_] | int
 
 
 @dataclass(frozen=True)
@@ -193,3 +193,51 @@ class WheelchairAssist:
             h=np.where(no_obstacle, np.inf, np.where(invalid, np.nan, h)),
             I=np.where(computed, result.I, np.nan), J=np.where(computed, result.J, np.nan),
             intervening=computed & result.intervening, saturated=saturated, status=status)
+
+    def evaluate_one(self, obstacle_range: float, obstacle_velocity: float,
+                     u_h: float) -> AssistOutput:
+        """Return evaluate() for one state with plain float arithmetic (the node's hot path).
+
+        Same equations (4.79), (4.83)-(4.85) and the same special cases as evaluate(); a test
+        checks both agree on random and hostile states.
+        """
+        r_in, v_in, uh_in = float(obstacle_range), float(obstacle_velocity), float(u_h)
+        limit = self.input_limit
+        uh = uh_in if math.isfinite(uh_in) else 0.0
+        nan = math.nan
+        if math.isnan(r_in) or not math.isfinite(v_in) or not math.isfinite(uh_in):
+            return self._fail_safe(uh)
+        barrier = self.barrier
+        if r_in >= barrier.peak_range:
+            total = min(max(uh, -limit), limit)
+            return AssistOutput(total - uh, 0.0, uh, total, math.inf, nan, nan, False,
+                                abs(uh) > limit, int(AssistStatus.NO_OBSTACLE))
+        if barrier.simplified:
+            h, slope = r_in - barrier.margin, 1.0
+        else:
+            denominator = 1.0 + barrier.curvature * r_in * r_in
+            h = (r_in - barrier.margin) / denominator
+            slope = (1.0 - barrier.curvature * r_in * r_in
+                     + 2.0 * barrier.curvature * barrier.margin * r_in) / (denominator ** 2)
+        if not h > 0.0:
+            return AssistOutput(-limit - uh, 0.0, uh, -limit, h, nan, nan, False, True,
+                                int(AssistStatus.OUTSIDE_SAFE_SET))
+        lgh = -slope * WHILL_GAIN_MPS_PER_PCT
+        i_val = lgh * uh + slope * v_in                                       # (4.84)
+        alpha = self.alpha.eta1 * h + self.alpha.eta2 * h * abs(h)
+        j_val = -alpha + self.beta.gamma / h + 0.25 * slope * slope           # (4.85)
+        deficit = j_val - i_val
+        u_filter = 0.0
+        if deficit > 0.0:
+            if lgh == 0.0:
+                return self._fail_safe(uh)
+            u_filter = deficit / lgh                                          # (4.83)
+        desired = uh + u_filter
+        total = min(max(desired, -limit), limit)
+        return AssistOutput(total - uh, u_filter, uh, total, h, i_val, j_val, deficit > 0.0,
+                            abs(desired) > limit, int(AssistStatus.OK))
+
+    def _fail_safe(self, uh: float) -> AssistOutput:
+        total = min(max(min(uh, 0.0), -self.input_limit), self.input_limit)
+        return AssistOutput(total - uh, 0.0, uh, total, math.nan, math.nan, math.nan, False,
+                            False, int(AssistStatus.INVALID_INPUT))
