@@ -159,6 +159,15 @@ def _record(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bench(args: argparse.Namespace) -> int:
+    from zcbf_assist import bench
+
+    results = bench.run(Path(args.out), quick=args.quick)
+    print(bench.table(results))
+    print(f'bench.json: {(Path(args.out) / "bench.json").resolve()}')
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of `zcbf-assist`."""
     parser = argparse.ArgumentParser(prog='zcbf-assist', description=__doc__)
@@ -197,6 +206,10 @@ def build_parser() -> argparse.ArgumentParser:
     rec.add_argument('--duration', type=float, help='stop after this many seconds '
                      '(default: at SIGINT/SIGTERM)')
     rec.set_defaults(func=_record)
+    ben = sub.add_parser('bench', help='measure speed against the usual alternatives')
+    ben.add_argument('--quick', action='store_true', help='fewer samples (under a minute)')
+    ben.add_argument('--out', default='out/bench', help='output folder (default: %(default)s)')
+    ben.set_defaults(func=_bench)
     bag = sub.add_parser('bag', help='bag tools').add_subparsers(dest='bag_command',
                                                                  required=True)
     png = bag.add_parser('from-png', help='pack 16-bit depth PNGs into a rosbag2 bag')

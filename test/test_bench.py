@@ -1,0 +1,34 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""`zcbf-assist bench` runs and gets the same answers as its baselines (no timing asserted)."""
+
+import json
+from pathlib import Path
+
+from zcbf_assist import bench
+from zcbf_assist.cli import main
+
+_ORIGINAL_FILTER = bench.bench_filter
+
+
+def test_filter_equals_the_osqp_solution() -> None:
+    result = bench.bench_filter(500)
+    assert result['filter_max_abs_du'] <= 1e-6          # same QP, same answer
+
+
+def test_depth_equals_the_per_pixel_python_reference() -> None:
+    _python_ms, _fast_ms, difference = bench.bench_depth_reference(212, 120)
+    assert difference <= 1e-6
+
+
+def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> None:
+    monkeypatch.setattr(bench, 'bench_depth', lambda w, h, frames: (1.0, 2.0))
+    monkeypatch.setattr(bench, 'bench_filter', lambda n: _ORIGINAL_FILTER(200))
+    assert main(['bench', '--quick', '--out', str(tmp_path)]) == 0
+    data = json.loads((tmp_path / 'bench.json').read_text())
+    for key in ('filter_closed_form_us', 'filter_qp_osqp_us', 'filter_speedup',
+                'filter_max_abs_du', 'filter_batch_states_per_s', 'depth_848x480_median_ms',
+                'depth_848x480_p99_ms', 'depth_1280x720_median_ms', 'depth_speedup_vs_python',
+                'observer_step_us', 'assist_step_us', 'replay_offline_x_realtime', 'machine'):
+        assert key in data, key
+    assert 'filter_speedup' in capsys.readouterr().out
