@@ -99,7 +99,6 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
     if out_bag.exists():
         raise BagError(f'{out_bag}: already exists')
     inputs: dict[str, int] = {}
-    recorded: dict[str, list[list[float]]] = {}
     events: list[tuple[int, int, int, str, Any]] = []
     tick_times: list[int] = []
     start = time.perf_counter()
@@ -115,14 +114,13 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
             role = by_topic.get(topic)
             if role is None:
                 continue
-            msg = reader.deserialize(raw, connection.msgtype)
             if TOPICS[role].output:
-                recorded.setdefault(TOPICS[role].name, []).append(_values(role, msg))
                 if role == 'command_joy':
                     tick_times.append(t_ns)
                 continue
             if role == 'truth':
                 continue
+            msg = reader.deserialize(raw, connection.msgtype)
             inputs[connection.topic] = inputs.get(connection.topic, 0) + 1
             events.append((t_ns, ORDER[role], seq, role, msg))
             seq += 1
@@ -161,10 +159,11 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
                 graph.tick(now)
         outputs = dict(writer.counts)
     elapsed = time.perf_counter() - start
-    replayed = _read_outputs(out_bag)
+    recorded = read_outputs(bag, remaps)
+    replayed = read_outputs(out_bag)
     deviations = {}
-    for topic, values in recorded.items():
-        worst = _deviation(replayed.get(topic, []), values)
+    for topic, messages in recorded.items():
+        worst = _deviation([v for _t, v in replayed.get(topic, [])], [v for _t, v in messages])
         deviations[topic] = {'max_abs': worst, 'tolerance': OFFLINE_TOLERANCE,
                              'pass': bool(worst <= OFFLINE_TOLERANCE)}
     span_s = (events[-1][0] - events[0][0]) * 1e-9
@@ -176,16 +175,23 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
     return summary
 
 
-def _read_outputs(bag: Path) -> dict[str, list[list[float]]]:
-    """Return the compared values of every output topic of a bag."""
+def read_outputs(bag: Path, remaps: dict[str, str] | None = None
+                 ) -> dict[str, list[tuple[int, list[float]]]]:
+    """Return (stamp [ns], compared values) of every output message of a bag, per topic.
+
+    The stamp is the header stamp where the message has one, else the log time.
+    """
+    remaps = remaps or {}
     by_topic = {spec.name: role for role, spec in TOPICS.items() if spec.output}
-    out: dict[str, list[list[float]]] = {}
+    out: dict[str, list[tuple[int, list[float]]]] = {}
     with AnyReader([bag], default_typestore=TYPESTORE) as reader:
-        for connection, _t, raw in reader.messages():
-            role = by_topic.get(connection.topic)
+        for connection, t_ns, raw in reader.messages():
+            topic = remaps.get(connection.topic, connection.topic)
+            role = by_topic.get(topic)
             if role:
                 msg = reader.deserialize(raw, connection.msgtype)
-                out.setdefault(connection.topic, []).append(_values(role, msg))
+                stamp = stamp_ns(msg.header) if hasattr(msg, 'header') else t_ns
+                out.setdefault(topic, []).append((stamp, _values(role, msg)))
     return out
 
 

@@ -8,8 +8,10 @@ nodes run with use_sim_time, and a recorder keeps their outputs.
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import asdict
 import math
+import os
 from pathlib import Path
 import time
 from typing import Any
@@ -23,7 +25,7 @@ from rosgraph_msgs.msg import Clock
 from zcbf_assist.bags import TOPICS, TYPESTORE, BagError
 from zcbf_assist.params import FIELD_TO_ROS
 from zcbf_assist.recorder import Recorder, message_class
-from zcbf_assist.replay import _bag_config, _values
+from zcbf_assist.replay import _bag_config, read_outputs
 from zcbf_assist.sim.output import write_json
 from zcbf_assist.sim.ros_mode import GRAPH, ProcessGroup, node_arguments, ros_environment
 
@@ -36,23 +38,16 @@ EDGE_NS = 500_000_000
 WINDOW_NS = 15_000_000
 
 
-def _load(bag: Path, remaps: dict[str, str]) -> tuple[list[tuple[int, str, str, bytes]],
-                                                      dict[str, list[tuple[int, list[float]]]]]:
+def _load_inputs(bag: Path, remaps: dict[str, str]) -> list[tuple[int, str, str, bytes]]:
+    """Return the bag's input messages as (log time [ns], topic, type, CDR bytes)."""
     by_topic = {spec.name: role for role, spec in TOPICS.items()}
     inputs: list[tuple[int, str, str, bytes]] = []
-    recorded: dict[str, list[tuple[int, list[float]]]] = {}
     with AnyReader([bag], default_typestore=TYPESTORE) as reader:
         for connection, t_ns, raw in reader.messages():
             topic = remaps.get(connection.topic, connection.topic)
-            role = by_topic.get(topic)
-            if role in INPUT_ROLES:
+            if by_topic.get(topic) in INPUT_ROLES:
                 inputs.append((t_ns, topic, connection.msgtype, bytes(raw)))
-            elif role is not None and TOPICS[role].output and role in (
-                    'range', 'estimate', 'command_joy'):
-                msg = reader.deserialize(raw, connection.msgtype)
-                stamp = int(msg.header.stamp.sec) * 10**9 + int(msg.header.stamp.nanosec)
-                recorded.setdefault(topic, []).append((stamp, _values(role, msg)))
-    return inputs, recorded
+    return inputs
 
 
 def _nearest_deviation(replayed: list[tuple[int, list[float]]],
@@ -70,7 +65,6 @@ def _nearest_deviation(replayed: list[tuple[int, list[float]]],
         # the timer phase differs from the recording: compare with the recorded commands
         # within one timer period (+ jitter) and take the closest, so that a step between two
         # ticks is not counted as a deviation
-        import bisect
         times = [t for t, _v in recorded]
         worst = 0.0
         for t, values in replayed:
@@ -100,12 +94,12 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
         raise BagError(f'{bag}: no such bag')
     if not rate > 0:
         raise BagError(f'--rate: must be > 0, got {rate}')
-    inputs, recorded = _load(bag, remaps or {})
+    inputs = _load_inputs(bag, remaps or {})
+    recorded = read_outputs(bag, remaps)
     if not inputs:
         raise BagError(f'{bag}: no input topics; use --remap FROM:=TO')
     out_dir.mkdir(parents=True, exist_ok=True)
     env = ros_environment()
-    import os
     os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
     group = ProcessGroup(env, out_dir / 'logs')
     outputs = [TOPICS[r].name for r in ('range', 'estimate', 'command_joy', 'command_twist',
@@ -183,7 +177,7 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
             counts = {}
         player.destroy_node()
         rclpy.try_shutdown(context=context)
-    replayed = _read_stamped(out_dir / 'replay') if (out_dir / 'replay').exists() else {}
+    replayed = read_outputs(out_dir / 'replay') if (out_dir / 'replay').exists() else {}
     deviation = {}
     first, last = inputs[0][0], inputs[-1][0]
     for topic, tolerance in ROS_TOLERANCE.items():
@@ -206,18 +200,3 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
                'ok': bool(counts) and all(d['pass'] for d in deviation.values())}
     write_json(out_dir / 'summary.json', summary)
     return summary
-
-
-def _read_stamped(bag: Path) -> dict[str, list[tuple[int, list[float]]]]:
-    by_topic = {spec.name: role for role, spec in TOPICS.items()}
-    out: dict[str, list[tuple[int, list[float]]]] = {}
-    with AnyReader([bag], default_typestore=TYPESTORE) as reader:
-        for connection, _t, raw in reader.messages():
-            role = by_topic.get(connection.topic)
-            if role in ('range', 'estimate', 'command_joy'):
-                msg = reader.deserialize(raw, connection.msgtype)
-                stamp = int(msg.header.stamp.sec) * 10**9 + int(msg.header.stamp.nanosec)
-                out.setdefault(connection.topic, []).append((stamp, _values(role, msg)))
-    return out
-
-
