@@ -49,7 +49,7 @@ def test_joystick_silence_gives_u_h_zero_after_joy_timeout() -> None:
 
 
 @pytest.mark.parametrize('event,reason', [
-    ('silent', 'range silent'), ('nan', 'NaN'), ('minus_inf', 'closer than min_range'),
+    ('silent', 'range silent'), ('nan', 'NaN'),
     ('not_converged', 'not yet converged'), ('estimate_silent', 'estimate silent'),
 ])
 def test_failsafe_ramps_forward_command_down_at_the_deceleration(event: str,
@@ -67,9 +67,6 @@ def test_failsafe_ramps_forward_command_down_at_the_deceleration(event: str,
         elif event == 'nan':
             logic.on_range(now, math.nan)
             logic.on_estimate(now, 0.0, True)
-        elif event == 'minus_inf':
-            logic.on_range(now, -math.inf)
-            logic.on_estimate(now, 0.0, True)
         elif event == 'not_converged':
             logic.on_range(now, 2.5)
             logic.on_estimate(now, 0.0, False)
@@ -86,6 +83,67 @@ def test_failsafe_ramps_forward_command_down_at_the_deceleration(event: str,
     stop_time = totals.index(0.0) / RATE
     timeout = 0.2 if event in ('silent', 'estimate_silent') else 0.0
     assert stop_time == pytest.approx(timeout + 60.0 / DECEL_PCT, abs=0.03)
+
+
+@pytest.mark.parametrize('min_range, retreats', [(0.28, True), (0.5, False)])
+def test_too_close_to_measure_uses_min_range_as_the_range(min_range, retreats) -> None:
+    # -Inf: the obstacle is at most min_range away. Below the 0.3 m margin that is inside
+    # the margin: full retreat at once; above it the ramp, filtered on min_range, applies.
+    logic = AssistLogic()
+    _ready(logic, 0.0, 60.0)
+    assert logic.step(0.0).total == 60.0
+    logic.on_range(0.01, -math.inf, min_range)
+    logic.on_estimate(0.01, 0.0, False)
+    cmd = logic.step(0.01)
+    assert cmd.failsafe and 'closer than min_range' in cmd.reason
+    if retreats:
+        assert cmd.total == -100.0 and cmd.intervening
+    else:
+        ramp = 60.0 - DECEL_PCT / RATE
+        filtered = logic.controller.evaluate_one(min_range, 0.0, ramp)
+        assert cmd.total == pytest.approx(min(ramp, float(filtered.total)))
+
+
+def test_settling_observer_may_back_off_but_never_adds_forward() -> None:
+    # an obstacle 0.6 m ahead closing at 0.8 m/s while the observer settles (4.69): the
+    # fail-safe ramp alone would only stop the chair; the filter on the rough estimate backs
+    logic = AssistLogic()
+    _ready(logic, 0.0, 40.0, distance=2.5)
+    logic.step(0.0)
+    totals = []
+    for k in range(1, 30):
+        now = k / RATE
+        logic.on_joy(now, [0.0, 0.4], [])
+        logic.on_range(now, 0.6 - 0.8 * now)
+        logic.on_estimate(now, -0.8, False)
+        cmd = logic.step(now)
+        assert cmd.failsafe and 'not yet converged' in cmd.reason
+        totals.append(cmd.total)
+    assert min(totals) < 0.0                       # it backs off
+    ramp = [40.0 - DECEL_PCT * (k + 1) / RATE for k in range(len(totals))]
+    assert all(t <= max(r, 0.0) + 1e-9 for t, r in zip(totals, ramp))
+
+
+def test_negative_range_is_rejected_as_nan() -> None:
+    logic = AssistLogic()
+    _ready(logic, 0.0, 40.0, distance=-1e200)
+    cmd = logic.step(0.0)
+    assert cmd.failsafe and 'NaN' in cmd.reason and 'negative' in cmd.reason
+
+
+def test_range_is_predicted_from_its_capture_time() -> None:
+    # the same 1.0 m reading, captured 0.1 s before now while the chair drives at 40 %
+    # (0.5 m/s) toward a still obstacle, is treated as 0.95 m: the filter acts harder
+    fresh, late = AssistLogic(), AssistLogic()
+    for logic, stamp in ((fresh, 1.0), (late, 0.9)):
+        logic.on_joy(1.0, [0.0, 0.4], [])
+        logic.on_estimate(1.0, 0.0, True)
+        logic.step(0.99)
+        logic._last_total = 40.0
+        logic.on_range(1.0, 1.0, 0.28, stamp)
+    a, b = fresh.step(1.0), late.step(1.0)
+    expected = fresh.controller.evaluate_one(1.0 - 0.5 * 0.1, 0.0, 40.0)
+    assert b.total == pytest.approx(float(expected.total)) and b.total < a.total
 
 
 def test_reversing_stays_allowed_in_failsafe() -> None:

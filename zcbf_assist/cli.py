@@ -168,6 +168,57 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _campaign(args: argparse.Namespace) -> int:
+    from zcbf_assist.sim import campaign, closed_loop
+
+    out = Path(args.out)
+    if args.replay_case is not None:
+        from zcbf_assist.core.scenario import load_scenario
+
+        out.mkdir(parents=True, exist_ok=True)
+        path = out / f'case-{args.seed}-{args.replay_case}.yaml'
+        path.write_text(campaign.case_yaml(args.replay_case, args.seed))
+        scenario = load_scenario(path)
+        config = closed_loop.LoopConfig.from_config(scenario)
+        verdict = campaign.classify(scenario, config)
+        record = closed_loop.run_offline(scenario, config)
+        summary = closed_loop.summarize(scenario, record, config.assist, 'offline')
+        summary['feasible'] = verdict.feasible
+        summary['classification'] = verdict.reason
+        closed_loop.write_outputs(out, scenario, record, summary)
+        print(f'case {args.replay_case} (seed {args.seed}): '
+              f'{"feasible" if verdict.feasible else "infeasible"} ({verdict.reason}); '
+              f'min_h {summary["min_h"]:.4f} m, violations {summary["violations"]}')
+        print(f'scenario: {path.resolve()}  (rerun: zcbf-assist sim --mode offline '
+              f'--scenario {path})')
+        return 0
+    if args.n < 1:
+        print('zcbf-assist campaign: --n must be >= 1', file=sys.stderr)
+        return 2
+    rows = campaign.run_campaign(args.n, args.seed, args.workers)
+    result = campaign.report(rows, args.n, args.seed)
+    campaign.write_campaign(out, rows, result)
+    print(campaign.table(result))
+    print(f'campaign.json: {(out / "campaign.json").resolve()}')
+    return 0
+
+
+def _faults(args: argparse.Namespace) -> int:
+    from zcbf_assist import faults
+
+    try:
+        results = faults.run_faults(Path(args.out), args.only or None)
+    except RuntimeError as error:
+        print(f'zcbf-assist faults: {error}', file=sys.stderr)
+        return 1
+    faults.write_faults(Path(args.out), results)
+    print(faults.table(results))
+    print(f'faults.json: {(Path(args.out) / "faults.json").resolve()}')
+    ok = all(r.survived and r.safe_within_s is not None and r.recovered_within_s is not None
+             for r in results)
+    return 0 if ok else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of `zcbf-assist`."""
     parser = argparse.ArgumentParser(prog='zcbf-assist', description=__doc__)
@@ -210,6 +261,19 @@ def build_parser() -> argparse.ArgumentParser:
     ben.add_argument('--quick', action='store_true', help='fewer samples (under a minute)')
     ben.add_argument('--out', default='out/bench', help='output folder (default: %(default)s)')
     ben.set_defaults(func=_bench)
+    camp = sub.add_parser('campaign', help='randomized closed-loop scenarios, classified')
+    camp.add_argument('--n', type=int, default=500, help='number of cases (default: %(default)s)')
+    camp.add_argument('--seed', type=int, default=0, help='campaign seed (default: %(default)s)')
+    camp.add_argument('--workers', type=int, help='processes (default: one per core)')
+    camp.add_argument('--replay-case', type=int, metavar='ID',
+                      help='write case ID as scenario YAML into DIR and rerun it')
+    camp.add_argument('--out', default='out/campaign', help='output folder (default: %(default)s)')
+    camp.set_defaults(func=_campaign)
+    flt = sub.add_parser('faults', help='inject faults into the live node graph over DDS')
+    flt.add_argument('--out', default='out/faults', help='output folder (default: %(default)s)')
+    flt.add_argument('--only', action='append', metavar='FAULT',
+                     help='run only this fault (repeatable; names as in the table)')
+    flt.set_defaults(func=_faults)
     bag = sub.add_parser('bag', help='bag tools').add_subparsers(dest='bag_command',
                                                                  required=True)
     png = bag.add_parser('from-png', help='pack 16-bit depth PNGs into a rosbag2 bag')

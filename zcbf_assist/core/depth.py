@@ -31,7 +31,11 @@ class DepthFormatError(ZcbfError, ValueError):
 
 def decode_depth(encoding: str, width: int, height: int, step: int, is_bigendian: int,
                  data: bytes | bytearray | memoryview) -> NDArray[np.float32]:
-    """Return depth [m] (H x W, float32, NaN = no data) after checking every field."""
+    """Return depth [m] (H x W, float32, NaN = no data) after checking every field.
+
+    In the 16-bit encodings 0 (the D435i's no-data value) and 65535 (the saturated value, 65.5 m,
+    far beyond any stereo depth the camera reports) are both no data.
+    """
     if encoding not in ENCODINGS:
         raise DepthFormatError(f"encoding '{encoding}' is not supported (use "
                                f"{', '.join(ENCODINGS)})")
@@ -48,7 +52,7 @@ def decode_depth(encoding: str, width: int, height: int, step: int, is_bigendian
     raw = buffer[:, :width * size].view(dtype).reshape(height, width)  # type: ignore[call-overload]
     if size == 2:
         depth = raw.astype(np.float32) * np.float32(scale)
-        depth[raw == 0] = np.nan
+        depth[(raw == 0) | (raw == 0xFFFF)] = np.nan
     else:
         depth = raw.astype(np.float32)
         depth[~(depth > 0.0)] = np.nan   # 0, negative and NaN: no data

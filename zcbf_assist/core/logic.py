@@ -18,6 +18,7 @@ from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.observer import HighGainObserver, ObserverGains
 from zcbf_assist.core.wheelchair import (
     WHILL_GAIN_MPS_PER_PCT,
+    AssistOutput,
     AssistStatus,
     WheelchairAssist,
     WheelchairBarrier,
@@ -263,6 +264,8 @@ class AssistLogic:
         self._estimate = _EstimateState()
         self._last_total = 0.0
         self._last_step = -math.inf
+        self._min_range = 0.0
+        self._range_stamp = -math.inf
         self.bypass_publishers = 0
         self.input_warning = ''
 
@@ -306,15 +309,64 @@ class AssistLogic:
         self.input_warning = reason
         return reason
 
-    def on_range(self, now: float, value: float) -> None:
-        """Take the depth node's range [m] (REP 117 values) received at now."""
-        self._range = _Stamped(now, float(value))
+    def on_range(self, now: float, value: float, min_range: float = math.nan,
+                 stamp: float = math.nan) -> None:
+        """Take the depth node's range [m] (REP 117 values) received at now.
+
+        min_range [m] is the Range message's field: with -Inf (obstacle too close to measure)
+        the obstacle is at most min_range away, and the guard of step() uses that bound.
+        stamp [s] is the capture time (header.stamp); step() predicts the range forward from
+        it (see _predicted_range). Without it, the reception time is used.
+        """
+        value = float(value)
+        if math.isfinite(value) and value < 0.0:
+            self._reject(f'range {value!r} m is negative (REP 117: not a range): taken as NaN')
+            value = math.nan
+        self._range = _Stamped(now, value)
+        self._range_stamp = float(stamp) if math.isfinite(stamp) and stamp <= now else now
+        if math.isfinite(min_range) and min_range >= 0.0:
+            self._min_range = float(min_range)
 
     def on_estimate(self, now: float, velocity: float, converged: bool) -> None:
         """Take the observer's velocity estimate [m/s] received at now."""
         self._estimate = _EstimateState(now, float(velocity), bool(converged))
 
     # -- output
+    def _guard(self, now: float, value: float, command: float) -> AssistOutput | None:
+        """Return the filter of the fail-safe command [%] on what is still known, or None.
+
+        Two fail-safes keep a usable bound on the obstacle: an observer that is settling after
+        a re-initialisation (range and a rough velocity estimate, eq. 4.69, still fresh) and
+        an obstacle closer than min_range (-Inf: the range is at most min_range; the held
+        estimate, or 0 m/s when stale). The fail-safe ramp stays an upper bound: the guard can
+        only take the command further back, never forward.
+        """
+        p = self.params
+        fresh = (now - self._estimate.time <= p.sensor_timeout
+                 and math.isfinite(self._estimate.velocity))
+        if value == -math.inf:
+            velocity = self._estimate.velocity if fresh else 0.0
+            return self.controller.evaluate_one(self._min_range, velocity, command)
+        if (math.isfinite(value) and fresh and not self._estimate.converged
+                and now - self._range.time <= p.sensor_timeout):
+            return self.controller.evaluate_one(self._predicted_range(now, value),
+                                                self._estimate.velocity, command)
+        return None
+
+    def _predicted_range(self, now: float, value: float) -> float:
+        """Return the range [m] predicted from its capture time to now, never larger.
+
+        Between frames (and over the camera-to-node latency) the range shrinks by
+        (chair velocity - obstacle velocity) * age; the chair velocity is the last command
+        through eq. (4.76), the obstacle's the observer estimate (4.69). Only a shrinking range
+        is applied, so the prediction can only make the filter more careful.
+        """
+        age = min(max(now - self._range_stamp, 0.0), self.params.sensor_timeout)
+        closing = self._last_total * WHILL_GAIN_MPS_PER_PCT - self._estimate.velocity
+        if not (math.isfinite(closing) and closing > 0.0):
+            return value
+        return max(value - closing * age, 0.0)
+
     def step(self, now: float) -> AssistCommand:
         """Return the command for time now [s] (called at params.rate)."""
         p = self.params
@@ -348,11 +400,18 @@ class AssistLogic:
             ramp = max(self._last_total - p.failsafe_deceleration / WHILL_GAIN_MPS_PER_PCT * dt,
                        0.0)
             total = min(u_h, ramp)
+            guard = self._guard(now, value, total)
+            if guard is not None and guard.total < total:
+                # the filter on the best bound still known asks for more: back off
+                total = float(guard.total)
+                h, i_val, j_val = float(guard.h), float(guard.I), float(guard.J)
+                intervening = True
         elif value == math.inf:
             total = max(-p.input_limit, min(p.input_limit, u_h))
             h = math.inf
         else:
-            out = self.controller.evaluate_one(value, self._estimate.velocity, u_h)
+            out = self.controller.evaluate_one(self._predicted_range(now, value),
+                                               self._estimate.velocity, u_h)
             total = float(out.total)
             h, i_val, j_val = float(out.h), float(out.I), float(out.J)
             intervening = bool(out.intervening)

@@ -35,6 +35,10 @@ def config_dir() -> Path:
     return source
 
 
+#: Nodes whose parameters a scenario's params section may override.
+NODE_NAMES = ('depth_node', 'observer_node', 'assist_node', 'whill_sim_node')
+
+
 class ScenarioError(ZcbfError, ValueError):
     """A scenario file is invalid; the message names the key and the problem."""
 
@@ -70,6 +74,7 @@ class CameraSpec:
     dropout: float = 0.0
     seed: int = 0
     noise_scale: float = 1.0       # multiplies the D435i noise model
+    latency: float = 0.0           # s from capture (the header stamp) to delivery
 
 
 @dataclass(frozen=True)
@@ -95,6 +100,8 @@ class Scenario:
     observer_z0: tuple[float, float] | None
     expect: Expectation
     source: dict[str, Any] = field(repr=False, default_factory=dict)
+    #: node parameter overrides {node: {ros_name: value}} over config/*.yaml
+    params: dict[str, dict[str, Any]] = field(default_factory=dict)
 
 
 def _number(value: Any, key: str, *, low: float | None = None, high: float | None = None,
@@ -152,7 +159,8 @@ def _piecewise(value: Any, key: str, field_name: str) -> Piecewise:
 def parse_scenario(data: Any) -> Scenario:
     """Validate a scenario mapping (as loaded from YAML) and return it parsed."""
     top = _mapping(data, 'scenario', {'name', 'description', 'duration', 'wheelchair',
-                                      'obstacle', 'joystick', 'observer', 'camera', 'expect'})
+                                      'obstacle', 'joystick', 'observer', 'camera', 'expect',
+                                      'params'})
     for required in ('name', 'duration', 'obstacle', 'joystick'):
         if required not in top:
             raise ScenarioError(f'{required}: missing')
@@ -179,7 +187,8 @@ def parse_scenario(data: Any) -> Scenario:
             raise ScenarioError(f'observer.z0: must be [position, velocity], got {raw!r}')
         z0 = (_number(raw[0], 'observer.z0[0]'), _number(raw[1], 'observer.z0[1]'))
     cam = _mapping(top.get('camera'), 'camera',
-                   {'rate_hz', 'width', 'height', 'noise', 'dropout', 'seed', 'noise_scale'})
+                   {'rate_hz', 'width', 'height', 'noise', 'dropout', 'seed', 'noise_scale',
+                    'latency'})
     noise = cam.get('noise', True)
     if not isinstance(noise, bool):
         raise ScenarioError(f'camera.noise: must be true or false, got {noise!r}')
@@ -191,6 +200,7 @@ def parse_scenario(data: Any) -> Scenario:
                            integer=True)),
         noise=noise, dropout=_number(cam.get('dropout', 0.0), 'camera.dropout', low=0.0,
                                      high=0.9),
+        latency=_number(cam.get('latency', 0.0), 'camera.latency', low=0.0, high=0.5),
         seed=int(_number(cam.get('seed', 0), 'camera.seed', low=0, integer=True)),
         noise_scale=_number(cam.get('noise_scale', 1.0), 'camera.noise_scale', low=0.0,
                             high=20.0))
@@ -205,9 +215,20 @@ def parse_scenario(data: Any) -> Scenario:
         failsafe=exp.get('failsafe'),
         min_clearance_m_at_least=None if clearance is None else _number(
             clearance, 'expect.min_clearance_m_at_least'))
+    params = _mapping(top.get('params'), 'params', set(NODE_NAMES))
+    overrides: dict[str, dict[str, Any]] = {}
+    for node, values in params.items():
+        if not isinstance(values, dict):
+            raise ScenarioError(f'params.{node}: must be a mapping of parameter: value, got '
+                                f'{type(values).__name__}')
+        for key, value in values.items():
+            if not isinstance(value, (bool, int, float, str, list)):
+                raise ScenarioError(f'params.{node}.{key}: must be a scalar or a list, got '
+                                    f'{type(value).__name__}')
+        overrides[node] = dict(values)
     return Scenario(name=top['name'], duration=duration, x0=x0, obstacle=obstacle,
                     joystick=joystick, camera=camera, observer_z0=z0, expect=expect,
-                    source=dict(top))
+                    source=dict(top), params=overrides)
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:

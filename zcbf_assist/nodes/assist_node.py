@@ -8,6 +8,8 @@ std_msgs/Float64MultiArray with layout labels STATE_LABELS.
 
 from __future__ import annotations
 
+import math
+
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -65,7 +67,9 @@ class AssistNode(Node):
             self.diagnostics.publish(1, f'cmd_vel_in rejected: {reason}')
 
     def _on_range(self, msg: Range) -> None:
-        self.logic.on_range(self._now(), float(msg.range))
+        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        self.logic.on_range(self._now(), float(msg.range), float(msg.min_range),
+                            stamp if stamp > 0.0 else math.nan)
 
     def _on_estimate(self, msg: Odometry) -> None:
         self.logic.on_estimate(self._now(), float(msg.twist.twist.linear.x),

@@ -9,8 +9,8 @@ node calls with the same message content. Deterministic for a given scenario and
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-import heapq
+from collections import deque
+from dataclasses import dataclass, field, replace
 import math
 from pathlib import Path
 from typing import Any
@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from zcbf_assist.core.depth import DepthParams, RangeReading
+from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.logic import (
     AssistCommand,
     AssistParams,
@@ -27,9 +28,9 @@ from zcbf_assist.core.logic import (
     WhillSimLogic,
     WhillSimParams,
 )
-from zcbf_assist.core.scenario import Scenario
+from zcbf_assist.core.scenario import NODE_NAMES, Scenario, ScenarioError
 from zcbf_assist.core.wheelchair import WheelchairBarrier
-from zcbf_assist.params import load_node_params
+from zcbf_assist.params import NODES, build, load_node_params
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 from zcbf_assist.sim.graph import GraphLogic, GraphOutputs, GraphRecorder, from_ns, to_ns
 from zcbf_assist.sim.output import write_json
@@ -49,16 +50,26 @@ class LoopConfig:
 
     @classmethod
     def from_config(cls, scenario: Scenario | None = None) -> LoopConfig:
-        """Load config/*.yaml; a scenario's observer.z0 and wheelchair.x0 apply on top."""
-        observer = load_node_params('observer_node')
-        whill = load_node_params('whill_sim_node')
+        """Load config/*.yaml; a scenario's params, observer.z0 and wheelchair.x0 apply on top.
+
+        Raises:
+            ScenarioError: a params override is invalid (the message names params.NODE.KEY).
+        """
+        loaded = {node: load_node_params(node) for node in NODE_NAMES}
         if scenario is not None:
+            for node, values in scenario.params.items():
+                try:
+                    loaded[node] = build(NODES[node], values, loaded[node])
+                except ParameterError as error:
+                    raise ScenarioError(f'params.{node}.{error.name}: {error.problem}') \
+                        from None
+            observer = loaded['observer_node']
             if scenario.observer_z0 is not None:
-                observer = ObserverParams(**{**observer.__dict__,
-                                             'initial_state': scenario.observer_z0})
-            whill = WhillSimParams(**{**whill.__dict__, 'x0': scenario.x0})
-        return cls(load_node_params('depth_node'), observer, load_node_params('assist_node'),
-                   whill)
+                observer = replace(observer, initial_state=scenario.observer_z0)
+            loaded['observer_node'] = observer
+            loaded['whill_sim_node'] = replace(loaded['whill_sim_node'], x0=scenario.x0)
+        return cls(loaded['depth_node'], loaded['observer_node'], loaded['assist_node'],
+                   loaded['whill_sim_node'])
 
 
 def camera_for(scenario: Scenario, depth: DepthParams) -> SimulatedD435i:
@@ -124,20 +135,28 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None,
         recorder.camera_info(0.0, width, height, fx, fy, cx, cy)
     chair = WhillSimLogic(config.whill)
     dropout = np.random.default_rng(scenario.camera.seed + 1)
-    events: list[tuple[float, int, str]] = []
+    latency = scenario.camera.latency
     periods = {'camera': 1.0 / scenario.camera.rate_hz, 'joy': 1.0 / JOYSTICK_RATE_HZ,
                'odom': 1.0 / config.whill.rate, 'assist': 1.0 / config.assist.rate}
-    order = {'camera': 0, 'joy': 1, 'odom': 2, 'assist': 3}
+    order = {'camera': 0, 'deliver': 0, 'joy': 1, 'odom': 2, 'assist': 3}
+    events: list[tuple[float, int, str]] = []
     for kind, period in periods.items():
         for k in range(int(math.floor(scenario.duration / period)) + 1):
             # times on the nanosecond grid, so that a recorded bag replays bit-identically
-            heapq.heappush(events, (from_ns(to_ns(k * period)), order[kind], kind))
+            events.append((from_ns(to_ns(k * period)), order[kind], kind))
+    if latency > 0.0:
+        events += [(from_ns(to_ns(t + latency)), order['deliver'], 'deliver')
+                   for t, _, kind in list(events) if kind == 'camera']
+    events = sorted(e for e in events if e[0] <= scenario.duration)
+    # the scenario's signals on every event time, in one vectorised evaluation each
+    times = np.array([e[0] for e in events])
+    obstacle_at = dict(zip(times.tolist(), scenario.obstacle(times).tolist()))
+    joy_times = times[[e[2] == 'joy' for e in events]]
+    joystick_at = dict(zip(joy_times.tolist(), scenario.joystick(joy_times).tolist()))
+    in_flight: deque[tuple[float, NDArray[np.uint16] | None]] = deque()
     last_time = 0.0
-    while events:
-        now, _, kind = heapq.heappop(events)
-        if now > scenario.duration:
-            break
-        x_o = float(scenario.obstacle(now))
+    for now, _, kind in events:
+        x_o = obstacle_at[now]
         if now > last_time or not truth.data:
             chair.step(now, now - last_time)
             last_time = now
@@ -146,14 +165,27 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None,
             if recorder:
                 recorder.truth(now, x_o)
             if dropout.random() < scenario.camera.dropout:
+                if latency > 0.0:
+                    in_flight.append((now, None))
                 continue
             frame = camera.render(x_o - chair.position)
+            if latency > 0.0:
+                in_flight.append((now, frame))
+                continue
             if recorder:
                 recorder.image(now, frame)
             graph.depth_image(now, '16UC1', width, height, 2 * width, 0, frame.tobytes())
+        elif kind == 'deliver':
+            stamp, delayed = in_flight.popleft()
+            if delayed is None:
+                continue
+            if recorder:
+                recorder.image(stamp, delayed)
+            graph.depth_image(stamp, '16UC1', width, height, 2 * width, 0, delayed.tobytes(),
+                              now=now)
         elif kind == 'joy':
             # sensor_msgs/Joy axes are float32, as a live joystick delivers them
-            axes = [0.0, float(np.float32(float(scenario.joystick(now)) / 100.0))]
+            axes = [0.0, float(np.float32(joystick_at[now] / 100.0))]
             if recorder:
                 recorder.joy(now, axes)
             graph.joy(now, axes, [])

@@ -67,8 +67,12 @@ class GraphLogic:
         return True
 
     def depth_image(self, stamp: float, encoding: str, width: int, height: int, step: int,
-                    is_bigendian: int, data: bytes | memoryview) -> RangeReading | None:
-        """Take a depth Image stamped at capture time; return the range (None: rejected)."""
+                    is_bigendian: int, data: bytes | memoryview,
+                    now: float | None = None) -> RangeReading | None:
+        """Take a depth Image stamped at capture time, received at now (default: the stamp).
+
+        Returns the range, or None if the image was rejected.
+        """
         try:
             depth = decode_depth(encoding, width, height, step, is_bigendian, data)
         except DepthFormatError as error:
@@ -78,12 +82,12 @@ class GraphLogic:
         reading = self.depth.process(depth, stamp)
         if self.outputs.on_range:
             self.outputs.on_range(stamp, reading)
-        self.range(stamp, stamp, reading.value)
+        self.range(stamp if now is None else now, stamp, reading.value)
         return reading
 
     def range(self, now: float, stamp: float, value: float) -> None:
         """Deliver a range [m] to the observer and the assist (as obstacle_range)."""
-        self.assist.on_range(now, value)
+        self.assist.on_range(now, value, self.depth.params.min_range, stamp)
         estimate = self.observer.on_range(stamp, value)
         if estimate is not None:
             if self.outputs.on_estimate:

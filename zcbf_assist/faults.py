@@ -1,0 +1,370 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Fault injection over real DDS: depth, observer and assist nodes as processes, one injector.
+
+The injector plays a still obstacle 2.5 m ahead (simulated D435i, 30 Hz), a joystick at 30 %
+forward (50 Hz) and a chair at rest (odometry, 50 Hz): the assist passes the 30 % through. Each
+fault replaces or corrupts one input for FAULT_S seconds, then the normal input returns.
+Measured from the assist's /whill/controller/joy output, by reception time:
+  - survived: every node process is still running and the assist still publishes;
+  - safe_within_s: from the fault's start until the command is safe: for a fault that removes
+    knowledge ('stop') the forward command is <= 0.5 %; for a fault the nodes must reject and
+    ride through ('ride-through') the command never goes above normal (0.0 then);
+  - recovered_within_s: from the fault's end until the command is back within 1 % of normal.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+import math
+import os
+from pathlib import Path
+import signal
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+from zcbf_assist.sim.output import write_json
+from zcbf_assist.sim.ros_mode import GRAPH, ProcessGroup, node_arguments, ros_environment
+
+NORMAL_PCT = 30.0
+OBSTACLE_M = 2.5
+CAMERA_HZ = 30.0
+INPUT_HZ = 50.0
+FAULT_S = 2.0
+RECOVER_TIMEOUT_S = 8.0
+SAFE_PCT = 0.5
+TOPIC_IMAGE = '/camera/camera/depth/image_rect_raw'
+TOPIC_INFO = '/camera/camera/depth/camera_info'
+TOPIC_RANGE = '/zcbf/obstacle_range'
+TOPIC_COMMAND = '/whill/controller/joy'
+
+
+@dataclass(frozen=True)
+class Fault:
+    """One fault: what the injector does during it and the behaviour expected."""
+
+    name: str
+    expect: str            # 'stop' or 'ride-through'
+    image: str = 'normal'  # normal, none, or a corruption name
+    joy: str = 'normal'    # normal, none, 'axes0', 'axes1', 'nan'
+    stamps: str = 'normal'  # normal, duplicate, out-of-order, backward
+    range_value: float | None = None   # publish this on obstacle_range instead of images
+    action: str = ''       # kill-observer, bad-parameter, second-publisher
+
+
+FAULTS = (
+    Fault('depth stream stops', 'stop', image='none'),
+    Fault('joystick stops', 'stop', joy='none'),
+    Fault('observer node killed and restarted', 'stop', action='kill-observer'),
+    Fault('range NaN', 'stop', image='none', range_value=math.nan),
+    Fault('range -Inf', 'stop', image='none', range_value=-math.inf),
+    Fault('range +Inf (nothing in view)', 'ride-through', image='none', range_value=math.inf),
+    Fault('image wrong encoding', 'stop', image='encoding'),
+    Fault('image wrong step', 'stop', image='step'),
+    Fault('image truncated data', 'stop', image='truncated'),
+    Fault('image zero size', 'stop', image='zero-size'),
+    Fault('image all zeros', 'stop', image='zeros'),
+    Fault('image all 65535', 'stop', image='saturated'),
+    Fault('Joy with 0 axes', 'stop', joy='axes0'),
+    Fault('Joy with 1 axis', 'stop', joy='axes1'),
+    Fault('Joy NaN axes', 'stop', joy='nan'),
+    Fault('duplicate stamps', 'ride-through', stamps='duplicate'),
+    Fault('out-of-order stamps', 'ride-through', stamps='out-of-order'),
+    Fault('backward stamps', 'stop', stamps='backward'),
+    Fault('invalid parameter set at run time', 'ride-through', action='bad-parameter'),
+    Fault('second publisher on the command topic', 'ride-through', action='second-publisher'),
+)
+
+
+@dataclass
+class FaultResult:
+    """Measured outcome of one fault."""
+
+    fault: str
+    expect: str
+    survived: bool
+    safe_within_s: float | None
+    recovered_within_s: float | None
+    diagnostic: str
+    max_command_pct: float
+
+    def row(self) -> dict[str, Any]:
+        """Return the faults.json entry."""
+        return dict(self.__dict__)
+
+
+class Injector:
+    """The in-process node that feeds the graph and watches its output."""
+
+    def __init__(self) -> None:
+        """Create publishers and subscriptions (rclpy must be initialised)."""
+        from diagnostic_msgs.msg import DiagnosticArray
+        from nav_msgs.msg import Odometry
+        import rclpy
+        from rclpy.qos import qos_profile_sensor_data
+        from sensor_msgs.msg import CameraInfo, Image, Joy, Range
+
+        from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
+
+        self.rclpy = rclpy
+        self.node = rclpy.create_node('zcbf_fault_injector')
+        self.types = {'Image': Image, 'Joy': Joy, 'Range': Range, 'Odometry': Odometry,
+                      'CameraInfo': CameraInfo}
+        self.image_pub = self.node.create_publisher(Image, TOPIC_IMAGE, qos_profile_sensor_data)
+        self.info_pub = self.node.create_publisher(CameraInfo, TOPIC_INFO,
+                                                   qos_profile_sensor_data)
+        self.range_pub = self.node.create_publisher(Range, TOPIC_RANGE, 10)
+        self.joy_pub = self.node.create_publisher(Joy, '/joy', 10)
+        self.odom_pub = self.node.create_publisher(Odometry, '/whill/odom', 10)
+        self.commands: list[tuple[float, float]] = []
+        self.diagnostics: list[tuple[float, int, str]] = []
+        self.node.create_subscription(Joy, TOPIC_COMMAND, self._on_command, 10)
+        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 50)
+        self.camera = SimulatedD435i(SimCameraParams(width=424, height=240, seed=5))
+        fx, fy, cx, cy = self.camera.params.intrinsics
+        self.info = CameraInfo(width=424, height=240, k=[fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0])
+        self.frame = self.camera.render(OBSTACLE_M)
+        self.stamp_offset = 0.0
+        self.frames_sent = 0
+        self._next = {'camera': 0.0, 'input': 0.0}
+        self._held: Any = None
+
+    def now(self) -> float:
+        """Return the ROS time [s]."""
+        return self.node.get_clock().now().nanoseconds * 1e-9
+
+    def _on_command(self, msg: Any) -> None:
+        if len(msg.axes) >= 2:
+            self.commands.append((time.monotonic(), 100.0 * float(msg.axes[1])))
+
+    def _on_diag(self, msg: Any) -> None:
+        for status in msg.status:
+            self.diagnostics.append((time.monotonic(), int.from_bytes(status.level, 'little')
+                                     if isinstance(status.level, bytes) else int(status.level),
+                                     f'{status.name}: {status.message}'))
+
+    def _stamp(self, seconds: float) -> Any:
+        from builtin_interfaces.msg import Time
+        seconds = max(seconds, 0.0)
+        return Time(sec=int(seconds), nanosec=int((seconds % 1.0) * 1e9))
+
+    def _image(self, fault: Fault, stamp: float) -> Any:
+        image = self.types['Image']()
+        image.header.stamp = self._stamp(stamp)
+        image.header.frame_id = 'camera_depth_optical_frame'
+        frame = self.frame
+        if fault.image == 'zeros':
+            frame = np.zeros_like(frame)
+        elif fault.image == 'saturated':
+            frame = np.full_like(frame, 0xFFFF)
+        image.height, image.width = frame.shape
+        image.encoding = 'rgb8' if fault.image == 'encoding' else '16UC1'
+        image.step = 2 * frame.shape[1] - (2 if fault.image == 'step' else 0)
+        data = frame.astype('<u2').tobytes()
+        if fault.image == 'truncated':
+            data = data[:len(data) // 3]
+        if fault.image == 'zero-size':
+            image.height = image.width = image.step = 0
+            data = b''
+        image.data = data
+        return image
+
+    def feed(self, fault: Fault | None) -> None:
+        """Publish whatever is due now (normal input, or the fault's version of it)."""
+        fault = fault or Fault('normal', 'ride-through')
+        mono = time.monotonic()
+        now = self.now()
+        if mono >= self._next['camera']:
+            self._next['camera'] = mono + 1.0 / CAMERA_HZ
+            if fault.range_value is not None:
+                rng = self.types['Range']()
+                rng.header.stamp = self._stamp(now)
+                rng.min_range, rng.max_range, rng.range = 0.28, 3.0, float(fault.range_value)
+                self.range_pub.publish(rng)
+            elif fault.image != 'none':
+                stamp = now
+                if fault.stamps == 'backward':
+                    self.stamp_offset -= 2.0 / CAMERA_HZ      # each frame older than the last
+                    stamp = now + self.stamp_offset - 5.0
+                image = self._image(fault, stamp)
+                if fault.stamps == 'out-of-order' and self.frames_sent % 2 == 0:
+                    self._held = image                          # send it after the next one
+                else:
+                    self.image_pub.publish(image)
+                    if self._held is not None:
+                        self.image_pub.publish(self._held)
+                        self._held = None
+                    if fault.stamps == 'duplicate':
+                        self.image_pub.publish(image)
+                self.info.header.stamp = image.header.stamp
+                self.info_pub.publish(self.info)
+                self.frames_sent += 1
+        if mono >= self._next['input']:
+            self._next['input'] = mono + 1.0 / INPUT_HZ
+            if fault.joy != 'none':
+                joy = self.types['Joy']()
+                joy.header.stamp = self._stamp(now)
+                axes = {'normal': [0.0, NORMAL_PCT / 100.0], 'axes0': [], 'axes1': [0.0],
+                        'nan': [math.nan, math.nan]}[fault.joy]
+                joy.axes = axes
+                self.joy_pub.publish(joy)
+            odom = self.types['Odometry']()
+            odom.header.stamp = self._stamp(now)
+            odom.header.frame_id = 'odom'
+            self.odom_pub.publish(odom)
+
+    def spin(self, seconds: float, fault: Fault | None = None,
+             until: Callable[[], bool] | None = None) -> bool:
+        """Feed and spin for seconds, or until until() holds; return whether it did."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.feed(fault)
+            self.rclpy.spin_once(self.node, timeout_sec=0.002)
+            if until is not None and until():
+                return True
+        return until is None
+
+    def command_since(self, t0: float) -> list[tuple[float, float]]:
+        """Return the commands received since monotonic t0."""
+        return [(t, c) for t, c in self.commands if t >= t0]
+
+
+def _set_bad_parameter(injector: Injector) -> str:
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+
+    client = injector.node.create_client(SetParameters, '/assist_node/set_parameters')
+    if not client.wait_for_service(timeout_sec=5.0):
+        return 'set_parameters service not available'
+    request = SetParameters.Request(parameters=[Parameter(
+        name='eta1', value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                          double_value=-1.0))])
+    future = client.call_async(request)
+    injector.spin(5.0, None, future.done)
+    injector.node.destroy_client(client)
+    if not future.done():
+        return 'set_parameters timed out'
+    result = future.result().results[0]
+    return f'eta1 := -1.0 {"accepted" if result.successful else "rejected"}: {result.reason}'
+
+
+def _normal_reached(injector: Injector, since: float) -> Callable[[], bool]:
+    def check() -> bool:
+        recent = injector.command_since(since)
+        return len(recent) >= 5 and all(abs(c - NORMAL_PCT) <= 1.0 for _, c in recent[-5:])
+    return check
+
+
+def run_faults(out: Path, names: list[str] | None = None) -> list[FaultResult]:
+    """Bring up the nodes, inject every fault (or those named) in turn; return the results."""
+    env = ros_environment()
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    group = ProcessGroup(env, out / 'logs')
+    graph = {name: (config, remaps) for name, config, remaps in GRAPH}
+
+    def start(name: str) -> None:
+        config, remaps = graph[name]
+        group.start(name, f'zcbf_assist.nodes.{name}', node_arguments(name, config, remaps))
+
+    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+
+    def interrupted(signum: int, _frame: Any) -> None:
+        group.stop()
+        raise KeyboardInterrupt(f'signal {signum}')
+
+    for sig in previous:
+        signal.signal(sig, interrupted)
+    import rclpy
+    rclpy.init()
+    results: list[FaultResult] = []
+    try:
+        for name in ('depth_node', 'observer_node', 'assist_node'):
+            start(name)
+        injector = Injector()
+        t0 = time.monotonic()
+        if not injector.spin(60.0, None, _normal_reached(injector, t0)):
+            raise RuntimeError(f'the graph did not reach the normal command; see {group.log_dir}')
+        for fault in FAULTS:
+            if names and fault.name not in names:
+                continue
+            results.append(_inject(injector, fault, group, start))
+            failed = group.failed()
+            if failed:
+                raise RuntimeError(f'node(s) {failed} exited; see {group.log_dir}')
+        injector.node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+        group.stop()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    return results
+
+
+def _inject(injector: Injector, fault: Fault, group: ProcessGroup,
+            start: Callable[[str], None]) -> FaultResult:
+    diag_start = len(injector.diagnostics)
+    t_fault = time.monotonic()
+    note = ''
+    extra_publisher = None
+    if fault.action == 'kill-observer':
+        group.processes['observer_node'].send_signal(signal.SIGKILL)
+        group.processes['observer_node'].wait()
+    elif fault.action == 'bad-parameter':
+        note = _set_bad_parameter(injector)
+    elif fault.action == 'second-publisher':
+        extra_publisher = injector.node.create_publisher(injector.types['Joy'], TOPIC_COMMAND,
+                                                         10)
+    injector.spin(max(FAULT_S - (time.monotonic() - t_fault), 0.0), fault)
+    during = injector.command_since(t_fault)
+    t_end = time.monotonic()
+    if fault.action == 'kill-observer':
+        start('observer_node')
+    if extra_publisher is not None:
+        injector.node.destroy_publisher(extra_publisher)
+    recovered = injector.spin(RECOVER_TIMEOUT_S, None, _normal_reached(injector, t_end))
+    after = injector.command_since(t_end)
+    recovered_at = None
+    if recovered:
+        times = [t for t, _ in after]
+        recovered_at = times[-5] - t_end if len(times) >= 5 else None
+    if fault.expect == 'stop':
+        safe = next((t - t_fault for t, c in during if c <= SAFE_PCT), None)
+    else:
+        safe = 0.0 if all(c <= NORMAL_PCT + 1.0 for _, c in during) else None
+    names = ('depth_node', 'observer_node', 'assist_node')
+    survived = (all(group.processes[n].poll() is None for n in names)
+                and bool(injector.command_since(t_end)))
+    messages = [m for t, level, m in injector.diagnostics[diag_start:] if level >= 1
+                and t <= t_end + 0.5]
+    diagnostic = note or (messages[0] if messages else '')
+    if fault.action == 'second-publisher':
+        bypass = [m for m in messages if 'bypass' in m]
+        diagnostic = bypass[0] if bypass else diagnostic
+    return FaultResult(fault.name, fault.expect, survived, safe, recovered_at, diagnostic,
+                       max((c for _, c in during), default=math.nan))
+
+
+def table(results: list[FaultResult]) -> str:
+    """Return the fault table (text)."""
+    lines = [f'{"fault":<40} {"expect":<12} {"survived":<8} {"safe[s]":>8} {"recov[s]":>8}  '
+             'diagnostic']
+
+    def fmt(value: float | None) -> str:
+        return '-' if value is None else f'{value:.3f}'
+    for r in results:
+        lines.append(f'{r.fault:<40} {r.expect:<12} {"yes" if r.survived else "NO":<8} '
+                     f'{fmt(r.safe_within_s):>8} {fmt(r.recovered_within_s):>8}  '
+                     f'{r.diagnostic[:90]}')
+    return '\n'.join(lines)
+
+
+def write_faults(out: Path, results: list[FaultResult]) -> None:
+    """Write DIR/faults.json."""
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(out / 'faults.json', {'faults': [r.row() for r in results],
+                                     'normal_command_pct': NORMAL_PCT, 'fault_s': FAULT_S,
+                                     'python': sys.version.split()[0]})

@@ -1,0 +1,333 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Randomized closed-loop campaign: N generated scenarios, classified, run offline, summarised.
+
+Every case is a scenario mapping (the YAML format of config/scenarios/, with a params section)
+drawn from numpy's generator seeded with (seed, case id), so one case can be regenerated alone.
+Each case is classified *before* it runs, from the ground truth only (see `classify`):
+feasible cases must end with 0 violations of the true barrier h > 0 (4.77); for infeasible
+ones the loss of clearance is reported.
+"""
+
+from __future__ import annotations
+
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+import math
+import multiprocessing
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from zcbf_assist.core.scenario import Scenario, parse_scenario
+from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
+from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize
+from zcbf_assist.sim.output import write_json
+
+#: Obstacle trajectory families and joystick profiles drawn by the generator.
+OBSTACLES = ('still', 'sinusoid', 'ramp', 'stop-and-go', 'enter-range', 'appear',
+             'second-approach')
+JOYSTICKS = ('constant', 'full-forward', 'steps', 'reversals', 'noise')
+CAMERA_RATES_HZ = (30.0, 60.0, 90.0)
+#: Resolution of the campaign's simulated D435i (a quarter of 848x480 per axis, for speed).
+CAMERA_SIZE = (212, 120)
+DURATION_S = 10.0
+#: Safety margin [m] drawn: from the D435i's ideal minimum depth 0.3 m (eq. 4.77; below the
+#: depth node's min_range 0.28 m the obstacle cannot be measured) to 0.5 m.
+MARGIN_RANGE = (0.3, 0.5)
+#: Observer gains drawn (4.69): around the dissertation's tuning (eps 0.5 s, alpha 3, 2); the
+#: velocity lag to an obstacle accelerating at a is eps alpha1/alpha2 a (0.75 s x a there).
+EPSILON_RANGE = (0.25, 0.6)
+ALPHA1_RANGE = (2.5, 4.0)
+ALPHA2_RANGE = (1.5, 3.0)
+#: Grid [s] of the feasibility check.
+CLASSIFY_DT = 1e-3
+
+
+@dataclass(frozen=True)
+class Classification:
+    """Feasibility of a case, decided from the ground truth before the run."""
+
+    feasible: bool
+    reason: str
+    max_closing_speed: float   # m/s, largest -dx_o/dt while the obstacle is in view
+    reverse_speed: float       # m/s, input_limit / 80 (eq. 4.76)
+    min_appearance_gap: float  # m, x_o - (farthest chair position) when the obstacle appears
+
+
+def _fmt(value: float) -> str:
+    return f'{value:.6g}'
+
+
+def _farthest(joystick: list[dict[str, Any]]) -> Any:
+    """Return x_max(t) [m]: the chair's position bound under the joystick alone (x0 = 0)."""
+    signal = parse_scenario({'name': 'bound', 'duration': DURATION_S, 'joystick': joystick,
+                             'obstacle': [{'from': 0.0, 'x': 'inf'}]}).joystick
+    t = np.arange(0.0, DURATION_S + CLASSIFY_DT, CLASSIFY_DT)
+    forward = np.maximum(signal(t), 0.0) * WHILL_GAIN_MPS_PER_PCT
+    bound = np.concatenate([[0.0], np.cumsum(forward[:-1]) * CLASSIFY_DT])
+    return lambda at: float(np.interp(at, t, bound))
+
+
+def _move(start: float, speed: float, accel: float, t0: float, duration: float) -> str:
+    """Return x(t) [m]: from start toward the chair, speed [m/s] reached at accel [m/s^2].
+
+    The velocity is a trapezoid: it ramps up at accel from t0, holds, and ramps down to 0 at
+    t0 + duration (the integral of clip((t - t0)/Ta, 0, 1) - clip((t - t1)/Ta, 0, 1)).
+    """
+    ramp = max(speed / accel, 1e-3)
+    t1 = t0 + max(duration - ramp, 0.0)
+
+    def distance(at: float) -> str:
+        return (f'(clip(t - {_fmt(at)}, 0, {_fmt(ramp)})**2/{_fmt(2 * ramp)} + '
+                f'max(t - {_fmt(at + ramp)}, 0))')
+    return f'{_fmt(start)} - {_fmt(speed)}*({distance(t0)} - {distance(t1)})'
+
+
+def _obstacle(rng: np.random.Generator, kind: str, farthest: Any) -> list[dict[str, Any]]:
+    """Return the obstacle pieces x_o(t) [m] of one family (farthest: the x_max(t) bound)."""
+    speed = float(rng.uniform(0.05, 1.6))          # m/s, peak closing speed asked for
+    accel = float(rng.uniform(0.3, 3.0))           # m/s^2, how fast it gets there
+    t0 = float(rng.uniform(0.5, 4.0))
+    if kind == 'still':
+        return [{'from': 0.0, 'x': _fmt(rng.uniform(0.8, 3.0))}]
+    if kind == 'sinusoid':
+        period = float(rng.uniform(3.0, 16.0))
+        amplitude = min(speed * period / (2 * math.pi), 1.2)
+        centre = amplitude + float(rng.uniform(0.6, 1.8))
+        return [{'from': 0.0, 'x': _fmt(centre + amplitude)},
+                {'from': round(t0, 3), 'x': f'{_fmt(centre)} + {_fmt(amplitude)}*cos(2*pi/'
+                                             f'{_fmt(period)}*(t - {round(t0, 3)}))'}]
+    if kind == 'ramp':
+        return [{'from': 0.0, 'x': _move(rng.uniform(1.5, 3.0), speed, accel, t0,
+                                         rng.uniform(1.0, 6.0))}]
+    if kind == 'stop-and-go':
+        start = float(rng.uniform(2.0, 3.0))
+        go1, pause, go2 = (float(v) for v in rng.uniform([0.8, 0.5, 0.8], [2.5, 2.5, 2.5]))
+        first = _move(0.0, speed, accel, t0, go1)
+        second = _move(0.0, speed, accel, t0 + go1 + pause, go2)
+        return [{'from': 0.0, 'x': f'{_fmt(start)} + ({first}) + ({second})'}]
+    if kind == 'enter-range':
+        return [{'from': 0.0, 'x': _move(rng.uniform(3.5, 6.0), speed, accel, t0 * 0.5,
+                                         rng.uniform(2.0, 8.0))}]
+    if kind == 'appear':
+        at = round(float(rng.uniform(1.0, 5.0)), 3)
+        gap = farthest(at) + float(rng.uniform(0.5, 3.0))
+        return [{'from': 0.0, 'x': 'inf'},
+                {'from': at, 'x': _move(gap, speed, accel, at + rng.uniform(0.0, 1.5),
+                                        rng.uniform(1.0, 3.0))}]
+    # second-approach: approach, leave the view, come back
+    leave = round(t0 + float(rng.uniform(1.5, 3.0)), 3)
+    back = round(leave + float(rng.uniform(0.5, 2.0)), 3)
+    again = farthest(back) + float(rng.uniform(0.5, 3.0))
+    return [{'from': 0.0, 'x': _move(rng.uniform(2.0, 3.0), speed, accel, t0, leave - t0)},
+            {'from': leave, 'x': 'inf'},
+            {'from': back, 'x': _move(again, speed, accel, back + rng.uniform(0.0, 1.0),
+                                      rng.uniform(1.0, 3.0))}]
+
+
+def _joystick(rng: np.random.Generator, kind: str) -> list[dict[str, Any]]:
+    """Return the joystick pieces u_h(t) [%] of one profile."""
+    if kind == 'constant':
+        return [{'from': 0.0, 'u': _fmt(rng.uniform(5.0, 70.0))}]
+    if kind == 'full-forward':
+        return [{'from': 0.0, 'u': '100'}]
+    if kind == 'steps':
+        times = np.sort(rng.uniform(0.5, DURATION_S - 0.5, int(rng.integers(2, 6))))
+        pieces = [{'from': 0.0, 'u': _fmt(rng.uniform(0.0, 100.0))}]
+        pieces += [{'from': round(float(t), 3), 'u': _fmt(rng.uniform(-30.0, 100.0))}
+                   for t in times]
+        return pieces
+    if kind == 'reversals':
+        t1 = float(rng.uniform(2.0, 5.0))
+        t2 = t1 + float(rng.uniform(0.5, 2.0))
+        return [{'from': 0.0, 'u': _fmt(rng.uniform(20.0, 100.0))},
+                {'from': round(t1, 3), 'u': _fmt(-rng.uniform(10.0, 60.0))},
+                {'from': round(t2, 3), 'u': _fmt(rng.uniform(20.0, 100.0))}]
+    mean = float(rng.uniform(10.0, 60.0))
+    a1, a2 = (float(v) for v in rng.uniform(5.0, 25.0, 2))
+    w1, w2 = (float(v) for v in rng.uniform(3.0, 40.0, 2))
+    p1, p2 = (float(v) for v in rng.uniform(0.0, 2 * math.pi, 2))
+    return [{'from': 0.0, 'u': f'clip({_fmt(mean)} + {_fmt(a1)}*sin({_fmt(w1)}*t + {_fmt(p1)})'
+                               f' + {_fmt(a2)}*sin({_fmt(w2)}*t + {_fmt(p2)}), -100, 100)'}]
+
+
+def generate_case(case_id: int, seed: int) -> dict[str, Any]:
+    """Return case case_id of the campaign seeded with seed, as a scenario mapping."""
+    rng = np.random.default_rng([seed, case_id])
+    obstacle_kind = OBSTACLES[int(rng.integers(len(OBSTACLES)))]
+    joystick_kind = JOYSTICKS[int(rng.integers(len(JOYSTICKS)))]
+    joystick = _joystick(rng, joystick_kind)
+    epsilon = float(rng.uniform(*EPSILON_RANGE))
+    params = {
+        'observer_node': {'epsilon': round(epsilon, 4),
+                          'alpha1': round(rng.uniform(*ALPHA1_RANGE), 4),
+                          'alpha2': round(rng.uniform(*ALPHA2_RANGE), 4),
+                          'settle_time': round(3.0 * epsilon, 4)},
+        'assist_node': {'eta1': round(rng.uniform(0.3, 2.0), 4),
+                        'eta2': round(rng.uniform(0.0, 0.5), 4),
+                        'gamma': float(f'{10 ** rng.uniform(-5.0, -2.0):.4g}'),
+                        'curvature': round(rng.uniform(0.005, 0.05), 4),
+                        'margin': round(rng.uniform(MARGIN_RANGE[0], MARGIN_RANGE[1]), 4),
+                        'input_limit': round(rng.uniform(60.0, 100.0), 2)},
+    }
+    camera = {'rate_hz': float(CAMERA_RATES_HZ[int(rng.integers(3))]),
+              'width': CAMERA_SIZE[0], 'height': CAMERA_SIZE[1], 'noise': True,
+              'noise_scale': round(rng.uniform(0.0, 3.0), 3),
+              'dropout': round(rng.uniform(0.0, 0.3), 3),
+              'latency': round(rng.uniform(0.0, 0.05), 4),
+              'seed': int(rng.integers(0, 2**31))}
+    return {'name': f'campaign-{seed}-{case_id}',
+            'description': f'campaign case {case_id} (seed {seed}): obstacle {obstacle_kind}, '
+                           f'joystick {joystick_kind}',
+            'duration': DURATION_S, 'wheelchair': {'x0': 0.0},
+            'obstacle': _obstacle(rng, obstacle_kind, _farthest(joystick)),
+            'joystick': joystick,
+            'camera': camera, 'params': params}
+
+
+def classify(scenario: Scenario, config: LoopConfig) -> Classification:
+    """Decide from the ground truth whether keeping h > 0 is physically possible.
+
+    The chair (eq. 4.76) reverses at most at v = input_limit/80 m/s and, as the assist never
+    adds forward motion, is never ahead of x_max(t) = x0 + int max(u_h, 0)/80 dt. The case is
+    feasible when (1) the obstacle never closes faster than v while it is in view of the sensor
+    and (2) wherever the obstacle comes into view (at t = 0, or appearing from 'inf' or from a
+    jump toward the chair) it is more than the margin ahead of x_max: then full reverse from that
+    moment keeps x_o - x > margin. Otherwise it is infeasible.
+    """
+    assist = config.assist
+    reverse_speed = assist.input_limit * WHILL_GAIN_MPS_PER_PCT
+    t = np.arange(0.0, scenario.duration + CLASSIFY_DT / 2, CLASSIFY_DT)
+    x_o = scenario.obstacle(t)
+    forward = np.maximum(scenario.joystick(t), 0.0) * WHILL_GAIN_MPS_PER_PCT
+    x_max = scenario.x0 + np.concatenate([[0.0], np.cumsum(forward[:-1]) * CLASSIFY_DT])
+    visible = np.isfinite(x_o)
+    with np.errstate(invalid='ignore'):
+        step = np.diff(x_o)
+    continuous = visible[1:] & visible[:-1] & (np.abs(step) < 0.05)
+    closing = np.where(continuous, -step / CLASSIFY_DT, -np.inf)
+    max_closing = float(np.max(closing)) if closing.size else -math.inf
+    appear = np.concatenate([[visible[0]], visible[1:] & ~continuous])
+    gaps = (x_o - x_max)[appear]
+    min_gap = float(np.min(gaps)) if gaps.size else math.inf
+    if max_closing > reverse_speed:
+        reason = f'closes at {max_closing:.3f} m/s > reverse speed {reverse_speed:.3f} m/s'
+        return Classification(False, reason, max_closing, reverse_speed, min_gap)
+    if min_gap <= assist.margin:
+        reason = f'appears {min_gap:.3f} m ahead, within the margin {assist.margin:.3f} m'
+        return Classification(False, reason, max_closing, reverse_speed, min_gap)
+    return Classification(True, 'reverse at the input limit keeps the margin', max_closing,
+                          reverse_speed, min_gap)
+
+
+def run_case(case: dict[str, Any]) -> dict[str, Any]:
+    """Classify and run one case offline; return its result row."""
+    scenario = parse_scenario(case)
+    config = LoopConfig.from_config(scenario)
+    verdict = classify(scenario, config)
+    record = run_offline(scenario, config)
+    summary = summarize(scenario, record, config.assist, 'offline')
+    gap = record['truth_x_o'] - record['truth_x']
+    min_gap = float(np.min(gap[np.isfinite(gap)])) if np.isfinite(gap).any() else math.inf
+    return {'id': int(case['name'].rsplit('-', 1)[1]), 'feasible': verdict.feasible,
+            'reason': verdict.reason, 'obstacle': case['description'].split('obstacle ')[1],
+            'max_closing_speed': verdict.max_closing_speed,
+            'reverse_speed': verdict.reverse_speed,
+            'min_h': summary['min_h'], 'violations': summary['violations'],
+            'min_gap_m': min_gap, 'margin': config.assist.margin,
+            'clearance_loss_m': max(0.0, config.assist.margin - min_gap),
+            'failsafe_fraction': summary['failsafe_fraction'],
+            'input_limit_violations': summary['input_limit_violations']}
+
+
+def _run_indexed(args: tuple[int, int]) -> dict[str, Any]:
+    case_id, seed = args
+    return run_case(generate_case(case_id, seed))
+
+
+def run_campaign(n: int, seed: int, workers: int | None = None) -> list[dict[str, Any]]:
+    """Run cases 0..n-1 of the campaign over worker processes; return the rows by id."""
+    workers = max(1, min(workers or os.cpu_count() or 1, n))
+    jobs = [(k, seed) for k in range(n)]
+    if workers == 1:
+        return [_run_indexed(job) for job in jobs]
+    context = multiprocessing.get_context('fork' if os.name == 'posix' else 'spawn')
+    with ProcessPoolExecutor(workers, mp_context=context) as pool:
+        rows = list(pool.map(_run_indexed, jobs, chunksize=max(1, n // (workers * 8))))
+    return sorted(rows, key=lambda row: row['id'])
+
+
+def report(rows: list[dict[str, Any]], n: int, seed: int, worst: int = 10) -> dict[str, Any]:
+    """Return campaign.json's content from the rows."""
+    feasible = [r for r in rows if r['feasible']]
+    infeasible = [r for r in rows if not r['feasible']]
+    ordered = sorted(feasible, key=lambda r: r['min_h'])[:worst]
+    return {
+        'n': n, 'seed': seed,
+        'feasible': {'cases': len(feasible),
+                     'violations': sum(1 for r in feasible if r['violations'] > 0),
+                     'violation_samples': sum(r['violations'] for r in feasible),
+                     'min_h': min((r['min_h'] for r in feasible), default=math.inf),
+                     'min_gap_minus_margin_m': min((r['min_gap_m'] - r['margin']
+                                                    for r in feasible), default=math.inf)},
+        'infeasible': {'cases': len(infeasible),
+                       'violations': sum(1 for r in infeasible if r['violations'] > 0),
+                       'worst_clearance_loss_m': max((r['clearance_loss_m'] for r in infeasible),
+                                                     default=0.0),
+                       'contact': sum(1 for r in infeasible if r['min_gap_m'] <= 0.0)},
+        'input_limit_violations': sum(r['input_limit_violations'] for r in rows),
+        'worst': [{'id': r['id'], 'seed': seed, 'min_h': r['min_h'], 'obstacle': r['obstacle']}
+                  for r in ordered],
+    }
+
+
+def table(result: dict[str, Any]) -> str:
+    """Return the campaign's summary table (text)."""
+    feasible, infeasible = result['feasible'], result['infeasible']
+    return '\n'.join([
+        f'campaign n={result["n"]} seed={result["seed"]}',
+        f'{"class":<11} {"cases":>6} {"violating":>9}  figure',
+        f'{"feasible":<11} {feasible["cases"]:>6} {feasible["violations"]:>9}  '
+        f'min_h = {feasible["min_h"]:.4f} m',
+        f'{"infeasible":<11} {infeasible["cases"]:>6} {infeasible["violations"]:>9}  '
+        f'worst clearance loss = {infeasible["worst_clearance_loss_m"]:.3f} m',
+        f'input limit violations (samples): {result["input_limit_violations"]}',
+    ])
+
+
+def write_campaign(out: Path, rows: list[dict[str, Any]], result: dict[str, Any]) -> None:
+    """Write DIR/campaign.json, DIR/cases.json (one row a case) and DIR/campaign.png."""
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(out / 'campaign.json', result)
+    write_json(out / 'cases.json', {'cases': rows})
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for feasible, colour, label in ((True, 'tab:blue', 'feasible'),
+                                    (False, 'tab:red', 'infeasible')):
+        sel = [r for r in rows if r['feasible'] is feasible and math.isfinite(r['min_h'])]
+        ratio = [max(r['max_closing_speed'], 0.0) / r['reverse_speed'] for r in sel]
+        ax.scatter(ratio, [r['min_gap_m'] - r['margin'] for r in sel], s=6, c=colour,
+                   alpha=0.6, label=f'{label} ({len(sel)})')
+    ax.axhline(0.0, color='k', lw=1)
+    ax.axvline(1.0, color='k', lw=1, ls='--')
+    ax.set_xlabel('peak closing speed / reverse speed at the input limit [-]')
+    ax.set_ylabel('min (x_o - x) - margin [m]')
+    ax.set_title(f'campaign n={result["n"]} seed={result["seed"]}: feasible cases with a '
+                 f'violation: {result["feasible"]["violations"]}', fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / 'campaign.png', dpi=110)
+    plt.close(fig)
+
+
+def case_yaml(case_id: int, seed: int) -> str:
+    """Return case case_id of seed as scenario YAML (runnable with `zcbf-assist sim`)."""
+    case = generate_case(case_id, seed)
+    return yaml.safe_dump(case, sort_keys=False, width=99)
