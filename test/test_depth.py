@@ -26,13 +26,13 @@ def _frame(mm: np.ndarray) -> tuple:
     return ('16UC1', mm.shape[1], mm.shape[0], 2 * mm.shape[1], 0, mm.astype('<u2').tobytes())
 
 
-def test_16uc1_and_mono16_decode_mm_with_zero_as_no_data() -> None:
+def test_16uc1_and_mono16_decode_mm_with_zero_and_65535_as_no_data() -> None:
     mm = np.array([[0, 1000], [2500, 65535]], dtype=np.uint16)
     for encoding in ('16UC1', 'mono16'):
         depth = decode_depth(encoding, 2, 2, 4, 0, mm.tobytes())
         assert math.isnan(depth[0, 0])
         np.testing.assert_allclose(depth[0, 1:], [1.0])
-        np.testing.assert_allclose(depth[1], [2.5, 65.535], rtol=1e-6)
+        np.testing.assert_allclose(depth[1], [2.5, np.nan], rtol=1e-6)  # 65535: saturated
 
 
 def test_big_endian_and_padded_rows() -> None:

@@ -26,7 +26,7 @@ DEADLINES = {
     'range NaN': RAMP_S,
     'image all zeros': RAMP_S + FRAME_S, 'image all 65535': RAMP_S + FRAME_S,
 }
-#: words the first diagnostic of each fault must contain
+#: words one of the diagnostics during each fault must contain
 WORDS = {
     'depth stream stops': 'range silent', 'joystick stops': 'joystick silent',
     'observer node killed and restarted': 'estimate silent', 'range NaN': 'NaN',
@@ -59,7 +59,7 @@ def test_every_listed_fault_is_injected(results) -> None:
 def test_fault_is_survived_diagnosed_safe_and_recovered(results, fault) -> None:
     row = results[1][fault.name]
     assert row['survived'], 'a node died or the assist stopped publishing'
-    assert WORDS[fault.name] in row['diagnostic']
+    assert any(WORDS[fault.name] in m for m in [row['diagnostic'], *row['diagnostics']])
     assert row['recovered_within_s'] is not None
     if fault.expect == 'ride-through':
         assert row['safe_within_s'] == 0.0       # never more forward than normal

@@ -155,6 +155,168 @@ def bench_assist(steps: int) -> float:
     return (time.perf_counter() - start) / steps * 1e6
 
 
+def _proc_cpu_seconds(pid: int) -> float:
+    """Return user + system CPU time [s] of a process from /proc."""
+    fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
+def _proc_rss_mb(pid: int) -> float:
+    """Return the resident set size [MB] of a process from /proc."""
+    for line in Path(f'/proc/{pid}/status').read_text().splitlines():
+        if line.startswith('VmRSS:'):
+            return int(line.split()[1]) / 1024.0
+    return math.nan
+
+
+def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
+              sample_every_s: float = 10.0) -> dict[str, Any]:
+    """Depth frame stamp -> command publish over DDS, nodes as processes, 848x480 at rate_hz.
+
+    An in-process player publishes simulated D435i frames stamped at publication, a joystick
+    at 50 Hz and odometry; the latency of a frame is the reception time of the first command
+    after its range reached this process, minus the frame stamp. CPU is measured from /proc
+    (user + system time of each node process over the run), RSS at the end and every
+    sample_every_s (growth per hour from a linear fit, for --soak).
+    """
+    from nav_msgs.msg import Odometry
+    import rclpy
+    from rclpy.qos import qos_profile_sensor_data
+    from sensor_msgs.msg import CameraInfo, Image, Joy, Range
+
+    from zcbf_assist.sim.ros_mode import GRAPH, ProcessGroup, node_arguments, ros_environment
+
+    env = ros_environment()
+    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    group = ProcessGroup(env, log_dir)
+    names = ('depth_node', 'observer_node', 'assist_node')
+    for name, config, remaps in GRAPH:
+        if name in names:
+            group.start(name, f'zcbf_assist.nodes.{name}', node_arguments(name, config, remaps))
+    rclpy.init()
+    try:
+        node = rclpy.create_node('zcbf_bench_player')
+        images = node.create_publisher(Image, '/camera/camera/depth/image_rect_raw',
+                                       qos_profile_sensor_data)
+        infos = node.create_publisher(CameraInfo, '/camera/camera/depth/camera_info',
+                                      qos_profile_sensor_data)
+        joys = node.create_publisher(Joy, '/joy', 10)
+        odoms = node.create_publisher(Odometry, '/whill/odom', 10)
+        range_at: dict[int, float] = {}
+        commands: list[float] = []
+        node.create_subscription(Range, '/zcbf/obstacle_range', lambda m: range_at.setdefault(
+            m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, time.time()), 1000)
+        node.create_subscription(Joy, '/whill/controller/joy',
+                                 lambda m: commands.append(time.time()), 1000)
+        camera = SimulatedD435i(SimCameraParams(seed=3))
+        fx, fy, cx, cy = camera.params.intrinsics
+        info = CameraInfo(width=848, height=480, k=[fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0])
+        bank = [camera.render(r).tobytes() for r in np.linspace(1.5, 2.5, 16)]
+        template = Image(height=480, width=848, encoding='16UC1', step=2 * 848)
+        deadline = time.monotonic() + 30.0
+        while images.get_subscription_count() < 1 or not commands:
+            joys.publish(Joy(axes=[0.0, 0.3]))
+            rclpy.spin_once(node, timeout_sec=0.02)
+            if time.monotonic() > deadline:
+                raise RuntimeError(f'the graph did not start; see {log_dir}')
+        pids = {name: group.processes[name].pid for name in names}
+        cpu0 = {name: _proc_cpu_seconds(pid) for name, pid in pids.items()}
+        rss_samples: list[tuple[float, dict[str, float]]] = []
+        sent: list[int] = []
+        start = time.monotonic()
+        next_frame = next_input = next_sample = start
+        period = 1.0 / rate_hz
+        while time.monotonic() - start < duration_s:
+            now = time.monotonic()
+            if now >= next_frame:
+                next_frame += period
+                stamp = node.get_clock().now()
+                msg = template
+                msg.header.stamp = stamp.to_msg()
+                msg.data = bank[len(sent) % len(bank)]
+                images.publish(msg)
+                info.header.stamp = msg.header.stamp
+                infos.publish(info)
+                sent.append(stamp.nanoseconds)
+            if now >= next_input:
+                next_input += 0.02
+                joys.publish(Joy(axes=[0.0, 0.3]))
+                odoms.publish(Odometry())
+            if now >= next_sample:
+                next_sample += sample_every_s
+                rss_samples.append((now - start, {n: _proc_rss_mb(p) for n, p in pids.items()}))
+            rclpy.spin_once(node, timeout_sec=max(min(next_frame, next_input) - time.monotonic(),
+                                                  0.0))
+        elapsed = time.monotonic() - start
+        end = time.monotonic() + 0.5
+        while time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.01)
+        cpu = {name: 100.0 * (_proc_cpu_seconds(pid) - cpu0[name]) / elapsed
+               for name, pid in pids.items()}
+        rss = {name: _proc_rss_mb(pid) for name, pid in pids.items()}
+        rss_samples.append((elapsed, rss))
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+        group.stop()
+    commands_arr = np.asarray(commands)
+    latencies, range_latencies = [], []
+    for stamp_ns in sent:
+        received = range_at.get(stamp_ns)
+        if received is None:
+            continue
+        k = int(np.searchsorted(commands_arr, received))
+        range_latencies.append((received - stamp_ns * 1e-9) * 1e3)
+        if k < commands_arr.size:
+            latencies.append((commands_arr[k] - stamp_ns * 1e-9) * 1e3)
+    lat = np.asarray(latencies)
+    growth = {}
+    if len(rss_samples) >= 3:
+        t = np.array([s[0] for s in rss_samples])
+        for name in names:
+            values = np.array([s[1][name] for s in rss_samples])
+            growth[name] = float(np.polyfit(t / 3600.0, values, 1)[0])
+    return {
+        'e2e_duration_s': elapsed, 'e2e_rate_hz': rate_hz,
+        'e2e_latency_ms_p50': float(np.percentile(lat, 50)) if lat.size else math.nan,
+        'e2e_latency_ms_p99': float(np.percentile(lat, 99)) if lat.size else math.nan,
+        'e2e_latency_ms_max': float(np.max(lat)) if lat.size else math.nan,
+        'e2e_range_latency_ms_p50': float(np.percentile(range_latencies, 50))
+        if range_latencies else math.nan,
+        'e2e_range_latency_ms_p99': float(np.percentile(range_latencies, 99))
+        if range_latencies else math.nan,
+        'e2e_frames_sent': len(sent), 'e2e_frames_dropped': len(sent) - len(range_latencies),
+        'e2e_achieved_rate_hz': len(sent) / elapsed,
+        'node_cpu_pct_one_core': cpu, 'stack_cpu_pct_one_core': float(sum(cpu.values())),
+        'node_rss_mb': rss, 'rss_growth_mb_per_hour': growth,
+    }
+
+
+def bench_replay_848(work: Path, duration_s: float) -> dict[str, Any]:
+    """Record paper-4.3 offline at 848x480 / 90 Hz into a bag, then time its offline replay."""
+    from dataclasses import replace
+
+    from zcbf_assist.bags import BagWriter
+    from zcbf_assist.core.scenario import load_scenario
+    from zcbf_assist.replay import CONFIG_KEY, config_json, replay_offline
+    from zcbf_assist.sim.closed_loop import LoopConfig, run_offline
+    from zcbf_assist.sim.graph import GraphRecorder
+
+    scenario = load_scenario('paper-4.3')
+    scenario = replace(scenario, duration=min(duration_s, scenario.duration),
+                       camera=replace(scenario.camera, width=848, height=480, rate_hz=90.0))
+    config = LoopConfig.from_config(scenario)
+    bag = work / 'paper-4.3-848x480-90'
+    with BagWriter(bag) as writer:
+        writer.writer.set_custom_data(CONFIG_KEY, config_json(config.depth, config.observer,
+                                                              config.assist))
+        run_offline(scenario, config, GraphRecorder(writer, config.depth))
+    summary = replay_offline(bag, work / 'replay')
+    return {'replay_offline_x_realtime': summary['x_realtime'],
+            'replay_bag': f'paper-4.3, first {scenario.duration:g} s, 848x480 at 90 Hz, noise on',
+            'replay_bag_mb': sum(f.stat().st_size for f in bag.iterdir()) / 1e6}
+
+
 def machine() -> dict[str, Any]:
     """Return what the numbers ran on."""
     return {'platform': platform.platform(), 'machine': platform.machine(),
@@ -162,7 +324,7 @@ def machine() -> dict[str, Any]:
             'numpy': np.__version__}
 
 
-def run(out_dir: Path, quick: bool = True) -> dict[str, Any]:
+def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, Any]:
     """Run every benchmark, write out_dir/bench.json and return it."""
     n = 10_000 if quick else 50_000
     frames = 200 if quick else 2000
@@ -180,15 +342,12 @@ def run(out_dir: Path, quick: bool = True) -> dict[str, Any]:
         results['depth_848x480_median_ms'] / FRAME_PERIOD_MS)
     results['observer_step_us'] = bench_observer(20_000)
     results['assist_step_us'] = bench_assist(20_000)
-    bag = Path(__file__).resolve().parents[1] / 'bags' / 'paper-4.3'
-    if bag.is_dir():
-        import tempfile
-
-        from zcbf_assist.replay import replay_offline
-        with tempfile.TemporaryDirectory() as tmp:
-            summary = replay_offline(bag, Path(tmp))
-        results['replay_offline_x_realtime'] = summary['x_realtime']
-        results['replay_bag'] = 'bags/paper-4.3 (424x240 at 30 Hz)'
+    import tempfile
+    with tempfile.TemporaryDirectory() as tmp:
+        results.update(bench_replay_848(Path(tmp), 5.0 if quick else 20.0))
+        e2e_s = 60.0 * soak_min if soak_min else (30.0 if quick else 60.0)
+        results.update(bench_e2e(e2e_s, out_dir / 'logs',
+                                 sample_every_s=10.0 if soak_min else 5.0))
     results['machine'] = machine()
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json(out_dir / 'bench.json', results)
@@ -200,6 +359,9 @@ TARGETS = {
                                                                           lambda v: v <= 1e-6),
     'depth_848x480_median_ms': ('<= 0.5', lambda v: v <= 0.5),
     'replay_offline_x_realtime': ('>= 50', lambda v: v >= 50),
+    'e2e_latency_ms_p99': ('<= 3', lambda v: v <= 3.0),
+    'e2e_frames_dropped': ('0', lambda v: v == 0),
+    'stack_cpu_pct_one_core': ('<= 60', lambda v: v <= 60.0),
 }
 
 
@@ -211,4 +373,11 @@ def table(results: dict[str, Any]) -> str:
             target, check = TARGETS.get(key, ('', None))
             verdict = '' if check is None else ('  ok' if check(value) else '  MISSED')
             lines.append(f'{key:<42} {value:>14.4g}  {target}{verdict}')
+        elif isinstance(value, dict) and key != 'machine':
+            for name, item in value.items():
+                if isinstance(item, float):
+                    verdict = ''
+                    if key == 'rss_growth_mb_per_hour':
+                        verdict = '  < 1  ' + ('ok' if item < 1.0 else 'MISSED')
+                    lines.append(f'{key + "." + name:<42} {item:>14.4g}{verdict}')
     return '\n'.join(lines)

@@ -162,7 +162,7 @@ def _record(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from zcbf_assist import bench
 
-    results = bench.run(Path(args.out), quick=args.quick)
+    results = bench.run(Path(args.out), quick=args.quick, soak_min=args.soak or 0.0)
     print(bench.table(results))
     print(f'bench.json: {(Path(args.out) / "bench.json").resolve()}')
     return 0
@@ -258,7 +258,9 @@ def build_parser() -> argparse.ArgumentParser:
                      '(default: at SIGINT/SIGTERM)')
     rec.set_defaults(func=_record)
     ben = sub.add_parser('bench', help='measure speed against the usual alternatives')
-    ben.add_argument('--quick', action='store_true', help='fewer samples (under a minute)')
+    ben.add_argument('--quick', action='store_true', help='fewer samples (under 3 minutes)')
+    ben.add_argument('--soak', type=float, metavar='MIN',
+                     help='run the end-to-end part for MIN minutes: RSS and latency growth')
     ben.add_argument('--out', default='out/bench', help='output folder (default: %(default)s)')
     ben.set_defaults(func=_bench)
     camp = sub.add_parser('campaign', help='randomized closed-loop scenarios, classified')

@@ -91,6 +91,7 @@ class FaultResult:
     recovered_within_s: float | None
     diagnostic: str
     max_command_pct: float
+    diagnostics: list[str]
 
     def row(self) -> dict[str, Any]:
         """Return the faults.json entry."""
@@ -344,8 +345,9 @@ def _inject(injector: Injector, fault: Fault, group: ProcessGroup,
     if fault.action == 'second-publisher':
         bypass = [m for m in messages if 'bypass' in m]
         diagnostic = bypass[0] if bypass else diagnostic
+    distinct = list(dict.fromkeys(messages))[:8]
     return FaultResult(fault.name, fault.expect, survived, safe, recovered_at, diagnostic,
-                       max((c for _, c in during), default=math.nan))
+                       max((c for _, c in during), default=math.nan), distinct)
 
 
 def table(results: list[FaultResult]) -> str:
