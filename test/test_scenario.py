@@ -3,6 +3,7 @@
 """Scenario files and the whitelisted expression parser."""
 
 from pathlib import Path
+import re
 
 import numpy as np
 import pytest
@@ -103,3 +104,31 @@ def test_yaml_is_loaded_safely(tmp_path: Path) -> None:
     evil.write_text('!!python/object/apply:os.system ["true"]\n')
     with pytest.raises(ScenarioError):
         load_scenario(evil)
+
+
+@pytest.mark.parametrize('params, key', [
+    ({'assist_node': {'eta1': -1.0}}, 'params.assist_node.eta1'),
+    ({'assist_node': {'bogus': 1}}, 'params.assist_node.bogus'),
+    ({'observer_node': {'epsilon': 'fast'}}, 'params.observer_node.epsilon'),
+    ({'nodeX': {}}, 'params'),
+    ({'assist_node': 3}, 'params.assist_node'),
+])
+def test_bad_parameter_overrides_name_the_key(params, key) -> None:
+    from zcbf_assist.sim.closed_loop import LoopConfig
+
+    data = {'name': 'p', 'duration': 1.0, 'obstacle': [{'from': 0.0, 'x': '2'}],
+            'joystick': [{'from': 0.0, 'u': '10'}], 'params': params}
+    with pytest.raises(ScenarioError, match=re.escape(key)):
+        LoopConfig.from_config(parse_scenario(data))
+
+
+def test_parameter_overrides_and_latency_apply() -> None:
+    from zcbf_assist.sim.closed_loop import LoopConfig
+
+    data = {'name': 'p', 'duration': 1.0, 'obstacle': [{'from': 0.0, 'x': '2'}],
+            'joystick': [{'from': 0.0, 'u': '10'}], 'camera': {'latency': 0.03},
+            'params': {'assist_node': {'eta1': 2.0}, 'observer_node': {'epsilon': 0.3}}}
+    scenario = parse_scenario(data)
+    config = LoopConfig.from_config(scenario)
+    assert config.assist.eta1 == 2.0 and config.observer.epsilon == 0.3
+    assert config.assist.margin == 0.3 and scenario.camera.latency == 0.03
