@@ -65,3 +65,44 @@ def from_png(folder: Path, rate_hz: float, out: Path, camera_info_file: Path | N
                     t_ns, info['width'], info['height'], info['fx'], info['fy'], info['cx'],
                     info['cy']))
         return dict(writer.counts)
+
+
+def recover(bag: Path, out: Path) -> dict[str, int]:
+    """Copy what an unclosed bag holds (e.g. after kill -9) into a new, complete bag.
+
+    A writer killed before close leaves an MCAP file without summary and footer and no
+    metadata.yaml. Its records are read in file order up to the last complete one (a chunk is
+    only read whole, so everything up to the last flushed chunk); the messages are rewritten
+    with their topics, types and log times. Returns the message count per topic.
+
+    Raises:
+        BagError: bag holds no .mcap file, or not even the MCAP header is readable.
+    """
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+
+    files = sorted(Path(bag).glob('*.mcap'))
+    if not files:
+        raise BagError(f'{bag}: no .mcap file to recover')
+    schemas: dict[int, str] = {}
+    channels: dict[int, tuple[str, str]] = {}
+    sensor_types = ('sensor_msgs/msg/Image', 'sensor_msgs/msg/CameraInfo')
+    with BagWriter(out) as writer:
+        for path in files:
+            with open(path, 'rb') as stream:
+                records = StreamReader(stream, record_size_limit=1 << 31).records
+                try:
+                    for record in records:
+                        if isinstance(record, Schema):
+                            schemas[record.id] = record.name
+                        elif isinstance(record, Channel):
+                            channels[record.id] = (record.topic,
+                                                   schemas.get(record.schema_id, ''))
+                        elif isinstance(record, Message) and record.channel_id in channels:
+                            topic, msgtype = channels[record.channel_id]
+                            writer.write_raw(topic, msgtype, record.log_time, record.data,
+                                             sensor_qos=msgtype in sensor_types)
+                except Exception as error:  # noqa: BLE001 - a truncated tail ends the copy
+                    if not channels and not writer.counts:
+                        raise BagError(f'{path}: not readable as MCAP: {error}') from None
+        return dict(writer.counts)

@@ -144,6 +144,21 @@ def _bag_from_png(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bag_recover(args: argparse.Namespace) -> int:
+    from zcbf_assist.bag_tools import recover
+    from zcbf_assist.core.errors import ZcbfError
+
+    try:
+        counts = recover(Path(args.bag), Path(args.out))
+    except ZcbfError as error:
+        print(f'zcbf-assist bag recover: {error}', file=sys.stderr)
+        return 2
+    for topic, count in counts.items():
+        print(f'{topic:<40} {count:>7}')
+    print(f'bag: {Path(args.out).resolve()}')
+    return 0
+
+
 def _record(args: argparse.Namespace) -> int:
     from zcbf_assist.core.errors import ZcbfError
     from zcbf_assist.recorder import record
@@ -284,6 +299,11 @@ def build_parser() -> argparse.ArgumentParser:
     png.add_argument('--camera-info', help='ROS camera calibration YAML')
     png.add_argument('--out', required=True, help='bag folder to create')
     png.set_defaults(func=_bag_from_png)
+    rec_bag = bag.add_parser('recover', help='rewrite an unclosed bag (e.g. after kill -9) '
+                             'up to its last complete chunk as a complete bag')
+    rec_bag.add_argument('bag', help='rosbag2 folder with the .mcap file')
+    rec_bag.add_argument('--out', required=True, help='bag folder to create')
+    rec_bag.set_defaults(func=_bag_recover)
     return parser
 
 

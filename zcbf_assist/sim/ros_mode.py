@@ -49,6 +49,20 @@ def ros_environment(domain_id: int | None = None) -> dict[str, str]:
     return env
 
 
+def _own_session_tied_to_parent() -> None:
+    """In the child before exec: a session of its own, and SIGINT when the parent dies.
+
+    The session lets stop() signal a node and everything it started; PR_SET_PDEATHSIG (Linux)
+    makes even a kill -9 of the parent end the children cleanly (a recorder closes its bag).
+    """
+    os.setsid()
+    if sys.platform.startswith('linux'):
+        import ctypes
+        libc = ctypes.CDLL(None, use_errno=True)
+        pr_set_pdeathsig = 1
+        libc.prctl(pr_set_pdeathsig, int(signal.SIGINT), 0, 0, 0)
+
+
 @dataclass
 class ProcessGroup:
     """Child processes, each in its own session, ended together."""
@@ -67,7 +81,8 @@ class ProcessGroup:
         self.log_dir.mkdir(parents=True, exist_ok=True)
         log = open(self.log_dir / f'{name}.log', 'wb')  # noqa: SIM115 - closed by the child
         process = subprocess.Popen(command, env=self.env, stdout=log, stderr=subprocess.STDOUT,
-                                   stdin=subprocess.DEVNULL, start_new_session=True)
+                                   stdin=subprocess.DEVNULL,
+                                   preexec_fn=_own_session_tied_to_parent)
         log.close()
         self.processes[name] = process
         return process
