@@ -16,6 +16,7 @@ from zcbf_assist.core.depth import (
     DepthProcessor,
     Intrinsics,
     decode_depth,
+    decode_depth_raw,
 )
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 
@@ -140,3 +141,27 @@ def test_real_d435_recording_reads_the_wall_distance() -> None:
                                        info.height))
     reading = corridor.process(depth, 0.0)
     assert 0.3 <= reading.value <= 0.8 and reading.support > 1000
+
+
+@pytest.mark.parametrize('pitch', [0.0, 0.2, -0.1])
+@pytest.mark.parametrize('size', [(848, 480), (424, 240), (1280, 720)])
+def test_integer_fast_path_equals_the_float_path(size, pitch) -> None:
+    # process_raw compares 16-bit depth with per-pixel bounds in mm; process computes the
+    # corridor test in float: the same range and support, to rounding
+    width, height = size
+    camera = SimulatedD435i(SimCameraParams(width=width, height=height, camera_pitch=pitch,
+                                            seed=4))
+    params = DepthParams(camera_pitch=pitch)
+    fx, fy, cx, cy = camera.params.intrinsics
+    fast, slow = DepthProcessor(params), DepthProcessor(params)
+    for processor in (fast, slow):
+        processor.set_intrinsics(Intrinsics(fx, fy, cx, cy, width, height))
+    for k, distance in enumerate([0.25, 0.32, 0.6, 1.0, 1.7, 2.9, 3.5, math.inf]):
+        frame = camera.render(distance)
+        frame[::7, ::5] = 0xFFFF
+        args = ('16UC1', width, height, 2 * width, 0, frame.tobytes())
+        a = slow.process(decode_depth(*args), float(k))
+        b = fast.process_raw(decode_depth_raw(*args), float(k))
+        # float32 rounding of raw * (0.001 forward) against (raw 0.001) * forward: 1e-7
+        assert b.value == pytest.approx(a.value, rel=1e-6, nan_ok=True)
+        assert abs(a.support - b.support) <= max(3, a.support // 1000)

@@ -18,7 +18,12 @@ from typing import Any
 
 import numpy as np
 
-from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, decode_depth
+from zcbf_assist.core.depth import (
+    DepthParams,
+    DepthProcessor,
+    Intrinsics,
+    decode_depth_raw,
+)
 from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.observer import HighGainObserver
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist
@@ -88,8 +93,8 @@ def bench_depth(width: int, height: int, frames: int) -> tuple[float, float]:
     times = []
     for k in range(frames):
         start = time.perf_counter()
-        depth = decode_depth('16UC1', width, height, 2 * width, 0, data[k % len(data)])
-        processor.process(depth, k / 90.0)
+        depth = decode_depth_raw('16UC1', width, height, 2 * width, 0, data[k % len(data)])
+        processor.process_raw(depth, k / 90.0)
         times.append((time.perf_counter() - start) * 1e3)
     return float(np.median(times)), float(np.percentile(times, 99))
 
@@ -127,8 +132,8 @@ def bench_depth_reference(width: int, height: int) -> tuple[float, float, float]
                                        intr.fy, intr.cx, intr.cy)
     python_ms = (time.perf_counter() - start) * 1e3
     start = time.perf_counter()
-    reading = processor.process(decode_depth('16UC1', width, height, 2 * width, 0, data[0]),
-                                0.0)
+    reading = processor.process_raw(decode_depth_raw('16UC1', width, height, 2 * width, 0,
+                                                     data[0]), 0.0)
     fast_ms = (time.perf_counter() - start) * 1e3
     return python_ms, fast_ms, abs(reading.value - reference)
 
@@ -170,14 +175,16 @@ def _proc_rss_mb(pid: int) -> float:
 
 
 def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
-              sample_every_s: float = 10.0) -> dict[str, Any]:
+              sample_every_s: float = 10.0, assist_rate_hz: float | None = None
+              ) -> dict[str, Any]:
     """Depth frame stamp -> command publish over DDS, nodes as processes, 848x480 at rate_hz.
 
     An in-process player publishes simulated D435i frames stamped at publication, a joystick
     at 50 Hz and odometry; the latency of a frame is the reception time of the first command
     after its range reached this process, minus the frame stamp. CPU is measured from /proc
     (user + system time of each node process over the run), RSS at the end and every
-    sample_every_s (growth per hour from a linear fit, for --soak).
+    sample_every_s (growth per hour from a linear fit, for --soak). assist_rate_hz overrides
+    the assist timer (config: 100 Hz), whose period bounds the wait of a range for its command.
     """
     from nav_msgs.msg import Odometry
     import rclpy
@@ -192,7 +199,10 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
     names = ('depth_node', 'observer_node', 'assist_node')
     for name, config, remaps in GRAPH:
         if name in names:
-            group.start(name, f'zcbf_assist.nodes.{name}', node_arguments(name, config, remaps))
+            overrides = ({'rate': float(assist_rate_hz)} if name == 'assist_node'
+                         and assist_rate_hz else None)
+            group.start(name, f'zcbf_assist.nodes.{name}',
+                        node_arguments(name, config, remaps, overrides))
     rclpy.init()
     try:
         node = rclpy.create_node('zcbf_bench_player')
@@ -348,6 +358,10 @@ def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, A
         e2e_s = 60.0 * soak_min if soak_min else (30.0 if quick else 60.0)
         results.update(bench_e2e(e2e_s, out_dir / 'logs',
                                  sample_every_s=10.0 if soak_min else 5.0))
+        if not quick and not soak_min:
+            fast = bench_e2e(e2e_s, out_dir / 'logs-1khz', assist_rate_hz=1000.0)
+            results['e2e_assist_1khz'] = {k: v for k, v in fast.items()
+                                          if k.startswith(('e2e_latency', 'stack_cpu'))}
     results['machine'] = machine()
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json(out_dir / 'bench.json', results)

@@ -29,13 +29,26 @@ class DepthFormatError(ZcbfError, ValueError):
     """A depth image cannot be decoded; the message says which field is wrong."""
 
 
-def decode_depth(encoding: str, width: int, height: int, step: int, is_bigendian: int,
-                 data: bytes | bytearray | memoryview) -> NDArray[np.float32]:
-    """Return depth [m] (H x W, float32, NaN = no data) after checking every field.
+@dataclass(frozen=True)
+class RawDepth:
+    """A validated depth image before conversion: values in units of scale metres.
 
-    In the 16-bit encodings 0 (the D435i's no-data value) and 65535 (the saturated value, 65.5 m,
-    far beyond any stereo depth the camera reports) are both no data.
+    values is a native-endian uint16 view of the message (16-bit encodings; 0 and 65535 are no
+    data) or a float32 array in metres (32FC1).
     """
+
+    values: NDArray[np.uint16] | NDArray[np.float32]
+    scale: float
+
+    @property
+    def integer(self) -> bool:
+        """Return True for the 16-bit encodings."""
+        return self.values.dtype == np.uint16
+
+
+def decode_depth_raw(encoding: str, width: int, height: int, step: int, is_bigendian: int,
+                     data: bytes | bytearray | memoryview) -> RawDepth:
+    """Check every field of a depth image and return its values without copying (16-bit)."""
     if encoding not in ENCODINGS:
         raise DepthFormatError(f"encoding '{encoding}' is not supported (use "
                                f"{', '.join(ENCODINGS)})")
@@ -51,11 +64,26 @@ def decode_depth(encoding: str, width: int, height: int, step: int, is_bigendian
     buffer = np.frombuffer(data, dtype=np.uint8, count=step * height).reshape(height, step)
     raw = buffer[:, :width * size].view(dtype).reshape(height, width)  # type: ignore[call-overload]
     if size == 2:
-        depth = raw.astype(np.float32) * np.float32(scale)
-        depth[(raw == 0) | (raw == 0xFFFF)] = np.nan
-    else:
-        depth = raw.astype(np.float32)
-        depth[~(depth > 0.0)] = np.nan   # 0, negative and NaN: no data
+        if is_bigendian:
+            raw = raw.astype(np.uint16)
+        return RawDepth(raw, scale)
+    depth = raw.astype(np.float32)
+    depth[~(depth > 0.0)] = np.nan   # 0, negative and NaN: no data
+    return RawDepth(depth, scale)
+
+
+def decode_depth(encoding: str, width: int, height: int, step: int, is_bigendian: int,
+                 data: bytes | bytearray | memoryview) -> NDArray[np.float32]:
+    """Return depth [m] (H x W, float32, NaN = no data) after checking every field.
+
+    In the 16-bit encodings 0 (the D435i's no-data value) and 65535 (the saturated value, 65.5 m,
+    far beyond any stereo depth the camera reports) are both no data.
+    """
+    raw = decode_depth_raw(encoding, width, height, step, is_bigendian, data)
+    if not raw.integer:
+        return raw.values.astype(np.float32)
+    depth = raw.values.astype(np.float32) * np.float32(raw.scale)
+    depth[(raw.values == 0) | (raw.values == 0xFFFF)] = np.nan
     return depth
 
 
@@ -156,6 +184,39 @@ class CorridorGeometry:
             self.lateral = np.abs(a)[None, :]
             self.forward = (math.cos(p) - b * math.sin(p))[:, None]
             self.drop = (b * math.cos(p) + math.sin(p))[:, None]
+            self._integer_bounds(params)
+
+    def _integer_bounds(self, params: DepthParams) -> None:
+        """Precompute, per pixel, the depths [mm] for which it lies inside the corridor.
+
+        lateral |a| Z <= half width and min height <= H - Z drop <= max height are linear in Z,
+        so each pixel is inside for Z in [lo, hi]; on 16-bit depth in mm the test is two
+        integer comparisons, lo = ceil(1000 Z_lo) >= 1 and hi = floor(1000 Z_hi) <= 65534
+        (0 and 65535 are no data).
+        """
+        lateral = np.broadcast_to(self.lateral, (self.rows.size, self.cols.size)).astype(float)
+        drop = np.broadcast_to(self.drop, lateral.shape).astype(float)
+        forward = np.broadcast_to(self.forward, lateral.shape).astype(float)
+        rise_low = params.camera_height - params.corridor_max_height    # Z drop >= rise_low
+        rise_high = params.camera_height - params.corridor_min_height   # Z drop <= rise_high
+        with np.errstate(divide='ignore', invalid='ignore'):
+            high = np.where(lateral > 0, params.corridor_half_width / lateral, np.inf)
+            low = np.zeros_like(high)
+            down, up = drop > 0, drop < 0
+            high = np.where(down, np.minimum(high, rise_high / drop), high)
+            low = np.where(down, np.maximum(low, rise_low / drop), low)
+            high = np.where(up, np.minimum(high, rise_low / drop), high)
+            low = np.where(up, np.maximum(low, rise_high / drop), low)
+            # a level ray stays at the camera height: inside for all Z or for none
+            camera_in_band = rise_low <= 0.0 <= rise_high
+            never = (drop == 0) if not camera_in_band else np.zeros(drop.shape, dtype=bool)
+        lo_mm = np.clip(np.ceil(low * 1000.0), 1, 65535)
+        hi_mm = np.clip(np.floor(np.where(np.isfinite(high), high * 1000.0, 65534.0)), 0, 65534)
+        lo_mm[never] = 65535
+        hi_mm[never] = 0
+        self.lo_mm = lo_mm.astype(np.uint16)
+        self.hi_mm = hi_mm.astype(np.uint16)
+        self.forward_per_mm = (forward * 0.001).astype(np.float32)
 
 
 class DepthProcessor:
@@ -199,7 +260,28 @@ class DepthProcessor:
             distances = (z * geometry.forward)[inside]
         else:
             distances = z.ravel()
-        distances = distances[np.isfinite(distances)]
+        return self._reading(distances[np.isfinite(distances)], stamp)
+
+    def process_raw(self, raw: RawDepth, stamp: float) -> RangeReading:
+        """Return process() of a decoded image; 16-bit depth never becomes a float image."""
+        if not raw.integer:
+            return self.process(raw.values.astype(np.float32), stamp)
+        values = raw.values
+        geometry = self._geometry_for(values.shape[1], values.shape[0])
+        if geometry.intrinsics is not None:
+            # 16-bit depth is in mm (ENCODINGS), the unit of the precomputed bounds
+            step = self.params.stride
+            grid = values[::step, ::step]
+            inside = (grid >= geometry.lo_mm) & (grid <= geometry.hi_mm)
+            distances = grid[inside] * geometry.forward_per_mm[inside]
+            return self._reading(distances, stamp)
+        grid = values[np.ix_(geometry.rows, geometry.cols)]
+        valid = grid[(grid != 0) & (grid != 0xFFFF)]
+        return self._reading(valid.astype(np.float32) * np.float32(raw.scale), stamp)
+
+    def _reading(self, distances: NDArray[np.float32], stamp: float) -> RangeReading:
+        """Return the REP 117 reading of the corridor's forward distances [m]."""
+        p = self.params
         support = int(distances.size)
         if support < p.min_points:
             if stamp - self._last_close_time <= p.close_hold_time:

@@ -15,7 +15,7 @@ from zcbf_assist.core.depth import (
     DepthParams,
     DepthProcessor,
     Intrinsics,
-    decode_depth,
+    decode_depth_raw,
 )
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.nodes.common import Diagnostics, ValidatedParameters, spin_node, stamp_to_seconds
@@ -54,14 +54,14 @@ class DepthNode(Node):
     def _on_image(self, msg: Image) -> None:
         stamp = stamp_to_seconds(msg.header.stamp)
         try:
-            depth = decode_depth(msg.encoding, int(msg.width), int(msg.height), int(msg.step),
+            depth = decode_depth_raw(msg.encoding, int(msg.width), int(msg.height), int(msg.step),
                                  int(msg.is_bigendian), msg.data)
         except DepthFormatError as error:
             self.bad_frames += 1
             self.diagnostics.publish(2, f'depth image rejected: {error}',
                                      {'bad_frames': self.bad_frames})
             return
-        reading = self.processor.process(depth, stamp)
+        reading = self.processor.process_raw(depth, stamp)
         out = Range()
         out.header.stamp = msg.header.stamp
         out.header.frame_id = 'camera_depth_frame'

@@ -22,7 +22,7 @@ from zcbf_assist.core.depth import (
     DepthProcessor,
     Intrinsics,
     RangeReading,
-    decode_depth,
+    decode_depth_raw,
 )
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.logic import (
@@ -74,12 +74,12 @@ class GraphLogic:
         Returns the range, or None if the image was rejected.
         """
         try:
-            depth = decode_depth(encoding, width, height, step, is_bigendian, data)
+            depth = decode_depth_raw(encoding, width, height, step, is_bigendian, data)
         except DepthFormatError as error:
             if self.outputs.on_rejected_image:
                 self.outputs.on_rejected_image(stamp, str(error))
             return None
-        reading = self.depth.process(depth, stamp)
+        reading = self.depth.process_raw(depth, stamp)
         if self.outputs.on_range:
             self.outputs.on_range(stamp, reading)
         self.range(stamp if now is None else now, stamp, reading.value)
