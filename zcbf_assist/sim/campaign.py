@@ -43,6 +43,8 @@ MARGIN_RANGE = (0.3, 0.5)
 EPSILON_RANGE = (0.25, 0.6)
 ALPHA1_RANGE = (2.5, 4.0)
 ALPHA2_RANGE = (1.5, 3.0)
+#: Window [s] of the closing acceleration in the feasibility check.
+ACCEL_WINDOW_S = 0.02
 #: Grid [s] of the feasibility check.
 CLASSIFY_DT = 1e-3
 
@@ -56,10 +58,19 @@ class Classification:
     max_closing_speed: float   # m/s, largest -dx_o/dt while the obstacle is in view
     reverse_speed: float       # m/s, input_limit / 80 (eq. 4.76)
     min_appearance_gap: float  # m, x_o - (farthest chair position) when the obstacle appears
+    max_closing_acceleration: float = 0.0   # m/s^2, largest -d2x_o/dt2 while in view
+    observer_lag: float = 0.0  # m/s, eps alpha1/alpha2 x that acceleration: (4.69)'s lag
+    within_sensing: bool = False   # feasible, and closing speed + observer_lag <= reverse
+
+    @property
+    def sensing_margin(self) -> float:
+        """Return reverse speed - (closing speed + observer lag) [m/s] (< 0: too fast to know)."""
+        return self.reverse_speed - (max(self.max_closing_speed, 0.0) + self.observer_lag)
 
 
 def _fmt(value: float) -> str:
-    return f'{value:.6g}'
+    # 12 digits: the pieces of a move (t0 + ramp = the next kink) agree to ~1e-12 s
+    return f'{value:.12g}'
 
 
 def _farthest(joystick: list[dict[str, Any]]) -> Any:
@@ -214,14 +225,25 @@ def classify(scenario: Scenario, config: LoopConfig) -> Classification:
     appear = np.concatenate([[visible[0]], visible[1:] & ~continuous])
     gaps = (x_o - x_max)[appear]
     min_gap = float(np.min(gaps)) if gaps.size else math.inf
+    # closing acceleration over ACCEL_WINDOW_S (a kink of the trajectory is a step in it)
+    speed = np.where(continuous, closing, 0.0)
+    lag_steps = max(int(round(ACCEL_WINDOW_S / CLASSIFY_DT)), 1)
+    window = continuous[lag_steps:] & continuous[:-lag_steps]
+    closing_accel = np.where(window, (speed[lag_steps:] - speed[:-lag_steps]) / ACCEL_WINDOW_S,
+                             0.0)
+    max_accel = float(max(np.max(closing_accel), 0.0)) if closing_accel.size else 0.0
+    observer = config.observer
+    lag = max_accel * observer.epsilon * observer.alpha1 / observer.alpha2
+    figures = (max_closing, reverse_speed, min_gap, max_accel, lag)
     if max_closing > reverse_speed:
         reason = f'closes at {max_closing:.3f} m/s > reverse speed {reverse_speed:.3f} m/s'
-        return Classification(False, reason, max_closing, reverse_speed, min_gap)
+        return Classification(False, reason, *figures)
     if min_gap <= assist.margin:
         reason = f'appears {min_gap:.3f} m ahead, within the margin {assist.margin:.3f} m'
-        return Classification(False, reason, max_closing, reverse_speed, min_gap)
-    return Classification(True, 'reverse at the input limit keeps the margin', max_closing,
-                          reverse_speed, min_gap)
+        return Classification(False, reason, *figures)
+    within = max(max_closing, 0.0) + lag <= reverse_speed
+    return Classification(True, 'reverse at the input limit keeps the margin', *figures,
+                          within_sensing=within)
 
 
 def run_case(case: dict[str, Any]) -> dict[str, Any]:
@@ -236,6 +258,9 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
     return {'id': int(case['name'].rsplit('-', 1)[1]), 'feasible': verdict.feasible,
             'reason': verdict.reason, 'obstacle': case['description'].split('obstacle ')[1],
             'max_closing_speed': verdict.max_closing_speed,
+            'max_closing_acceleration': verdict.max_closing_acceleration,
+            'observer_lag': verdict.observer_lag, 'within_sensing': verdict.within_sensing,
+            'camera_rate_hz': scenario.camera.rate_hz, 'latency_s': scenario.camera.latency,
             'reverse_speed': verdict.reverse_speed,
             'min_h': summary['min_h'], 'violations': summary['violations'],
             'min_gap_m': min_gap, 'margin': config.assist.margin,
