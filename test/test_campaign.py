@@ -44,10 +44,18 @@ def test_classification_of_hand_made_cases(obstacle, limit, feasible, word) -> N
     assert verdict.reverse_speed == pytest.approx(limit / 80.0)
 
 
-def test_classified_closing_speed_is_the_analytic_one() -> None:
+def test_classified_closing_speed_and_acceleration_are_the_analytic_ones() -> None:
     scenario = _scenario([{'from': 0.0, 'x': '2 + 0.5*cos(2*pi/4*t)'}])
-    verdict = campaign.classify(scenario, LoopConfig.from_config(scenario))
-    assert verdict.max_closing_speed == pytest.approx(0.5 * 2 * math.pi / 4, rel=1e-3)
+    config = LoopConfig.from_config(scenario)
+    verdict = campaign.classify(scenario, config)
+    omega = 2 * math.pi / 4
+    assert verdict.max_closing_speed == pytest.approx(0.5 * omega, rel=1e-3)
+    assert verdict.max_closing_acceleration == pytest.approx(0.5 * omega**2, rel=1e-2)
+    lag = 0.5 * omega**2 * config.observer.epsilon * config.observer.alpha1 / \
+        config.observer.alpha2
+    assert verdict.observer_lag == pytest.approx(lag, rel=1e-2)
+    # 0.79 m/s + 0.93 m/s of lag > 1.25 m/s: feasible, but beyond what (4.69) tracks
+    assert verdict.feasible and not verdict.within_sensing
 
 
 @pytest.mark.parametrize('case_id', range(0, 60, 7))
@@ -84,6 +92,10 @@ def test_reduced_campaign_keeps_the_feasible_cases_clear(reduced_campaign) -> No
     # it enters the safety margin by less than half the smallest margin drawn
     assert all(r['min_gap_m'] > 0.0 for r in rows if r['feasible'])
     assert feasible['min_gap_minus_margin_m'] > -0.5 * campaign.MARGIN_RANGE[0]
+    # where the observer also tracks the closing speed in time: never inside the margin
+    sensed = feasible['within_sensing']
+    assert sensed['cases'] > CAMPAIGN_N // 5
+    assert sensed['violations'] == 0 and sensed['min_h'] > 0.0
     assert result['input_limit_violations'] == 0
     # the infeasible class does lose clearance (it is infeasible for a reason)
     assert infeasible['worst_clearance_loss_m'] > 0.0

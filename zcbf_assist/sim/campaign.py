@@ -205,10 +205,16 @@ def classify(scenario: Scenario, config: LoopConfig) -> Classification:
 
     The chair (eq. 4.76) reverses at most at v = input_limit/80 m/s and, as the assist never
     adds forward motion, is never ahead of x_max(t) = x0 + int max(u_h, 0)/80 dt. The case is
-    feasible when (1) the obstacle never closes faster than v while it is in view of the sensor
-    and (2) wherever the obstacle comes into view (at t = 0, or appearing from 'inf' or from a
-    jump toward the chair) it is more than the margin ahead of x_max: then full reverse from that
-    moment keeps x_o - x > margin. Otherwise it is infeasible.
+    feasible when (1) the obstacle never closes faster than v (jumps excluded) and (2) wherever
+    the obstacle comes into view (at t = 0, or appearing from 'inf' or from a jump toward the
+    chair) it is more than the margin ahead of x_max: then full reverse from that moment keeps
+    x_o - x > margin. Otherwise it is infeasible.
+
+    A feasible case is also 'within sensing' when the closing speed plus the observer's lag
+    stays within v: the high-gain observer (4.69) trails a velocity that changes at a [m/s^2]
+    by eps alpha1/alpha2 a (its steady error to a ramp), so the assist can know the closing
+    speed in time. The guarantee of (4.74)-(4.75) needs the velocity; this subclass is where
+    the estimate delivers it.
     """
     assist = config.assist
     reverse_speed = assist.input_limit * WHILL_GAIN_MPS_PER_PCT
@@ -290,6 +296,7 @@ def report(rows: list[dict[str, Any]], n: int, seed: int, worst: int = 10) -> di
     """Return campaign.json's content from the rows."""
     feasible = [r for r in rows if r['feasible']]
     infeasible = [r for r in rows if not r['feasible']]
+    sensed = [r for r in feasible if r['within_sensing']]
     ordered = sorted(feasible, key=lambda r: r['min_h'])[:worst]
     return {
         'n': n, 'seed': seed,
@@ -298,7 +305,14 @@ def report(rows: list[dict[str, Any]], n: int, seed: int, worst: int = 10) -> di
                      'violation_samples': sum(r['violations'] for r in feasible),
                      'min_h': min((r['min_h'] for r in feasible), default=math.inf),
                      'min_gap_minus_margin_m': min((r['min_gap_m'] - r['margin']
-                                                    for r in feasible), default=math.inf)},
+                                                    for r in feasible), default=math.inf),
+                     'min_gap_m': min((r['min_gap_m'] for r in feasible), default=math.inf),
+                     'worst_clearance_loss_m': max((r['clearance_loss_m'] for r in feasible),
+                                                   default=0.0),
+                     'within_sensing': {
+                         'cases': len(sensed),
+                         'violations': sum(1 for r in sensed if r['violations'] > 0),
+                         'min_h': min((r['min_h'] for r in sensed), default=math.inf)}},
         'infeasible': {'cases': len(infeasible),
                        'violations': sum(1 for r in infeasible if r['violations'] > 0),
                        'worst_clearance_loss_m': max((r['clearance_loss_m'] for r in infeasible),
@@ -313,12 +327,16 @@ def report(rows: list[dict[str, Any]], n: int, seed: int, worst: int = 10) -> di
 def table(result: dict[str, Any]) -> str:
     """Return the campaign's summary table (text)."""
     feasible, infeasible = result['feasible'], result['infeasible']
+    sensed = feasible['within_sensing']
     return '\n'.join([
         f'campaign n={result["n"]} seed={result["seed"]}',
-        f'{"class":<11} {"cases":>6} {"violating":>9}  figure',
-        f'{"feasible":<11} {feasible["cases"]:>6} {feasible["violations"]:>9}  '
-        f'min_h = {feasible["min_h"]:.4f} m',
-        f'{"infeasible":<11} {infeasible["cases"]:>6} {infeasible["violations"]:>9}  '
+        f'{"class":<16} {"cases":>6} {"violating":>9}  figure',
+        f'{"feasible":<16} {feasible["cases"]:>6} {feasible["violations"]:>9}  '
+        f'min_h = {feasible["min_h"]:.4f} m, worst clearance loss = '
+        f'{feasible["worst_clearance_loss_m"]:.4f} m, min gap = {feasible["min_gap_m"]:.3f} m',
+        f'{"  within sensing":<16} {sensed["cases"]:>6} {sensed["violations"]:>9}  '
+        f'min_h = {sensed["min_h"]:.4f} m',
+        f'{"infeasible":<16} {infeasible["cases"]:>6} {infeasible["violations"]:>9}  '
         f'worst clearance loss = {infeasible["worst_clearance_loss_m"]:.3f} m',
         f'input limit violations (samples): {result["input_limit_violations"]}',
     ])
@@ -333,9 +351,12 @@ def write_campaign(out: Path, rows: list[dict[str, Any]], result: dict[str, Any]
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    for feasible, colour, label in ((True, 'tab:blue', 'feasible'),
-                                    (False, 'tab:red', 'infeasible')):
-        sel = [r for r in rows if r['feasible'] is feasible and math.isfinite(r['min_h'])]
+    classes = (('within sensing', 'tab:green', lambda r: r['within_sensing']),
+               ('feasible, beyond the observer', 'tab:blue',
+                lambda r: r['feasible'] and not r['within_sensing']),
+               ('infeasible', 'tab:red', lambda r: not r['feasible']))
+    for label, colour, member in classes:
+        sel = [r for r in rows if member(r) and math.isfinite(r['min_h'])]
         ratio = [max(r['max_closing_speed'], 0.0) / r['reverse_speed'] for r in sel]
         ax.scatter(ratio, [r['min_gap_m'] - r['margin'] for r in sel], s=6, c=colour,
                    alpha=0.6, label=f'{label} ({len(sel)})')
