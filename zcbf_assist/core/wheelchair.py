@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import IntEnum
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -104,9 +105,14 @@ class AssistStatus(IntEnum):
     INVALID_INPUT = 3        # a non-finite input: the caller must fail safe
 
 
-@dataclass(frozen=True)
-class AssistOutput:
+_OK, _NO_OBSTACLE, _OUTSIDE_SAFE_SET, _INVALID_INPUT = (int(s) for s in AssistStatus)
+
+
+class AssistOutput(NamedTuple):
     """Assist command and internals at one state or a batch (arrays broadcast).
+
+    A NamedTuple: built once per assist step, it must be cheap (a frozen dataclass of ten
+    fields costs about 3.5 us to construct in CPython, more than the filter itself).
 
     Attributes:
         u: correction after saturation [%]; total = u_h + u.
@@ -146,11 +152,17 @@ class WheelchairAssist:
     alpha: QuadraticClassK = field(default_factory=lambda: QuadraticClassK(0.5, 0.0))
     beta: ReciprocalBeta = field(default_factory=lambda: ReciprocalBeta(1e-4))
     input_limit: float = WHILL_INPUT_LIMIT_PCT
+    _scalars: tuple[float, float, bool, float, float, float, float, float] = field(
+        init=False, repr=False, compare=False, default=(0.0, 0.0, False, 0.0, 0.0, 0.0, 0.0, 0.0))
 
     def __post_init__(self) -> None:
-        """Validate the input limit."""
+        """Validate the input limit; keep the scalars of the hot path in one tuple."""
         object.__setattr__(self, 'input_limit',
                            require_finite_positive('input_limit', self.input_limit))
+        b = self.barrier
+        object.__setattr__(self, '_scalars', (
+            b.margin, b.curvature, b.simplified, b.peak_range, self.alpha.eta1,
+            self.alpha.eta2, self.beta.gamma, self.input_limit))
 
     def evaluate(self, obstacle_range: ArrayLike, obstacle_velocity: ArrayLike,
                  u_h: ArrayLike) -> AssistOutput:
@@ -202,30 +214,29 @@ class WheelchairAssist:
         checks both agree on random and hostile states.
         """
         r_in, v_in, uh_in = float(obstacle_range), float(obstacle_velocity), float(u_h)
-        limit = self.input_limit
+        margin, curvature, simplified, peak, eta1, eta2, gamma, limit = self._scalars
         uh = uh_in if math.isfinite(uh_in) else 0.0
         nan = math.nan
         if math.isnan(r_in) or not math.isfinite(v_in) or not math.isfinite(uh_in):
             return self._fail_safe(uh)
-        barrier = self.barrier
-        if r_in >= barrier.peak_range:
+        if r_in >= peak:
             total = min(max(uh, -limit), limit)
             return AssistOutput(total - uh, 0.0, uh, total, math.inf, nan, nan, False,
-                                abs(uh) > limit, int(AssistStatus.NO_OBSTACLE))
-        if barrier.simplified:
-            h, slope = r_in - barrier.margin, 1.0
+                                abs(uh) > limit, _NO_OBSTACLE)
+        if simplified:
+            h, slope = r_in - margin, 1.0
         else:
-            denominator = 1.0 + barrier.curvature * r_in * r_in
-            h = (r_in - barrier.margin) / denominator
-            slope = (1.0 - barrier.curvature * r_in * r_in
-                     + 2.0 * barrier.curvature * barrier.margin * r_in) / (denominator ** 2)
+            lr2 = curvature * r_in * r_in
+            denominator = 1.0 + lr2
+            h = (r_in - margin) / denominator
+            slope = (1.0 - lr2 + 2.0 * curvature * margin * r_in) / (denominator * denominator)
         if not h > 0.0:
             return AssistOutput(-limit - uh, 0.0, uh, -limit, h, nan, nan, False, True,
-                                int(AssistStatus.OUTSIDE_SAFE_SET))
+                                _OUTSIDE_SAFE_SET)
         lgh = -slope * WHILL_GAIN_MPS_PER_PCT
         i_val = lgh * uh + slope * v_in                                       # (4.84)
-        alpha = self.alpha.eta1 * h + self.alpha.eta2 * h * abs(h)
-        j_val = -alpha + self.beta.gamma / h + 0.25 * slope * slope           # (4.85)
+        alpha = eta1 * h + eta2 * h * abs(h)
+        j_val = -alpha + gamma / h + 0.25 * slope * slope                     # (4.85)
         deficit = j_val - i_val
         u_filter = 0.0
         if deficit > 0.0:
@@ -235,9 +246,9 @@ class WheelchairAssist:
         desired = uh + u_filter
         total = min(max(desired, -limit), limit)
         return AssistOutput(total - uh, u_filter, uh, total, h, i_val, j_val, deficit > 0.0,
-                            abs(desired) > limit, int(AssistStatus.OK))
+                            abs(desired) > limit, _OK)
 
     def _fail_safe(self, uh: float) -> AssistOutput:
         total = min(max(min(uh, 0.0), -self.input_limit), self.input_limit)
         return AssistOutput(total - uh, 0.0, uh, total, math.nan, math.nan, math.nan, False,
-                            False, int(AssistStatus.INVALID_INPUT))
+                            False, _INVALID_INPUT)
