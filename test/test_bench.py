@@ -9,6 +9,8 @@ from zcbf_assist import bench
 from zcbf_assist.cli import main
 
 _ORIGINAL_FILTER = bench.bench_filter
+_ORIGINAL_E2E = bench.bench_e2e
+_ORIGINAL_REPLAY = bench.bench_replay_848
 
 
 def test_filter_equals_the_osqp_solution() -> None:
@@ -24,11 +26,26 @@ def test_depth_equals_the_per_pixel_python_reference() -> None:
 def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> None:
     monkeypatch.setattr(bench, 'bench_depth', lambda w, h, frames: (1.0, 2.0))
     monkeypatch.setattr(bench, 'bench_filter', lambda n: _ORIGINAL_FILTER(200))
+    # the end-to-end run over DDS for 4 s instead of 30 s, the replay bag 1 s long
+    monkeypatch.setattr(bench, 'bench_e2e',
+                        lambda duration, log_dir, **kw: _ORIGINAL_E2E(4.0, log_dir, **kw))
+    monkeypatch.setattr(bench, 'bench_replay_848',
+                        lambda work, duration: _ORIGINAL_REPLAY(work, 1.0))
     assert main(['bench', '--quick', '--out', str(tmp_path)]) == 0
     data = json.loads((tmp_path / 'bench.json').read_text())
     for key in ('filter_closed_form_us', 'filter_qp_osqp_us', 'filter_speedup',
                 'filter_max_abs_du', 'filter_batch_states_per_s', 'depth_848x480_median_ms',
                 'depth_848x480_p99_ms', 'depth_1280x720_median_ms', 'depth_speedup_vs_python',
-                'observer_step_us', 'assist_step_us', 'replay_offline_x_realtime', 'machine'):
+                'observer_step_us', 'assist_step_us', 'replay_offline_x_realtime', 'machine',
+                'e2e_latency_ms_p50', 'e2e_latency_ms_p99', 'e2e_latency_ms_max',
+                'e2e_frames_sent', 'e2e_frames_dropped', 'stack_cpu_pct_one_core',
+                'node_rss_mb'):
         assert key in data, key
+    # the DDS run really ran: frames went through the depth node to commands
+    assert data['e2e_frames_sent'] > 100
+    assert 0 <= data['e2e_frames_dropped'] < data['e2e_frames_sent']
+    assert 0.0 < data['e2e_latency_ms_p50'] <= data['e2e_latency_ms_p99'] <= \
+        data['e2e_latency_ms_max']
+    assert set(data['node_rss_mb']) == {'depth_node', 'observer_node', 'assist_node'}
+    assert all(v > 10.0 for v in data['node_rss_mb'].values())   # a Python + rclpy process
     assert 'filter_speedup' in capsys.readouterr().out

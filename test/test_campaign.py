@@ -84,6 +84,7 @@ def reduced_campaign(tmp_path_factory):
 def test_reduced_campaign_keeps_the_feasible_cases_clear(reduced_campaign) -> None:
     out, result, rows = reduced_campaign
     assert result['n'] == CAMPAIGN_N == len(rows)
+    assert result['errors'] == []                      # every generated case ran
     feasible, infeasible = result['feasible'], result['infeasible']
     assert feasible['cases'] + infeasible['cases'] == CAMPAIGN_N
     # both classes are populated, so the classification is exercised both ways

@@ -270,7 +270,7 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
         rclpy.try_shutdown()
         group.stop()
     commands_arr = np.asarray(commands)
-    latencies, range_latencies = [], []
+    latencies, range_latencies, latency_times = [], [], []
     for stamp_ns in sent:
         received = range_at.get(stamp_ns)
         if received is None:
@@ -279,6 +279,7 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
         range_latencies.append((received - stamp_ns * 1e-9) * 1e3)
         if k < commands_arr.size:
             latencies.append((commands_arr[k] - stamp_ns * 1e-9) * 1e3)
+            latency_times.append((stamp_ns - sent[0]) * 1e-9)
     lat = np.asarray(latencies)
     growth = {}
     if len(rss_samples) >= 3:
@@ -286,6 +287,9 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
         for name in names:
             values = np.array([s[1][name] for s in rss_samples])
             growth[name] = float(np.polyfit(t / 3600.0, values, 1)[0])
+    latency_growth = math.nan
+    if len(latencies) >= 100:
+        latency_growth = float(np.polyfit(np.asarray(latency_times) / 3600.0, lat, 1)[0])
     return {
         'e2e_duration_s': elapsed, 'e2e_rate_hz': rate_hz,
         'e2e_latency_ms_p50': float(np.percentile(lat, 50)) if lat.size else math.nan,
@@ -299,6 +303,7 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
         'e2e_achieved_rate_hz': len(sent) / elapsed,
         'node_cpu_pct_one_core': cpu, 'stack_cpu_pct_one_core': float(sum(cpu.values())),
         'node_rss_mb': rss, 'rss_growth_mb_per_hour': growth,
+        'e2e_latency_growth_ms_per_hour': latency_growth,
     }
 
 

@@ -147,10 +147,11 @@ def _joystick(rng: np.random.Generator, kind: str) -> list[dict[str, Any]]:
     if kind == 'full-forward':
         return [{'from': 0.0, 'u': '100'}]
     if kind == 'steps':
-        times = np.sort(rng.uniform(0.5, DURATION_S - 0.5, int(rng.integers(2, 6))))
+        # distinct after rounding: a piece's start must increase
+        times = np.unique(np.round(rng.uniform(0.5, DURATION_S - 0.5, int(rng.integers(2, 6))),
+                                   3))
         pieces = [{'from': 0.0, 'u': _fmt(rng.uniform(0.0, 100.0))}]
-        pieces += [{'from': round(float(t), 3), 'u': _fmt(rng.uniform(-30.0, 100.0))}
-                   for t in times]
+        pieces += [{'from': float(t), 'u': _fmt(rng.uniform(-30.0, 100.0))} for t in times]
         return pieces
     if kind == 'reversals':
         t1 = float(rng.uniform(2.0, 5.0))
@@ -277,7 +278,10 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
 
 def _run_indexed(args: tuple[int, int]) -> dict[str, Any]:
     case_id, seed = args
-    return run_case(generate_case(case_id, seed))
+    try:
+        return run_case(generate_case(case_id, seed))
+    except Exception as error:  # noqa: BLE001 - one broken case must not end the campaign
+        return {'id': case_id, 'error': f'{type(error).__name__}: {error}'}
 
 
 def run_campaign(n: int, seed: int, workers: int | None = None) -> list[dict[str, Any]]:
@@ -294,6 +298,8 @@ def run_campaign(n: int, seed: int, workers: int | None = None) -> list[dict[str
 
 def report(rows: list[dict[str, Any]], n: int, seed: int, worst: int = 10) -> dict[str, Any]:
     """Return campaign.json's content from the rows."""
+    errors = [r for r in rows if 'error' in r]
+    rows = [r for r in rows if 'error' not in r]
     feasible = [r for r in rows if r['feasible']]
     infeasible = [r for r in rows if not r['feasible']]
     sensed = [r for r in feasible if r['within_sensing']]
@@ -319,6 +325,7 @@ def report(rows: list[dict[str, Any]], n: int, seed: int, worst: int = 10) -> di
                                                      default=0.0),
                        'contact': sum(1 for r in infeasible if r['min_gap_m'] <= 0.0)},
         'input_limit_violations': sum(r['input_limit_violations'] for r in rows),
+        'errors': [{'id': r['id'], 'error': r['error']} for r in errors],
         'worst': [{'id': r['id'], 'seed': seed, 'min_h': r['min_h'], 'obstacle': r['obstacle']}
                   for r in ordered],
     }
@@ -339,6 +346,7 @@ def table(result: dict[str, Any]) -> str:
         f'{"infeasible":<16} {infeasible["cases"]:>6} {infeasible["violations"]:>9}  '
         f'worst clearance loss = {infeasible["worst_clearance_loss_m"]:.3f} m',
         f'input limit violations (samples): {result["input_limit_violations"]}',
+        f'cases that failed to run: {len(result["errors"])}',
     ])
 
 
@@ -347,6 +355,7 @@ def write_campaign(out: Path, rows: list[dict[str, Any]], result: dict[str, Any]
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / 'campaign.json', result)
     write_json(out / 'cases.json', {'cases': rows})
+    rows = [r for r in rows if 'error' not in r]
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
