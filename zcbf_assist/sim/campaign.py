@@ -262,6 +262,7 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
     summary = summarize(scenario, record, config.assist, 'offline')
     gap = record['truth_x_o'] - record['truth_x']
     min_gap = float(np.min(gap[np.isfinite(gap)])) if np.isfinite(gap).any() else math.inf
+    error, age = _sensing_figures(scenario, record, config)
     return {'id': int(case['name'].rsplit('-', 1)[1]), 'feasible': verdict.feasible,
             'reason': verdict.reason, 'obstacle': case['description'].split('obstacle ')[1],
             'max_closing_speed': verdict.max_closing_speed,
@@ -273,7 +274,31 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
             'min_gap_m': min_gap, 'margin': config.assist.margin,
             'clearance_loss_m': max(0.0, config.assist.margin - min_gap),
             'failsafe_fraction': summary['failsafe_fraction'],
+            'estimate_error_max': error, 'range_age_max_s': age,
+            'sensing_bound_m': error * age,
             'input_limit_violations': summary['input_limit_violations']}
+
+
+def _sensing_figures(scenario: Scenario, record: dict[str, Any],
+                     config: LoopConfig) -> tuple[float, float]:
+    """Return the run's largest velocity-estimate error [m/s] and range age [s].
+
+    The error is |z2 - dx_o/dt| over the converged estimates (eq. 4.69 against the truth); the
+    age is the longest time the assist held one range: the largest gap between frames (rate,
+    dropout) plus the camera latency and one assist period. Their product bounds how far the
+    chair can enter the margin on a stale range taken with a wrong closing speed.
+    """
+    stamps = record['sensing_t']
+    if stamps.size < 2:
+        return 0.0, 0.0
+    with np.errstate(invalid='ignore'):
+        truth = (scenario.obstacle(stamps + 1e-4) - scenario.obstacle(stamps - 1e-4)) / 2e-4
+    usable = ((record['sensing_converged'] > 0.5) & np.isfinite(truth)
+              & np.isfinite(record['sensing_z2']))
+    error = float(np.max(np.abs(record['sensing_z2'][usable] - truth[usable]))) \
+        if usable.any() else 0.0
+    age = float(np.max(np.diff(stamps))) + scenario.camera.latency + 1.0 / config.assist.rate
+    return error, age
 
 
 def _run_indexed(args: tuple[int, int]) -> dict[str, Any]:
@@ -315,6 +340,13 @@ def report(rows: list[dict[str, Any]], n: int, seed: int, worst: int = 10) -> di
                      'min_gap_m': min((r['min_gap_m'] for r in feasible), default=math.inf),
                      'worst_clearance_loss_m': max((r['clearance_loss_m'] for r in feasible),
                                                    default=0.0),
+                     'violations_within_sensing_bound': sum(
+                         1 for r in feasible if r['violations'] > 0
+                         and r['clearance_loss_m'] <= r['sensing_bound_m']),
+                     'worst_loss_over_bound': max((r['clearance_loss_m'] / r['sensing_bound_m']
+                                                   for r in feasible if r['violations'] > 0
+                                                   and r['sensing_bound_m'] > 0),
+                                                  default=0.0),
                      'within_sensing': {
                          'cases': len(sensed),
                          'violations': sum(1 for r in sensed if r['violations'] > 0),
@@ -343,6 +375,9 @@ def table(result: dict[str, Any]) -> str:
         f'{feasible["worst_clearance_loss_m"]:.4f} m, min gap = {feasible["min_gap_m"]:.3f} m',
         f'{"  within sensing":<16} {sensed["cases"]:>6} {sensed["violations"]:>9}  '
         f'min_h = {sensed["min_h"]:.4f} m',
+        f'  violations within the sensing bound (estimate error x range age): '
+        f'{feasible["violations_within_sensing_bound"]} of {feasible["violations"]} '
+        f'(worst loss / bound = {feasible["worst_loss_over_bound"]:.2f})',
         f'{"infeasible":<16} {infeasible["cases"]:>6} {infeasible["violations"]:>9}  '
         f'worst clearance loss = {infeasible["worst_clearance_loss_m"]:.3f} m',
         f'input limit violations (samples): {result["input_limit_violations"]}',
