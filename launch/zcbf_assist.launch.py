@@ -9,7 +9,7 @@ On a real chair: sim:=false, and remap joy and the camera topics to the stack's 
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, SetEnvironmentVariable
 from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
@@ -23,7 +23,13 @@ def generate_launch_description():
     sim = LaunchConfiguration('sim')
     camera = [('depth', '/camera/camera/depth/image_rect_raw'),
               ('depth_camera_info', '/camera/camera/depth/camera_info')]
+    # whole depth frames through shared memory (see config/fastdds_large_data.xml); a profile
+    # the caller exported wins. The camera driver's process needs the same variable.
+    profile = os.environ.get('FASTRTPS_DEFAULT_PROFILES_FILE',
+                             os.path.join(config, 'fastdds_large_data.xml'))
     return LaunchDescription([
+        SetEnvironmentVariable('FASTRTPS_DEFAULT_PROFILES_FILE', profile),
+        SetEnvironmentVariable('FASTDDS_DEFAULT_PROFILES_FILE', profile),
         DeclareLaunchArgument('sim', default_value='true'),
         DeclareLaunchArgument('scenario', default_value='paper-4.3'),
         Node(package='zcbf_assist', executable='depth_node', name='depth_node',

@@ -17,6 +17,7 @@ from zcbf_assist.core.depth import (
     Intrinsics,
     decode_depth,
     decode_depth_raw,
+    percentile_linear,
 )
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 
@@ -165,3 +166,11 @@ def test_integer_fast_path_equals_the_float_path(size, pitch) -> None:
         # float32 rounding of raw * (0.001 forward) against (raw 0.001) * forward: 1e-7
         assert b.value == pytest.approx(a.value, rel=1e-6, nan_ok=True)
         assert abs(a.support - b.support) <= max(3, a.support // 1000)
+
+
+@pytest.mark.parametrize('n', [1, 2, 3, 50, 1001, 48_000])
+@pytest.mark.parametrize('percent', [0.0, 5.0, 37.5, 50.0, 99.0, 100.0])
+def test_partition_percentile_equals_numpy(n, percent) -> None:
+    values = np.random.default_rng(n).uniform(0.3, 6.0, n).astype(np.float32)
+    expected = float(np.percentile(values.astype(np.float64), percent))
+    assert percentile_linear(values, percent) == pytest.approx(expected, rel=1e-12, abs=1e-12)

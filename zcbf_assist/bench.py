@@ -31,6 +31,8 @@ from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 from zcbf_assist.sim.output import write_json
 
 FRAME_PERIOD_MS = 1000.0 / 90.0
+#: Warm-up [s] left out of the growth fits of the end-to-end run.
+WARMUP_S = 60.0
 
 
 def _states(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -191,10 +193,16 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
     from rclpy.qos import qos_profile_sensor_data
     from sensor_msgs.msg import CameraInfo, Image, Joy, Range
 
-    from zcbf_assist.sim.ros_mode import GRAPH, ProcessGroup, node_arguments, ros_environment
+    from zcbf_assist.sim.ros_mode import (
+        GRAPH,
+        ProcessGroup,
+        node_arguments,
+        ros_environment,
+        share_environment,
+    )
 
     env = ros_environment()
-    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    share_environment(env)
     group = ProcessGroup(env, log_dir)
     names = ('depth_node', 'observer_node', 'assist_node')
     for name, config, remaps in GRAPH:
@@ -281,15 +289,22 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
             latencies.append((commands_arr[k] - stamp_ns * 1e-9) * 1e3)
             latency_times.append((stamp_ns - sent[0]) * 1e-9)
     lat = np.asarray(latencies)
+    # growth per hour from a linear fit after the warm-up (the first WARMUP_S or 20 % of the
+    # run, when buffers and caches fill); a run too short for three samples after it: NaN
+    warmup = max(WARMUP_S, 0.2 * elapsed)
     growth = {}
-    if len(rss_samples) >= 3:
-        t = np.array([s[0] for s in rss_samples])
-        for name in names:
-            values = np.array([s[1][name] for s in rss_samples])
+    late = [s for s in rss_samples if s[0] >= warmup]
+    for name in names:
+        growth[name] = math.nan
+        if len(late) >= 3:
+            t = np.array([s[0] for s in late])
+            values = np.array([s[1][name] for s in late])
             growth[name] = float(np.polyfit(t / 3600.0, values, 1)[0])
     latency_growth = math.nan
-    if len(latencies) >= 100:
-        latency_growth = float(np.polyfit(np.asarray(latency_times) / 3600.0, lat, 1)[0])
+    times = np.asarray(latency_times)
+    keep = times >= warmup
+    if np.count_nonzero(keep) >= 100:
+        latency_growth = float(np.polyfit(times[keep] / 3600.0, lat[keep], 1)[0])
     return {
         'e2e_duration_s': elapsed, 'e2e_rate_hz': rate_hz,
         'e2e_latency_ms_p50': float(np.percentile(lat, 50)) if lat.size else math.nan,

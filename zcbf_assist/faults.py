@@ -18,7 +18,6 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 import math
-import os
 from pathlib import Path
 import signal
 import sys
@@ -28,7 +27,13 @@ from typing import Any
 import numpy as np
 
 from zcbf_assist.sim.output import write_json
-from zcbf_assist.sim.ros_mode import GRAPH, ProcessGroup, node_arguments, ros_environment
+from zcbf_assist.sim.ros_mode import (
+    GRAPH,
+    ProcessGroup,
+    node_arguments,
+    ros_environment,
+    share_environment,
+)
 
 NORMAL_PCT = 30.0
 OBSTACLE_M = 2.5
@@ -263,7 +268,7 @@ def _normal_reached(injector: Injector, since: float) -> Callable[[], bool]:
 def run_faults(out: Path, names: list[str] | None = None) -> list[FaultResult]:
     """Bring up the nodes, inject every fault (or those named) in turn; return the results."""
     env = ros_environment()
-    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    share_environment(env)
     group = ProcessGroup(env, out / 'logs')
     graph = {name: (config, remaps) for name, config, remaps in GRAPH}
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 import bisect
 from dataclasses import asdict
 import math
-import os
 from pathlib import Path
 import time
 from typing import Any
@@ -27,7 +26,13 @@ from zcbf_assist.params import FIELD_TO_ROS
 from zcbf_assist.recorder import Recorder, message_class
 from zcbf_assist.replay import _bag_config, read_outputs
 from zcbf_assist.sim.output import write_json
-from zcbf_assist.sim.ros_mode import GRAPH, ProcessGroup, node_arguments, ros_environment
+from zcbf_assist.sim.ros_mode import (
+    GRAPH,
+    ProcessGroup,
+    node_arguments,
+    ros_environment,
+    share_environment,
+)
 
 #: ros-mode tolerances: ranges and estimates see the same frames in the same order; commands
 #: are compared with the recorded command nearest in bag time (the timer phase differs).
@@ -100,7 +105,7 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
         raise BagError(f'{bag}: no input topics; use --remap FROM:=TO')
     out_dir.mkdir(parents=True, exist_ok=True)
     env = ros_environment()
-    os.environ.update({k: env[k] for k in ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE')})
+    share_environment(env)
     group = ProcessGroup(env, out_dir / 'logs')
     outputs = [TOPICS[r].name for r in ('range', 'estimate', 'command_joy', 'command_twist',
                                          'state')]

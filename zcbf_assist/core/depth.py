@@ -87,6 +87,23 @@ def decode_depth(encoding: str, width: int, height: int, step: int, is_bigendian
     return depth
 
 
+def percentile_linear(values: NDArray[np.float32], percent: float) -> float:
+    """Return numpy's 'linear' percentile [same unit] from two order statistics (partition).
+
+    np.percentile sorts more than it needs to; np.partition on the two neighbouring ranks
+    gives the same interpolation, in float64, at about half the cost on 10^4-10^5 values.
+    """
+    n = values.size
+    position = percent / 100.0 * (n - 1)
+    low = int(math.floor(position))
+    high = min(low + 1, n - 1)
+    part = np.partition(values, (low, high) if high != low else low)
+    a, b = float(part[low]), float(part[high])
+    fraction = position - low
+    # numpy's lerp: the form that is exact at the nearer end
+    return b - (b - a) * (1.0 - fraction) if fraction >= 0.5 else a + (b - a) * fraction
+
+
 @dataclass(frozen=True)
 class Intrinsics:
     """Pinhole intrinsics from sensor_msgs/CameraInfo K: fx, fy, cx, cy [px]."""
@@ -289,7 +306,7 @@ class DepthProcessor:
                                     'reading: closer than min_range')
             return RangeReading(math.nan, support, f'only {support} valid pixels '
                                 f'(< min_points {p.min_points})')
-        value = float(np.percentile(distances, p.percentile))
+        value = percentile_linear(distances, p.percentile)
         if value < p.close_threshold:
             self._last_close_time = stamp
         if value < p.min_range:

@@ -39,9 +39,25 @@ DRIVER_REMAPS = ['depth:=/camera/camera/depth/image_rect_raw',
                  'depth_camera_info:=/camera/camera/depth/camera_info', 'joy:=/joy']
 
 
+#: Variables a bring-up shares between its child processes and its own in-process nodes.
+SHARED_VARIABLES = ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', 'RMW_IMPLEMENTATION',
+                    'FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE')
+FASTDDS_PROFILE = 'fastdds_large_data.xml'
+
+
 def ros_environment(domain_id: int | None = None) -> dict[str, str]:
-    """Return os.environ with a private domain id and localhost-only discovery."""
+    """Return os.environ with a private domain id and localhost-only discovery.
+
+    Unless the caller chose a Fast DDS profile, config/fastdds_large_data.xml is used: its
+    32 MB shared-memory segments carry whole 848x480 depth frames (the default 0.5 MB
+    segments push them to fragmented UDP, which dropped 59 % of the frames at 90 Hz here).
+    """
     env = dict(os.environ)
+    profile = config_dir() / FASTDDS_PROFILE
+    if profile.is_file() and not (env.get('FASTRTPS_DEFAULT_PROFILES_FILE')
+                                  or env.get('FASTDDS_DEFAULT_PROFILES_FILE')):
+        env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(profile)      # Fast DDS 2.x (Jazzy)
+        env['FASTDDS_DEFAULT_PROFILES_FILE'] = str(profile)       # Fast DDS 3.x
     env['ROS_DOMAIN_ID'] = str(domain_id if domain_id is not None else 1 + os.getpid() % 100)
     env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     env.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
@@ -61,6 +77,11 @@ def _own_session_tied_to_parent() -> None:
         libc = ctypes.CDLL(None, use_errno=True)
         pr_set_pdeathsig = 1
         libc.prctl(pr_set_pdeathsig, int(signal.SIGINT), 0, 0, 0)
+
+
+def share_environment(env: dict[str, str]) -> None:
+    """Apply a bring-up's shared variables to this process (before rclpy.init)."""
+    os.environ.update({k: env[k] for k in SHARED_VARIABLES if k in env})
 
 
 @dataclass
@@ -152,8 +173,7 @@ def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
     bag; it is stopped with SIGINT after the scenario, which closes the bag completely.
     """
     env = ros_environment()
-    os.environ['ROS_DOMAIN_ID'] = env['ROS_DOMAIN_ID']
-    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    share_environment(env)
     group = ProcessGroup(env, out_dir / 'logs')
     previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
 
