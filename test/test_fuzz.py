@@ -7,6 +7,7 @@ import math
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 import numpy as np
+import pytest
 
 from zcbf_assist.core.depth import DepthFormatError, DepthProcessor, decode_depth
 from zcbf_assist.core.expression import ExpressionError, compile_expression
@@ -100,3 +101,51 @@ def test_observer_logic_survives_any_stamp_and_value_sequence(samples):
         estimate = logic.on_range(stamp, value)
         if estimate is not None and estimate.converged:
             assert math.isfinite(estimate.position) and math.isfinite(estimate.velocity)
+
+
+@FAST
+@given(width=st.integers(1, 64), height=st.integers(1, 48), pad=st.integers(0, 6),
+       k=st.lists(floats, min_size=0, max_size=10), info_size=st.tuples(
+           st.integers(-2, 70), st.integers(-2, 50)), stride=st.integers(1, 8),
+       data=st.data())
+def test_fast_depth_path_on_any_frame_and_camera_info(width, height, pad, k, info_size, stride,
+                                                      data):
+    from zcbf_assist.core.depth import DepthParams, decode_depth_raw
+    from zcbf_assist.sim.graph import GraphLogic
+
+    raw = data.draw(st.binary(min_size=(2 * width + pad) * height,
+                              max_size=(2 * width + pad) * height))
+    graph = GraphLogic(DepthParams(stride=stride, min_points=1), ObserverLogic().params,
+                       AssistLogic().params)
+    graph.camera_info(k, *info_size)          # any K, any size: accepted or window fallback
+    reading = graph.depth_image(0.0, '16UC1', width, height, 2 * width + pad, 0, raw)
+    assert reading is not None
+    assert math.isnan(reading.value) or reading.value == math.inf or \
+        reading.value == -math.inf or reading.value > 0
+    # the integer path agrees with the float path on the same frame
+    slow = DepthProcessor(graph.depth.params)
+    slow.set_intrinsics(graph.depth.intrinsics)
+    expected = slow.process(decode_depth('16UC1', width, height, 2 * width + pad, 0, raw), 0.0)
+    got = graph.depth.process_raw(decode_depth_raw('16UC1', width, height, 2 * width + pad, 0,
+                                                   raw), 1.0)
+    assert got.value == expected.value or (math.isnan(got.value) and
+                                           math.isnan(expected.value)) or \
+        abs(got.value - expected.value) <= 1e-6 * abs(expected.value)
+
+
+HOSTILE = ['(' * 2000 + 't' + ')' * 2000, '10**10**10', '9' * 400, 't.__class__',
+           "__import__('os').system('true')", 'os', 'open', 'exec("1")', 'lambda: 1',
+           '[t for t in t]', 't if t else t', 'sin(t)(t)', 'min()', 'clip(t)', '1e999999',
+           'exp(1e6)', 't ** -1e308', '', ' ', '#', 't; t', 'globals()']
+
+
+@pytest.mark.parametrize('text', HOSTILE)
+def test_hostile_expressions_are_rejected_or_evaluate_to_numbers(text):
+    try:
+        f = compile_expression(text)
+    except ExpressionError as error:
+        assert str(error)
+        return
+    with np.errstate(all='ignore'):
+        values = f(np.array([0.0, 1.0]))
+    assert values.shape == (2,) and values.dtype == np.float64

@@ -44,7 +44,10 @@ def _compile(node: ast.AST, depth: int) -> Compiled:
     if isinstance(node, ast.Constant):
         if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
             raise ExpressionError(f'constant {node.value!r} is not a number')
-        value = float(node.value)
+        try:
+            value = float(node.value)
+        except OverflowError:
+            raise ExpressionError('integer constant too large for a float') from None
         return lambda t: np.full_like(t, value)
     if isinstance(node, ast.Name):
         if node.id == 't':
