@@ -167,13 +167,18 @@ def point(t_ns: int, x: float, z: float) -> Any:
 class BagWriter:
     """Write messages by role or topic into a new rosbag2 MCAP bag (a context manager)."""
 
-    def __init__(self, path: Path) -> None:
-        """Prepare; the bag folder must not exist."""
+    def __init__(self, path: Path, compress: bool = True) -> None:
+        """Prepare; the bag folder must not exist.
+
+        compress: zstd-compressed MCAP chunks; False writes none, as `ros2 bag record` does by
+        default.
+        """
         self.path = Path(path)
         if self.path.exists():
             raise BagError(f'{self.path}: already exists (rosbag2 never overwrites)')
         self.writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
-        self.writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+        if compress:
+            self.writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         self.connections: dict[str, Any] = {}
         self.counts: dict[str, int] = {}
 

@@ -319,10 +319,12 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
         'node_cpu_pct_one_core': cpu, 'stack_cpu_pct_one_core': float(sum(cpu.values())),
         'node_rss_mb': rss, 'rss_growth_mb_per_hour': growth,
         'e2e_latency_growth_ms_per_hour': latency_growth,
+        'rss_samples_mb': [[round(t, 1), {k: round(v, 2) for k, v in sample.items()}]
+                           for t, sample in rss_samples],
     }
 
 
-def bench_replay_848(work: Path, duration_s: float) -> dict[str, Any]:
+def bench_replay_848(work: Path, duration_s: float, compress: bool = True) -> dict[str, Any]:
     """Record paper-4.3 offline at 848x480 / 90 Hz into a bag, then time its offline replay."""
     from dataclasses import replace
 
@@ -337,13 +339,14 @@ def bench_replay_848(work: Path, duration_s: float) -> dict[str, Any]:
                        camera=replace(scenario.camera, width=848, height=480, rate_hz=90.0))
     config = LoopConfig.from_config(scenario)
     bag = work / 'paper-4.3-848x480-90'
-    with BagWriter(bag) as writer:
+    with BagWriter(bag, compress=compress) as writer:
         writer.writer.set_custom_data(CONFIG_KEY, config_json(config.depth, config.observer,
                                                               config.assist))
         run_offline(scenario, config, GraphRecorder(writer, config.depth))
     summary = replay_offline(bag, work / 'replay')
     return {'replay_offline_x_realtime': summary['x_realtime'],
-            'replay_bag': f'paper-4.3, first {scenario.duration:g} s, 848x480 at 90 Hz, noise on',
+            'replay_bag': f'paper-4.3, first {scenario.duration:g} s, 848x480 at 90 Hz, noise on, '
+                          f'{"zstd chunks" if compress else "uncompressed"}',
             'replay_bag_mb': sum(f.stat().st_size for f in bag.iterdir()) / 1e6}
 
 
@@ -374,7 +377,8 @@ def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, A
     results['assist_step_us'] = bench_assist(20_000)
     import tempfile
     with tempfile.TemporaryDirectory() as tmp:
-        results.update(bench_replay_848(Path(tmp), 5.0 if quick else 20.0))
+        # uncompressed, as `ros2 bag record` writes by default
+        results.update(bench_replay_848(Path(tmp), 5.0 if quick else 20.0, compress=False))
         e2e_s = 60.0 * soak_min if soak_min else (30.0 if quick else 60.0)
         results.update(bench_e2e(e2e_s, out_dir / 'logs',
                                  sample_every_s=10.0 if soak_min else 5.0))
@@ -412,6 +416,7 @@ def table(results: dict[str, Any]) -> str:
                 if isinstance(item, float):
                     verdict = ''
                     if key == 'rss_growth_mb_per_hour':
-                        verdict = '  < 1  ' + ('ok' if item < 1.0 else 'MISSED')
+                        verdict = '  < 1  ' + ('n/a: run --soak MIN' if math.isnan(item) else
+                                               'ok' if item < 1.0 else 'MISSED')
                     lines.append(f'{key + "." + name:<42} {item:>14.4g}{verdict}')
     return '\n'.join(lines)

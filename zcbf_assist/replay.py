@@ -101,6 +101,7 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
     inputs: dict[str, int] = {}
     events: list[tuple[int, int, int, str, Any]] = []
     tick_times: list[int] = []
+    recorded: dict[str, list[tuple[int, list[float]]]] = {}
     start = time.perf_counter()
     try:
         reader_cm = AnyReader([bag], default_typestore=TYPESTORE)
@@ -115,8 +116,12 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
             if role is None:
                 continue
             if TOPICS[role].output:
+                # the recorded outputs, kept from this one pass for the comparison below
                 if role == 'command_joy':
                     tick_times.append(t_ns)
+                out_msg = reader.deserialize(raw, connection.msgtype)
+                stamp = stamp_ns(out_msg.header) if hasattr(out_msg, 'header') else t_ns
+                recorded.setdefault(topic, []).append((stamp, _values(role, out_msg)))
                 continue
             if role == 'truth':
                 continue
@@ -159,7 +164,6 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
                 graph.tick(now)
         outputs = dict(writer.counts)
     elapsed = time.perf_counter() - start
-    recorded = read_outputs(bag, remaps)
     replayed = read_outputs(out_bag)
     deviations = {}
     for topic, messages in recorded.items():
