@@ -406,6 +406,7 @@ def write_campaign(out: Path, rows: list[dict[str, Any]], result: dict[str, Any]
                    alpha=0.6, label=f'{label} ({len(sel)})')
     ax.axhline(0.0, color='k', lw=1)
     ax.axvline(1.0, color='k', lw=1, ls='--')
+    ax.set_yscale('symlog', linthresh=0.05)          # centimetres near 0, metres beyond
     ax.set_xlabel('peak closing speed / reverse speed at the input limit [-]')
     ax.set_ylabel('min (x_o - x) - margin [m]')
     ax.set_title(f'campaign n={result["n"]} seed={result["seed"]}: feasible cases with a '
