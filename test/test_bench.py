@@ -30,7 +30,7 @@ def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> 
     monkeypatch.setattr(bench, 'bench_e2e',
                         lambda duration, log_dir, **kw: _ORIGINAL_E2E(4.0, log_dir, **kw))
     monkeypatch.setattr(bench, 'bench_replay_848',
-                        lambda work, duration: _ORIGINAL_REPLAY(work, 1.0))
+                        lambda work, duration, **kw: _ORIGINAL_REPLAY(work, 1.0, **kw))
     assert main(['bench', '--quick', '--out', str(tmp_path)]) == 0
     data = json.loads((tmp_path / 'bench.json').read_text())
     for key in ('filter_closed_form_us', 'filter_qp_osqp_us', 'filter_speedup',

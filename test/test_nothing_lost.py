@@ -10,6 +10,7 @@ import sys
 import time
 
 import numpy as np
+from procs import domain_processes
 import pytest
 from rosbags.highlevel import AnyReader
 
@@ -90,18 +91,7 @@ def test_kill_9_leaves_a_bag_readable_up_to_its_last_chunk(tmp_path, reference, 
 
 
 def _domain_processes(domain: int) -> list[int]:
-    pids = []
-    for entry in Path('/proc').iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            environ = (entry / 'environ').read_bytes().split(b'\0')
-            cmdline = (entry / 'cmdline').read_bytes()
-        except OSError:
-            continue
-        if f'ROS_DOMAIN_ID={domain}'.encode() in environ and b'zcbf_assist' in cmdline:
-            pids.append(int(entry.name))
-    return pids
+    return [int(line.split()[0]) for line in domain_processes(domain)]
 
 
 @pytest.mark.skipif(not sys.platform.startswith('linux'), reason='PR_SET_PDEATHSIG is Linux')
@@ -112,10 +102,13 @@ def test_kill_9_of_a_ros_mode_sim_ends_every_node_and_closes_the_bag(tmp_path) -
                                stderr=subprocess.DEVNULL)
     domain = 1 + process.pid % 100
     try:
+        # kill it once the scenario runs (the driver logs its start), with commands recorded
+        log = tmp_path / 'logs' / 'sim_driver_node.log'
         deadline = time.monotonic() + 60.0
-        while not list((tmp_path / 'bag').glob('*.mcap')) and time.monotonic() < deadline:
+        while time.monotonic() < deadline and not (log.is_file() and
+                                                   b'started' in log.read_bytes()):
             time.sleep(0.05)
-        time.sleep(3.0)
+        time.sleep(2.0)
         assert process.poll() is None and _domain_processes(domain)
         os.kill(process.pid, signal.SIGKILL)
         process.wait(10)

@@ -2,9 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 """A shipped bag replayed over DDS into the node processes on the bag's time (use_sim_time)."""
 
-import os
 from pathlib import Path
-import subprocess
+
+from procs import domain_processes, own_domain
 
 from zcbf_assist.cli import main
 
@@ -20,6 +20,4 @@ def test_too_close_start_bag_replays_in_ros_mode(tmp_path: Path) -> None:
     assert summary['outputs']['/zcbf/obstacle_range'] >= 150          # of 181 frames
     assert summary['deviation']['/zcbf/obstacle_range']['max_abs'] == 0.0
     assert summary['deviation']['/whill/controller/joy']['max_abs'] <= 0.05
-    leftover = subprocess.run(['ps', '-eo', 'args'], capture_output=True, text=True).stdout
-    assert not [line for line in leftover.splitlines() if 'zcbf_assist.nodes.' in line and
-                str(os.getpid()) not in line]
+    assert not domain_processes(own_domain(), b'zcbf_assist.nodes.')   # this run's only

@@ -3,10 +3,9 @@
 """Closed loop over real DDS, every node in its own process: paper-4.3 in real time."""
 
 import json
-import os
 from pathlib import Path
-import subprocess
 
+from procs import domain_processes, own_domain
 import pytest
 
 from zcbf_assist.cli import main
@@ -18,9 +17,8 @@ MIN_H_TOLERANCE_M = 0.03
 
 
 def _leftover_node_processes() -> list[str]:
-    out = subprocess.run(['ps', '-eo', 'pid,args'], capture_output=True, text=True).stdout
-    return [line for line in out.splitlines() if 'zcbf_assist.nodes.' in line
-            and str(os.getpid()) not in line]
+    # only this run's: other runs on the machine use other DDS domains
+    return domain_processes(own_domain(), b'zcbf_assist.nodes.')
 
 
 def test_paper_43_over_dds_is_safe_and_matches_offline(tmp_path: Path, capsys) -> None:
