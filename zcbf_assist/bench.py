@@ -199,11 +199,13 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
         node_arguments,
         ros_environment,
         share_environment,
+        stop_on_signals,
     )
 
     env = ros_environment()
     share_environment(env)
     group = ProcessGroup(env, log_dir)
+    restore = stop_on_signals(group)
     names = ('depth_node', 'observer_node', 'assist_node')
     for name, config, remaps in GRAPH:
         if name in names:
@@ -277,6 +279,7 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
     finally:
         rclpy.try_shutdown()
         group.stop()
+        restore()
     commands_arr = np.asarray(commands)
     latencies, range_latencies, latency_times = [], [], []
     for stamp_ns in sent:

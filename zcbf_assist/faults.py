@@ -33,6 +33,7 @@ from zcbf_assist.sim.ros_mode import (
     node_arguments,
     ros_environment,
     share_environment,
+    stop_on_signals,
 )
 
 NORMAL_PCT = 30.0
@@ -276,14 +277,7 @@ def run_faults(out: Path, names: list[str] | None = None) -> list[FaultResult]:
         config, remaps = graph[name]
         group.start(name, f'zcbf_assist.nodes.{name}', node_arguments(name, config, remaps))
 
-    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
-
-    def interrupted(signum: int, _frame: Any) -> None:
-        group.stop()
-        raise KeyboardInterrupt(f'signal {signum}')
-
-    for sig in previous:
-        signal.signal(sig, interrupted)
+    restore = stop_on_signals(group)
     import rclpy
     rclpy.init()
     results: list[FaultResult] = []
@@ -305,8 +299,7 @@ def run_faults(out: Path, names: list[str] | None = None) -> list[FaultResult]:
     finally:
         rclpy.try_shutdown()
         group.stop()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+        restore()
     return results
 
 

@@ -8,6 +8,7 @@ fails.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 import os
 from pathlib import Path
@@ -77,6 +78,23 @@ def _own_session_tied_to_parent() -> None:
         libc = ctypes.CDLL(None, use_errno=True)
         pr_set_pdeathsig = 1
         libc.prctl(pr_set_pdeathsig, int(signal.SIGINT), 0, 0, 0)
+
+
+def stop_on_signals(group: ProcessGroup) -> Callable[[], None]:
+    """Stop the group's children on SIGINT/SIGTERM; return the function that restores."""
+    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+
+    def interrupted(signum: int, _frame: Any) -> None:
+        group.stop()
+        raise KeyboardInterrupt(f'signal {signum}')
+
+    for sig in previous:
+        signal.signal(sig, interrupted)
+
+    def restore() -> None:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    return restore
 
 
 def share_environment(env: dict[str, str]) -> None:
@@ -175,14 +193,7 @@ def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
     env = ros_environment()
     share_environment(env)
     group = ProcessGroup(env, out_dir / 'logs')
-    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
-
-    def interrupted(signum: int, _frame: Any) -> None:
-        group.stop()
-        raise KeyboardInterrupt(f'signal {signum}')
-
-    for sig in previous:
-        signal.signal(sig, interrupted)
+    restore = stop_on_signals(group)
     from zcbf_assist.sim.monitor import Monitor
     monitor = Monitor(scenario)
     try:
@@ -220,8 +231,7 @@ def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
     finally:
         group.stop()
         monitor.close()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+        restore()
     record = monitor.record()
     if record['cmd_t'].size == 0 or record['truth_t'].size == 0:
         raise RuntimeError('the monitor received no commands or odometry')
