@@ -128,6 +128,14 @@ def _replay(args: argparse.Namespace) -> int:
     return 0 if summary['ok'] else 1
 
 
+def _print_bag(counts: dict[str, int], bag: Path) -> int:
+    """Print the messages per topic of a written bag and its path; return 0."""
+    for topic, count in counts.items():
+        print(f'{topic:<40} {count:>7}')
+    print(f'bag: {bag.resolve()}')
+    return 0
+
+
 def _bag_from_png(args: argparse.Namespace) -> int:
     from zcbf_assist.bag_tools import from_png
     from zcbf_assist.core.errors import ZcbfError
@@ -138,10 +146,7 @@ def _bag_from_png(args: argparse.Namespace) -> int:
     except ZcbfError as error:
         print(f'zcbf-assist bag from-png: {error}', file=sys.stderr)
         return 2
-    for topic, count in counts.items():
-        print(f'{topic:<40} {count:>6}')
-    print(f'bag: {Path(args.out).resolve()}')
-    return 0
+    return _print_bag(counts, Path(args.out))
 
 
 def _bag_recover(args: argparse.Namespace) -> int:
@@ -153,10 +158,7 @@ def _bag_recover(args: argparse.Namespace) -> int:
     except ZcbfError as error:
         print(f'zcbf-assist bag recover: {error}', file=sys.stderr)
         return 2
-    for topic, count in counts.items():
-        print(f'{topic:<40} {count:>7}')
-    print(f'bag: {Path(args.out).resolve()}')
-    return 0
+    return _print_bag(counts, Path(args.out))
 
 
 def _record(args: argparse.Namespace) -> int:
