@@ -85,11 +85,15 @@ def test_failsafe_ramps_forward_command_down_at_the_deceleration(event: str,
     assert stop_time == pytest.approx(timeout + 60.0 / DECEL_PCT, abs=0.03)
 
 
-@pytest.mark.parametrize('min_range, retreats', [(0.28, True), (0.5, False)])
-def test_too_close_to_measure_uses_min_range_as_the_range(min_range, retreats) -> None:
-    # -Inf: the obstacle is at most min_range away. Below the 0.3 m margin that is inside
-    # the margin: full retreat at once; above it the ramp, filtered on min_range, applies.
-    logic = AssistLogic()
+@pytest.mark.parametrize('min_range, camera_min_depth, retreats', [
+    (0.28, 0.28, True), (0.5, 0.28, True), (5.0, 0.28, True), (0.9, 0.5, False)])
+def test_too_close_to_measure_uses_min_range_as_the_range(min_range, camera_min_depth,
+                                                          retreats) -> None:
+    # -Inf: the obstacle is at most min(Range.min_range, camera_min_depth) away. Below the 0.3
+    # m margin that is inside the margin: full retreat at once; above it the ramp, filtered on
+    # that bound, applies. A Range message's own min_range never widens the bound (finding 8
+    # of issue 10: min_range 0.9 or 5.0 gave a slow ramp).
+    logic = AssistLogic(AssistParams(camera_min_depth=camera_min_depth))
     _ready(logic, 0.0, 60.0)
     assert logic.step(0.0).total == 60.0
     logic.on_range(0.01, -math.inf, min_range)
@@ -100,7 +104,8 @@ def test_too_close_to_measure_uses_min_range_as_the_range(min_range, retreats) -
         assert cmd.total == -100.0 and cmd.intervening
     else:
         ramp = 60.0 - DECEL_PCT / RATE
-        filtered = logic.controller.evaluate_one(min_range, 0.0, ramp)
+        bound = min(min_range, camera_min_depth)
+        filtered = logic.controller.evaluate_one(bound, 0.0, ramp)
         assert cmd.total == pytest.approx(min(ramp, float(filtered.total)))
 
 
@@ -140,7 +145,7 @@ def test_range_is_predicted_from_its_capture_time() -> None:
         logic.on_estimate(1.0, 0.0, True)
         logic.step(0.99)
         logic._last_total = 40.0
-        logic.on_range(1.0, 1.0, 0.28, stamp)
+        logic.on_range(1.0, 1.0, 0.28, 1.0 - stamp)    # capture age [s]
     a, b = fresh.step(1.0), late.step(1.0)
     expected = fresh.controller.evaluate_one(1.0 - 0.5 * 0.1, 0.0, 40.0)
     assert b.total == pytest.approx(float(expected.total)) and b.total < a.total
@@ -231,7 +236,7 @@ def test_observer_reinitialises_when_the_obstacle_appears() -> None:
 
 
 def test_observer_reinitialises_on_a_jump_and_after_a_gap() -> None:
-    logic = _observer(settle_time=0.0)
+    logic = _observer(epsilon=0.05, settle_time=0.1)
     for k in range(90):
         logic.on_range(k / 90.0, 2.0)
     jumped = logic.on_range(1.0 + 1 / 90.0, 1.0)

@@ -16,6 +16,7 @@ import yaml
 
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.parameters import Spec
 from zcbf_assist.core.logic import AssistParams, ObserverParams, WhillSimParams
 from zcbf_assist.core.scenario import config_dir
 
@@ -35,62 +36,41 @@ NODES: dict[str, type] = {
 CONFIG_FILES = {'depth_node': 'depth.yaml', 'observer_node': 'observer.yaml',
                 'assist_node': 'assist.yaml', 'whill_sim_node': 'whill_sim.yaml'}
 
-#: Descriptions of the parameters (the nodes' ParameterDescriptor texts).
-DESCRIPTIONS = {
-    'eta1': 'alpha(h) = eta1 h + eta2 h|h|, eq. (4.85) [1/s]',
-    'eta2': 'quadratic class-K gain, eq. (4.85) [1/(m s)]',
-    'gamma': 'beta(h) = gamma/h, eqs. (4.81)-(4.82) [m^2/s]',
-    'margin': 'safe set x + margin < x_o, eq. (4.77) [m]',
-    'curvature': 'L of the barrier (4.79) [1/m^2]',
-    'simplified_barrier': 'use the p = 1 approximation (4.80) instead of (4.79)',
-    'input_limit': '|u + u_h| limit, eq. (4.76) [%]',
-    'rate': 'timer / publish rate [Hz]',
-    'joy_timeout': 'joystick silent longer than this -> u_h = 0 [s]',
-    'sensor_timeout': 'range or estimate silent longer than this -> fail-safe [s]',
-    'failsafe_deceleration': 'fail-safe ramp of the forward command [m/s^2]',
-    'axis_linear': 'Joy axis of the forward command (u_h = 100 scale axes[i] %)',
-    'scale_linear': 'scale of the forward axis [-]',
-    'axis_angular': 'Joy axis of the turn command', 'scale_angular': 'scale of the turn axis',
-    'enable_button': 'Joy button that enables motion (with require_enable_button)',
-    'require_enable_button': 'zero the command unless enable_button is held',
-    'alpha1': 'observer gain, s^2 + alpha1 s + alpha2 Hurwitz, eq. (4.69)',
-    'alpha2': 'observer gain, eq. (4.69)', 'epsilon': 'observer high-gain parameter [s]',
-    'jump_threshold': 'range jump that re-initialises the observer [m]',
-    'gap_timeout': 'range gap that re-initialises the observer [s]',
-    'settle_time': 'time after re-initialisation before the estimate is converged [s]',
-    'odom_timeout': 'odometry older than this is not used [s]',
-    'initial_state': 'initial observer state [z1 m, z2 m/s]; empty = from the first range',
-    'min_range': 'REP 117 min_range [m]', 'max_range': 'REP 117 max_range [m]',
-    'percentile': 'percentile of the corridor forward distances [%]',
-    'min_points': 'supporting pixels needed for a reading',
-    'stride': 'pixel subsampling', 'corridor_half_width': 'corridor lateral half width [m]',
-    'corridor_min_height': 'corridor lower bound above the floor [m]',
-    'corridor_max_height': 'corridor upper bound above the floor [m]',
-    'camera_height': 'camera height above the floor [m]',
-    'camera_pitch': 'camera pitch, down positive [rad]',
-    'window_fraction': 'central window size without camera_info [-]',
-    'close_hold_time': 'a close reading explains a dark region this long [s]',
-    'close_threshold': 'readings below this make a dark region -Inf [m]',
-    'acceleration_limit': 'WHILL acceleration limit, 0 = none [m/s^2]',
-    'command_timeout': 'stop after this silence, 0 = hold like the real driver [s]',
-    'x0': 'initial chair position [m]',
-    'output': 'command outputs: joy (/whill/controller/joy), twist (cmd_vel) or both',
-}
+def specs(cls: type) -> dict[str, Spec]:
+    """Return field name -> Spec of a parameter dataclass (its single definition)."""
+    return {f.name: f.metadata.get('spec', Spec()) for f in fields(cls)}
 
 
-#: Declared ranges (ParameterDescriptor floating_point_range / integer_range), inclusive.
-RANGES: dict[str, tuple[float, float]] = {
-    'eta1': (1e-6, 1000.0), 'eta2': (0.0, 1000.0), 'gamma': (1e-9, 10.0), 'margin': (0.0, 5.0),
-    'curvature': (1e-6, 10.0), 'input_limit': (1.0, 100.0), 'rate': (1.0, 1000.0),
-    'joy_timeout': (0.01, 10.0), 'sensor_timeout': (0.01, 10.0),
-    'failsafe_deceleration': (0.05, 10.0), 'scale_linear': (0.0, 1.0),
-    'scale_angular': (0.0, 1.0), 'alpha1': (1e-6, 1e6), 'alpha2': (1e-6, 1e6),
-    'epsilon': (1e-4, 100.0), 'jump_threshold': (0.01, 100.0), 'gap_timeout': (0.01, 100.0),
-    'settle_time': (0.0, 100.0), 'odom_timeout': (0.001, 10.0), 'min_range': (0.01, 10.0),
-    'max_range': (0.1, 100.0), 'percentile': (0.0, 100.0), 'min_points': (1, 10_000_000),
-    'stride': (1, 64), 'window_fraction': (0.01, 1.0), 'acceleration_limit': (0.0, 100.0),
-    'command_timeout': (0.0, 100.0), 'axis_linear': (0, 64), 'axis_angular': (0, 64),
-}
+def parameter_table() -> str:
+    """Return the README's parameter table (markdown), generated from the specs."""
+    lines = ['| node | parameter | default | bounds | meaning (reason for the bounds) |',
+             '|---|---|---|---|---|']
+    for node, cls in NODES.items():
+        defaults = cls()
+        for f in fields(cls):
+            s = f.metadata.get('spec', Spec())
+            default = getattr(defaults, f.name)
+            if isinstance(default, bool):
+                shown = 'true' if default else 'false'
+            elif default is None:
+                shown = '[]'
+            else:
+                shown = f'{default:g}' if isinstance(default, float) else str(default)
+            unit = f' {s.unit}' if s.unit else ''
+            if s.choices:
+                bounds = ', '.join(s.choices)
+            elif s.low is not None or s.high is not None:
+                low = '' if s.low is None else f'{s.low:g}'
+                high = '' if s.high is None else f'{s.high:g}'
+                bounds = f'[{low}, {high}]'
+            else:
+                bounds = ''
+            meaning = s.description.replace('|', '\\|')
+            if s.reason:
+                meaning += f' (bound: {s.reason})'
+            lines.append(f'| {node} | {FIELD_TO_ROS.get(f.name, f.name)} | {shown}{unit} | '
+                         f'{bounds} | {meaning} |')
+    return '\n'.join(lines)
 
 
 def ros_names(cls: type) -> dict[str, str]:

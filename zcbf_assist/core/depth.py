@@ -9,6 +9,7 @@ Depth is the camera-frame Z [m] of each pixel. Encodings: 16UC1 / mono16 (unsign
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 import math
 
@@ -16,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from zcbf_assist.core.errors import ParameterError, ZcbfError
+from zcbf_assist.core.parameters import spec, validate
 
 FloatArray = NDArray[np.float64]
 
@@ -47,14 +49,21 @@ class RawDepth:
 
 
 def decode_depth_raw(encoding: str, width: int, height: int, step: int, is_bigendian: int,
-                     data: bytes | bytearray | memoryview) -> RawDepth:
-    """Check every field of a depth image and return its values without copying (16-bit)."""
+                     data: bytes | bytearray | memoryview,
+                     max_pixels: int | None = None) -> RawDepth:
+    """Check every field of a depth image and return its values without copying (16-bit).
+
+    A frame of more than max_pixels pixels is rejected before anything is converted.
+    """
     if encoding not in ENCODINGS:
         raise DepthFormatError(f"encoding '{encoding}' is not supported (use "
                                f"{', '.join(ENCODINGS)})")
     dtype, size, scale = ENCODINGS[encoding]
     if width <= 0 or height <= 0:
         raise DepthFormatError(f'width x height must be positive, got {width} x {height}')
+    if max_pixels is not None and width * height > max_pixels:
+        raise DepthFormatError(f'frame {width} x {height} = {width * height} px exceeds '
+                               f'max_pixels {max_pixels}')
     if step < width * size:
         raise DepthFormatError(f'step {step} < width * {size} = {width * size}')
     if len(data) < step * height:
@@ -123,41 +132,77 @@ class Intrinsics:
                                  f'{self.fy}')
 
 
+#: The largest D435i depth stream, 1280 x 720 [px]: the default pixel budget of a frame.
+D435I_MAX_PIXELS = 1280 * 720
+
+
 @dataclass(frozen=True)
 class DepthParams:
     """Parameters of the range extraction (names as the depth_node parameters)."""
 
-    min_range: float = 0.28          # m, D435i minimum depth at full resolution
-    max_range: float = 3.0           # m, D435i ideal range
-    percentile: float = 5.0          # %, of the corridor's forward distances
-    min_points: int = 50             # supporting pixels needed for a reading
-    stride: int = 2                  # pixel subsampling (rows and columns)
-    corridor_half_width: float = 0.40   # m, lateral
-    corridor_min_height: float = 0.05   # m above the floor (excludes the floor)
-    corridor_max_height: float = 1.60   # m above the floor
-    camera_height: float = 0.60      # m above the floor
-    camera_pitch: float = 0.0        # rad, down positive
-    window_fraction: float = 0.4     # central window (width and height) without intrinsics
-    close_hold_time: float = 1.0     # s a close reading explains a dark region
-    close_threshold: float = 0.6     # m: a reading below this makes a dark region -Inf
+    min_range: float = spec(0.28, unit='m', low=0.1, high=1.0,
+                            description='REP 117 min_range (D435i minimum depth at full '
+                                        'resolution)')
+    max_range: float = spec(3.0, unit='m', low=0.5, high=20.0,
+                            description='REP 117 max_range (D435i ideal range)')
+    percentile: float = spec(
+        5.0, unit='%', low=0.0, high=25.0,
+        description='percentile of the corridor forward distances',
+        reason='a high percentile reads through a near obstacle to what is behind it')
+    min_points: int = spec(50, low=1, high=100_000,
+                           description='supporting pixels needed for a reading')
+    stride: int = spec(2, low=1, high=8, description='pixel subsampling',
+                       reason='a coarser grid steps over thin obstacles')
+    corridor_half_width: float = spec(
+        0.40, unit='m', low=0.25, high=2.0, description='corridor lateral half width',
+        reason='narrower than half a WHILL Model CR (0.554 m wide) leaves its sides unseen')
+    corridor_min_height: float = spec(
+        0.05, unit='m', low=0.0, high=0.2, description='corridor lower bound above the floor',
+        reason='higher misses kerbs, feet and low boxes')
+    corridor_max_height: float = spec(
+        1.60, unit='m', low=0.9, high=3.0, description='corridor upper bound above the floor',
+        reason='lower misses table tops at the rider\'s chest height')
+    camera_height: float = spec(0.60, unit='m', low=0.0, high=3.0,
+                                description='camera height above the floor')
+    camera_pitch: float = spec(0.0, unit='rad', low=-1.5, high=1.5,
+                               description='camera pitch, down positive')
+    window_fraction: float = spec(0.4, low=0.05, high=1.0,
+                                  description='central window size without camera_info')
+    close_hold_time: float = spec(
+        1.0, unit='s', low=0.2, high=10.0,
+        description='after a reading under close_threshold, a range that grows faster than '
+                    'max_range_rate (or a dark corridor) is -Inf for this long',
+        reason='shorter lets an obstacle that went under the minimum depth read as clear')
+    close_threshold: float = spec(0.6, unit='m', low=0.1, high=3.0,
+                                  description='readings below this start the close hold; '
+                                              '>= min_range')
+    max_range_rate: float = spec(
+        3.0, unit='m/s', low=0.5, high=10.0,
+        description='fastest a range can grow: chair reversing (1.25 m/s) plus an obstacle '
+                    'walking away',
+        reason='a larger value lets a jump to the background behind a close obstacle read '
+               'as clear')
+    dark_hold_fraction: float = spec(
+        0.2, low=0.01, high=0.9,
+        description='no-data fraction of the near corridor (its pixels at min_range) that '
+                    'keeps the close hold going: the obstacle is still there, too close')
+    max_pixels: int = spec(
+        D435I_MAX_PIXELS, unit='px', low=1_000, high=16_777_216,
+        description='larger frames are rejected with an ERROR diagnostic (no range)',
+        reason='the depth step must stay well inside sensor_timeout')
 
     def __post_init__(self) -> None:
-        """Validate: ranges ordered, fractions in (0, 1], counts >= 1."""
-        checks = [
-            ('min_range', self.min_range > 0), ('max_range', self.max_range > self.min_range),
-            ('percentile', 0 <= self.percentile <= 100), ('min_points', self.min_points >= 1),
-            ('stride', self.stride >= 1),
-            ('corridor_half_width', self.corridor_half_width > 0),
-            ('corridor_max_height', self.corridor_max_height > self.corridor_min_height),
-            ('camera_height', self.camera_height >= 0),
-            ('camera_pitch', abs(self.camera_pitch) < math.pi / 2),
-            ('window_fraction', 0 < self.window_fraction <= 1),
-            ('close_hold_time', self.close_hold_time >= 0),
-            ('close_threshold', self.close_threshold >= self.min_range)]
-        for name, ok in checks:
-            value = getattr(self, name)
-            if not ok or not math.isfinite(float(value)):
-                raise ParameterError(name, f'invalid value {value!r}')
+        """Validate: bounds from the specs, then the ranges ordered."""
+        validate(self)
+        if not self.max_range > self.min_range:
+            raise ParameterError('max_range', f'must be > min_range {self.min_range}, got '
+                                 f'{self.max_range!r}')
+        if not self.corridor_max_height > self.corridor_min_height:
+            raise ParameterError('corridor_max_height', 'must be > corridor_min_height '
+                                 f'{self.corridor_min_height}, got {self.corridor_max_height!r}')
+        if self.close_threshold < self.min_range:
+            raise ParameterError('close_threshold', f'must be >= min_range {self.min_range}, '
+                                 f'got {self.close_threshold!r}')
 
 
 @dataclass(frozen=True)
@@ -194,6 +239,8 @@ class CorridorGeometry:
             rows = rows[(rows >= height // 2 - half_h) & (rows < height // 2 + half_h)]
             cols = cols[(cols >= width // 2 - half_w) & (cols < width // 2 + half_w)]
         self.rows, self.cols = rows, cols
+        #: grid pixels that see the corridor at min_range: where a too-close obstacle is dark
+        self.near: NDArray[np.bool_] = np.ones((rows.size, cols.size), dtype=bool)
         if intrinsics is not None:
             a = ((cols - intrinsics.cx) / intrinsics.fx).astype(np.float32)
             b = ((rows - intrinsics.cy) / intrinsics.fy).astype(np.float32)
@@ -201,6 +248,13 @@ class CorridorGeometry:
             self.lateral = np.abs(a)[None, :]
             self.forward = (math.cos(p) - b * math.sin(p))[:, None]
             self.drop = (b * math.cos(p) + math.sin(p))[:, None]
+            z = params.min_range
+            height_at = params.camera_height - z * self.drop
+            self.near = ((z * self.lateral <= params.corridor_half_width)
+                         & (height_at >= params.corridor_min_height)
+                         & (height_at <= params.corridor_max_height))
+            if not self.near.any():
+                self.near = np.ones((rows.size, cols.size), dtype=bool)
             self._integer_bounds(params)
 
     def _integer_bounds(self, params: DepthParams) -> None:
@@ -237,14 +291,28 @@ class CorridorGeometry:
 
 
 class DepthProcessor:
-    """Stateful depth-to-range logic shared by depth_node and the offline mode."""
+    """Stateful depth-to-range logic shared by depth_node and the offline mode.
+
+    The close hold (a range can only grow as fast as physics allows): after a reading r_c
+    under close_threshold at stamp t_c, a reading larger than r_c + max_range_rate (t - t_c)
+    within close_hold_time, +Inf included, is -Inf ("too close to measure"), whatever its
+    support: an obstacle under the D435i's minimum depth is no data, and what stays valid
+    around it is the background. While the near corridor (its pixels at min_range) stays dark
+    (no-data fraction >= dark_hold_fraction) the hold is renewed: the obstacle is still there.
+    """
 
     def __init__(self, params: DepthParams | None = None) -> None:
         """Start with no intrinsics (central window) and no recent close reading."""
         self.params = params or DepthParams()
         self.intrinsics: Intrinsics | None = None
         self._geometry: CorridorGeometry | None = None
-        self._last_close_time = -math.inf
+        self._close_time = -math.inf
+        self._close_value = math.inf
+
+    def set_params(self, params: DepthParams) -> None:
+        """Apply new (validated) parameters; intrinsics and the close hold are kept."""
+        self.params = params
+        self._geometry = None
 
     def set_intrinsics(self, intrinsics: Intrinsics | None) -> None:
         """Use the forward corridor from these intrinsics (None: central window)."""
@@ -277,7 +345,10 @@ class DepthProcessor:
             distances = (z * geometry.forward)[inside]
         else:
             distances = z.ravel()
-        return self._reading(distances[np.isfinite(distances)], stamp)
+
+        def dark() -> float:
+            return float(np.mean(~np.isfinite(z[geometry.near])))
+        return self._reading(distances[np.isfinite(distances)], stamp, dark)
 
     def process_raw(self, raw: RawDepth, stamp: float) -> RangeReading:
         """Return process() of a decoded image; 16-bit depth never becomes a float image."""
@@ -291,24 +362,46 @@ class DepthProcessor:
             grid = values[::step, ::step]
             inside = (grid >= geometry.lo_mm) & (grid <= geometry.hi_mm)
             distances = grid[inside] * geometry.forward_per_mm[inside]
-            return self._reading(distances, stamp)
-        grid = values[np.ix_(geometry.rows, geometry.cols)]
-        valid = grid[(grid != 0) & (grid != 0xFFFF)]
-        return self._reading(valid.astype(np.float32) * np.float32(raw.scale), stamp)
+        else:
+            grid = values[np.ix_(geometry.rows, geometry.cols)]
+            valid = grid[(grid != 0) & (grid != 0xFFFF)]
+            distances = valid.astype(np.float32) * np.float32(raw.scale)
 
-    def _reading(self, distances: NDArray[np.float32], stamp: float) -> RangeReading:
-        """Return the REP 117 reading of the corridor's forward distances [m]."""
+        def dark() -> float:
+            near = grid[geometry.near]
+            return float(np.count_nonzero((near == 0) | (near == 0xFFFF))) / max(near.size, 1)
+        return self._reading(distances, stamp, dark)
+
+    def _reading(self, distances: NDArray[np.float32], stamp: float,
+                 dark: Callable[[], float]) -> RangeReading:
+        """Return the REP 117 reading of the corridor's forward distances [m].
+
+        dark() is the no-data fraction of the near corridor, computed only during a hold.
+        """
         p = self.params
         support = int(distances.size)
+        if stamp < self._close_time:
+            self._close_time = stamp          # stamps went back: the hold runs from now
+        age = stamp - self._close_time
+        holding = age <= p.close_hold_time
         if support < p.min_points:
-            if stamp - self._last_close_time <= p.close_hold_time:
+            if holding:
+                if dark() >= p.dark_hold_fraction:
+                    self._close_time = stamp
                 return RangeReading(-math.inf, support, 'region dark right after a close '
                                     'reading: closer than min_range')
             return RangeReading(math.nan, support, f'only {support} valid pixels '
                                 f'(< min_points {p.min_points})')
         value = percentile_linear(distances, p.percentile)
+        if holding and value > self._close_value + p.max_range_rate * age:
+            if dark() >= p.dark_hold_fraction:
+                self._close_time = stamp
+            return RangeReading(-math.inf, support, f'range {value:.2f} m grew faster than '
+                                f'max_range_rate after {self._close_value:.2f} m {age:.2f} s '
+                                'ago: too close to measure')
         if value < p.close_threshold:
-            self._last_close_time = stamp
+            self._close_time = stamp
+            self._close_value = max(value, 0.0)
         if value < p.min_range:
             return RangeReading(-math.inf, support, 'closer than min_range')
         if value > p.max_range:

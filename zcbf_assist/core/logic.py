@@ -16,6 +16,7 @@ from typing import Sequence
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.observer import HighGainObserver, ObserverGains
+from zcbf_assist.core.parameters import spec, validate
 from zcbf_assist.core.wheelchair import (
     WHILL_GAIN_MPS_PER_PCT,
     AssistOutput,
@@ -33,32 +34,57 @@ class Level(IntEnum):
     ERROR = 2
 
 
-def _positive(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ParameterError(name, f'must be finite and > 0, got {value!r}')
-
-
 # ---------------------------------------------------------------------------- observer
+#: A stamp up to this far ahead of the receiving node's clock counts as now [s]: clock skew
+#: between the camera driver and the node, and rounding of header stamps.
+CLOCK_SKEW_TOLERANCE_S = 0.05
+
+
 @dataclass(frozen=True)
 class ObserverParams:
     """observer_node parameters (eq. 4.69 gains and the re-initialisation rules)."""
 
-    alpha1: float = 3.0
-    alpha2: float = 2.0
-    epsilon: float = 0.5          # s
-    jump_threshold: float = 0.5   # m: a measurement this far from z1 re-initialises
-    gap_timeout: float = 0.5      # s without a finite range re-initialises
-    settle_time: float = 1.5      # s after a re-initialisation before 'converged' (3 eps)
-    odom_timeout: float = 0.2     # s: older odometry is not used
-    initial_state: tuple[float, float] | None = None   # z0: first measurement uses it, converged
+    alpha1: float = spec(3.0, low=1e-3, high=1e3,
+                         description='observer gain, s^2 + alpha1 s + alpha2 Hurwitz, eq. (4.69)')
+    alpha2: float = spec(2.0, low=1e-3, high=1e3, description='observer gain, eq. (4.69)')
+    epsilon: float = spec(0.5, unit='s', low=1e-3, high=5.0,
+                          description='observer high-gain parameter, eq. (4.69)')
+    jump_threshold: float = spec(
+        0.5, unit='m', low=0.05, high=1.0,
+        description='range jump that re-initialises the observer',
+        reason='a larger step passed through (4.69) gives a velocity transient of order '
+               'jump/epsilon that can read as a receding obstacle')
+    gap_timeout: float = spec(
+        0.5, unit='s', low=0.05, high=1.0,
+        description='range gap that re-initialises the observer',
+        reason='after a longer gap the old estimate says nothing about the obstacle now')
+    settle_time: float = spec(
+        1.5, unit='s', low=0.1, high=100.0,
+        description='time after re-initialisation before the estimate is converged; '
+                    'at least 2 epsilon',
+        reason='the error of (4.69) decays on the time scale epsilon: a shorter settle time '
+               'marks a transient estimate converged')
+    odom_timeout: float = spec(
+        0.2, unit='s', low=0.01, high=0.5,
+        description='odometry older than this is not used (then the commanded velocity)',
+        reason='extrapolating odometry further hides a stopped or stalled chair')
+    odom_jump_threshold: float = spec(
+        0.1, unit='m', low=0.01, high=0.5,
+        description='odometry this far from its own prediction is a jump: the chair frame is '
+                    're-anchored, with a WARN',
+        reason='a jump taken as chair motion shifts x_o = range + x and the velocity estimate')
+    initial_state: tuple[float, float] | None = spec(
+        None, unit='m, m/s',
+        description='initial observer state [z1, z2]; empty = from the first range')
 
     def __post_init__(self) -> None:
-        """Validate (the gains through ObserverGains)."""
+        """Validate (the gains through ObserverGains, the bounds through their specs)."""
+        validate(self)
         ObserverGains(self.alpha1, self.alpha2, self.epsilon)
-        for name in ('jump_threshold', 'gap_timeout', 'odom_timeout'):
-            _positive(name, getattr(self, name))
-        if not (math.isfinite(self.settle_time) and self.settle_time >= 0):
-            raise ParameterError('settle_time', f'must be >= 0, got {self.settle_time!r}')
+        if self.settle_time < 2.0 * self.epsilon:
+            raise ParameterError('settle_time', f'must be >= 2 epsilon = '
+                                 f'{2.0 * self.epsilon:g} s, got {self.settle_time!r} (the '
+                                 'estimate of (4.69) is still a transient before that)')
 
 
 @dataclass(frozen=True)
@@ -73,7 +99,19 @@ class Estimate:
 
 
 class ObserverLogic:
-    """High-gain observer (4.69) on x_o = range + x_chair with re-initialisation."""
+    """High-gain observer (4.69) on x_o = range + x_chair with re-initialisation.
+
+    Times: `stamp` is a header stamp (capture time), `now` the node's clock at reception. A
+    stamp ahead of now (beyond CLOCK_SKEW_TOLERANCE_S) is rejected without being remembered, so
+    one bad stamp cannot block the correct ones after it; when the newest accepted stamp is
+    ahead of now the clock (or the stamps) went back: the observer re-synchronises on the next
+    range and re-initialises, converged again after settle_time.
+
+    The chair position x is odometry extrapolated to the stamp; when odometry is silent (older
+    than odom_timeout), x is dead-reckoned from the last odometry with the commanded velocity
+    (on_command); an odometry jump larger than odom_jump_threshold re-anchors the chair frame
+    (the obstacle did not move).
+    """
 
     def __init__(self, params: ObserverParams | None = None) -> None:
         """Start uninitialised."""
@@ -85,28 +123,79 @@ class ObserverLogic:
         self._last_stamp = -math.inf
         self._last_finite = -math.inf
         self._converged_at = math.inf
-        self._odom: tuple[float, float, float] | None = None   # stamp, x, v
+        self._odom: tuple[float, float, float] | None = None   # stamp, x (re-anchored), v
+        self._odom_offset = 0.0
         self._model: tuple[float, float, float] = (-math.inf, 0.0, 0.0)  # stamp, x, v
         self.rejected_stamps = 0
+        self.future_stamps = 0
         self.reinitialisations = 0
+        self.clock_jumps = 0
+        self.odom_jumps = 0
+        self.odom_rejected = 0
+        self.odom_note = ''
+        self.rejection = ''
 
-    def on_odom(self, stamp: float, position: float, velocity: float) -> None:
-        """Take the chair's odometry x [m], v [m/s]."""
-        if math.isfinite(position) and math.isfinite(velocity):
-            self._odom = (stamp, position, velocity)
+    def set_params(self, params: ObserverParams) -> None:
+        """Apply new (validated) parameters and keep the state: the estimate, its convergence
+        and the odometry are still true; new gains act from the next range on."""
+        old, self.params = self.params, params
+        if (old.alpha1, old.alpha2, old.epsilon) != (params.alpha1, params.alpha2,
+                                                     params.epsilon):
+            state = self.observer.state.copy()
+            self.observer = HighGainObserver(ObserverGains(params.alpha1, params.alpha2,
+                                                           params.epsilon))
+            self.observer.state = state
+        if params.initial_state != old.initial_state:
+            self._used_initial = True     # a start value is for the start, not for a running chair
+
+    def on_clock_jump(self) -> None:
+        """The node's clock jumped: forget every time and re-initialise on the next range."""
+        self.clock_jumps += 1
+        self._last_stamp = -math.inf
+        self._last_finite = -math.inf
+        self._initialised = False
+        self._odom = None
+        t0, x0, v0 = self._model
+        self._model = (-math.inf, x0, v0)
+
+    def on_odom(self, stamp: float, position: float, velocity: float) -> str:
+        """Take the chair's odometry x [m], v [m/s]; return '' or what was wrong with it."""
+        if not (math.isfinite(position) and math.isfinite(velocity) and math.isfinite(stamp)):
+            self.odom_rejected += 1
+            self.odom_note = 'odometry not finite: ignored'
+            return self.odom_note
+        if self._odom is not None and stamp <= self._odom[0]:
+            return ''                                   # duplicate or out of order
+        corrected = position - self._odom_offset
+        note = ''
+        if self._odom is not None:
+            jump = corrected - self.chair_position(stamp)
+            if abs(jump) > self.params.odom_jump_threshold:
+                self._odom_offset += jump
+                corrected -= jump
+                self.odom_jumps += 1
+                note = f'odometry jumped {jump:+.3f} m: chair frame re-anchored'
+        self._odom = (stamp, corrected, velocity)
+        self._model = (stamp, corrected, self._model[2])
+        self.odom_note = note
+        return note
 
     def on_command(self, stamp: float, velocity: float) -> None:
-        """Take the commanded chair velocity [m/s] (used when odometry is absent)."""
-        if not math.isfinite(velocity):
+        """Take the commanded chair velocity [m/s] (dead reckoning while odometry is silent)."""
+        if not (math.isfinite(velocity) and math.isfinite(stamp)):
             return
         t0, x0, v0 = self._model
-        x = x0 + v0 * (stamp - t0) if math.isfinite(t0) else x0
+        x = x0 + v0 * (stamp - t0) if math.isfinite(t0) and stamp >= t0 else x0
         self._model = (stamp, x, velocity)
 
+    def odometry_fresh(self, stamp: float) -> bool:
+        """Return whether odometry within odom_timeout of stamp is known."""
+        return self._odom is not None and abs(stamp - self._odom[0]) <= self.params.odom_timeout
+
     def chair_position(self, stamp: float) -> float:
-        """Return the chair position [m] at stamp: odometry extrapolated, else the model."""
-        if self._odom is not None and abs(stamp - self._odom[0]) <= self.params.odom_timeout:
-            t0, x0, v0 = self._odom
+        """Return the chair position [m] at stamp: odometry extrapolated, else dead reckoning."""
+        if self.odometry_fresh(stamp):
+            t0, x0, v0 = self._odom  # type: ignore[misc]
             return x0 + v0 * (stamp - t0)
         t0, x0, v0 = self._model
         return x0 + v0 * (stamp - t0) if math.isfinite(t0) else x0
@@ -125,23 +214,52 @@ class ObserverLogic:
         self._initialised = True
         return reason
 
-    def on_range(self, stamp: float, value: float) -> Estimate | None:
-        """Process a range [m] stamped at capture time; return the estimate (None: rejected)."""
-        if not stamp > self._last_stamp:
-            self.rejected_stamps += 1
+    def _health(self, stamp: float, reason: str) -> str:
+        if self.odometry_fresh(stamp):
+            note = self.odom_note
+        elif self._odom is None:
+            note = 'no odometry: chair position dead-reckoned from the commanded velocity'
+        else:
+            note = (f'odometry silent {stamp - self._odom[0]:.2f} s: chair position '
+                    'dead-reckoned from the commanded velocity')
+        return f'{reason}; {note}' if note else reason
+
+    def on_range(self, stamp: float, value: float, now: float | None = None) -> Estimate | None:
+        """Process a range [m] stamped at capture time, received at now [s] (default: stamp).
+
+        Returns the estimate, or None when the range is rejected (self.rejection says why).
+        Without now, stamps are only checked for order (no clock to compare them with).
+        """
+        reason = 'ok'
+        if now is None:
+            now = math.inf
+        if stamp > now + CLOCK_SKEW_TOLERANCE_S:
+            self.future_stamps += 1
+            self.rejection = f'range stamped {stamp - now:.3f} s in the future of the clock'
             return None
+        if not stamp > self._last_stamp:
+            if self._last_stamp > now + CLOCK_SKEW_TOLERANCE_S:
+                self.on_clock_jump()      # the clock went back under the last stamp
+                reason = 'clock or stamps jumped back: re-initialised'
+            else:
+                self.rejected_stamps += 1
+                self.rejection = 'range stamp not newer than the last'
+                return None
         dt = stamp - self._last_stamp
         self._last_stamp = stamp
+        self.rejection = ''
         if not math.isfinite(value):
             if value == math.inf:
                 self._initialised = False      # nothing in view: re-initialise on appearance
                 return Estimate(stamp, math.inf, 0.0, False, 'nothing in view')
             return Estimate(stamp, self.observer.position, self.observer.velocity, False,
-                            'range NaN or -inf: estimate held, not converged')
+                            self._health(stamp, 'range NaN or -inf: estimate held, not '
+                                         'converged'))
         measured = value + self.chair_position(stamp)
-        reason = 'ok'
         if not self._initialised:
-            reason = self._reset(stamp, measured, 'obstacle appeared: re-initialised')
+            if reason == 'ok':
+                reason = 'obstacle appeared: re-initialised'
+            reason = self._reset(stamp, measured, reason)
         elif stamp - self._last_finite > self.params.gap_timeout:
             reason = self._reset(stamp, measured, 'range came back after a gap: re-initialised')
         elif abs(measured - self.observer.position) > self.params.jump_threshold:
@@ -152,7 +270,8 @@ class ObserverLogic:
         converged = stamp >= self._converged_at
         if reason == 'ok' and not converged:
             reason = 'settling after re-initialisation'
-        return Estimate(stamp, self.observer.position, self.observer.velocity, converged, reason)
+        return Estimate(stamp, self.observer.position, self.observer.velocity, converged,
+                        self._health(stamp, reason))
 
 
 # ------------------------------------------------------------------------------- assist
@@ -160,46 +279,65 @@ class ObserverLogic:
 class AssistParams:
     """assist_node parameters (dissertation section 4.3 values as defaults)."""
 
-    eta1: float = 0.5
-    eta2: float = 0.0
-    gamma: float = 1e-4
-    margin: float = 0.3
-    curvature: float = 0.01
-    simplified_barrier: bool = False
-    input_limit: float = 100.0        # %
-    rate: float = 100.0               # Hz
-    joy_timeout: float = 0.5          # s
-    sensor_timeout: float = 0.2       # s
-    failsafe_deceleration: float = 1.33   # m/s^2 (WHILL speed profile)
-    axis_linear: int = 1
-    scale_linear: float = 1.0
-    axis_angular: int = 0
-    scale_angular: float = 1.0
-    enable_button: int = -1
-    require_enable_button: bool = False
-    output: str = 'both'              # joy, twist or both
+    eta1: float = spec(0.5, unit='1/s', low=1e-3, high=100.0,
+                       description='alpha(h) = eta1 h + eta2 h|h|, eq. (4.85)')
+    eta2: float = spec(0.0, unit='1/(m s)', low=0.0, high=100.0,
+                       description='quadratic class-K gain, eq. (4.85)')
+    gamma: float = spec(1e-4, unit='m^2/s', low=1e-9, high=10.0,
+                        description='beta(h) = gamma/h, eqs. (4.81)-(4.82)')
+    margin: float = spec(
+        0.3, unit='m', low=0.2, high=5.0, description='safe set x + margin < x_o, eq. (4.77)',
+        reason='closer than ~0.2 m the D435i (0.28 m minimum depth) no longer measures the '
+               'obstacle and stopping errors eat the rest')
+    curvature: float = spec(0.01, unit='1/m^2', low=1e-6, high=10.0,
+                            description='L of the barrier (4.79)')
+    simplified_barrier: bool = spec(False, description='use the p = 1 approximation (4.80) '
+                                    'instead of (4.79)')
+    input_limit: float = spec(100.0, unit='%', low=1.0, high=100.0,
+                              description='|u + u_h| limit, eq. (4.76)')
+    rate: float = spec(100.0, unit='Hz', low=10.0, high=1000.0,
+                       description='timer / publish rate',
+                       reason='below 10 Hz the command interval alone is 0.1 s of travel')
+    joy_timeout: float = spec(
+        0.5, unit='s', low=0.05, high=1.0,
+        description='human input silent longer than this -> u_h = 0',
+        reason='a disconnected joystick must not hold full speed (1.25 m/s) for more than '
+               '1.25 m')
+    sensor_timeout: float = spec(
+        0.2, unit='s', low=0.05, high=0.5,
+        description='range or estimate silent (since reception or capture) longer than this '
+                    '-> fail-safe',
+        reason='blind for 0.5 s at full speed is 0.63 m, more than the margin')
+    failsafe_deceleration: float = spec(
+        1.33, unit='m/s^2', low=1.0, high=10.0,
+        description='fail-safe ramp of the forward command (WHILL speed profile)',
+        reason='at 1 m/s^2 the chair stops from full speed within 1.25 s and 0.78 m')
+    camera_min_depth: float = spec(
+        0.28, unit='m', low=0.0, high=1.0,
+        description='the bound behind -Inf: a range "closer than min_range" is taken at '
+                    'min(Range.min_range, this) (D435i minimum depth)',
+        reason='a Range message must not widen what -Inf allows')
+    axis_linear: int = spec(1, low=0, high=64,
+                            description='Joy axis of the forward command '
+                                        '(u_h = 100 scale_linear axes[i] %)')
+    scale_linear: float = spec(1.0, low=0.0, high=1.0,
+                               description='scale of the forward command, every input source')
+    axis_angular: int = spec(0, low=0, high=64, description='Joy axis of the turn command')
+    scale_angular: float = spec(1.0, low=0.0, high=1.0,
+                                description='scale of the turn command, every input source')
+    enable_button: int = spec(-1, low=-1, high=64,
+                              description='Joy button that enables motion '
+                                          '(with require_enable_button)')
+    require_enable_button: bool = spec(
+        False, description='zero every human input unless enable_button is held on a fresh '
+                           'Joy (cmd_vel_in cannot hold it: it never drives then)')
+    output: str = spec('both', choices=('joy', 'twist', 'both'),
+                       description='command outputs: joy (/whill/controller/joy), twist '
+                                   '(cmd_vel) or both')
 
     def __post_init__(self) -> None:
         """Validate every field; ParameterError names it."""
-        if self.output not in ('joy', 'twist', 'both'):
-            raise ParameterError('output', f"must be 'joy', 'twist' or 'both', got "
-                                 f'{self.output!r}')
-        for name in ('eta1', 'gamma', 'curvature', 'input_limit', 'rate', 'joy_timeout',
-                     'sensor_timeout', 'failsafe_deceleration'):
-            _positive(name, getattr(self, name))
-        if not (math.isfinite(self.eta2) and self.eta2 >= 0):
-            raise ParameterError('eta2', f'must be >= 0, got {self.eta2!r}')
-        if not (math.isfinite(self.margin) and self.margin >= 0):
-            raise ParameterError('margin', f'must be >= 0, got {self.margin!r}')
-        if self.input_limit > 100.0:
-            raise ParameterError('input_limit', f'must be <= 100 %, got {self.input_limit!r}')
-        for name in ('axis_linear', 'axis_angular'):
-            if getattr(self, name) < 0:
-                raise ParameterError(name, f'must be >= 0, got {getattr(self, name)!r}')
-        for name in ('scale_linear', 'scale_angular'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and 0.0 <= value <= 1.0):
-                raise ParameterError(name, f'must be in [0, 1], got {value!r}')
+        validate(self)
 
     def controller(self) -> WheelchairAssist:
         """Return the ISCSf-ZCBF controller (4.83)-(4.85) with these parameters."""
@@ -211,6 +349,13 @@ class AssistParams:
 #: Labels of the assist/state vector (std_msgs/Float64MultiArray), see AssistCommand.vector().
 STATE_LABELS = ('total_pct', 'u_h_pct', 'u_pct', 'h', 'I', 'J', 'intervening', 'failsafe',
                 'level')
+
+#: The human input sources in priority order: the joystick drives whenever it is fresh (at
+#: rest too, so the rider's stick can always stop the chair); cmd_vel_in only while the
+#: joystick has been silent for joy_timeout.
+INPUT_SOURCES = ('joy', 'cmd_vel_in')
+#: How long the assist reports a clock jump after it happened [s].
+CLOCK_JUMP_REPORT_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -228,6 +373,7 @@ class AssistCommand:
     failsafe: bool
     level: Level
     reason: str
+    source: str = ''
 
     def vector(self) -> list[float]:
         """Return the internals in STATE_LABELS order (units: %, %, %, m, m/s, m/s, -)."""
@@ -243,6 +389,13 @@ class _Stamped:
 
 
 @dataclass
+class _Human:
+    time: float = -math.inf
+    forward_pct: float = 0.0
+    turn: float = 0.0
+
+
+@dataclass
 class _EstimateState:
     time: float = -math.inf
     velocity: float = math.nan
@@ -251,28 +404,40 @@ class _EstimateState:
 
 @dataclass
 class AssistLogic:
-    """Timer-driven assist: joystick and sensors in, one command per step, always."""
+    """Timer-driven assist: joystick and sensors in, one command per step, always.
+
+    `now` is the node's clock for ages: monotonic where the node runs on wall time (a step of
+    the system clock then changes no age), ROS time under use_sim_time. `capture_age` of a
+    range or estimate is the receiving node's ROS time minus the header stamp, checked against
+    sensor_timeout and CLOCK_SKEW_TOLERANCE_S. A clock that goes back (on_clock_jump, or an
+    input received 'in the future' of now) makes every input stale at once.
+    """
 
     params: AssistParams = field(default_factory=AssistParams)
 
     def __post_init__(self) -> None:
         """Build the controller and empty input state."""
         self.controller = self.params.controller()
-        self._joy = _Stamped()
-        self._turn = 0.0
+        self._joy = _Human()
+        self._twist = _Human()
         self._range = _Stamped()
         self._estimate = _EstimateState()
         self._last_total = 0.0
         self._last_step = -math.inf
-        self._min_range = 0.0
-        self._range_stamp = -math.inf
+        self._min_range = self.params.camera_min_depth
+        self._range_capture = -math.inf
+        self._jump_time = -math.inf
+        self._jump_note = ''
+        self.clock_jumps = 0
         self.bypass_publishers = 0
         self.input_warning = ''
+        self.sensor_warning = ''
 
     def set_params(self, params: AssistParams) -> None:
-        """Apply new (validated) parameters."""
+        """Apply new (validated) parameters; inputs and the fail-safe ramp state are kept."""
         self.params = params
         self.controller = params.controller()
+        self._min_range = min(self._min_range, params.camera_min_depth)
 
     # -- inputs
     def on_joy(self, now: float, axes: Sequence[float], buttons: Sequence[int]) -> str:
@@ -288,20 +453,27 @@ class AssistLogic:
             pressed = 0 <= p.enable_button < len(buttons) and buttons[p.enable_button]
             if not pressed:
                 linear, turn = 0.0, 0.0
-        linear = max(-1.0, min(1.0, linear))
-        turn = max(-1.0, min(1.0, turn))
-        self._joy = _Stamped(now, 100.0 * p.scale_linear * linear)
-        self._turn = p.scale_angular * turn
+        self._joy = _Human(now, 100.0 * p.scale_linear * max(-1.0, min(1.0, linear)),
+                           p.scale_angular * max(-1.0, min(1.0, turn)))
         self.input_warning = ''
         return ''
 
     def on_twist(self, now: float, linear_x: float, angular_z: float) -> str:
-        """Take a geometry_msgs/Twist human input (v [m/s] -> % through eq. 4.76)."""
+        """Take a geometry_msgs/Twist human input (v [m/s] -> % through eq. 4.76).
+
+        The scales apply as to the joystick: u_h = scale_linear v / 0.0125 %, turn =
+        scale_angular angular_z (each clipped to full scale). It drives only while the
+        joystick is silent (INPUT_SOURCES) and never with require_enable_button.
+        """
+        p = self.params
         if not (math.isfinite(linear_x) and math.isfinite(angular_z)):
             return self._reject('cmd_vel_in not finite')
         pct = max(-100.0, min(100.0, linear_x / WHILL_GAIN_MPS_PER_PCT))
-        self._joy = _Stamped(now, pct)
-        self._turn = max(-1.0, min(1.0, angular_z))
+        self._twist = _Human(now, p.scale_linear * pct,
+                             p.scale_angular * max(-1.0, min(1.0, angular_z)))
+        if p.require_enable_button:
+            return self._reject('cmd_vel_in ignored: require_enable_button is set and only '
+                                'the joystick can hold the enable button')
         self.input_warning = ''
         return ''
 
@@ -309,27 +481,84 @@ class AssistLogic:
         self.input_warning = reason
         return reason
 
+    def _age_problem(self, what: str, capture_age: float) -> str:
+        if not math.isfinite(capture_age):
+            return ''
+        if capture_age < -CLOCK_SKEW_TOLERANCE_S:
+            return f'{what} stamped {-capture_age:.3f} s in the future of the clock'
+        if capture_age > self.params.sensor_timeout:
+            return f'{what} captured {capture_age:.3f} s ago (> sensor_timeout)'
+        return ''
+
     def on_range(self, now: float, value: float, min_range: float = math.nan,
-                 stamp: float = math.nan) -> None:
+                 capture_age: float = math.nan) -> None:
         """Take the depth node's range [m] (REP 117 values) received at now.
 
         min_range [m] is the Range message's field: with -Inf (obstacle too close to measure)
-        the obstacle is at most min_range away, and the guard of step() uses that bound.
-        stamp [s] is the capture time (header.stamp); step() predicts the range forward from
-        it (see _predicted_range). Without it, the reception time is used.
+        the obstacle is at most min(min_range, camera_min_depth) away, and the guard of step()
+        uses that bound. capture_age [s] is the receiving clock minus header.stamp; step()
+        predicts the range forward from the capture (see _predicted_range). A range stamped in
+        the future or older than sensor_timeout tells nothing now (taken as NaN).
         """
         value = float(value)
+        self.sensor_warning = ''
         if math.isfinite(value) and value < 0.0:
-            self._reject(f'range {value!r} m is negative (REP 117: not a range): taken as NaN')
+            self.sensor_warning = (f'range {value!r} m is negative (REP 117: not a range): '
+                                   'taken as NaN')
             value = math.nan
+        problem = self._age_problem('range', capture_age)
+        if problem:
+            self.sensor_warning = problem + ': taken as NaN'
+            value = math.nan
+        age = min(max(capture_age, 0.0), self.params.sensor_timeout) \
+            if math.isfinite(capture_age) else 0.0
         self._range = _Stamped(now, value)
-        self._range_stamp = float(stamp) if math.isfinite(stamp) and stamp <= now else now
+        self._range_capture = now - age
+        bound = self.params.camera_min_depth
         if math.isfinite(min_range) and min_range >= 0.0:
-            self._min_range = float(min_range)
+            bound = min(bound, float(min_range))
+        self._min_range = bound
 
-    def on_estimate(self, now: float, velocity: float, converged: bool) -> None:
-        """Take the observer's velocity estimate [m/s] received at now."""
+    def on_estimate(self, now: float, velocity: float, converged: bool,
+                    capture_age: float = math.nan) -> None:
+        """Take the observer's velocity estimate [m/s] received at now (capture_age as for
+        on_range: the estimate's stamp is its range's)."""
+        problem = self._age_problem('estimate', capture_age)
+        if problem:
+            self.sensor_warning = problem + ': ignored'
+            return
         self._estimate = _EstimateState(now, float(velocity), bool(converged))
+
+    def on_clock_jump(self, now: float, jump: float) -> None:
+        """The clock jumped by jump [s] (negative: back): every input is stale from now on."""
+        self.clock_jumps += 1
+        self._joy = _Human()
+        self._twist = _Human()
+        self._range = _Stamped()
+        self._estimate = _EstimateState()
+        self._range_capture = -math.inf
+        self._last_step = now
+        self._jump_time = now
+        self._jump_note = f'clock jumped {jump:+.3f} s: every input taken as stale'
+
+    def _check_clock(self, now: float) -> None:
+        latest = max(self._joy.time, self._twist.time, self._range.time, self._estimate.time,
+                     self._last_step)
+        if latest > now + CLOCK_SKEW_TOLERANCE_S:
+            self.on_clock_jump(now, now - latest)
+        if self._jump_time > now:
+            self._jump_time = now
+
+    def _human(self, now: float) -> tuple[float, float, str, str]:
+        """Return (u_h %, turn, source, note) by INPUT_SOURCES priority."""
+        p = self.params
+        if now - self._joy.time <= p.joy_timeout:
+            return self._joy.forward_pct, self._joy.turn, 'joy', ''
+        if now - self._twist.time <= p.joy_timeout:
+            if p.require_enable_button:
+                return 0.0, 0.0, '', 'cmd_vel_in needs the enable button: u_h = 0'
+            return self._twist.forward_pct, self._twist.turn, 'cmd_vel_in', ''
+        return 0.0, 0.0, '', 'joystick silent: u_h = 0'
 
     # -- output
     def _guard(self, now: float, value: float, command: float) -> AssistOutput | None:
@@ -337,9 +566,9 @@ class AssistLogic:
 
         Two fail-safes keep a usable bound on the obstacle: an observer that is settling after
         a re-initialisation (range and a rough velocity estimate, eq. 4.69, still fresh) and
-        an obstacle closer than min_range (-Inf: the range is at most min_range; the held
-        estimate, or 0 m/s when stale). The fail-safe ramp stays an upper bound: the guard can
-        only take the command further back, never forward.
+        an obstacle closer than min_range (-Inf: the range is at most min(Range.min_range,
+        camera_min_depth); the held estimate, or 0 m/s when stale). The fail-safe ramp stays an
+        upper bound: the guard can only take the command further back, never forward.
         """
         p = self.params
         fresh = (now - self._estimate.time <= p.sensor_timeout
@@ -361,7 +590,7 @@ class AssistLogic:
         through eq. (4.76), the obstacle's the observer estimate (4.69). Only a shrinking range
         is applied, so the prediction can only make the filter more careful.
         """
-        age = min(max(now - self._range_stamp, 0.0), self.params.sensor_timeout)
+        age = min(max(now - self._range_capture, 0.0), self.params.sensor_timeout)
         closing = self._last_total * WHILL_GAIN_MPS_PER_PCT - self._estimate.velocity
         if not (math.isfinite(closing) and closing > 0.0):
             return value
@@ -370,15 +599,14 @@ class AssistLogic:
     def step(self, now: float) -> AssistCommand:
         """Return the command for time now [s] (called at params.rate)."""
         p = self.params
+        self._check_clock(now)
         dt = now - self._last_step if math.isfinite(self._last_step) else 1.0 / p.rate
         dt = min(max(dt, 0.0), 0.5)
         self._last_step = now
         notes = []
-        if now - self._joy.time <= p.joy_timeout:
-            u_h, turn = self._joy.value, self._turn
-        else:
-            u_h, turn = 0.0, 0.0
-            notes.append('joystick silent: u_h = 0')
+        u_h, turn, source, note = self._human(now)
+        if note:
+            notes.append(note)
         failsafe = ''
         value = self._range.value
         if now - self._range.time > p.sensor_timeout:
@@ -422,21 +650,26 @@ class AssistLogic:
         total = max(-p.input_limit, min(p.input_limit, total))
         self._last_total = total
         level = Level.OK
-        if self.input_warning or notes:
+        if self.input_warning or self.sensor_warning or notes:
             level = Level.WARN
         if failsafe:
             level = Level.ERROR
             notes.insert(0, 'fail-safe: ' + failsafe)
+        if now - self._jump_time <= CLOCK_JUMP_REPORT_S:
+            level = Level.ERROR
+            notes.insert(0, self._jump_note)
         if self.bypass_publishers:
             level = Level.ERROR
             notes.insert(0, f'{self.bypass_publishers} other publisher(s) on the command '
                          'topics bypass the safety filter')
+        if self.sensor_warning:
+            notes.append(self.sensor_warning)
         if self.input_warning:
             notes.append('input rejected: ' + self.input_warning)
         reason = '; '.join(notes) if notes else ('intervening' if intervening else 'ok')
         return AssistCommand(total=total, turn=turn, u_h=u_h, u=total - u_h, h=h, I=i_val,
                              J=j_val, intervening=intervening, failsafe=bool(failsafe),
-                             level=level, reason=reason)
+                             level=level, reason=reason, source=source)
 
 
 # ---------------------------------------------------------------------------- WHILL sim
@@ -444,18 +677,17 @@ class AssistLogic:
 class WhillSimParams:
     """whill_sim_node parameters."""
 
-    rate: float = 100.0            # Hz of odometry
-    acceleration_limit: float = 0.0   # m/s^2, 0 = none (eq. 4.76 exactly)
-    command_timeout: float = 0.0   # s, 0 = hold the last command as the real driver does
-    x0: float = 0.0
+    rate: float = spec(100.0, unit='Hz', low=1.0, high=1000.0, description='odometry rate')
+    acceleration_limit: float = spec(0.0, unit='m/s^2', low=0.0, high=100.0,
+                                     description='WHILL acceleration limit, 0 = none')
+    command_timeout: float = spec(0.0, unit='s', low=0.0, high=100.0,
+                                  description='stop after this silence, 0 = hold like the '
+                                              'real driver')
+    x0: float = spec(0.0, unit='m', description='initial chair position')
 
     def __post_init__(self) -> None:
         """Validate."""
-        _positive('rate', self.rate)
-        for name in ('acceleration_limit', 'command_timeout'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ParameterError(name, f'must be >= 0, got {value!r}')
+        validate(self)
 
 
 class WhillSimLogic:
@@ -503,3 +735,26 @@ class WhillSimLogic:
         self.position += 0.5 * (self.velocity + new_velocity) * dt if p.acceleration_limit \
             > 0 else new_velocity * dt
         self.velocity = new_velocity
+
+
+# ------------------------------------------------------------------------------- clocks
+class ClockJumpDetector:
+    """Detect steps of a wall clock against a monotonic one (no rcl callback covers them).
+
+    update(wall, monotonic) [s] returns the step [s] (negative: back) when wall - monotonic
+    changed by more than threshold since the last call, else 0.0. NTP/chrony slewing (at most
+    0.5 ms/s) stays far below the threshold; a step of the system clock does not.
+    """
+
+    def __init__(self, threshold: float = CLOCK_SKEW_TOLERANCE_S) -> None:
+        """Start without a reference offset."""
+        self.threshold = threshold
+        self._offset = math.nan
+
+    def update(self, wall: float, monotonic: float) -> float:
+        """Return the clock step since the last call [s], or 0.0."""
+        offset = wall - monotonic
+        previous, self._offset = self._offset, offset
+        if math.isfinite(previous) and abs(offset - previous) > self.threshold:
+            return offset - previous
+        return 0.0

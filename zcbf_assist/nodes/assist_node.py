@@ -2,13 +2,16 @@
 # SPDX-License-Identifier: Apache-2.0
 """assist_node: the ISCSf-ZCBF filter (4.83)-(4.85) between the joystick and the WHILL.
 
-Timer-driven: it publishes at `rate` whatever arrives. assist/state is a
+Timer-driven: it publishes at `rate` whatever arrives. Ages of inputs are measured on the
+monotonic clock (ROS time under use_sim_time), so a step of the system clock changes none;
+the step itself is detected and makes every input stale (AssistLogic.on_clock_jump). assist/state is a
 std_msgs/Float64MultiArray with layout labels STATE_LABELS.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
@@ -18,7 +21,13 @@ from sensor_msgs.msg import Joy, Range
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from zcbf_assist.core.logic import STATE_LABELS, AssistLogic, AssistParams
-from zcbf_assist.nodes.common import Diagnostics, ValidatedParameters, spin_node
+from zcbf_assist.nodes.common import (
+    Diagnostics,
+    NodeClock,
+    spin_node,
+    stamp_to_seconds,
+    ValidatedParameters,
+)
 
 JOY_OUT = '/whill/controller/joy'
 TWIST_OUT = '/whill/controller/cmd_vel'
@@ -33,6 +42,7 @@ class AssistNode(Node):
         self.params = ValidatedParameters(self, AssistParams, self._apply)
         self.logic = AssistLogic(self.params.value)
         self.diagnostics = Diagnostics(self, 'zcbf_assist: assist_node')
+        self.clock = NodeClock(self, self._on_clock_jump)
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         self.joy_pub = self.create_publisher(Joy, JOY_OUT, qos)
         self.twist_pub = self.create_publisher(Twist, TWIST_OUT, qos)
@@ -47,7 +57,15 @@ class AssistNode(Node):
         self._last_diag = 0.0
 
     def _now(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        return self.clock.now()
+
+    def _on_clock_jump(self, step: float) -> None:
+        self.logic.on_clock_jump(self._now(), step)
+        self.diagnostics.publish(2, f'clock jumped {step:+.3f} s: every input taken as stale')
+
+    def _capture_age(self, stamp: Any) -> float:
+        seconds = stamp_to_seconds(stamp)
+        return self.clock.ros_now() - seconds if seconds > 0.0 else math.nan
 
     def _apply(self, params: AssistParams) -> None:
         rate_changed = params.rate != self.logic.params.rate
@@ -67,13 +85,13 @@ class AssistNode(Node):
             self.diagnostics.publish(1, f'cmd_vel_in rejected: {reason}')
 
     def _on_range(self, msg: Range) -> None:
-        stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
         self.logic.on_range(self._now(), float(msg.range), float(msg.min_range),
-                            stamp if stamp > 0.0 else math.nan)
+                            self._capture_age(msg.header.stamp))
 
     def _on_estimate(self, msg: Odometry) -> None:
         self.logic.on_estimate(self._now(), float(msg.twist.twist.linear.x),
-                               msg.twist.covariance[0] >= 0.0)
+                               msg.twist.covariance[0] >= 0.0,
+                               self._capture_age(msg.header.stamp))
 
     def _check_bypass(self) -> None:
         others = 0

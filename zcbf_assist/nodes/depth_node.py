@@ -35,12 +35,11 @@ class DepthNode(Node):
         self.create_subscription(Image, 'depth', self._on_image, qos)
         self.create_subscription(CameraInfo, 'depth_camera_info', self._on_info, qos)
         self.frames = 0
+        self._last_reason = ''
         self.bad_frames = 0
 
     def _apply(self, params: DepthParams) -> None:
-        intrinsics = self.processor.intrinsics
-        self.processor = DepthProcessor(params)
-        self.processor.set_intrinsics(intrinsics)
+        self.processor.set_params(params)
 
     def _on_info(self, msg: CameraInfo) -> None:
         k = list(msg.k)
@@ -54,8 +53,9 @@ class DepthNode(Node):
     def _on_image(self, msg: Image) -> None:
         stamp = stamp_to_seconds(msg.header.stamp)
         try:
-            depth = decode_depth_raw(msg.encoding, int(msg.width), int(msg.height), int(msg.step),
-                                 int(msg.is_bigendian), msg.data)
+            depth = decode_depth_raw(msg.encoding, int(msg.width), int(msg.height),
+                                     int(msg.step), int(msg.is_bigendian), msg.data,
+                                     self.processor.params.max_pixels)
         except DepthFormatError as error:
             self.bad_frames += 1
             self.diagnostics.publish(2, f'depth image rejected: {error}',
@@ -72,7 +72,9 @@ class DepthNode(Node):
         out.range = float(reading.value)
         self.publisher.publish(out)
         self.frames += 1
-        if reading.reason != 'ok' and not math.isinf(reading.value) or self.frames % 90 == 0:
+        changed = reading.reason.split(':')[0] != self._last_reason
+        self._last_reason = reading.reason.split(':')[0]
+        if changed or self.frames % 90 == 0:
             level = 0 if reading.reason in ('ok', 'nothing within max_range') else 1
             self.diagnostics.publish(level, reading.reason, {'range_m': reading.value,
                                                              'support': reading.support,

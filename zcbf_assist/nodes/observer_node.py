@@ -2,6 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 """observer_node: high-gain observer (4.69) of the obstacle position and velocity.
 
+In: obstacle_range, odom, and the chair command (cmd_vel Twist and command_joy, the WHILL Joy
+output, whichever the assist publishes) for dead reckoning while odometry is silent.
+
 Out: obstacle_estimate (nav_msgs/Odometry, frame odom, child obstacle): pose.position.x = z1
 [m], twist.linear.x = z2 [m/s]; twist.covariance[0] = -1 while not converged (REP 145's
 'no estimate' convention), 0 when converged.
@@ -12,10 +15,17 @@ from __future__ import annotations
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
-from sensor_msgs.msg import Range
+from sensor_msgs.msg import Joy, Range
 
 from zcbf_assist.core.logic import ObserverLogic, ObserverParams
-from zcbf_assist.nodes.common import Diagnostics, ValidatedParameters, spin_node, stamp_to_seconds
+from zcbf_assist.core.wheelchair import percent_to_velocity
+from zcbf_assist.nodes.common import (
+    Diagnostics,
+    NodeClock,
+    spin_node,
+    stamp_to_seconds,
+    ValidatedParameters,
+)
 
 
 class ObserverNode(Node):
@@ -31,24 +41,44 @@ class ObserverNode(Node):
         self.create_subscription(Range, 'obstacle_range', self._on_range, 10)
         self.create_subscription(Odometry, 'odom', self._on_odom, 10)
         self.create_subscription(Twist, 'cmd_vel', self._on_cmd, 10)
+        self.create_subscription(Joy, 'command_joy', self._on_command_joy, 10)
+        self.clock = NodeClock(self, self._on_clock_jump)
         self._last_reason = ''
 
     def _apply(self, params: ObserverParams) -> None:
-        self.logic = ObserverLogic(params)
+        self.logic.set_params(params)
+
+    def _ros_now(self) -> float:
+        self.clock.now()      # reports a wall-clock step first
+        return self.clock.ros_now()
+
+    def _on_clock_jump(self, step: float) -> None:
+        self.logic.on_clock_jump()
+        self.diagnostics.publish(2, f'clock jumped {step:+.3f} s: observer re-initialises on '
+                                 'the next range')
 
     def _on_odom(self, msg: Odometry) -> None:
-        self.logic.on_odom(stamp_to_seconds(msg.header.stamp), float(msg.pose.pose.position.x),
-                           float(msg.twist.twist.linear.x))
+        note = self.logic.on_odom(stamp_to_seconds(msg.header.stamp),
+                                  float(msg.pose.pose.position.x),
+                                  float(msg.twist.twist.linear.x))
+        if note:
+            self.diagnostics.publish(1, note, {'odom_jumps': self.logic.odom_jumps,
+                                               'odom_rejected': self.logic.odom_rejected})
 
     def _on_cmd(self, msg: Twist) -> None:
-        now = self.get_clock().now().nanoseconds * 1e-9
-        self.logic.on_command(now, float(msg.linear.x))
+        self.logic.on_command(self._ros_now(), float(msg.linear.x))
+
+    def _on_command_joy(self, msg: Joy) -> None:
+        if len(msg.axes) >= 2:
+            self.logic.on_command(self._ros_now(), float(percent_to_velocity(100.0 * msg.axes[1])))
 
     def _on_range(self, msg: Range) -> None:
-        estimate = self.logic.on_range(stamp_to_seconds(msg.header.stamp), float(msg.range))
+        estimate = self.logic.on_range(stamp_to_seconds(msg.header.stamp), float(msg.range),
+                                       self._ros_now())
         if estimate is None:
-            self.diagnostics.publish(1, 'range stamp not newer than the last: ignored',
-                                     {'rejected_stamps': self.logic.rejected_stamps})
+            self.diagnostics.publish(1, f'{self.logic.rejection}: ignored',
+                                     {'rejected_stamps': self.logic.rejected_stamps,
+                                      'future_stamps': self.logic.future_stamps})
             return
         out = Odometry()
         out.header.stamp = msg.header.stamp
@@ -63,6 +93,8 @@ class ObserverNode(Node):
         self.publisher.publish(out)
         if estimate.reason != self._last_reason:
             level = 0 if estimate.reason in ('ok', 'initialised from initial_state') else 1
+            if 'clock' in estimate.reason:
+                level = 2
             self.diagnostics.publish(level, estimate.reason,
                                      {'reinitialisations': self.logic.reinitialisations})
             self._last_reason = estimate.reason

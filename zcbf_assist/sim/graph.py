@@ -25,6 +25,7 @@ from zcbf_assist.core.depth import (
     decode_depth_raw,
 )
 from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.core.logic import (
     AssistCommand,
     AssistLogic,
@@ -74,7 +75,8 @@ class GraphLogic:
         Returns the range, or None if the image was rejected.
         """
         try:
-            depth = decode_depth_raw(encoding, width, height, step, is_bigendian, data)
+            depth = decode_depth_raw(encoding, width, height, step, is_bigendian, data,
+                                     self.depth.params.max_pixels)
         except DepthFormatError as error:
             if self.outputs.on_rejected_image:
                 self.outputs.on_rejected_image(stamp, str(error))
@@ -87,12 +89,12 @@ class GraphLogic:
 
     def range(self, now: float, stamp: float, value: float) -> None:
         """Deliver a range [m] to the observer and the assist (as obstacle_range)."""
-        self.assist.on_range(now, value, self.depth.params.min_range, stamp)
-        estimate = self.observer.on_range(stamp, value)
+        self.assist.on_range(now, value, self.depth.params.min_range, now - stamp)
+        estimate = self.observer.on_range(stamp, value, now)
         if estimate is not None:
             if self.outputs.on_estimate:
                 self.outputs.on_estimate(stamp, estimate)
-            self.assist.on_estimate(now, estimate.velocity, estimate.converged)
+            self.assist.on_estimate(now, estimate.velocity, estimate.converged, now - stamp)
 
     def joy(self, now: float, axes: Sequence[float], buttons: Sequence[int]) -> None:
         """Deliver a sensor_msgs/Joy to the assist."""
@@ -105,6 +107,8 @@ class GraphLogic:
     def tick(self, now: float) -> AssistCommand:
         """Run one assist timer step and return its command."""
         command = self.assist.step(now)
+        # the observer dead-reckons on the command while odometry is silent (both outputs)
+        self.observer.on_command(now, command.total * WHILL_GAIN_MPS_PER_PCT)
         if self.outputs.on_command:
             self.outputs.on_command(now, command)
         return command
