@@ -3,6 +3,7 @@
 """Pure numerical core of zcbf_assist (numpy only, no rclpy)."""
 
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta, linear_class_k
+from zcbf_assist.core.depth import DepthParams, DepthProcessor
 from zcbf_assist.core.errors import InvalidBarrierError, ParameterError, ZcbfError
 from zcbf_assist.core.filters import (
     ConstrainedResult,
@@ -15,6 +16,7 @@ from zcbf_assist.core.filters import (
     szcbf_filter_1d,
     tv_zcbf_filter,
 )
+from zcbf_assist.core.logic import AssistLogic, AssistParams, ObserverLogic, ObserverParams
 from zcbf_assist.core.observer import HighGainObserver, ObserverGains, observer_step
 from zcbf_assist.core.wheelchair import (
     WHILL_GAIN_MPS_PER_PCT,
@@ -29,7 +31,8 @@ from zcbf_assist.core.wheelchair import (
 )
 
 __all__ = [
-    'AssistOutput', 'AssistStatus', 'ConstrainedResult', 'FilterResult', 'HighGainObserver',
+    'AssistLogic', 'AssistParams', 'DepthParams', 'DepthProcessor', 'ObserverLogic',
+    'ObserverParams', 'AssistOutput', 'AssistStatus', 'ConstrainedResult', 'FilterResult', 'HighGainObserver',
     'InvalidBarrierError', 'ObserverGains', 'ParameterError', 'QuadraticClassK', 'ReciprocalBeta',
     'WHILL_GAIN_MPS_PER_PCT', 'WHILL_INPUT_LIMIT_PCT', 'WheelchairAssist', 'WheelchairBarrier',
     'ZcbfError', 'input_constrained_filter', 'iscsf_filter', 'iscsf_tv_filter', 'linear_class_k',

@@ -184,8 +184,9 @@ class DepthParams:
                'as clear')
     dark_hold_fraction: float = spec(
         0.2, low=0.01, high=0.9,
-        description='no-data fraction of the near corridor (its pixels at min_range) that '
-                    'keeps the close hold going: the obstacle is still there, too close')
+        description='no-data fraction of the near corridor (its pixels at min_range at or '
+                    'above the horizon) that keeps the close hold going, and turns +Inf into '
+                    'NaN: an obstacle under the minimum depth')
     max_pixels: int = spec(
         D435I_MAX_PIXELS, unit='px', low=1_000, high=16_777_216,
         description='larger frames are rejected with an ERROR diagnostic (no range)',
@@ -239,7 +240,8 @@ class CorridorGeometry:
             rows = rows[(rows >= height // 2 - half_h) & (rows < height // 2 + half_h)]
             cols = cols[(cols >= width // 2 - half_w) & (cols < width // 2 + half_w)]
         self.rows, self.cols = rows, cols
-        #: grid pixels that see the corridor at min_range: where a too-close obstacle is dark
+        #: grid pixels that see the corridor at min_range and never the floor (at or above
+        #: the horizon): where an obstacle under the minimum depth is dark, a dark floor never
         self.near: NDArray[np.bool_] = np.ones((rows.size, cols.size), dtype=bool)
         if intrinsics is not None:
             a = ((cols - intrinsics.cx) / intrinsics.fx).astype(np.float32)
@@ -252,9 +254,7 @@ class CorridorGeometry:
             height_at = params.camera_height - z * self.drop
             self.near = ((z * self.lateral <= params.corridor_half_width)
                          & (height_at >= params.corridor_min_height)
-                         & (height_at <= params.corridor_max_height))
-            if not self.near.any():
-                self.near = np.ones((rows.size, cols.size), dtype=bool)
+                         & (height_at <= params.corridor_max_height) & (self.drop <= 0.0))
             self._integer_bounds(params)
 
     def _integer_bounds(self, params: DepthParams) -> None:
@@ -299,6 +299,8 @@ class DepthProcessor:
     support: an obstacle under the D435i's minimum depth is no data, and what stays valid
     around it is the background. While the near corridor (its pixels at min_range) stays dark
     (no-data fraction >= dark_hold_fraction) the hold is renewed: the obstacle is still there.
+    Without a hold, a dark near corridor with nothing valid in range is NaN (tells nothing; the
+    assist stops), never +Inf: a start next to an obstacle under the minimum depth.
     """
 
     def __init__(self, params: DepthParams | None = None) -> None:
@@ -347,7 +349,8 @@ class DepthProcessor:
             distances = z.ravel()
 
         def dark() -> float:
-            return float(np.mean(~np.isfinite(z[geometry.near])))
+            near = z[geometry.near]
+            return float(np.count_nonzero(~np.isfinite(near))) / near.size if near.size else 0.0
         return self._reading(distances[np.isfinite(distances)], stamp, dark)
 
     def process_raw(self, raw: RawDepth, stamp: float) -> RangeReading:
@@ -369,7 +372,9 @@ class DepthProcessor:
 
         def dark() -> float:
             near = grid[geometry.near]
-            return float(np.count_nonzero((near == 0) | (near == 0xFFFF))) / max(near.size, 1)
+            if not near.size:
+                return 0.0
+            return float(np.count_nonzero((near == 0) | (near == 0xFFFF))) / near.size
         return self._reading(distances, stamp, dark)
 
     def _reading(self, distances: NDArray[np.float32], stamp: float,
@@ -397,13 +402,16 @@ class DepthProcessor:
             if dark() >= p.dark_hold_fraction:
                 self._close_time = stamp
             return RangeReading(-math.inf, support, f'range {value:.2f} m grew faster than '
-                                f'max_range_rate after {self._close_value:.2f} m {age:.2f} s '
-                                'ago: too close to measure')
+                                'max_range_rate since a close reading of '
+                                f'{self._close_value:.2f} m: too close to measure')
         if value < p.close_threshold:
             self._close_time = stamp
             self._close_value = max(value, 0.0)
         if value < p.min_range:
             return RangeReading(-math.inf, support, 'closer than min_range')
         if value > p.max_range:
+            if dark() >= p.dark_hold_fraction:
+                return RangeReading(math.nan, support, 'near corridor dark with nothing in '
+                                    'range: an obstacle under the minimum depth, or no return')
             return RangeReading(math.inf, support, 'nothing within max_range')
         return RangeReading(value, support, 'ok')

@@ -10,6 +10,7 @@ Scene in the camera frame (mounting height H, pitch p): the floor plane, a far w
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 import math
 
@@ -17,6 +18,27 @@ import numpy as np
 from numpy.typing import NDArray
 
 D435I_MIN_DEPTH_M = 0.28
+
+
+@dataclass(frozen=True)
+class Box:
+    """An upright box face at forward distance [m], lateral [left, right] and height
+    [bottom, top] [m] above the floor (lateral positive to the camera's right)."""
+
+    forward: float
+    left: float
+    right: float
+    bottom: float
+    top: float
+
+
+def person_boxes(forward: float, leg_width: float = 0.12, leg_gap: float = 0.15,
+                 trunk_bottom: float = 0.9, trunk_top: float = 1.7) -> list[Box]:
+    """Return a standing person forward [m] ahead: two legs below a trunk (issue 10's case)."""
+    half = leg_gap / 2.0
+    return [Box(forward, -half - leg_width, -half, 0.0, trunk_bottom),
+            Box(forward, half, half + leg_width, 0.0, trunk_bottom),
+            Box(forward, -half - leg_width, half + leg_width, trunk_bottom, trunk_top)]
 
 
 @dataclass(frozen=True)
@@ -82,6 +104,41 @@ class SimulatedD435i:
                        & (rise >= p.camera_height - p.obstacle_height))
             z_obstacle = r * self._z_per_range
             depth = np.where(covered & (z_obstacle < depth), z_obstacle, depth)
+        return self._sense(depth)
+
+    def render_boxes(self, boxes: Sequence[Box], background_range: float | None = None
+                     ) -> NDArray[np.uint16]:
+        """Return a 16UC1 frame [mm] of upright boxes (front faces) over the floor.
+
+        background_range [m] replaces the far wall's distance (None: params.background_range).
+        """
+        p = self.params
+        depth = self._background
+        if background_range is not None:
+            depth = np.minimum(np.float32(background_range) * self._z_per_range,
+                               self._floor).astype(np.float32)
+        fx, _, cx, _ = p.intrinsics
+        a = ((np.arange(p.width) - cx) / fx).astype(np.float32)[None, :]
+        forward = 1.0 / self._z_per_range
+        for box in boxes:
+            if not math.isfinite(box.forward) or box.forward <= 0.0:
+                continue
+            r = np.float32(box.forward)
+            lateral = a * r / forward
+            height = p.camera_height - r * self._slope
+            covered = ((lateral >= box.left) & (lateral <= box.right)
+                       & (height >= box.bottom) & (height <= box.top))
+            z_box = r * self._z_per_range
+            depth = np.where(covered & (z_box < depth), z_box, depth)
+        return self._sense(depth)
+
+    def render_person(self, forward: float, background_range: float = 4.0) -> NDArray[np.uint16]:
+        """Return a frame of a person standing forward [m] ahead (person_boxes)."""
+        return self.render_boxes(person_boxes(forward), background_range)
+
+    def _sense(self, depth: NDArray[np.float32]) -> NDArray[np.uint16]:
+        """Add the D435i's noise and holes to a true depth image [m]; return 16UC1 [mm]."""
+        p = self.params
         n = p.width * p.height
         if p.noise:
             offset = int(self._rng.integers(0, n))

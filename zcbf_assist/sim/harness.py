@@ -1,0 +1,198 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""A point-mass chair, an obstacle and the three nodes' logic, with the clocks a node has.
+
+The harness of the safety-hardening tests and of `zcbf-assist faults --offline`: it calls the
+core logic exactly as the nodes do (DepthProcessor, ObserverLogic, AssistLogic and the
+ClockJumpDetector behind nodes.common.NodeClock), with message contents and both clocks:
+monotonic (the assist's ages, wall-time mode) and ROS time (header stamps, the observer's
+clock), so an adversary can step the ROS clock, stamp a frame in the future, delay or drop
+frames, silence or jump the odometry, and switch the human input source.
+
+Time runs in ticks of TICK_S; the camera at CAMERA_HZ, the joystick and odometry at 50 Hz and
+the assist timer at 100 Hz. The chair follows eq. (4.76) instantly (v = total / 80 m/s).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+import math
+
+import numpy as np
+
+from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, decode_depth_raw
+from zcbf_assist.core.logic import (
+    AssistCommand,
+    AssistLogic,
+    AssistParams,
+    ClockJumpDetector,
+    ObserverLogic,
+    ObserverParams,
+)
+from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
+from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
+
+TICK_S = 0.01
+CAMERA_EVERY = 3          # 33.3 Hz
+INPUT_EVERY = 2           # 50 Hz joystick and odometry
+
+
+@dataclass
+class Adversary:
+    """What goes wrong, set between steps (all off by default)."""
+
+    drop_frames: bool = False        # camera delivers nothing
+    frame_delay: float = 0.0         # s from capture to delivery
+    stamp_offset: float = 0.0        # s added to image stamps (future > 0, past < 0)
+    blank_frames: bool = False       # frames show no obstacle (flicker to +Inf when toggled)
+    odom_silent: bool = False
+    odom_offset: float = 0.0         # m added to reported odometry (a jump when changed)
+    joy_silent: bool = False
+    twist_pct: float | None = None   # cmd_vel_in at this % (None: not published)
+    enable_pressed: bool = True
+
+
+@dataclass
+class HarnessConfig:
+    """Node parameters, camera and scene of one harness run."""
+
+    depth: DepthParams = field(default_factory=DepthParams)
+    observer: ObserverParams = field(default_factory=ObserverParams)
+    assist: AssistParams = field(default_factory=AssistParams)
+    width: int = 212
+    height: int = 120
+    noise: bool = True
+    seed: int = 0
+    person: bool = False             # obstacle drawn as a person (legs, trunk) before a wall
+
+
+class Harness:
+    """Chair, obstacle and the node logic; step() advances one TICK_S."""
+
+    def __init__(self, obstacle: Callable[[float], float], joystick: Callable[[float], float],
+                 config: HarnessConfig | None = None, x0: float = 0.0) -> None:
+        """obstacle(t) -> x_o [m] (inf: none), joystick(t) -> u_h [%] at true time t [s]."""
+        self.config = config = config or HarnessConfig()
+        self.obstacle, self.joystick = obstacle, joystick
+        self.camera = SimulatedD435i(SimCameraParams(
+            width=config.width, height=config.height, camera_height=config.depth.camera_height,
+            camera_pitch=config.depth.camera_pitch, noise=config.noise, seed=config.seed))
+        fx, fy, cx, cy = self.camera.params.intrinsics
+        self.depth = DepthProcessor(config.depth)
+        self.depth.set_intrinsics(Intrinsics(fx, fy, cx, cy, config.width, config.height))
+        self.observer = ObserverLogic(config.observer)
+        self.assist = AssistLogic(config.assist)
+        self.assist_clock = ClockJumpDetector()
+        self.observer_clock = ClockJumpDetector()
+        self.adversary = Adversary()
+        self.t = 0.0                 # true time = the monotonic clock [s]
+        self.ros_offset = 0.0        # ROS time - monotonic [s]: step it to step the clock
+        self.x = x0
+        self.ticks = 0
+        self.last: AssistCommand | None = None
+        self.in_flight: deque[tuple[float, float, np.ndarray]] = deque()
+        self.min_gap = math.inf
+        self.max_excess_pct = -math.inf    # largest command - joystick [%] (forward excess)
+        self.log: list[tuple[float, float, float, float]] = []   # t, gap, u_h, total
+
+    # -- clocks
+    def ros_now(self) -> float:
+        """Return the nodes' ROS time [s]."""
+        return self.t + self.ros_offset
+
+    def _assist_now(self) -> float:
+        step = self.assist_clock.update(self.ros_now(), self.t)
+        if step:
+            self.assist.on_clock_jump(self.t, step)
+        return self.t
+
+    def _observer_now(self) -> float:
+        if self.observer_clock.update(self.ros_now(), self.t):
+            self.observer.on_clock_jump()
+        return self.ros_now()
+
+    def gap(self) -> float:
+        """Return the true gap x_o - x [m]."""
+        return self.obstacle(self.t) - self.x
+
+    # -- one tick
+    def step(self) -> AssistCommand:
+        """Advance TICK_S: move the chair, deliver what is due, run the assist timer."""
+        adv = self.adversary
+        self.ticks += 1
+        total = self.last.total if self.last is not None else 0.0
+        self.x += total * WHILL_GAIN_MPS_PER_PCT * TICK_S
+        self.t = self.ticks * TICK_S
+        gap = self.gap()
+        if math.isfinite(gap):
+            self.min_gap = min(self.min_gap, gap)
+        if self.ticks % CAMERA_EVERY == 0 and not adv.drop_frames:
+            forward = math.inf if adv.blank_frames else gap
+            if self.config.person:
+                frame = self.camera.render_person(forward)
+            else:
+                frame = self.camera.render(forward)
+            self.in_flight.append((self.t + adv.frame_delay, self.ros_now() + adv.stamp_offset,
+                                   frame))
+        while self.in_flight and self.in_flight[0][0] <= self.t + 1e-9:
+            _, stamp, frame = self.in_flight.popleft()
+            self._deliver_frame(stamp, frame)
+        if self.ticks % INPUT_EVERY == 0:
+            self._inputs()
+        u_h = self.joystick(self.t)
+        cmd = self.assist.step(self._assist_now())
+        self.last = cmd
+        # the observer listens to the WHILL command (command_joy) for dead reckoning
+        self.observer.on_command(self._observer_now(), cmd.total * WHILL_GAIN_MPS_PER_PCT)
+        self.max_excess_pct = max(self.max_excess_pct, cmd.total - max(u_h, 0.0)
+                                  if cmd.total > 0 else -math.inf)
+        self.log.append((self.t, gap, u_h, cmd.total))
+        return cmd
+
+    def _deliver_frame(self, stamp: float, frame: np.ndarray) -> None:
+        height, width = frame.shape
+        raw = decode_depth_raw('16UC1', width, height, 2 * width, 0, frame.tobytes(),
+                               self.depth.params.max_pixels)
+        reading = self.depth.process_raw(raw, stamp)
+        # the Range keeps the image stamp; the assist and observer receive it now
+        capture_age = self.ros_now() - stamp
+        self.assist.on_range(self._assist_now(), reading.value, self.depth.params.min_range,
+                             capture_age)
+        estimate = self.observer.on_range(stamp, reading.value, self._observer_now())
+        if estimate is not None:
+            self.assist.on_estimate(self._assist_now(), estimate.velocity, estimate.converged,
+                                    self.ros_now() - estimate.stamp)
+
+    def _inputs(self) -> None:
+        adv = self.adversary
+        now = self._assist_now()
+        if not adv.joy_silent:
+            self.assist.on_joy(now, [0.0, float(np.float32(self.joystick(self.t) / 100.0))],
+                               [1 if adv.enable_pressed else 0])
+        if adv.twist_pct is not None:
+            self.assist.on_twist(now, adv.twist_pct * WHILL_GAIN_MPS_PER_PCT, 0.0)
+        if not adv.odom_silent:
+            velocity = (self.last.total if self.last is not None else 0.0) \
+                * WHILL_GAIN_MPS_PER_PCT
+            self.observer.on_odom(self.ros_now(), self.x + adv.odom_offset, velocity)
+
+    def run(self, until: float, each: Callable[[Harness], None] | None = None) -> None:
+        """Step until true time until [s], calling each(self) before every tick."""
+        while self.t < until - 1e-9:
+            if each is not None:
+                each(self)
+            self.step()
+
+    def set_assist_params(self, **changes: object) -> None:
+        """Set assist parameters at run time, as a parameter service call does."""
+        self.assist.set_params(replace(self.assist.params, **changes))  # type: ignore[arg-type]
+
+    def set_observer_params(self, **changes: object) -> None:
+        """Set observer parameters at run time."""
+        self.observer.set_params(replace(self.observer.params, **changes))  # type: ignore
+
+    def set_depth_params(self, **changes: object) -> None:
+        """Set depth parameters at run time."""
+        self.depth.set_params(replace(self.depth.params, **changes))  # type: ignore[arg-type]
