@@ -16,8 +16,8 @@ import yaml
 
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.parameters import Spec
 from zcbf_assist.core.logic import AssistParams, ObserverParams, WhillSimParams
+from zcbf_assist.core.parameters import Spec
 from zcbf_assist.core.scenario import config_dir
 
 T = TypeVar('T')

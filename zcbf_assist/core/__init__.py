@@ -31,11 +31,12 @@ from zcbf_assist.core.wheelchair import (
 )
 
 __all__ = [
-    'AssistLogic', 'AssistParams', 'DepthParams', 'DepthProcessor', 'ObserverLogic',
-    'ObserverParams', 'AssistOutput', 'AssistStatus', 'ConstrainedResult', 'FilterResult', 'HighGainObserver',
-    'InvalidBarrierError', 'ObserverGains', 'ParameterError', 'QuadraticClassK', 'ReciprocalBeta',
-    'WHILL_GAIN_MPS_PER_PCT', 'WHILL_INPUT_LIMIT_PCT', 'WheelchairAssist', 'WheelchairBarrier',
-    'ZcbfError', 'input_constrained_filter', 'iscsf_filter', 'iscsf_tv_filter', 'linear_class_k',
-    'min_norm_filter', 'observer_step', 'percent_to_velocity', 'szcbf_filter', 'szcbf_filter_1d',
-    'tv_zcbf_filter', 'velocity_to_percent', 'whill_step',
+    'AssistLogic', 'AssistOutput', 'AssistParams', 'AssistStatus', 'ConstrainedResult',
+    'DepthParams', 'DepthProcessor', 'FilterResult', 'HighGainObserver', 'InvalidBarrierError',
+    'ObserverGains', 'ObserverLogic', 'ObserverParams', 'ParameterError', 'QuadraticClassK',
+    'ReciprocalBeta', 'WHILL_GAIN_MPS_PER_PCT', 'WHILL_INPUT_LIMIT_PCT', 'WheelchairAssist',
+    'WheelchairBarrier', 'ZcbfError', 'input_constrained_filter', 'iscsf_filter',
+    'iscsf_tv_filter', 'linear_class_k', 'min_norm_filter', 'observer_step',
+    'percent_to_velocity', 'szcbf_filter', 'szcbf_filter_1d', 'tv_zcbf_filter',
+    'velocity_to_percent', 'whill_step',
 ]

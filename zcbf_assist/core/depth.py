@@ -161,7 +161,7 @@ class DepthParams:
         reason='higher misses kerbs, feet and low boxes')
     corridor_max_height: float = spec(
         1.60, unit='m', low=0.9, high=3.0, description='corridor upper bound above the floor',
-        reason='lower misses table tops at the rider\'s chest height')
+        reason="lower misses table tops at the rider's chest height")
     camera_height: float = spec(0.60, unit='m', low=0.0, high=3.0,
                                 description='camera height above the floor')
     camera_pitch: float = spec(0.0, unit='rad', low=-1.5, high=1.5,

@@ -134,10 +134,15 @@ class ObserverLogic:
         self.odom_rejected = 0
         self.odom_note = ''
         self.rejection = ''
+        self._rebase = False
+        self._rebase_converged = False
 
     def set_params(self, params: ObserverParams) -> None:
-        """Apply new (validated) parameters and keep the state: the estimate, its convergence
-        and the odometry are still true; new gains act from the next range on."""
+        """Apply new (validated) parameters and keep the state.
+
+        The estimate, its convergence and the odometry are still true; new gains act from the
+        next range on, and a new initial_state is for a start, not for a running chair.
+        """
         old, self.params = self.params, params
         if (old.alpha1, old.alpha2, old.epsilon) != (params.alpha1, params.alpha2,
                                                      params.epsilon):
@@ -149,11 +154,17 @@ class ObserverLogic:
             self._used_initial = True     # a start value is for the start, not for a running chair
 
     def on_clock_jump(self) -> None:
-        """The node's clock jumped: forget every time and re-initialise on the next range."""
+        """Take a jump of the node's clock: re-base time on the next range, keep the estimate.
+
+        A jump relabels time; the obstacle and the estimate of it did not change. The next
+        range starts the new time base without an update; if it agrees with z1 (within
+        jump_threshold) the estimate and its convergence are kept, else it re-initialises.
+        """
         self.clock_jumps += 1
+        if not self._rebase:
+            self._rebase_converged = self._initialised and self._last_stamp >= self._converged_at
+        self._rebase = True
         self._last_stamp = -math.inf
-        self._last_finite = -math.inf
-        self._initialised = False
         self._odom = None
         t0, x0, v0 = self._model
         self._model = (-math.inf, x0, v0)
@@ -240,11 +251,19 @@ class ObserverLogic:
         if not stamp > self._last_stamp:
             if self._last_stamp > now + CLOCK_SKEW_TOLERANCE_S:
                 self.on_clock_jump()      # the clock went back under the last stamp
-                reason = 'clock or stamps jumped back: re-initialised'
             else:
                 self.rejected_stamps += 1
                 self.rejection = 'range stamp not newer than the last'
                 return None
+        rebase = self._rebase
+        if rebase:
+            self._rebase = False
+            if self._initialised:
+                self._last_finite = stamp
+            if self._rebase_converged:
+                self._converged_at = stamp
+            else:
+                self._converged_at = stamp + self.params.settle_time
         dt = stamp - self._last_stamp
         self._last_stamp = stamp
         self.rejection = ''
@@ -256,6 +275,15 @@ class ObserverLogic:
                             self._health(stamp, 'range NaN or -inf: estimate held, not '
                                          'converged'))
         measured = value + self.chair_position(stamp)
+        if rebase and self._initialised and \
+                abs(measured - self.observer.position) <= self.params.jump_threshold:
+            self._last_finite = stamp
+            return Estimate(stamp, self.observer.position, self.observer.velocity,
+                            stamp >= self._converged_at,
+                            self._health(stamp, 'clock or stamps jumped: time re-based on '
+                                         'this range, estimate kept'))
+        if rebase and reason == 'ok':
+            reason = 'clock or stamps jumped: re-initialised'
         if not self._initialised:
             if reason == 'ok':
                 reason = 'obstacle appeared: re-initialised'
@@ -521,8 +549,10 @@ class AssistLogic:
 
     def on_estimate(self, now: float, velocity: float, converged: bool,
                     capture_age: float = math.nan) -> None:
-        """Take the observer's velocity estimate [m/s] received at now (capture_age as for
-        on_range: the estimate's stamp is its range's)."""
+        """Take the observer's velocity estimate [m/s] received at now.
+
+        capture_age as for on_range: the estimate's stamp is its range's.
+        """
         problem = self._age_problem('estimate', capture_age)
         if problem:
             self.sensor_warning = problem + ': ignored'
@@ -530,7 +560,7 @@ class AssistLogic:
         self._estimate = _EstimateState(now, float(velocity), bool(converged))
 
     def on_clock_jump(self, now: float, jump: float) -> None:
-        """The clock jumped by jump [s] (negative: back): every input is stale from now on."""
+        """Take a clock jump of jump [s] (negative: back): every input is stale from now on."""
         self.clock_jumps += 1
         self._joy = _Human()
         self._twist = _Human()

@@ -4,8 +4,8 @@
 
 Timer-driven: it publishes at `rate` whatever arrives. Ages of inputs are measured on the
 monotonic clock (ROS time under use_sim_time), so a step of the system clock changes none;
-the step itself is detected and makes every input stale (AssistLogic.on_clock_jump). assist/state is a
-std_msgs/Float64MultiArray with layout labels STATE_LABELS.
+the step itself is detected and makes every input stale (AssistLogic.on_clock_jump).
+assist/state is a std_msgs/Float64MultiArray with layout labels STATE_LABELS.
 """
 
 from __future__ import annotations
@@ -24,9 +24,9 @@ from zcbf_assist.core.logic import STATE_LABELS, AssistLogic, AssistParams
 from zcbf_assist.nodes.common import (
     Diagnostics,
     NodeClock,
+    ValidatedParameters,
     spin_node,
     stamp_to_seconds,
-    ValidatedParameters,
 )
 
 JOY_OUT = '/whill/controller/joy'

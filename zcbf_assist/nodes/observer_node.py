@@ -22,9 +22,9 @@ from zcbf_assist.core.wheelchair import percent_to_velocity
 from zcbf_assist.nodes.common import (
     Diagnostics,
     NodeClock,
+    ValidatedParameters,
     spin_node,
     stamp_to_seconds,
-    ValidatedParameters,
 )
 
 

@@ -22,8 +22,11 @@ D435I_MIN_DEPTH_M = 0.28
 
 @dataclass(frozen=True)
 class Box:
-    """An upright box face at forward distance [m], lateral [left, right] and height
-    [bottom, top] [m] above the floor (lateral positive to the camera's right)."""
+    """An upright box face in front of the camera.
+
+    forward distance [m], lateral [left, right] [m] (positive to the camera's right) and height
+    [bottom, top] [m] above the floor.
+    """
 
     forward: float
     left: float

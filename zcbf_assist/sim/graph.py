@@ -25,7 +25,6 @@ from zcbf_assist.core.depth import (
     decode_depth_raw,
 )
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.core.logic import (
     AssistCommand,
     AssistLogic,
@@ -34,6 +33,7 @@ from zcbf_assist.core.logic import (
     ObserverLogic,
     ObserverParams,
 )
+from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 
 
 @dataclass(frozen=True)
