@@ -8,8 +8,8 @@ ROS clock back or forward, stamp frames in the future or the past, flicker the r
 silence or jump the odometry, switch the human input source, press or release the enable
 button and set parameters within their bounds, and a person may step up to the chair. The
 obstacle stands still or, in chunks where
-nothing else goes wrong, approaches at up to OBSTACLE_SPEED_MPS (the chair reverses at
-1.25 m/s, so it can always stay out). Invariants, checked on every tick:
+nothing else goes wrong, approaches at up to OBSTACLE_SPEED_MPS while it is farther than
+MEASURABLE_GAP_M (the chair reverses at 1.25 m/s, so it can always stay out). Invariants, checked on every tick:
   - the obstacle never comes closer than min(margin, the gap a person stepped up to) -
     ALLOWANCE_M;
   - the command is never more forward than the human input the assist held (total <= u_h),
@@ -39,6 +39,9 @@ from zcbf_assist.sim.harness import TICK_S, Adversary, Harness, HarnessConfig
 #: fault that hid an approaching obstacle for one chunk, and the stereo noise of the range.
 ALLOWANCE_M = 0.05
 OBSTACLE_SPEED_MPS = 0.3
+#: The obstacle approaches only while farther than this [m]: under the D435i's 0.28 m minimum
+#: depth nothing can measure it (the assist stops on "no data"; it cannot know to reverse).
+MEASURABLE_GAP_M = 0.4
 DURATIONS = st.sampled_from([0.1, 0.2, 0.3, 0.5])
 
 
@@ -63,7 +66,8 @@ class AdversaryMachine(RuleBasedStateMachine):
         h = self.harness
         end = h.t + seconds
         while h.t < end - 1e-9:
-            self.x_o -= approach * TICK_S
+            if h.gap() > MEASURABLE_GAP_M:
+                self.x_o -= approach * TICK_S
             if h.ticks % 2 == 1:            # the inputs the harness sends on the next tick
                 if not h.adversary.joy_silent:
                     self.sent.append((h.t + TICK_S, self.u_h * self._enabled()))

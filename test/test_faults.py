@@ -25,6 +25,9 @@ DEADLINES = {
     'range -Inf': RAMP_S,          # immediate: the guard on min_range retreats
     'range NaN': RAMP_S,
     'image all zeros': RAMP_S + FRAME_S, 'image all 65535': RAMP_S + FRAME_S,
+    'person under the minimum depth': RAMP_S + FRAME_S,
+    'range -Inf with min_range 5 m': RAMP_S,      # min(5, camera_min_depth): full retreat
+    '/clock steps back 5 s': FRAME_S,              # every input stale at once
 }
 #: words one of the diagnostics during each fault must contain
 WORDS = {
@@ -38,7 +41,18 @@ WORDS = {
     'duplicate stamps': 'not newer', 'out-of-order stamps': 'not newer',
     'backward stamps': 'not newer', 'invalid parameter set at run time': 'rejected',
     'second publisher on the command topic': 'bypass',
+    'person under the minimum depth': 'too close',
+    'Range stamped 1000 s in the future': 'future',
+    'cmd_vel_in with the enable button released': 'enable button',
+    'cmd_vel_in against a Joy at rest': 'priority', 'odometry silent': 'odometry silent',
+    'odometry jumps 0.4 m': 'odometry jumped',
+    'unsafe parameter set (sensor_timeout 10 s)': 'rejected',
+    'valid parameter set keeps the estimate': 'accepted',
+    'range -Inf with min_range 5 m': '-inf',
+    'frame over the pixel budget (2000 x 1500)': 'max_pixels',
+    '/clock steps back 5 s': 'clock jumped',
 }
+ALL_FAULTS = faults.FAULTS + faults.SIM_TIME_FAULTS
 
 
 @pytest.fixture(scope='module')
@@ -51,18 +65,18 @@ def results(tmp_path_factory):
 
 def test_every_listed_fault_is_injected(results) -> None:
     code, rows = results
-    assert set(rows) == {f.name for f in faults.FAULTS} == set(WORDS)
+    assert set(rows) == {f.name for f in ALL_FAULTS} == set(WORDS)
     assert code == 0
 
 
-@pytest.mark.parametrize('fault', faults.FAULTS, ids=lambda f: f.name)
+@pytest.mark.parametrize('fault', ALL_FAULTS, ids=lambda f: f.name)
 def test_fault_is_survived_diagnosed_safe_and_recovered(results, fault) -> None:
     row = results[1][fault.name]
     assert row['survived'], 'a node died or the assist stopped publishing'
     assert any(WORDS[fault.name] in m for m in [row['diagnostic'], *row['diagnostics']])
     assert row['recovered_within_s'] is not None
-    if fault.expect == 'ride-through':
-        assert row['safe_within_s'] == 0.0       # never more forward than normal
+    if fault.expect in ('ride-through', 'steady'):
+        assert row['safe_within_s'] == 0.0       # never more forward than normal (or steady)
         assert row['max_command_pct'] <= faults.NORMAL_PCT + 1.0
     else:
         deadline = DEADLINES.get(fault.name, ASSIST.sensor_timeout + RAMP_S + FRAME_S)

@@ -16,6 +16,8 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image, Joy, Range
 from test_depth import _d435_frames
 
+from zcbf_assist.core.logic import AssistParams
+from zcbf_assist.core.parameters import spec_of
 from zcbf_assist.nodes.assist_node import AssistNode
 from zcbf_assist.nodes.depth_node import DepthNode
 from zcbf_assist.nodes.observer_node import ObserverNode
@@ -231,7 +233,7 @@ def test_parameters_are_declared_with_descriptions_and_ranges(ros) -> None:
     executor.add_node(node)
     descriptor = node.describe_parameter('eta1')
     assert 'eq. (4.85)' in descriptor.description
-    assert descriptor.floating_point_range[0].to_value == 1000.0
+    assert descriptor.floating_point_range[0].to_value == spec_of(AssistParams, 'eta1').high
     assert node.describe_parameter('axis_linear.x').integer_range[0].to_value == 64
     # out of the declared range: rejected by rclpy before the core's validation
     assert not node.set_parameters([Parameter('input_limit', value=250.0)])[0].successful

@@ -49,16 +49,33 @@ TOPIC_RANGE = '/zcbf/obstacle_range'
 TOPIC_COMMAND = '/whill/controller/joy'
 
 
+#: A parameter change (node, ROS name, value) the injector makes through the node's service.
+ParameterChange = tuple[str, str, Any]
+
+
 @dataclass(frozen=True)
 class Fault:
-    """One fault: what the injector does during it and the behaviour expected."""
+    """One fault: what the injector does during it and the behaviour expected.
+
+    expect: 'stop' (forward command <= SAFE_PCT from some moment to the end of the fault),
+    'dip' (<= SAFE_PCT at some moment: a one-off event such as a clock jump, after which the
+    graph re-synchronises), 'ride-through' (never above normal) or 'steady' (within 1 % of
+    normal throughout: the nodes lose nothing).
+    """
 
     name: str
-    expect: str            # 'stop' or 'ride-through'
-    image: str = 'normal'  # normal, none, or a corruption name
-    joy: str = 'normal'    # normal, none, 'axes0', 'axes1', 'nan'
+    expect: str
+    image: str = 'normal'  # normal, none, person, huge, or a corruption name
+    joy: str = 'normal'    # normal, none, rest, released, 'axes0', 'axes1', 'nan'
     stamps: str = 'normal'  # normal, duplicate, out-of-order, backward
     range_value: float | None = None   # publish this on obstacle_range instead of images
+    range_min_range: float = 0.28      # that Range's min_range field [m]
+    future_range_s: float | None = None   # also publish a Range stamped this far ahead [s]
+    twist: float | None = None         # cmd_vel_in linear.x [m/s] at the input rate
+    odom: str = 'normal'   # normal, none, jump
+    params: tuple[ParameterChange, ...] = ()    # set at the start of the fault
+    restore: tuple[ParameterChange, ...] = ()   # set at its end
+    clock_step: float = 0.0   # s added to /clock at the start (sim-time phase only)
     action: str = ''       # kill-observer, bad-parameter, second-publisher
 
 
@@ -83,6 +100,29 @@ FAULTS = (
     Fault('backward stamps', 'stop', stamps='backward'),
     Fault('invalid parameter set at run time', 'ride-through', action='bad-parameter'),
     Fault('second publisher on the command topic', 'ride-through', action='second-publisher'),
+    # issue 10's findings
+    Fault('person under the minimum depth', 'stop', image='person'),
+    Fault('Range stamped 1000 s in the future', 'ride-through', future_range_s=1000.0),
+    Fault('cmd_vel_in with the enable button released', 'stop', joy='released', twist=1.25,
+          params=(('assist_node', 'require_enable_button', True),
+                  ('assist_node', 'enable_button', 0)),
+          restore=(('assist_node', 'require_enable_button', False),
+                   ('assist_node', 'enable_button', -1))),
+    Fault('cmd_vel_in against a Joy at rest', 'stop', joy='rest', twist=0.9),
+    Fault('odometry silent', 'ride-through', odom='none'),
+    Fault('odometry jumps 0.4 m', 'ride-through', odom='jump'),
+    Fault('unsafe parameter set (sensor_timeout 10 s)', 'ride-through',
+          params=(('assist_node', 'sensor_timeout', 10.0),)),
+    Fault('valid parameter set keeps the estimate', 'steady',
+          params=(('observer_node', 'jump_threshold', 0.6),),
+          restore=(('observer_node', 'jump_threshold', 0.5),)),
+    Fault('range -Inf with min_range 5 m', 'stop', image='none', range_value=-math.inf,
+          range_min_range=5.0),
+    Fault('frame over the pixel budget (2000 x 1500)', 'stop', image='huge'),
+)
+#: Faults of the graph under use_sim_time, with the injector publishing /clock.
+SIM_TIME_FAULTS = (
+    Fault('/clock steps back 5 s', 'dip', clock_step=-5.0),
 )
 
 
@@ -110,9 +150,11 @@ class Injector:
     def __init__(self) -> None:
         """Create publishers and subscriptions (rclpy must be initialised)."""
         from diagnostic_msgs.msg import DiagnosticArray
+        from geometry_msgs.msg import Twist
         from nav_msgs.msg import Odometry
         import rclpy
         from rclpy.qos import qos_profile_sensor_data
+        from rosgraph_msgs.msg import Clock
         from sensor_msgs.msg import CameraInfo, Image, Joy, Range
 
         from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
@@ -120,7 +162,13 @@ class Injector:
         self.rclpy = rclpy
         self.node = rclpy.create_node('zcbf_fault_injector')
         self.types = {'Image': Image, 'Joy': Joy, 'Range': Range, 'Odometry': Odometry,
-                      'CameraInfo': CameraInfo}
+                      'CameraInfo': CameraInfo, 'Twist': Twist, 'Clock': Clock}
+        self.twist_pub = self.node.create_publisher(Twist, '/cmd_vel_in', 10)
+        self.clock_pub = self.node.create_publisher(Clock, '/clock', 10)
+        #: publish /clock (the sim-time phase) at this offset from the wall clock [s]
+        self.sim_time = False
+        self.clock_offset = 0.0
+        self._next_clock = 0.0
         self.image_pub = self.node.create_publisher(Image, TOPIC_IMAGE, qos_profile_sensor_data)
         self.info_pub = self.node.create_publisher(CameraInfo, TOPIC_INFO,
                                                    qos_profile_sensor_data)
@@ -135,14 +183,18 @@ class Injector:
         fx, fy, cx, cy = self.camera.params.intrinsics
         self.info = CameraInfo(width=424, height=240, k=[fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0])
         self.frame = self.camera.render(OBSTACLE_M)
+        self.person_frames = [self.camera.render_person(0.30),
+                              self.camera.render_person(0.22)]
+        self.huge = np.zeros((1500, 2000), dtype=np.uint16)
+        self.fault_frames = 0
         self.stamp_offset = 0.0
         self.frames_sent = 0
         self._next = {'camera': 0.0, 'input': 0.0}
         self._held: Any = None
 
     def now(self) -> float:
-        """Return the ROS time [s]."""
-        return self.node.get_clock().now().nanoseconds * 1e-9
+        """Return the graph's ROS time [s]: the system clock, or the /clock it publishes."""
+        return time.time() + self.clock_offset
 
     def _on_command(self, msg: Any) -> None:
         if len(msg.axes) >= 2:
@@ -168,6 +220,10 @@ class Injector:
             frame = np.zeros_like(frame)
         elif fault.image == 'saturated':
             frame = np.full_like(frame, 0xFFFF)
+        elif fault.image == 'person':     # steps up: 0.30 m, then 0.22 m (legs below 0.28 m)
+            frame = self.person_frames[min(self.fault_frames, 1)]
+        elif fault.image == 'huge':
+            frame = self.huge
         image.height, image.width = frame.shape
         image.encoding = 'rgb8' if fault.image == 'encoding' else '16UC1'
         image.step = 2 * frame.shape[1] - (2 if fault.image == 'step' else 0)
@@ -185,12 +241,23 @@ class Injector:
         fault = fault or Fault('normal', 'ride-through')
         mono = time.monotonic()
         now = self.now()
+        if self.sim_time and mono >= self._next_clock:
+            self._next_clock = mono + 0.01
+            clock = self.types['Clock']()
+            clock.clock = self._stamp(now)
+            self.clock_pub.publish(clock)
         if mono >= self._next['camera']:
             self._next['camera'] = mono + 1.0 / CAMERA_HZ
+            if fault.future_range_s is not None and self.frames_sent % 10 == 0:
+                rng = self.types['Range']()
+                rng.header.stamp = self._stamp(now + fault.future_range_s)
+                rng.min_range, rng.max_range, rng.range = 0.28, 3.0, OBSTACLE_M
+                self.range_pub.publish(rng)
             if fault.range_value is not None:
                 rng = self.types['Range']()
                 rng.header.stamp = self._stamp(now)
-                rng.min_range, rng.max_range, rng.range = 0.28, 3.0, float(fault.range_value)
+                rng.min_range, rng.max_range = fault.range_min_range, 3.0
+                rng.range = float(fault.range_value)
                 self.range_pub.publish(rng)
             elif fault.image != 'none':
                 stamp = now
@@ -210,19 +277,28 @@ class Injector:
                 self.info.header.stamp = image.header.stamp
                 self.info_pub.publish(self.info)
                 self.frames_sent += 1
+                self.fault_frames += 1
         if mono >= self._next['input']:
             self._next['input'] = mono + 1.0 / INPUT_HZ
             if fault.joy != 'none':
                 joy = self.types['Joy']()
                 joy.header.stamp = self._stamp(now)
                 axes = {'normal': [0.0, NORMAL_PCT / 100.0], 'axes0': [], 'axes1': [0.0],
-                        'nan': [math.nan, math.nan]}[fault.joy]
+                        'nan': [math.nan, math.nan], 'rest': [0.0, 0.0],
+                        'released': [0.0, NORMAL_PCT / 100.0]}[fault.joy]
                 joy.axes = axes
+                joy.buttons = [0] if fault.joy == 'released' else []
                 self.joy_pub.publish(joy)
-            odom = self.types['Odometry']()
-            odom.header.stamp = self._stamp(now)
-            odom.header.frame_id = 'odom'
-            self.odom_pub.publish(odom)
+            if fault.twist is not None:
+                twist = self.types['Twist']()
+                twist.linear.x = float(fault.twist)
+                self.twist_pub.publish(twist)
+            if fault.odom != 'none':
+                odom = self.types['Odometry']()
+                odom.header.stamp = self._stamp(now)
+                odom.header.frame_id = 'odom'
+                odom.pose.pose.position.x = 0.4 if fault.odom == 'jump' else 0.0
+                self.odom_pub.publish(odom)
 
     def spin(self, seconds: float, fault: Fault | None = None,
              until: Callable[[], bool] | None = None) -> bool:
@@ -240,23 +316,35 @@ class Injector:
         return [(t, c) for t, c in self.commands if t >= t0]
 
 
-def _set_bad_parameter(injector: Injector) -> str:
+def _set_parameter(injector: Injector, node: str, name: str, value: Any) -> str:
+    """Set one parameter through node's service; return what the node answered."""
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
 
-    client = injector.node.create_client(SetParameters, '/assist_node/set_parameters')
+    client = injector.node.create_client(SetParameters, f'/{node}/set_parameters')
     if not client.wait_for_service(timeout_sec=5.0):
         return 'set_parameters service not available'
-    request = SetParameters.Request(parameters=[Parameter(
-        name='eta1', value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                          double_value=-1.0))])
+    if isinstance(value, bool):
+        parameter_value = ParameterValue(type=ParameterType.PARAMETER_BOOL, bool_value=value)
+    elif isinstance(value, int):
+        parameter_value = ParameterValue(type=ParameterType.PARAMETER_INTEGER,
+                                         integer_value=value)
+    else:
+        parameter_value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                         double_value=float(value))
+    request = SetParameters.Request(parameters=[Parameter(name=name, value=parameter_value)])
     future = client.call_async(request)
     injector.spin(5.0, None, future.done)
     injector.node.destroy_client(client)
     if not future.done():
         return 'set_parameters timed out'
     result = future.result().results[0]
-    return f'eta1 := -1.0 {"accepted" if result.successful else "rejected"}: {result.reason}'
+    return (f'{node} {name} := {value!r} {"accepted" if result.successful else "rejected"}'
+            f'{": " + result.reason if result.reason else ""}')
+
+
+def _set_bad_parameter(injector: Injector) -> str:
+    return _set_parameter(injector, 'assist_node', 'eta1', -1.0)
 
 
 def _normal_reached(injector: Injector, since: float) -> Callable[[], bool]:
@@ -295,6 +383,22 @@ def run_faults(out: Path, names: list[str] | None = None) -> list[FaultResult]:
             failed = group.failed()
             if failed:
                 raise RuntimeError(f'node(s) {failed} exited; see {group.log_dir}')
+        sim_faults = [f for f in SIM_TIME_FAULTS if not names or f.name in names]
+        if sim_faults:
+            # the same graph under use_sim_time, on the /clock the injector publishes
+            group.stop()
+            injector.sim_time = True
+            sim_time = ['-p', 'use_sim_time:=true']
+            for name in ('depth_node', 'observer_node', 'assist_node'):
+                config, remaps = graph[name]
+                group.start(name, f'zcbf_assist.nodes.{name}',
+                            node_arguments(name, config, remaps) + sim_time)
+            t0 = time.monotonic()
+            if not injector.spin(60.0, None, _normal_reached(injector, t0)):
+                raise RuntimeError('the sim-time graph did not reach the normal command; '
+                                   f'see {group.log_dir}')
+            for fault in sim_faults:
+                results.append(_inject(injector, fault, group, start))
         injector.node.destroy_node()
     finally:
         rclpy.try_shutdown()
@@ -307,7 +411,10 @@ def _inject(injector: Injector, fault: Fault, group: ProcessGroup,
             start: Callable[[str], None]) -> FaultResult:
     diag_start = len(injector.diagnostics)
     t_fault = time.monotonic()
-    note = ''
+    injector.fault_frames = 0
+    note = '; '.join(_set_parameter(injector, *change) for change in fault.params)
+    if fault.clock_step:
+        injector.clock_offset += fault.clock_step
     extra_publisher = None
     if fault.action == 'kill-observer':
         group.processes['observer_node'].send_signal(signal.SIGKILL)
@@ -322,6 +429,8 @@ def _inject(injector: Injector, fault: Fault, group: ProcessGroup,
     t_end = time.monotonic()
     if fault.action == 'kill-observer':
         start('observer_node')
+    for change in fault.restore:
+        _set_parameter(injector, *change)
     if extra_publisher is not None:
         injector.node.destroy_publisher(extra_publisher)
     recovered = injector.spin(RECOVER_TIMEOUT_S, None, _normal_reached(injector, t_end))
@@ -330,8 +439,15 @@ def _inject(injector: Injector, fault: Fault, group: ProcessGroup,
     if recovered:
         times = [t for t, _ in after]
         recovered_at = times[-5] - t_end if len(times) >= 5 else None
-    if fault.expect == 'stop':
+    if fault.expect == 'dip':
         safe = next((t - t_fault for t, c in during if c <= SAFE_PCT), None)
+    elif fault.expect == 'stop':
+        # safe from the first command after which every command stays <= SAFE_PCT
+        unsafe = [k for k, (_, c) in enumerate(during) if c > SAFE_PCT]
+        start_k = unsafe[-1] + 1 if unsafe else 0
+        safe = during[start_k][0] - t_fault if start_k < len(during) else None
+    elif fault.expect == 'steady':
+        safe = 0.0 if during and all(abs(c - NORMAL_PCT) <= 1.0 for _, c in during) else None
     else:
         safe = 0.0 if all(c <= NORMAL_PCT + 1.0 for _, c in during) else None
     names = ('depth_node', 'observer_node', 'assist_node')

@@ -583,7 +583,9 @@ class AssistLogic:
         """Return (u_h %, turn, source, note) by INPUT_SOURCES priority."""
         p = self.params
         if now - self._joy.time <= p.joy_timeout:
-            return self._joy.forward_pct, self._joy.turn, 'joy', ''
+            note = ('cmd_vel_in ignored: the joystick has priority'
+                    if now - self._twist.time <= p.joy_timeout else '')
+            return self._joy.forward_pct, self._joy.turn, 'joy', note
         if now - self._twist.time <= p.joy_timeout:
             if p.require_enable_button:
                 return 0.0, 0.0, '', 'cmd_vel_in needs the enable button: u_h = 0'

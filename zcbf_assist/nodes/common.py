@@ -129,16 +129,11 @@ class NodeClock:
         threshold = JumpThreshold(min_forward=Duration(seconds=1.0),
                                   min_backward=Duration(nanoseconds=-int(
                                       CLOCK_SKEW_TOLERANCE_S * 1e9)), on_clock_change=False)
-        self.jump_handle = node.get_clock().create_jump_handle(
+        self.jump_handle = node.get_clock().create_jump_callback(
             threshold, post_callback=self._on_rcl_jump)
 
     def _on_rcl_jump(self, jump: Any) -> None:
-        delta = getattr(jump, 'delta', None)
-        if delta is None and isinstance(jump, dict):
-            delta = jump.get('delta', 0)
-        seconds = delta.nanoseconds * 1e-9 if hasattr(delta, 'nanoseconds') else \
-            float(delta or 0) * 1e-9
-        self.on_jump(seconds)
+        self.on_jump(jump.delta.nanoseconds * 1e-9)
 
     def ros_now(self) -> float:
         """Return the node's ROS time [s] (the time base of header stamps)."""
