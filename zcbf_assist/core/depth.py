@@ -310,6 +310,7 @@ class DepthProcessor:
         self._geometry: CorridorGeometry | None = None
         self._close_time = -math.inf
         self._close_value = math.inf
+        self._close_measured = False
 
     def set_params(self, params: DepthParams) -> None:
         """Apply new (validated) parameters; intrinsics and the close hold are kept."""
@@ -381,7 +382,9 @@ class DepthProcessor:
                  dark: Callable[[], float]) -> RangeReading:
         """Return the REP 117 reading of the corridor's forward distances [m].
 
-        dark() is the no-data fraction of the near corridor, computed only during a hold.
+        dark() is the no-data fraction of the near corridor, computed only when it matters.
+        A hold started by a measured close reading gives -Inf (closer than min_range); one
+        started by a dark near corridor alone gives NaN (too close, or no return: unknown).
         """
         p = self.params
         support = int(distances.size)
@@ -390,28 +393,44 @@ class DepthProcessor:
         age = stamp - self._close_time
         holding = age <= p.close_hold_time
         if support < p.min_points:
+            is_dark = dark() >= p.dark_hold_fraction
             if holding:
-                if dark() >= p.dark_hold_fraction:
+                if is_dark:
                     self._close_time = stamp
-                return RangeReading(-math.inf, support, 'region dark right after a close '
-                                    'reading: closer than min_range')
+                if self._close_measured:
+                    return RangeReading(-math.inf, support, 'region dark right after a close '
+                                        'reading: closer than min_range')
+                return RangeReading(math.nan, support, 'near corridor still dark: too close '
+                                    'or no return')
+            if is_dark:
+                self._start_dark_hold(stamp)
             return RangeReading(math.nan, support, f'only {support} valid pixels '
                                 f'(< min_points {p.min_points})')
         value = percentile_linear(distances, p.percentile)
         if holding and value > self._close_value + p.max_range_rate * age:
             if dark() >= p.dark_hold_fraction:
                 self._close_time = stamp
+            if not self._close_measured:
+                return RangeReading(math.nan, support, 'near corridor was dark: too close or '
+                                    'no return, the range behind it tells nothing')
             return RangeReading(-math.inf, support, f'range {value:.2f} m grew faster than '
                                 'max_range_rate since a close reading of '
                                 f'{self._close_value:.2f} m: too close to measure')
         if value < p.close_threshold:
             self._close_time = stamp
             self._close_value = max(value, 0.0)
+            self._close_measured = True
         if value < p.min_range:
             return RangeReading(-math.inf, support, 'closer than min_range')
         if value > p.max_range:
             if dark() >= p.dark_hold_fraction:
+                self._start_dark_hold(stamp)
                 return RangeReading(math.nan, support, 'near corridor dark with nothing in '
                                     'range: an obstacle under the minimum depth, or no return')
             return RangeReading(math.inf, support, 'nothing within max_range')
         return RangeReading(value, support, 'ok')
+
+    def _start_dark_hold(self, stamp: float) -> None:
+        self._close_time = stamp
+        self._close_value = 0.0
+        self._close_measured = False
