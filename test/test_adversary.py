@@ -9,7 +9,8 @@ silence or jump the odometry, switch the human input source, press or release th
 button and set parameters within their bounds, and a person may step up to the chair. The
 obstacle stands still or, in chunks where
 nothing else goes wrong, approaches at up to OBSTACLE_SPEED_MPS while it is farther than
-MEASURABLE_GAP_M (the chair reverses at 1.25 m/s, so it can always stay out). Invariants, checked on every tick:
+MEASURABLE_GAP_M (the chair reverses at 1.25 m/s, so it can always stay out). Invariants,
+checked on every tick:
   - the obstacle never comes closer than min(margin, the gap a person stepped up to) -
     ALLOWANCE_M;
   - the command is never more forward than the human input the assist held (total <= u_h),

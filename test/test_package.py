@@ -72,3 +72,14 @@ def test_colcon_build_installs_every_executable(tmp_path: Path) -> None:
         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
     assert probe.returncode == 0, probe.stderr
     assert str(share) in probe.stdout and int(probe.stdout.split()[-1]) >= 6
+
+
+def test_readme_parameter_table_is_generated_from_the_definitions() -> None:
+    from zcbf_assist.params import parameter_table
+
+    text = (ROOT / 'README.md').read_text()
+    begin = text.index('<!-- parameter-table:begin')
+    begin = text.index('\n', begin) + 1
+    end = text.index('<!-- parameter-table:end -->')
+    assert text[begin:end].strip() == parameter_table().strip(), \
+        'README parameter table is stale: paste the output of `zcbf-assist params`'

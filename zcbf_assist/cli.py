@@ -236,6 +236,13 @@ def _faults(args: argparse.Namespace) -> int:
     return 0 if ok else 1
 
 
+def _params(args: argparse.Namespace) -> int:
+    from zcbf_assist.params import parameter_table
+
+    print(parameter_table())
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of `zcbf-assist`."""
     parser = argparse.ArgumentParser(prog='zcbf-assist', description=__doc__)
@@ -293,6 +300,9 @@ def build_parser() -> argparse.ArgumentParser:
     flt.add_argument('--only', action='append', metavar='FAULT',
                      help='run only this fault (repeatable; names as in the table)')
     flt.set_defaults(func=_faults)
+    par = sub.add_parser('params', help="print every node's parameters, defaults and bounds "
+                         '(the README table, markdown)')
+    par.set_defaults(func=_params)
     bag = sub.add_parser('bag', help='bag tools').add_subparsers(dest='bag_command',
                                                                  required=True)
     png = bag.add_parser('from-png', help='pack 16-bit depth PNGs into a rosbag2 bag')

@@ -41,6 +41,12 @@ def specs(cls: type) -> dict[str, Spec]:
     return {f.name: f.metadata.get('spec', Spec()) for f in fields(cls)}
 
 
+def _bound(value: float | None) -> str:
+    if value is None:
+        return ''
+    return str(int(value)) if float(value).is_integer() and abs(value) >= 1e4 else f'{value:g}'
+
+
 def parameter_table() -> str:
     """Return the README's parameter table (markdown), generated from the specs."""
     lines = ['| node | parameter | default | bounds | meaning (reason for the bounds) |',
@@ -60,9 +66,7 @@ def parameter_table() -> str:
             if s.choices:
                 bounds = ', '.join(s.choices)
             elif s.low is not None or s.high is not None:
-                low = '' if s.low is None else f'{s.low:g}'
-                high = '' if s.high is None else f'{s.high:g}'
-                bounds = f'[{low}, {high}]'
+                bounds = f'[{_bound(s.low)}, {_bound(s.high)}]'
             else:
                 bounds = ''
             meaning = s.description.replace('|', '\\|')

@@ -334,8 +334,13 @@ class DepthProcessor:
             self._geometry = geometry
         return geometry
 
-    def process(self, depth: NDArray[np.float32], stamp: float) -> RangeReading:
-        """Return the range of the obstacle ahead [m] in a decoded depth image at stamp [s]."""
+    def process(self, depth: NDArray[np.float32], stamp: float,
+                now: float | None = None) -> RangeReading:
+        """Return the range of the obstacle ahead [m] in a decoded depth image.
+
+        stamp [s] is the capture stamp; now [s] the node's clock at reception (default: the
+        stamp), on which the close hold is timed: a glitch of the stamps cannot end it early.
+        """
         p = self.params
         geometry = self._geometry_for(depth.shape[1], depth.shape[0])
         z = depth[np.ix_(geometry.rows, geometry.cols)]
@@ -352,12 +357,13 @@ class DepthProcessor:
         def dark() -> float:
             near = z[geometry.near]
             return float(np.count_nonzero(~np.isfinite(near))) / near.size if near.size else 0.0
-        return self._reading(distances[np.isfinite(distances)], stamp, dark)
+        return self._reading(distances[np.isfinite(distances)], stamp if now is None else now,
+                             dark)
 
-    def process_raw(self, raw: RawDepth, stamp: float) -> RangeReading:
+    def process_raw(self, raw: RawDepth, stamp: float, now: float | None = None) -> RangeReading:
         """Return process() of a decoded image; 16-bit depth never becomes a float image."""
         if not raw.integer:
-            return self.process(raw.values.astype(np.float32), stamp)
+            return self.process(raw.values.astype(np.float32), stamp, now)
         values = raw.values
         geometry = self._geometry_for(values.shape[1], values.shape[0])
         if geometry.intrinsics is not None:
@@ -376,9 +382,9 @@ class DepthProcessor:
             if not near.size:
                 return 0.0
             return float(np.count_nonzero((near == 0) | (near == 0xFFFF))) / near.size
-        return self._reading(distances, stamp, dark)
+        return self._reading(distances, stamp if now is None else now, dark)
 
-    def _reading(self, distances: NDArray[np.float32], stamp: float,
+    def _reading(self, distances: NDArray[np.float32], now: float,
                  dark: Callable[[], float]) -> RangeReading:
         """Return the REP 117 reading of the corridor's forward distances [m].
 
@@ -388,28 +394,28 @@ class DepthProcessor:
         """
         p = self.params
         support = int(distances.size)
-        if stamp < self._close_time:
-            self._close_time = stamp          # stamps went back: the hold runs from now
-        age = stamp - self._close_time
+        if now < self._close_time:
+            self._close_time = now          # the clock went back: the hold runs from now
+        age = now - self._close_time
         holding = age <= p.close_hold_time
         if support < p.min_points:
             is_dark = dark() >= p.dark_hold_fraction
             if holding:
                 if is_dark:
-                    self._close_time = stamp
+                    self._close_time = now
                 if self._close_measured:
                     return RangeReading(-math.inf, support, 'region dark right after a close '
                                         'reading: closer than min_range')
                 return RangeReading(math.nan, support, 'near corridor still dark: too close '
                                     'or no return')
             if is_dark:
-                self._start_dark_hold(stamp)
+                self._start_dark_hold(now)
             return RangeReading(math.nan, support, f'only {support} valid pixels '
                                 f'(< min_points {p.min_points})')
         value = percentile_linear(distances, p.percentile)
         if holding and value > self._close_value + p.max_range_rate * age:
             if dark() >= p.dark_hold_fraction:
-                self._close_time = stamp
+                self._close_time = now
             if not self._close_measured:
                 return RangeReading(math.nan, support, 'near corridor was dark: too close or '
                                     'no return, the range behind it tells nothing')
@@ -417,20 +423,20 @@ class DepthProcessor:
                                 'max_range_rate since a close reading of '
                                 f'{self._close_value:.2f} m: too close to measure')
         if value < p.close_threshold:
-            self._close_time = stamp
+            self._close_time = now
             self._close_value = max(value, 0.0)
             self._close_measured = True
         if value < p.min_range:
             return RangeReading(-math.inf, support, 'closer than min_range')
         if value > p.max_range:
             if dark() >= p.dark_hold_fraction:
-                self._start_dark_hold(stamp)
+                self._start_dark_hold(now)
                 return RangeReading(math.nan, support, 'near corridor dark with nothing in '
                                     'range: an obstacle under the minimum depth, or no return')
             return RangeReading(math.inf, support, 'nothing within max_range')
         return RangeReading(value, support, 'ok')
 
-    def _start_dark_hold(self, stamp: float) -> None:
-        self._close_time = stamp
+    def _start_dark_hold(self, now: float) -> None:
+        self._close_time = now
         self._close_value = 0.0
         self._close_measured = False

@@ -18,7 +18,13 @@ from zcbf_assist.core.depth import (
     decode_depth_raw,
 )
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.nodes.common import Diagnostics, ValidatedParameters, spin_node, stamp_to_seconds
+from zcbf_assist.nodes.common import (
+    Diagnostics,
+    NodeClock,
+    ValidatedParameters,
+    spin_node,
+    stamp_to_seconds,
+)
 
 
 class DepthNode(Node):
@@ -30,6 +36,7 @@ class DepthNode(Node):
         self.params = ValidatedParameters(self, DepthParams, self._apply)
         self.processor = DepthProcessor(self.params.value)
         self.diagnostics = Diagnostics(self, 'zcbf_assist: depth_node')
+        self.clock = NodeClock(self, self._on_clock_jump)
         self.publisher = self.create_publisher(Range, 'obstacle_range', 10)
         qos = rclpy.qos.qos_profile_sensor_data
         self.create_subscription(Image, 'depth', self._on_image, qos)
@@ -37,6 +44,10 @@ class DepthNode(Node):
         self.frames = 0
         self._last_reason = ''
         self.bad_frames = 0
+
+    def _on_clock_jump(self, step: float) -> None:
+        self.diagnostics.publish(1, f'clock jumped {step:+.3f} s (the close hold is timed on '
+                                 'the monotonic clock)')
 
     def _apply(self, params: DepthParams) -> None:
         self.processor.set_params(params)
@@ -61,7 +72,7 @@ class DepthNode(Node):
             self.diagnostics.publish(2, f'depth image rejected: {error}',
                                      {'bad_frames': self.bad_frames})
             return
-        reading = self.processor.process_raw(depth, stamp)
+        reading = self.processor.process_raw(depth, stamp, self.clock.now())
         out = Range()
         out.header.stamp = msg.header.stamp
         out.header.frame_id = 'camera_depth_frame'

@@ -54,8 +54,8 @@ class ObserverNode(Node):
 
     def _on_clock_jump(self, step: float) -> None:
         self.logic.on_clock_jump()
-        self.diagnostics.publish(2, f'clock jumped {step:+.3f} s: observer re-initialises on '
-                                 'the next range')
+        self.diagnostics.publish(2, f'clock jumped {step:+.3f} s: time re-based on the next '
+                                 'range')
 
     def _on_odom(self, msg: Odometry) -> None:
         note = self.logic.on_odom(stamp_to_seconds(msg.header.stamp),

@@ -81,7 +81,7 @@ class GraphLogic:
             if self.outputs.on_rejected_image:
                 self.outputs.on_rejected_image(stamp, str(error))
             return None
-        reading = self.depth.process_raw(depth, stamp)
+        reading = self.depth.process_raw(depth, stamp, now)
         if self.outputs.on_range:
             self.outputs.on_range(stamp, reading)
         self.range(stamp if now is None else now, stamp, reading.value)

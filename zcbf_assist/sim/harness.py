@@ -155,7 +155,7 @@ class Harness:
         height, width = frame.shape
         raw = decode_depth_raw('16UC1', width, height, 2 * width, 0, frame.tobytes(),
                                self.depth.params.max_pixels)
-        reading = self.depth.process_raw(raw, stamp)
+        reading = self.depth.process_raw(raw, stamp, self.t)     # depth_node: monotonic
         # the Range keeps the image stamp; the assist and observer receive it now
         capture_age = self.ros_now() - stamp
         self.assist.on_range(self._assist_now(), reading.value, self.depth.params.min_range,
