@@ -24,7 +24,7 @@ from zcbf_assist.core.logic import Level
 from zcbf_assist.params import build
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 from zcbf_assist.sim.graph import GraphLogic, GraphOutputs
-from zcbf_assist.sim.harness import Harness, HarnessConfig
+from zcbf_assist.sim.harness import FINDING_CASES, run_finding_case
 
 FRAME_S = 1.0 / 30.0
 
@@ -93,25 +93,6 @@ def test_starting_next_to_a_person_under_the_minimum_depth_is_not_clear(camera) 
     assert math.isnan(reading.value), reading        # tells nothing: the assist stops
 
 
-def test_person_stepping_up_under_the_minimum_depth_stops_the_chair() -> None:
-    # the chair comes to its standoff from a person with the stick at +100 %; at 6 s the
-    # person steps up to 0.25 m within one frame. The fail-safe ramp (1.33 m/s^2) from the
-    # last command is all the chair still moves.
-    stepped: list[float] = []
-    harness = Harness(lambda t: stepped[0] if stepped else 1.6, lambda t: 100.0,
-                      HarnessConfig(person=True))
-
-    def each(h: Harness) -> None:
-        if h.t >= 6.0 - 1e-9 and not stepped:
-            stepped.append(h.x + 0.25)
-            velocity = h.last.total / 80.0
-            allowance.append(velocity ** 2 / (2.0 * AssistParams().failsafe_deceleration))
-    allowance: list[float] = []
-    harness.run(9.0, each)
-    assert harness.min_gap >= 0.25 - allowance[0] - 0.005, (harness.min_gap, allowance)
-    assert max(total for t, _, _, total in harness.log if t > 6.3) <= 0.0
-
-
 # ------------------------------------------------------------ 2: the clock steps back
 def test_assist_inputs_received_in_the_future_of_the_clock_are_stale() -> None:
     # under use_sim_time the assist's clock is ROS time: a /clock that goes back by 5 s must
@@ -139,19 +120,6 @@ def test_observer_resynchronises_after_the_clock_steps_back() -> None:
     assert all(e is not None for e in estimates)
     settled = [e for e in estimates if e.stamp - back >= ObserverParams().settle_time]
     assert settled and all(e.converged for e in settled)
-
-
-def test_clock_step_back_keeps_the_margin_against_an_approaching_obstacle() -> None:
-    # joystick 100 %; still obstacle at 3 m, approaching at 0.8 m/s from 4 s (the chair can
-    # reverse at 1.25 m/s); the ROS clock steps back by 5 s at 5 s
-    harness = Harness(lambda t: 3.0 if t < 4.0 else 3.0 - 0.8 * (t - 4.0), lambda t: 100.0)
-
-    def each(h: Harness) -> None:
-        if abs(h.t - 5.0) < 1e-6:
-            h.ros_offset -= 5.0
-    harness.run(7.0, each)
-    assert harness.min_gap > AssistParams().margin, harness.min_gap
-    assert harness.assist.clock_jumps >= 1 and harness.observer.clock_jumps >= 1
 
 
 # ------------------------------------------------------ 3: one Range stamped in the future
@@ -242,24 +210,6 @@ def test_silent_odometry_is_diagnosed_and_dead_reckoned_from_the_command() -> No
     assert max(abs(v) for v in velocities) < 0.02
 
 
-def test_silent_odometry_keeps_the_margin_in_closed_loop() -> None:
-    # joystick 100 %, obstacle approaching at 0.8 m/s from 4 s, odometry silent throughout
-    harness = Harness(lambda t: 3.0 if t < 4.0 else 3.0 - 0.8 * (t - 4.0), lambda t: 100.0)
-    harness.adversary.odom_silent = True
-    harness.run(7.0)
-    assert harness.min_gap > AssistParams().margin, harness.min_gap
-
-
-def test_odometry_jump_keeps_the_margin_in_closed_loop() -> None:
-    harness = Harness(lambda t: 3.0 if t < 4.0 else 3.0 - 0.8 * (t - 4.0), lambda t: 100.0)
-
-    def each(h: Harness) -> None:
-        if abs(h.t - 4.5) < 1e-6:
-            h.adversary.odom_offset = 0.4
-    harness.run(7.0, each)
-    assert harness.min_gap > AssistParams().margin, harness.min_gap
-
-
 def test_non_finite_odometry_is_rejected_with_a_reason() -> None:
     logic = ObserverLogic()
     assert 'not finite' in logic.on_odom(0.0, math.nan, 0.0)
@@ -326,3 +276,20 @@ def test_public_api_is_exported_from_the_core() -> None:
     for name in ('AssistLogic', 'AssistParams', 'ObserverLogic', 'ObserverParams',
                  'DepthProcessor', 'DepthParams'):
             assert name in core.__all__ and hasattr(core, name)
+
+
+# --------------------------------------- findings 1, 2 and 5 in closed loop (faults --offline)
+@pytest.mark.parametrize('name', FINDING_CASES)
+def test_closed_loop_cases_of_the_findings_keep_the_margin(name: str) -> None:
+    # joystick +100 % against a still obstacle that approaches at 0.8 m/s from 4 s (the chair
+    # reverses at 1.25 m/s), or a person who steps up to 0.25 m: the chair never gets closer
+    harness = run_finding_case(name)
+    if name.startswith('person'):
+        # under the margin from the step on: the fail-safe ramp from the last command
+        # (1.33 m/s^2) is all the chair still moves, and nothing forward after it
+        assert harness.min_gap >= 0.25 - 0.01, harness.min_gap
+        assert max(total for t, _, _, total in harness.log if t > 6.3) <= 0.0
+    else:
+        assert harness.min_gap > AssistParams().margin, harness.min_gap
+    if name.startswith('clock'):
+        assert harness.assist.clock_jumps >= 1 and harness.observer.clock_jumps >= 1

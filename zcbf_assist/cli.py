@@ -223,6 +223,13 @@ def _campaign(args: argparse.Namespace) -> int:
 def _faults(args: argparse.Namespace) -> int:
     from zcbf_assist import faults
 
+    if args.offline:
+        from zcbf_assist.sim.harness import finding_cases
+
+        print(f'{"closed-loop case (joystick +100 %, point-mass chair)":<75} min gap [m]')
+        for name, gap in finding_cases():
+            print(f'{name:<75} {gap:11.3f}')
+        return 0
     try:
         results = faults.run_faults(Path(args.out), args.only or None)
     except RuntimeError as error:
@@ -299,6 +306,9 @@ def build_parser() -> argparse.ArgumentParser:
     flt.add_argument('--out', default='out/faults', help='output folder (default: %(default)s)')
     flt.add_argument('--only', action='append', metavar='FAULT',
                      help='run only this fault (repeatable; names as in the table)')
+    flt.add_argument('--offline', action='store_true',
+                     help="instead: issue 10's closed-loop cases through the node logic "
+                     '(sim/harness.py), min true gap of each')
     flt.set_defaults(func=_faults)
     par = sub.add_parser('params', help="print every node's parameters, defaults and bounds "
                          '(the README table, markdown)')

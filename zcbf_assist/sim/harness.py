@@ -196,3 +196,72 @@ class Harness:
     def set_depth_params(self, **changes: object) -> None:
         """Set depth parameters at run time."""
         self.depth.set_params(replace(self.depth.params, **changes))  # type: ignore[arg-type]
+
+
+# ------------------------------------------------------------ issue 10's closed-loop cases
+def _approach(t: float) -> float:
+    """Still obstacle 3 m ahead of the start, approaching at 0.8 m/s from 4 s [m]."""
+    return 3.0 if t < 4.0 else 3.0 - 0.8 * (t - 4.0)
+
+
+def _full_forward(_t: float) -> float:
+    return 100.0
+
+
+def run_finding_case(name: str) -> Harness:
+    """Run one of FINDING_CASES and return its harness (min_gap, log)."""
+    if name == 'reference (no fault)':
+        harness = Harness(_approach, _full_forward)
+        harness.run(7.0)
+    elif name == 'person steps up to 0.25 m at 6 s':
+        stepped: list[float] = []
+        harness = Harness(lambda t: stepped[0] if stepped else 1.6, _full_forward,
+                          HarnessConfig(person=True))
+
+        def step_up(h: Harness) -> None:
+            if h.t >= 6.0 - 1e-9 and not stepped:
+                stepped.append(h.x + 0.25)
+        harness.run(9.0, step_up)
+    elif name == 'clock steps back 5 s at 5 s':
+        harness = Harness(_approach, _full_forward)
+
+        def step_back(h: Harness) -> None:
+            if abs(h.t - 5.0) < 1e-6:
+                h.ros_offset -= 5.0
+        harness.run(7.0, step_back)
+    elif name == 'clock steps back 5 s, camera dies on +Inf, obstacle appears 1.5 m ahead':
+        appeared: list[float] = []
+        harness = Harness(lambda t: appeared[0] if appeared else math.inf, _full_forward)
+
+        def die(h: Harness) -> None:
+            if abs(h.t - 5.0) < 1e-6:
+                h.ros_offset -= 5.0
+                h.adversary.drop_frames = True
+                appeared.append(h.x + 1.5)
+        harness.run(7.0, die)
+    elif name == 'odometry silent throughout':
+        harness = Harness(_approach, _full_forward)
+        harness.adversary.odom_silent = True
+        harness.run(7.0)
+    elif name == 'odometry jumps 0.4 m at 4.5 s':
+        harness = Harness(_approach, _full_forward)
+
+        def jump(h: Harness) -> None:
+            if abs(h.t - 4.5) < 1e-6:
+                h.adversary.odom_offset = 0.4
+        harness.run(7.0, jump)
+    else:
+        raise KeyError(name)
+    return harness
+
+
+#: The closed-loop cases of issue 10's findings 1, 2 and 5 (joystick at +100 % throughout).
+FINDING_CASES = ('reference (no fault)', 'person steps up to 0.25 m at 6 s',
+                 'clock steps back 5 s at 5 s',
+                 'clock steps back 5 s, camera dies on +Inf, obstacle appears 1.5 m ahead',
+                 'odometry silent throughout', 'odometry jumps 0.4 m at 4.5 s')
+
+
+def finding_cases() -> list[tuple[str, float]]:
+    """Run FINDING_CASES; return (name, min true gap [m]) of each."""
+    return [(name, run_finding_case(name).min_gap) for name in FINDING_CASES]
