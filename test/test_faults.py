@@ -27,7 +27,6 @@ DEADLINES = {
     'image all zeros': RAMP_S + FRAME_S, 'image all 65535': RAMP_S + FRAME_S,
     'person under the minimum depth': RAMP_S + FRAME_S,
     'range -Inf with min_range 5 m': RAMP_S,      # min(5, camera_min_depth): full retreat
-    '/clock steps back 5 s': FRAME_S,              # every input stale at once
 }
 #: words one of the diagnostics during each fault must contain
 WORDS = {

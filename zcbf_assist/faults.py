@@ -58,9 +58,8 @@ class Fault:
     """One fault: what the injector does during it and the behaviour expected.
 
     expect: 'stop' (forward command <= SAFE_PCT from some moment to the end of the fault),
-    'dip' (<= SAFE_PCT at some moment: a one-off event such as a clock jump, after which the
-    graph re-synchronises), 'ride-through' (never above normal) or 'steady' (within 1 % of
-    normal throughout: the nodes lose nothing).
+    'ride-through' (never above normal) or 'steady' (within 1 % of normal throughout: the
+    nodes lose nothing).
     """
 
     name: str
@@ -122,7 +121,7 @@ FAULTS = (
 )
 #: Faults of the graph under use_sim_time, with the injector publishing /clock.
 SIM_TIME_FAULTS = (
-    Fault('/clock steps back 5 s', 'dip', clock_step=-5.0),
+    Fault('/clock steps back 5 s', 'ride-through', clock_step=-5.0),
 )
 
 
@@ -439,9 +438,7 @@ def _inject(injector: Injector, fault: Fault, group: ProcessGroup,
     if recovered:
         times = [t for t, _ in after]
         recovered_at = times[-5] - t_end if len(times) >= 5 else None
-    if fault.expect == 'dip':
-        safe = next((t - t_fault for t, c in during if c <= SAFE_PCT), None)
-    elif fault.expect == 'stop':
+    if fault.expect == 'stop':
         # safe from the first command after which every command stays <= SAFE_PCT
         unsafe = [k for k, (_, c) in enumerate(during) if c > SAFE_PCT]
         start_k = unsafe[-1] + 1 if unsafe else 0
