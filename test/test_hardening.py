@@ -250,6 +250,20 @@ def test_depth_parameter_set_keeps_the_close_hold(camera) -> None:
     assert reading.value == -math.inf
 
 
+def test_a_longer_timeout_never_revives_an_expired_input() -> None:
+    # found by the stateful adversary: the range went silent for 0.3 s (fail-safe), then a
+    # set of sensor_timeout 0.5 s made the 0.3 s old range "fresh" again; an input still
+    # fresh at the set lives as long as the new timeout says
+    logic = AssistLogic()
+    _ready(logic, 0.0, 60.0)
+    logic.step(0.3)
+    logic.set_params(AssistParams(sensor_timeout=0.5, joy_timeout=1.0))
+    cmd = logic.step(0.31)
+    assert cmd.failsafe and 'range silent' in cmd.reason and 'joystick silent' not in cmd.reason
+    assert logic.step(0.9).u_h == 60.0             # 0.9 s old: fresh under the new 1.0 s
+    assert logic.step(1.01).u_h == 0.0
+
+
 def test_assist_parameter_set_keeps_the_inputs() -> None:
     logic = AssistLogic()
     _ready(logic, 0.0, 60.0, distance=math.inf)

@@ -462,7 +462,23 @@ class AssistLogic:
         self.sensor_warning = ''
 
     def set_params(self, params: AssistParams) -> None:
-        """Apply new (validated) parameters; inputs and the fail-safe ramp state are kept."""
+        """Apply new (validated) parameters; inputs and the fail-safe ramp state are kept.
+
+        A longer joy_timeout or sensor_timeout never revives an input that had already
+        expired under the old one (it stays expired).
+        """
+        old, now = self.params, self._last_step
+        if math.isfinite(now):
+            if params.joy_timeout > old.joy_timeout:
+                if now - self._joy.time > old.joy_timeout:
+                    self._joy = _Human()
+                if now - self._twist.time > old.joy_timeout:
+                    self._twist = _Human()
+            if params.sensor_timeout > old.sensor_timeout:
+                if now - self._range.time > old.sensor_timeout:
+                    self._range = _Stamped()
+                if now - self._estimate.time > old.sensor_timeout:
+                    self._estimate = _EstimateState()
         self.params = params
         self.controller = params.controller()
         self._min_range = min(self._min_range, params.camera_min_depth)
