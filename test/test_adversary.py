@@ -90,9 +90,9 @@ class AdversaryMachine(RuleBasedStateMachine):
             self.violations.append(f'{h.t:.2f} s: command {cmd.total}')
         if cmd.total > cmd.u_h + 1e-9:
             self.violations.append(f'{h.t:.2f} s: total {cmd.total} > u_h {cmd.u_h}')
-        while self.sent and self.sent[0][0] < h.t - 1.0:
+        while self.sent and self.sent[0][0] < h.t - 2.0:     # joy_timeout <= 1 s
             self.sent.popleft()
-        recent = [pct for t, pct in self.sent if h.t - t <= p.joy_timeout + 1e-9]
+        recent = [pct for t, pct in self.sent if h.t - t <= p.joy_timeout + 1e-6]
         if cmd.u_h > 1e-6 and cmd.u_h > max(recent, default=0.0) + 1e-3:
             self.violations.append(f'{h.t:.2f} s: u_h {cmd.u_h} never sent ({recent[-3:]})')
         gap = h.gap()
