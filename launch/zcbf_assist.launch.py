@@ -1,6 +1,6 @@
 # Copyright 2026 The zcbf_assist Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Launch the zcbf_assist graph (full ROS 2 installs; mirrors zcbf_assist/sim/ros_mode.py).
+"""Launch the zcbf_assist graph (full ROS 2 installs; mirrors zcbf_assist/bringup/processes.py).
 
 ros2 launch zcbf_assist zcbf_assist.launch.py sim:=true scenario:=paper-4.3
 On a real chair: sim:=false, and remap joy and the camera topics to the stack's names.

@@ -10,11 +10,11 @@ import pytest
 from rosbags.highlevel import AnyReader
 import yaml
 
-from zcbf_assist import replay as replay_module
-from zcbf_assist.bags import TOPICS, BagError
+from zcbf_assist.bag import replay as replay_module
+from zcbf_assist.bag.format import TOPICS, BagError
+from zcbf_assist.bag.replay import replay_offline
 from zcbf_assist.cli import main
 from zcbf_assist.core.logic import AssistParams
-from zcbf_assist.replay import replay_offline
 
 D435_BAG = Path(__file__).parent / 'data' / 'd435_depth_ros2'
 SCENARIO = """
@@ -132,8 +132,8 @@ def test_bags_folder_holds_every_required_scenario_within_budget() -> None:
 @pytest.mark.parametrize('bag', SHIPPED, ids=[p.name for p in SHIPPED])
 def test_shipped_bag_replays_offline_and_keeps_its_safety_outcome(bag: Path,
                                                                   tmp_path: Path) -> None:
-    from zcbf_assist.core.scenario import load_scenario
-    from zcbf_assist.replay import bag_clearance, bag_scenario
+    from zcbf_assist.bag.replay import bag_clearance, bag_scenario
+    from zcbf_assist.sim.scenario import load_scenario
 
     summary = replay_offline(bag, tmp_path / 'first')
     assert summary['ok'], summary['deviation']
@@ -193,6 +193,6 @@ def test_from_png_rejects_bad_input_naming_the_file(tmp_path: Path) -> None:
                  str(tmp_path / 'b')]) == 2
     bad_info = tmp_path / 'bad.yaml'
     bad_info.write_text('image_width: 4\n')
-    from zcbf_assist.bag_tools import load_camera_info
+    from zcbf_assist.bag.tools import load_camera_info
     with pytest.raises(BagError, match='image_height: missing'):
         load_camera_info(bad_info)

@@ -5,8 +5,8 @@
 import json
 from pathlib import Path
 
-from zcbf_assist import bench
 from zcbf_assist.cli import main
+from zcbf_assist.eval import bench
 
 _ORIGINAL_FILTER = bench.bench_filter
 _ORIGINAL_E2E = bench.bench_e2e

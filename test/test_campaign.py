@@ -10,9 +10,9 @@ import pytest
 import yaml
 
 from zcbf_assist.cli import main
-from zcbf_assist.core.scenario import parse_scenario
-from zcbf_assist.sim import campaign
+from zcbf_assist.eval import campaign
 from zcbf_assist.sim.closed_loop import LoopConfig
+from zcbf_assist.sim.scenario import parse_scenario
 
 CAMPAIGN_N = 500
 

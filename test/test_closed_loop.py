@@ -5,8 +5,8 @@
 import numpy as np
 import pytest
 
-from zcbf_assist.core.scenario import load_scenario, shipped_scenarios
 from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize
+from zcbf_assist.sim.scenario import load_scenario, shipped_scenarios
 
 _CACHE: dict = {}
 

@@ -6,9 +6,9 @@ import json
 
 import pytest
 
-from zcbf_assist import faults
 from zcbf_assist.cli import main
 from zcbf_assist.core.logic import AssistParams
+from zcbf_assist.eval import faults
 
 ASSIST = AssistParams()
 #: time for the fail-safe ramp to take the normal 30 % forward command to 0 (1.33 m/s^2)

@@ -19,7 +19,7 @@ from zcbf_assist.core import (
     szcbf_filter_1d,
     tv_zcbf_filter,
 )
-from zcbf_assist.sim import examples as ex
+from zcbf_assist.eval import examples as ex
 
 RNG = np.random.default_rng(20261214)
 

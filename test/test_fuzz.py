@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from zcbf_assist.core.depth import DepthFormatError, DepthProcessor, decode_depth
-from zcbf_assist.core.expression import ExpressionError, compile_expression
 from zcbf_assist.core.logic import AssistLogic, ObserverLogic
-from zcbf_assist.core.scenario import ScenarioError, parse_scenario
+from zcbf_assist.sim.expression import ExpressionError, compile_expression
+from zcbf_assist.sim.scenario import ScenarioError, parse_scenario
 
 FAST = settings(max_examples=300, deadline=None,
                 suppress_health_check=[HealthCheck.too_slow])

@@ -12,7 +12,7 @@ import xml.etree.ElementTree as ElementTree
 
 import pytest
 
-from zcbf_assist.sim.ros_mode import GRAPH
+from zcbf_assist.bringup.processes import GRAPH
 
 ROOT = Path(__file__).resolve().parents[1]
 EXECUTABLES = {'zcbf-assist', 'depth_node', 'observer_node', 'assist_node', 'whill_sim_node',
@@ -67,7 +67,7 @@ def test_colcon_build_installs_every_executable(tmp_path: Path) -> None:
     env = dict(os.environ, PYTHONPATH=str(site),
                AMENT_PREFIX_PATH=str(tmp_path / 'install' / 'zcbf_assist'))
     probe = subprocess.run(
-        [sys.executable, '-c', 'import zcbf_assist.core.scenario as s; '
+        [sys.executable, '-c', 'import zcbf_assist.sim.scenario as s; '
          'print(s.config_dir()); print(len(s.shipped_scenarios()))'],
         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
     assert probe.returncode == 0, probe.stderr

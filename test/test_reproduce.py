@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from zcbf_assist.cli import main
-from zcbf_assist.sim import reproduce as rp
+from zcbf_assist.eval import reproduce as rp
 
 
 @pytest.fixture(scope='module')

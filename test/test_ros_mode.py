@@ -9,8 +9,8 @@ from procs import domain_processes, own_domain
 import pytest
 
 from zcbf_assist.cli import main
-from zcbf_assist.core.scenario import load_scenario
 from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize
+from zcbf_assist.sim.scenario import load_scenario
 
 #: ros mode runs on wall time with real scheduling; the offline run is the reference.
 MIN_H_TOLERANCE_M = 0.03

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import yaml
 
-from zcbf_assist.core.expression import ExpressionError, compile_expression
-from zcbf_assist.core.scenario import (
+from zcbf_assist.sim.expression import ExpressionError, compile_expression
+from zcbf_assist.sim.scenario import (
     ScenarioError,
     load_scenario,
     parse_scenario,

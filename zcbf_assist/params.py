@@ -18,7 +18,7 @@ from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.logic import AssistParams, ObserverParams, WhillSimParams
 from zcbf_assist.core.parameters import Spec
-from zcbf_assist.core.scenario import config_dir
+from zcbf_assist.interfaces import CONFIG_FILES, config_dir
 
 T = TypeVar('T')
 
@@ -33,8 +33,6 @@ NODES: dict[str, type] = {
     'depth_node': DepthParams, 'observer_node': ObserverParams, 'assist_node': AssistParams,
     'whill_sim_node': WhillSimParams,
 }
-CONFIG_FILES = {'depth_node': 'depth.yaml', 'observer_node': 'observer.yaml',
-                'assist_node': 'assist.yaml', 'whill_sim_node': 'whill_sim.yaml'}
 
 def specs(cls: type) -> dict[str, Spec]:
     """Return field name -> Spec of a parameter dataclass (its single definition)."""

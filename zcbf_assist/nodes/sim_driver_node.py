@@ -21,10 +21,10 @@ from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image, Joy
 
-from zcbf_assist.core.scenario import load_scenario
 from zcbf_assist.nodes.common import spin_node
 from zcbf_assist.params import load_node_params
 from zcbf_assist.sim.closed_loop import camera_for
+from zcbf_assist.sim.scenario import load_scenario
 
 JOYSTICK_RATE_HZ = 50.0
 

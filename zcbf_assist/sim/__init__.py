@@ -1,3 +1,3 @@
 # Copyright 2026 The zcbf_assist Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Simulations: the dissertation's reproductions and the closed-loop scenarios."""
+"""Simulation: scenarios, the simulated D435i and chair, the offline graph and closed loop."""

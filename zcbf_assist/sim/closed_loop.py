@@ -28,12 +28,12 @@ from zcbf_assist.core.logic import (
     WhillSimLogic,
     WhillSimParams,
 )
-from zcbf_assist.core.scenario import NODE_NAMES, Scenario, ScenarioError
 from zcbf_assist.core.wheelchair import WheelchairBarrier
+from zcbf_assist.output import write_json
 from zcbf_assist.params import NODES, build, load_node_params
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 from zcbf_assist.sim.graph import GraphLogic, GraphOutputs, GraphRecorder, from_ns, to_ns
-from zcbf_assist.sim.output import write_json
+from zcbf_assist.sim.scenario import NODE_NAMES, Scenario, ScenarioError
 
 FloatArray = NDArray[np.float64]
 JOYSTICK_RATE_HZ = 50.0

@@ -11,11 +11,11 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
+from numpy.typing import NDArray
 
-from zcbf_assist import bags
-from zcbf_assist.bags import BagWriter
 from zcbf_assist.core.depth import (
     DepthFormatError,
     DepthParams,
@@ -34,6 +34,20 @@ from zcbf_assist.core.logic import (
     ObserverParams,
 )
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
+
+
+class GraphRecorder(Protocol):
+    """What the closed loop and the replay write each message to (bag.format.BagRecorder)."""
+
+    def image(self, t: float, frame: NDArray[np.uint16]) -> None: ...  # noqa: D102
+    def camera_info(self, t: float, width: int, height: int, fx: float, fy: float,  # noqa: D102
+                    cx: float, cy: float) -> None: ...
+    def joy(self, t: float, axes: Sequence[float]) -> None: ...  # noqa: D102
+    def odom(self, t: float, position: float, velocity: float) -> None: ...  # noqa: D102
+    def truth(self, t: float, x_o: float) -> None: ...  # noqa: D102
+    def range(self, t: float, reading: RangeReading) -> None: ...  # noqa: D102
+    def estimate(self, t: float, estimate: Estimate) -> None: ...  # noqa: D102
+    def command(self, t: float, cmd: AssistCommand) -> None: ...  # noqa: D102
 
 
 @dataclass(frozen=True)
@@ -122,51 +136,3 @@ def to_ns(seconds: float) -> int:
 def from_ns(nanoseconds: int) -> float:
     """Return integer nanoseconds as seconds (round-trips through to_ns exactly)."""
     return nanoseconds / 1e9
-
-
-class GraphRecorder:
-    """Write the graph's inputs and outputs, as the live topics carry them, into a bag."""
-
-    def __init__(self, writer: BagWriter, depth: DepthParams) -> None:
-        """Record into an open BagWriter."""
-        self.writer = writer
-        self.depth = depth
-
-    def image(self, t: float, frame: np.ndarray) -> None:
-        """Record a 16UC1 depth frame [mm]."""
-        self.writer.write('depth', to_ns(t), bags.image(to_ns(t), frame))
-
-    def camera_info(self, t: float, width: int, height: int, fx: float, fy: float, cx: float,
-                    cy: float) -> None:
-        """Record the depth camera_info."""
-        self.writer.write('camera_info', to_ns(t),
-                          bags.camera_info(to_ns(t), width, height, fx, fy, cx, cy))
-
-    def joy(self, t: float, axes: Sequence[float]) -> None:
-        """Record the joystick."""
-        self.writer.write('joy', to_ns(t), bags.joy(to_ns(t), axes))
-
-    def odom(self, t: float, position: float, velocity: float) -> None:
-        """Record /whill/odom."""
-        self.writer.write('odom', to_ns(t), bags.odometry(to_ns(t), position, velocity))
-
-    def truth(self, t: float, x_o: float) -> None:
-        """Record the ground-truth obstacle position [m] (inf: nothing in view)."""
-        self.writer.write('truth', to_ns(t), bags.point(to_ns(t), x_o, t))
-
-    def range(self, t: float, reading: RangeReading) -> None:
-        """Record obstacle_range."""
-        self.writer.write('range', to_ns(t), bags.range_msg(
-            to_ns(t), reading.value, self.depth.min_range, self.depth.max_range))
-
-    def estimate(self, t: float, estimate: Estimate) -> None:
-        """Record obstacle_estimate."""
-        self.writer.write('estimate', to_ns(t), bags.odometry(
-            to_ns(t), estimate.position, estimate.velocity, 'obstacle', estimate.converged))
-
-    def command(self, t: float, cmd: AssistCommand) -> None:
-        """Record the WHILL commands and the assist internals."""
-        self.writer.write('command_joy', to_ns(t),
-                          bags.joy(to_ns(t), [cmd.turn, cmd.total / 100.0], 'base_link'))
-        self.writer.write('command_twist', to_ns(t), bags.twist_msg(cmd.total / 80.0, cmd.turn))
-        self.writer.write('state', to_ns(t), bags.state(cmd.vector()))

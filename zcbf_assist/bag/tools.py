@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from zcbf_assist.bags import BagError, BagWriter, camera_info, image
+from zcbf_assist.bag.format import BagError, BagWriter, camera_info, image
 
 
 def load_camera_info(path: Path) -> dict[str, Any]:

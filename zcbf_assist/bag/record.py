@@ -18,7 +18,7 @@ from typing import Any
 import rclpy
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from zcbf_assist.bags import BagError, BagWriter
+from zcbf_assist.bag.format import BagError, BagWriter
 
 
 def message_class(type_name: str) -> Any:

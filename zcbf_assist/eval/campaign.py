@@ -22,10 +22,11 @@ from typing import Any
 import numpy as np
 import yaml
 
-from zcbf_assist.core.scenario import Scenario, parse_scenario
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
+from zcbf_assist.output import write_json
+from zcbf_assist.sim import closed_loop
 from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize
-from zcbf_assist.sim.output import write_json
+from zcbf_assist.sim.scenario import Scenario, load_scenario, parse_scenario
 
 #: Obstacle trajectory families and joystick profiles drawn by the generator.
 OBSTACLES = ('still', 'sinusoid', 'ramp', 'stop-and-go', 'enter-range', 'appear',
@@ -422,3 +423,22 @@ def case_yaml(case_id: int, seed: int) -> str:
     """Return case case_id of seed as scenario YAML (runnable with `zcbf-assist sim`)."""
     case = generate_case(case_id, seed)
     return yaml.safe_dump(case, sort_keys=False, width=99)
+
+
+def replay_case(case_id: int, seed: int, out: Path) -> tuple[Path, dict[str, Any]]:
+    """Write a campaign case as scenario YAML into out and rerun it offline, with plots.
+
+    Returns the YAML's path and the run's summary (with its feasibility class).
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f'case-{seed}-{case_id}.yaml'
+    path.write_text(case_yaml(case_id, seed))
+    scenario = load_scenario(path)
+    config = closed_loop.LoopConfig.from_config(scenario)
+    verdict = classify(scenario, config)
+    record = closed_loop.run_offline(scenario, config)
+    summary = closed_loop.summarize(scenario, record, config.assist, 'offline')
+    summary['feasible'] = verdict.feasible
+    summary['classification'] = verdict.reason
+    closed_loop.write_outputs(out, scenario, record, summary)
+    return path, summary

@@ -14,8 +14,8 @@ from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import Range
 from std_msgs.msg import Float64MultiArray
 
-from zcbf_assist.core.scenario import Scenario
 from zcbf_assist.sim.closed_loop import Record
+from zcbf_assist.sim.scenario import Scenario
 
 
 class Monitor:

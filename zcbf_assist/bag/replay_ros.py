@@ -21,18 +21,18 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock
 
-from zcbf_assist.bags import TOPICS, TYPESTORE, BagError
-from zcbf_assist.params import FIELD_TO_ROS
-from zcbf_assist.recorder import Recorder, message_class
-from zcbf_assist.replay import _bag_config, read_outputs
-from zcbf_assist.sim.output import write_json
-from zcbf_assist.sim.ros_mode import (
+from zcbf_assist.bag.format import TOPICS, TYPESTORE, BagError
+from zcbf_assist.bag.record import Recorder, message_class
+from zcbf_assist.bag.replay import _bag_config, read_outputs
+from zcbf_assist.bringup.processes import (
     GRAPH,
     ProcessGroup,
     node_arguments,
     ros_environment,
     share_environment,
 )
+from zcbf_assist.output import write_json
+from zcbf_assist.params import FIELD_TO_ROS
 
 #: ros-mode tolerances: ranges and estimates see the same frames in the same order; commands
 #: are compared with the recorded command nearest in bag time (the timer phase differs).

@@ -20,26 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from zcbf_assist.core.scenario import Scenario, config_dir
-
-#: (executable module, config file, remaps) of every node, as launch/zcbf_assist.launch.py.
-GRAPH = (
-    ('depth_node', 'depth.yaml', ['depth:=/camera/camera/depth/image_rect_raw',
-                                  'depth_camera_info:=/camera/camera/depth/camera_info',
-                                  'obstacle_range:=/zcbf/obstacle_range']),
-    ('observer_node', 'observer.yaml', ['obstacle_range:=/zcbf/obstacle_range',
-                                        'obstacle_estimate:=/zcbf/obstacle_estimate',
-                                        'odom:=/whill/odom',
-                                        'cmd_vel:=/whill/controller/cmd_vel',
-                                        'command_joy:=/whill/controller/joy']),
-    ('assist_node', 'assist.yaml', ['joy:=/joy', 'obstacle_range:=/zcbf/obstacle_range',
-                                    'obstacle_estimate:=/zcbf/obstacle_estimate',
-                                    'assist/state:=/zcbf/assist/state']),
-    ('whill_sim_node', 'whill_sim.yaml', []),
-)
-DRIVER_REMAPS = ['depth:=/camera/camera/depth/image_rect_raw',
-                 'depth_camera_info:=/camera/camera/depth/camera_info', 'joy:=/joy']
-
+from zcbf_assist.interfaces import DRIVER_REMAPS, GRAPH, TOPICS, config_dir
+from zcbf_assist.sim.scenario import Scenario
 
 #: Variables a bring-up shares between its child processes and its own in-process nodes.
 SHARED_VARIABLES = ('ROS_DOMAIN_ID', 'ROS_AUTOMATIC_DISCOVERY_RANGE', 'RMW_IMPLEMENTATION',
@@ -195,7 +177,7 @@ def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
     share_environment(env)
     group = ProcessGroup(env, out_dir / 'logs')
     restore = stop_on_signals(group)
-    from zcbf_assist.sim.monitor import Monitor
+    from zcbf_assist.bringup.monitor import Monitor
     monitor = Monitor(scenario)
     try:
         for name, config_file, remaps in GRAPH:
@@ -208,7 +190,6 @@ def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
                         node_arguments(name, config_file, remaps, overrides))
         recorder = None
         if record_to is not None:
-            from zcbf_assist.bags import TOPICS
             recorder = group.start_command('recorder', [
                 sys.executable, '-m', 'zcbf_assist.cli', 'record',
                 *(spec.name for spec in TOPICS.values()), '--out', str(record_to)])

@@ -10,7 +10,6 @@ offered QoS of each topic. Times are nanoseconds.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 import math
 from pathlib import Path
 from typing import Any
@@ -28,8 +27,11 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 from rosbags.typesys import Stores, get_typestore
 
+from zcbf_assist.core.depth import DepthParams, RangeReading
 from zcbf_assist.core.errors import ZcbfError
-from zcbf_assist.core.logic import STATE_LABELS
+from zcbf_assist.core.logic import STATE_LABELS, AssistCommand, Estimate
+from zcbf_assist.interfaces import TOPICS, Topic  # noqa: F401 - re-exported
+from zcbf_assist.sim.graph import to_ns
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 _T = TYPESTORE.types
@@ -37,32 +39,6 @@ _T = TYPESTORE.types
 
 class BagError(ZcbfError):
     """A bag cannot be written or read; the message says which file and why."""
-
-
-@dataclass(frozen=True)
-class Topic:
-    """A role in the graph: default topic name, message type, QoS and direction."""
-
-    name: str
-    msgtype: str
-    sensor_qos: bool
-    output: bool
-
-
-#: Roles -> topics as the bring-up names them (zcbf_assist/sim/ros_mode.py).
-TOPICS: dict[str, Topic] = {
-    'depth': Topic('/camera/camera/depth/image_rect_raw', 'sensor_msgs/msg/Image', True, False),
-    'camera_info': Topic('/camera/camera/depth/camera_info', 'sensor_msgs/msg/CameraInfo', True,
-                         False),
-    'joy': Topic('/joy', 'sensor_msgs/msg/Joy', False, False),
-    'odom': Topic('/whill/odom', 'nav_msgs/msg/Odometry', False, False),
-    'truth': Topic('/sim/obstacle', 'geometry_msgs/msg/PointStamped', False, False),
-    'range': Topic('/zcbf/obstacle_range', 'sensor_msgs/msg/Range', False, True),
-    'estimate': Topic('/zcbf/obstacle_estimate', 'nav_msgs/msg/Odometry', False, True),
-    'command_joy': Topic('/whill/controller/joy', 'sensor_msgs/msg/Joy', False, True),
-    'command_twist': Topic('/whill/controller/cmd_vel', 'geometry_msgs/msg/Twist', False, True),
-    'state': Topic('/zcbf/assist/state', 'std_msgs/msg/Float64MultiArray', False, True),
-}
 
 
 def qos(sensor: bool) -> Qos:
@@ -212,3 +188,51 @@ class BagWriter:
         """Write an already serialized (CDR) message."""
         self.writer.write(self.connection(topic, msgtype, sensor_qos), int(t_ns), data)
         self.counts[topic] = self.counts.get(topic, 0) + 1
+
+
+class BagRecorder:
+    """Write the graph's inputs and outputs, as the live topics carry them, into a bag."""
+
+    def __init__(self, writer: BagWriter, depth: DepthParams) -> None:
+        """Record into an open BagWriter."""
+        self.writer = writer
+        self.depth = depth
+
+    def image(self, t: float, frame: np.ndarray) -> None:
+        """Record a 16UC1 depth frame [mm]."""
+        self.writer.write('depth', to_ns(t), image(to_ns(t), frame))
+
+    def camera_info(self, t: float, width: int, height: int, fx: float, fy: float, cx: float,
+                    cy: float) -> None:
+        """Record the depth camera_info."""
+        self.writer.write('camera_info', to_ns(t),
+                          camera_info(to_ns(t), width, height, fx, fy, cx, cy))
+
+    def joy(self, t: float, axes: Sequence[float]) -> None:
+        """Record the joystick."""
+        self.writer.write('joy', to_ns(t), joy(to_ns(t), axes))
+
+    def odom(self, t: float, position: float, velocity: float) -> None:
+        """Record /whill/odom."""
+        self.writer.write('odom', to_ns(t), odometry(to_ns(t), position, velocity))
+
+    def truth(self, t: float, x_o: float) -> None:
+        """Record the ground-truth obstacle position [m] (inf: nothing in view)."""
+        self.writer.write('truth', to_ns(t), point(to_ns(t), x_o, t))
+
+    def range(self, t: float, reading: RangeReading) -> None:
+        """Record obstacle_range."""
+        self.writer.write('range', to_ns(t), range_msg(
+            to_ns(t), reading.value, self.depth.min_range, self.depth.max_range))
+
+    def estimate(self, t: float, estimate: Estimate) -> None:
+        """Record obstacle_estimate."""
+        self.writer.write('estimate', to_ns(t), odometry(
+            to_ns(t), estimate.position, estimate.velocity, 'obstacle', estimate.converged))
+
+    def command(self, t: float, cmd: AssistCommand) -> None:
+        """Record the WHILL commands and the assist internals."""
+        self.writer.write('command_joy', to_ns(t),
+                          joy(to_ns(t), [cmd.turn, cmd.total / 100.0], 'base_link'))
+        self.writer.write('command_twist', to_ns(t), twist_msg(cmd.total / 80.0, cmd.turn))
+        self.writer.write('state', to_ns(t), state(cmd.vector()))

@@ -27,8 +27,8 @@ from zcbf_assist.core.depth import (
 from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.observer import HighGainObserver
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist
+from zcbf_assist.output import write_json
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
-from zcbf_assist.sim.output import write_json
 
 FRAME_PERIOD_MS = 1000.0 / 90.0
 #: Warm-up [s] left out of the growth fits of the end-to-end run.
@@ -193,7 +193,7 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
     from rclpy.qos import qos_profile_sensor_data
     from sensor_msgs.msg import CameraInfo, Image, Joy, Range
 
-    from zcbf_assist.sim.ros_mode import (
+    from zcbf_assist.bringup.processes import (
         GRAPH,
         ProcessGroup,
         node_arguments,
@@ -331,21 +331,16 @@ def bench_replay_848(work: Path, duration_s: float, compress: bool = True) -> di
     """Record paper-4.3 offline at 848x480 / 90 Hz into a bag, then time its offline replay."""
     from dataclasses import replace
 
-    from zcbf_assist.bags import BagWriter
-    from zcbf_assist.core.scenario import load_scenario
-    from zcbf_assist.replay import CONFIG_KEY, config_json, replay_offline
-    from zcbf_assist.sim.closed_loop import LoopConfig, run_offline
-    from zcbf_assist.sim.graph import GraphRecorder
+    from zcbf_assist.bag.replay import record_offline, replay_offline
+    from zcbf_assist.sim.closed_loop import LoopConfig
+    from zcbf_assist.sim.scenario import load_scenario
 
     scenario = load_scenario('paper-4.3')
     scenario = replace(scenario, duration=min(duration_s, scenario.duration),
                        camera=replace(scenario.camera, width=848, height=480, rate_hz=90.0))
     config = LoopConfig.from_config(scenario)
     bag = work / 'paper-4.3-848x480-90'
-    with BagWriter(bag, compress=compress) as writer:
-        writer.writer.set_custom_data(CONFIG_KEY, config_json(config.depth, config.observer,
-                                                              config.assist))
-        run_offline(scenario, config, GraphRecorder(writer, config.depth))
+    record_offline(scenario, config, bag, compress)
     summary = replay_offline(bag, work / 'replay')
     return {'replay_offline_x_realtime': summary['x_realtime'],
             'replay_bag': f'paper-4.3, first {scenario.duration:g} s, 848x480 at 90 Hz, noise on, '

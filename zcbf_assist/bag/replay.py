@@ -21,12 +21,14 @@ import numpy as np
 from rosbags.highlevel import AnyReader
 import yaml
 
-from zcbf_assist.bags import TOPICS, TYPESTORE, BagError, BagWriter, stamp_ns
+from zcbf_assist.bag.format import TOPICS, TYPESTORE, BagError, BagRecorder, BagWriter, stamp_ns
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.logic import AssistParams, ObserverParams
+from zcbf_assist.output import write_json
 from zcbf_assist.params import load_node_params
-from zcbf_assist.sim.graph import GraphLogic, GraphOutputs, GraphRecorder, from_ns
-from zcbf_assist.sim.output import write_json
+from zcbf_assist.sim.closed_loop import FloatArray, LoopConfig, run_offline
+from zcbf_assist.sim.graph import GraphLogic, GraphOutputs, from_ns
+from zcbf_assist.sim.scenario import Scenario
 
 CONFIG_KEY = 'zcbf_assist.config'
 #: Largest accepted |replayed - recorded| per output topic in offline mode (same logic, same
@@ -143,7 +145,7 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
     events.sort(key=lambda e: (e[0], e[1], e[2]))
     with BagWriter(out_bag) as writer:
         writer.writer.set_custom_data(CONFIG_KEY, config_json(depth, observer, assist))
-        recorder = GraphRecorder(writer, depth)
+        recorder = BagRecorder(writer, depth)
         graph = GraphLogic(depth, observer, assist, GraphOutputs(
             on_range=recorder.range, on_estimate=recorder.estimate,
             on_command=recorder.command))
@@ -225,3 +227,17 @@ def bag_scenario(bag: Path) -> str | None:
     meta = yaml.safe_load((Path(bag) / 'metadata.yaml').read_text())
     custom = meta.get('rosbag2_bagfile_information', {}).get('custom_data') or {}
     return custom.get('zcbf_assist.scenario')
+
+
+def record_offline(scenario: Scenario, config: LoopConfig, bag: Path,
+                   compress: bool = True) -> dict[str, FloatArray]:
+    """Run the scenario offline and write every topic into the bag folder; return the record.
+
+    The bag carries the node parameters (CONFIG_KEY) and the scenario name, so that a replay
+    uses the parameters it was recorded with.
+    """
+    with BagWriter(bag, compress=compress) as writer:
+        writer.writer.set_custom_data(
+            CONFIG_KEY, config_json(config.depth, config.observer, config.assist))
+        writer.writer.set_custom_data('zcbf_assist.scenario', scenario.name)
+        return run_offline(scenario, config, BagRecorder(writer, config.depth))

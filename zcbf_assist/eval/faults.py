@@ -26,8 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from zcbf_assist.sim.output import write_json
-from zcbf_assist.sim.ros_mode import (
+from zcbf_assist.bringup.processes import (
     GRAPH,
     ProcessGroup,
     node_arguments,
@@ -35,6 +34,7 @@ from zcbf_assist.sim.ros_mode import (
     share_environment,
     stop_on_signals,
 )
+from zcbf_assist.output import write_json
 
 NORMAL_PCT = 30.0
 OBSTACLE_M = 2.5

@@ -7,9 +7,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 import math
-import os
 from pathlib import Path
-import sys
 from typing import Any
 
 import numpy as np
@@ -17,22 +15,10 @@ from numpy.typing import ArrayLike, NDArray
 import yaml
 
 from zcbf_assist.core.errors import ZcbfError
-from zcbf_assist.core.expression import ExpressionError, compile_expression
+from zcbf_assist.interfaces import config_dir
+from zcbf_assist.sim.expression import ExpressionError, compile_expression
 
 FloatArray = NDArray[np.float64]
-
-
-def config_dir() -> Path:
-    """Return the package's config/ folder: the source tree's, or the installed share/ one."""
-    source = Path(__file__).resolve().parents[2] / 'config'
-    if (source / 'scenarios').is_dir():
-        return source
-    for prefix in (Path(sys.prefix), *(Path(p) for p in
-                                       os.environ.get('AMENT_PREFIX_PATH', '').split(':') if p)):
-        installed = prefix / 'share' / 'zcbf_assist' / 'config'
-        if installed.is_dir():
-            return installed
-    return source
 
 
 #: Nodes whose parameters a scenario's params section may override.

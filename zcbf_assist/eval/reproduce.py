@@ -22,15 +22,15 @@ from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta, linear_cla
 from zcbf_assist.core.filters import input_constrained_filter, szcbf_filter_1d, tv_zcbf_filter
 from zcbf_assist.core.observer import HighGainObserver, ObserverGains
 from zcbf_assist.core.wheelchair import WheelchairAssist, WheelchairBarrier, percent_to_velocity
-from zcbf_assist.sim import examples as ex
-from zcbf_assist.sim.integrate import (
+from zcbf_assist.eval import examples as ex
+from zcbf_assist.eval.integrate import (
     Trajectory,
     adaptive,
     adaptive_converged,
     lie_converged,
     rk4,
 )
-from zcbf_assist.sim.output import write_json
+from zcbf_assist.output import write_json
 
 FloatArray = NDArray[np.float64]
 

@@ -10,7 +10,7 @@ import sys
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from zcbf_assist.sim import reproduce
+    from zcbf_assist.eval import reproduce
 
     if args.list:
         for rid, repro in reproduce.REPRODUCTIONS.items():
@@ -54,8 +54,8 @@ def _camera_override(scenario, args: argparse.Namespace):
 
 def _sim(args: argparse.Namespace) -> int:
     from zcbf_assist.core.errors import ZcbfError
-    from zcbf_assist.core.scenario import load_scenario
     from zcbf_assist.sim import closed_loop
+    from zcbf_assist.sim.scenario import load_scenario
 
     try:
         scenario = load_scenario(args.scenario)
@@ -67,19 +67,12 @@ def _sim(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if args.mode == 'offline':
         if args.record:
-            from zcbf_assist.bags import BagWriter
-            from zcbf_assist.replay import CONFIG_KEY, config_json
-            from zcbf_assist.sim.graph import GraphRecorder
-            with BagWriter(out / 'bag') as writer:
-                writer.writer.set_custom_data(
-                    CONFIG_KEY, config_json(config.depth, config.observer, config.assist))
-                writer.writer.set_custom_data('zcbf_assist.scenario', scenario.name)
-                record = closed_loop.run_offline(scenario, config,
-                                                 GraphRecorder(writer, config.depth))
+            from zcbf_assist.bag.replay import record_offline
+            record = record_offline(scenario, config, out / 'bag')
         else:
             record = closed_loop.run_offline(scenario, config)
     else:
-        from zcbf_assist.sim.ros_mode import run_ros
+        from zcbf_assist.bringup.processes import run_ros
         try:
             record = run_ros(scenario, args.scenario, out,
                              record_to=out / 'bag' if args.record else None)
@@ -98,8 +91,8 @@ def _sim(args: argparse.Namespace) -> int:
 
 
 def _replay(args: argparse.Namespace) -> int:
+    from zcbf_assist.bag.replay import replay_offline
     from zcbf_assist.core.errors import ZcbfError
-    from zcbf_assist.replay import replay_offline
 
     remaps = {}
     for item in args.remap:
@@ -112,7 +105,7 @@ def _replay(args: argparse.Namespace) -> int:
         if args.mode == 'offline':
             summary = replay_offline(Path(args.bag), Path(args.out), remaps)
         else:
-            from zcbf_assist.replay_ros import replay_ros
+            from zcbf_assist.bag.replay_ros import replay_ros
             summary = replay_ros(Path(args.bag), Path(args.out), remaps, args.rate)
     except (ZcbfError, RuntimeError) as error:
         print(f'zcbf-assist replay: {error}', file=sys.stderr)
@@ -137,7 +130,7 @@ def _print_bag(counts: dict[str, int], bag: Path) -> int:
 
 
 def _bag_from_png(args: argparse.Namespace) -> int:
-    from zcbf_assist.bag_tools import from_png
+    from zcbf_assist.bag.tools import from_png
     from zcbf_assist.core.errors import ZcbfError
 
     try:
@@ -150,7 +143,7 @@ def _bag_from_png(args: argparse.Namespace) -> int:
 
 
 def _bag_recover(args: argparse.Namespace) -> int:
-    from zcbf_assist.bag_tools import recover
+    from zcbf_assist.bag.tools import recover
     from zcbf_assist.core.errors import ZcbfError
 
     try:
@@ -162,8 +155,8 @@ def _bag_recover(args: argparse.Namespace) -> int:
 
 
 def _record(args: argparse.Namespace) -> int:
+    from zcbf_assist.bag.record import record
     from zcbf_assist.core.errors import ZcbfError
-    from zcbf_assist.recorder import record
 
     try:
         counts = record(args.topics, Path(args.out), args.duration)
@@ -177,7 +170,7 @@ def _record(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from zcbf_assist import bench
+    from zcbf_assist.eval import bench
 
     results = bench.run(Path(args.out), quick=args.quick, soak_min=args.soak or 0.0)
     print(bench.table(results))
@@ -186,25 +179,14 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _campaign(args: argparse.Namespace) -> int:
-    from zcbf_assist.sim import campaign, closed_loop
+    from zcbf_assist.eval import campaign
 
     out = Path(args.out)
     if args.replay_case is not None:
-        from zcbf_assist.core.scenario import load_scenario
-
-        out.mkdir(parents=True, exist_ok=True)
-        path = out / f'case-{args.seed}-{args.replay_case}.yaml'
-        path.write_text(campaign.case_yaml(args.replay_case, args.seed))
-        scenario = load_scenario(path)
-        config = closed_loop.LoopConfig.from_config(scenario)
-        verdict = campaign.classify(scenario, config)
-        record = closed_loop.run_offline(scenario, config)
-        summary = closed_loop.summarize(scenario, record, config.assist, 'offline')
-        summary['feasible'] = verdict.feasible
-        summary['classification'] = verdict.reason
-        closed_loop.write_outputs(out, scenario, record, summary)
+        path, summary = campaign.replay_case(args.replay_case, args.seed, out)
         print(f'case {args.replay_case} (seed {args.seed}): '
-              f'{"feasible" if verdict.feasible else "infeasible"} ({verdict.reason}); '
+              f'{"feasible" if summary["feasible"] else "infeasible"} '
+              f'({summary["classification"]}); '
               f'min_h {summary["min_h"]:.4f} m, violations {summary["violations"]}')
         print(f'scenario: {path.resolve()}  (rerun: zcbf-assist sim --mode offline '
               f'--scenario {path})')
@@ -221,7 +203,7 @@ def _campaign(args: argparse.Namespace) -> int:
 
 
 def _faults(args: argparse.Namespace) -> int:
-    from zcbf_assist import faults
+    from zcbf_assist.eval import faults
 
     if args.offline:
         from zcbf_assist.sim.harness import finding_cases

@@ -1,0 +1,94 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The graph's interfaces, defined once.
+
+Topics (roles, default names, types, QoS), the nodes' remaps, where the config files are, and
+the assist/state labels.
+
+Nodes, bags, bring-ups, the launch file and the README use these names; nothing above this
+module repeats a topic name.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import os
+from pathlib import Path
+import sys
+
+from zcbf_assist.core.logic import STATE_LABELS
+
+__all__ = ['COMMAND_JOY_TOPIC', 'COMMAND_TWIST_TOPIC', 'CONFIG_FILES', 'DIAGNOSTICS_TOPIC',
+           'DRIVER_REMAPS', 'GRAPH', 'NODE_TOPICS', 'STATE_LABELS', 'TOPICS', 'Topic',
+           'config_dir', 'remaps']
+
+
+@dataclass(frozen=True)
+class Topic:
+    """A role in the graph: default topic name, message type, QoS and direction."""
+
+    name: str
+    msgtype: str
+    sensor_qos: bool
+    output: bool
+
+
+#: Roles -> topics as the bring-up names them.
+TOPICS: dict[str, Topic] = {
+    'depth': Topic('/camera/camera/depth/image_rect_raw', 'sensor_msgs/msg/Image', True, False),
+    'camera_info': Topic('/camera/camera/depth/camera_info', 'sensor_msgs/msg/CameraInfo', True,
+                         False),
+    'joy': Topic('/joy', 'sensor_msgs/msg/Joy', False, False),
+    'odom': Topic('/whill/odom', 'nav_msgs/msg/Odometry', False, False),
+    'truth': Topic('/sim/obstacle', 'geometry_msgs/msg/PointStamped', False, False),
+    'range': Topic('/zcbf/obstacle_range', 'sensor_msgs/msg/Range', False, True),
+    'estimate': Topic('/zcbf/obstacle_estimate', 'nav_msgs/msg/Odometry', False, True),
+    'command_joy': Topic('/whill/controller/joy', 'sensor_msgs/msg/Joy', False, True),
+    'command_twist': Topic('/whill/controller/cmd_vel', 'geometry_msgs/msg/Twist', False, True),
+    'state': Topic('/zcbf/assist/state', 'std_msgs/msg/Float64MultiArray', False, True),
+}
+
+#: The WHILL driver's inputs (ros2_whill): what the assist publishes, and nobody else may.
+COMMAND_JOY_TOPIC = TOPICS['command_joy'].name
+COMMAND_TWIST_TOPIC = TOPICS['command_twist'].name
+DIAGNOSTICS_TOPIC = '/diagnostics'
+
+
+#: Each node's topics (as it names them) -> the role whose topic it is remapped to.
+NODE_TOPICS: dict[str, dict[str, str]] = {
+    'depth_node': {'depth': 'depth', 'depth_camera_info': 'camera_info',
+                   'obstacle_range': 'range'},
+    'observer_node': {'obstacle_range': 'range', 'obstacle_estimate': 'estimate',
+                      'odom': 'odom', 'cmd_vel': 'command_twist',
+                      'command_joy': 'command_joy'},
+    'assist_node': {'joy': 'joy', 'obstacle_range': 'range', 'obstacle_estimate': 'estimate',
+                    'assist/state': 'state'},
+    'whill_sim_node': {},
+    'sim_driver_node': {'depth': 'depth', 'depth_camera_info': 'camera_info', 'joy': 'joy'},
+}
+#: Params file of each node in config/.
+CONFIG_FILES = {'depth_node': 'depth.yaml', 'observer_node': 'observer.yaml',
+                'assist_node': 'assist.yaml', 'whill_sim_node': 'whill_sim.yaml'}
+
+
+def remaps(node: str) -> list[str]:
+    """Return the node's default remaps as --ros-args -r arguments (from:=to)."""
+    return [f'{topic}:={TOPICS[role].name}' for topic, role in NODE_TOPICS[node].items()]
+
+
+#: (executable module, config file, remaps) of every node, as launch/zcbf_assist.launch.py.
+GRAPH = tuple((node, CONFIG_FILES[node], remaps(node)) for node in CONFIG_FILES)
+DRIVER_REMAPS = remaps('sim_driver_node')
+
+
+def config_dir() -> Path:
+    """Return the package's config/ folder: the source tree's, or the installed share/ one."""
+    source = Path(__file__).resolve().parents[1] / 'config'
+    if (source / 'scenarios').is_dir():
+        return source
+    for prefix in (Path(sys.prefix), *(Path(p) for p in
+                                       os.environ.get('AMENT_PREFIX_PATH', '').split(':') if p)):
+        installed = prefix / 'share' / 'zcbf_assist' / 'config'
+        if installed.is_dir():
+            return installed
+    return source
