@@ -4,9 +4,10 @@
   <name>zcbf_assist</name>
   <version>0.1.0</version>
   <description>
-    Provably safe, continuous, minimally invasive safety assist (ISCSf-ZCBF) between a
-    wheelchair user's joystick and a WHILL Model CR, with a D435i depth front end and a
-    high-gain observer of the obstacle velocity.
+    Continuous, minimally invasive safety assist (the ISCSf-ZCBF filter of a control barrier
+    function) between a wheelchair user's joystick and a WHILL Model CR, with a D435i depth
+    front end and a high-gain observer of the obstacle velocity. Forward motion only: turning
+    and reversing are not checked (see the README's limitations).
   </description>
   <maintainer email="maintainers@zcbf-assist.invalid">zcbf_assist maintainers</maintainer>
   <license>Apache-2.0</license>
@@ -18,6 +19,12 @@
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>visualization_msgs</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>

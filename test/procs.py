@@ -7,8 +7,8 @@ from pathlib import Path
 
 
 def own_domain() -> int:
-    """Return the ROS_DOMAIN_ID that ros_environment() gives bring-ups of this process."""
-    return 1 + os.getpid() % 100
+    """Return the ROS_DOMAIN_ID that bring-ups of this test run use (conftest exports it)."""
+    return int(os.environ['ROS_DOMAIN_ID'])
 
 
 def domain_processes(domain: int, word: bytes = b'zcbf_assist') -> list[str]:

@@ -19,17 +19,98 @@ EXECUTABLES = {'zcbf-assist', 'depth_node', 'observer_node', 'assist_node', 'whi
                'sim_driver_node'}
 
 
-def test_launch_file_names_every_node_and_parameter_file() -> None:
+class _Recorded:
+    """Stand-in for a launch class: keeps its arguments (launch is not installable here)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        self.args, self.kwargs = args, kwargs
+
+
+class _Configuration(_Recorded):
+    def resolve(self, values: dict) -> str:
+        return values[self.args[0]]
+
+
+LAUNCH_FILE = ROOT / 'launch' / 'zcbf_assist.launch.py'
+
+
+def _launch_description(monkeypatch, launch_file: Path = LAUNCH_FILE):
+    """Import the launch file against recording stand-ins; return its description's entities."""
+    import importlib.util
+    import types
+
+    modules = {}
+    for name, attrs in {
+        'launch': {'LaunchDescription': _Recorded},
+        'launch.actions': {'DeclareLaunchArgument': _Recorded,
+                           'SetEnvironmentVariable': _Recorded},
+        'launch.conditions': {'IfCondition': _Recorded},
+        'launch.substitutions': {'LaunchConfiguration': _Configuration},
+        'launch_ros': {}, 'launch_ros.actions': {'Node': _Recorded},
+        'ament_index_python': {}, 'ament_index_python.packages': {
+            'get_package_share_directory': lambda package: str(ROOT)},
+    }.items():
+        module = types.ModuleType(name)
+        for key, value in attrs.items():
+            setattr(module, key, value)
+        modules[name] = module
+        monkeypatch.setitem(sys.modules, name, module)
+    spec = importlib.util.spec_from_file_location('zcbf_launch', launch_file)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.generate_launch_description().args[0]
+
+
+def _launch_parts(monkeypatch, launch_file: Path = LAUNCH_FILE):
+    entities = _launch_description(monkeypatch, launch_file)
+    arguments = {e.args[0]: e.kwargs['default_value'] for e in entities
+                 if 'default_value' in e.kwargs}
+    nodes = {e.kwargs['executable']: e.kwargs for e in entities if 'executable' in e.kwargs}
+    return arguments, nodes
+
+
+def test_launch_file_starts_every_node_with_its_params_file_and_remaps(monkeypatch) -> None:
+    from zcbf_assist.interfaces import NODE_TOPICS, PARAMS_ARGS, TOPIC_ARGS, TOPICS
+
+    arguments, nodes = _launch_parts(monkeypatch)
+    assert set(nodes) == {name for name, _c, _r in GRAPH} | {'sim_driver_node'}
+    for name, config_file, remaps in GRAPH:
+        params = nodes[name]['parameters']
+        assert any(isinstance(p, _Configuration) and p.args[0] == PARAMS_ARGS[name]
+                   for p in params)
+        assert arguments[PARAMS_ARGS[name]].endswith(config_file)
+        assert (ROOT / 'config' / config_file).is_file()
+        # every remap of the bring-up, resolved with the launch arguments' defaults
+        resolved = {source: target.resolve(arguments)
+                    for source, target in nodes[name]['remappings']}
+        assert resolved == dict(r.split(':=') for r in remaps), name
+    for role, arg in TOPIC_ARGS.items():
+        assert arguments[arg] == TOPICS[role].name
+    assert set(NODE_TOPICS) == set(nodes)
+    assert {'sim', 'scenario', 'use_sim_time'} <= set(arguments)
+
+
+def test_launch_joy_topic_argument_reaches_every_joystick_subscriber(monkeypatch) -> None:
+    # ros2 launch zcbf_assist zcbf_assist.launch.py joy_topic:=/x
+    arguments, nodes = _launch_parts(monkeypatch)
+    values = dict(arguments, joy_topic='/x')
+    for name in ('assist_node', 'sim_driver_node'):
+        resolved = {s: t.resolve(values) for s, t in nodes[name]['remappings']}
+        assert resolved['joy'] == '/x'
+
+
+def test_launch_test_catches_a_deleted_remap(monkeypatch, tmp_path: Path) -> None:
+    # the launch test must fail on a graph that would sit in fail-safe for good
     text = (ROOT / 'launch' / 'zcbf_assist.launch.py').read_text()
-    tree = ast.parse(text)
-    executables = {kw.value.value for node in ast.walk(tree) if isinstance(node, ast.Call)
-                   for kw in node.keywords if kw.arg == 'executable'}
-    assert executables == {name for name, _c, _r in GRAPH} | {'sim_driver_node'}
-    for _name, config_file, remaps in GRAPH:
-        assert f"'{config_file}'" in text and (ROOT / 'config' / config_file).is_file()
-        for remap in remaps:
-            source, target = remap.split(':=')
-            assert f"('{source}', '{target}')" in text or target in text
+    broken = tmp_path / 'broken.launch.py'
+    broken.write_text(text.replace('for topic, role in NODE_TOPICS[name].items()]',
+                                   "for topic, role in NODE_TOPICS[name].items()\n"
+                                   "                   if topic != 'obstacle_estimate']"))
+    assert broken.read_text() != text
+    arguments, nodes = _launch_parts(monkeypatch, broken)
+    resolved = {s: t.resolve(arguments) for s, t in nodes['assist_node']['remappings']}
+    expected = dict(r.split(':=') for n, _c, rs in GRAPH if n == 'assist_node' for r in rs)
+    assert resolved != expected
 
 
 def test_package_xml_declares_the_runtime_dependencies() -> None:
@@ -37,7 +118,16 @@ def test_package_xml_declares_the_runtime_dependencies() -> None:
     assert root.get('format') == '3' and root.findtext('name') == 'zcbf_assist'
     depends = {e.text for e in root.findall('exec_depend')}
     assert {'rclpy', 'std_msgs', 'sensor_msgs', 'geometry_msgs', 'nav_msgs',
-            'diagnostic_msgs', 'python3-numpy', 'python3-opencv'} <= depends
+            'diagnostic_msgs', 'rcl_interfaces', 'visualization_msgs', 'launch', 'launch_ros',
+            'ament_index_python', 'python3-numpy', 'python3-opencv'} <= depends
+    # every ROS package the code imports is declared
+    imported = set()
+    for path in (ROOT / 'zcbf_assist').rglob('*.py'):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                imported.add(node.module.split('.')[0])
+    ros = {m for m in imported if m.endswith(('_msgs', '_interfaces')) or m == 'rclpy'}
+    assert ros <= depends, ros - depends
     assert root.find('export/build_type').text == 'ament_python'
 
 
@@ -83,3 +173,13 @@ def test_readme_parameter_table_is_generated_from_the_definitions() -> None:
     end = text.index('<!-- parameter-table:end -->')
     assert text[begin:end].strip() == parameter_table().strip(), \
         'README parameter table is stale: paste the output of `zcbf-assist params`'
+
+
+def test_bring_ups_honour_the_users_domain_id(monkeypatch) -> None:
+    from zcbf_assist.bringup.processes import ros_environment
+
+    monkeypatch.setenv('ROS_DOMAIN_ID', '77')
+    assert ros_environment()['ROS_DOMAIN_ID'] == '77'        # `ros2 node list` sees the demo
+    assert ros_environment(5)['ROS_DOMAIN_ID'] == '5'        # --domain-id
+    monkeypatch.delenv('ROS_DOMAIN_ID')
+    assert ros_environment()['ROS_DOMAIN_ID'] == '0'

@@ -19,8 +19,8 @@ import sys
 from zcbf_assist.core.logic import STATE_LABELS
 
 __all__ = ['COMMAND_JOY_TOPIC', 'COMMAND_TWIST_TOPIC', 'CONFIG_FILES', 'DIAGNOSTICS_TOPIC',
-           'DRIVER_REMAPS', 'GRAPH', 'NODE_TOPICS', 'STATE_LABELS', 'TOPICS', 'Topic',
-           'config_dir', 'remaps']
+           'DRIVER_REMAPS', 'GRAPH', 'NODE_TOPICS', 'PARAMS_ARGS', 'STATE_LABELS', 'TOPICS',
+           'TOPIC_ARGS', 'Topic', 'config_dir', 'remaps']
 
 
 @dataclass(frozen=True)
@@ -62,13 +62,22 @@ NODE_TOPICS: dict[str, dict[str, str]] = {
                       'odom': 'odom', 'cmd_vel': 'command_twist',
                       'command_joy': 'command_joy'},
     'assist_node': {'joy': 'joy', 'obstacle_range': 'range', 'obstacle_estimate': 'estimate',
-                    'assist/state': 'state'},
-    'whill_sim_node': {},
+                    'assist/state': 'state', 'whill/controller/joy': 'command_joy',
+                    'whill/controller/cmd_vel': 'command_twist'},
+    'whill_sim_node': {'whill/controller/joy': 'command_joy',
+                       'whill/controller/cmd_vel': 'command_twist', 'whill/odom': 'odom'},
     'sim_driver_node': {'depth': 'depth', 'depth_camera_info': 'camera_info', 'joy': 'joy'},
 }
 #: Params file of each node in config/.
 CONFIG_FILES = {'depth_node': 'depth.yaml', 'observer_node': 'observer.yaml',
                 'assist_node': 'assist.yaml', 'whill_sim_node': 'whill_sim.yaml'}
+
+
+#: Launch argument of each role's topic (`ros2 launch zcbf_assist zcbf_assist.launch.py
+#: joy_topic:=/my/joy`), with the role's default name as its default.
+TOPIC_ARGS = {role: f'{role}_topic' for role in TOPICS}
+#: Launch argument of each node's params file.
+PARAMS_ARGS = {node: f'{node.removesuffix("_node")}_params' for node in CONFIG_FILES}
 
 
 def remaps(node: str) -> list[str]:

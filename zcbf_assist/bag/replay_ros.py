@@ -36,8 +36,8 @@ from zcbf_assist.params import FIELD_TO_ROS
 
 #: ros-mode tolerances: ranges and estimates see the same frames in the same order; commands
 #: are compared with the recorded command nearest in bag time (the timer phase differs).
-ROS_TOLERANCE = {'/zcbf/obstacle_range': 1e-6, '/zcbf/obstacle_estimate': 0.05,
-                 '/whill/controller/joy': 0.05}
+ROS_TOLERANCE = {TOPICS['range'].name: 1e-6, TOPICS['estimate'].name: 0.05,
+                 TOPICS['command_joy'].name: 0.05}
 INPUT_ROLES = ('depth', 'camera_info', 'joy', 'odom')
 EDGE_NS = 500_000_000
 WINDOW_NS = 15_000_000
@@ -194,7 +194,7 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
                 candidates = [c for c in candidates
                               if first + EDGE_NS <= c[0] <= last - EDGE_NS]
             worst = _nearest_deviation(candidates, recorded[topic],
-                                       by_order=topic == '/zcbf/obstacle_range')
+                                       by_order=topic == TOPICS['range'].name)
             deviation[topic] = {'max_abs': worst, 'tolerance': tolerance,
                                 'pass': bool(worst <= tolerance)}
     range_topic = TOPICS['range'].name

@@ -14,6 +14,7 @@ from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import Range
 from std_msgs.msg import Float64MultiArray
 
+from zcbf_assist.interfaces import TOPICS
 from zcbf_assist.sim.closed_loop import Record
 from zcbf_assist.sim.scenario import Scenario
 
@@ -37,10 +38,10 @@ class Monitor:
         # it only after odometry and assist state arrive makes the record start at t = 0.
         self._seen: set[str] = set()
         self._truth_subscription = None
-        n.create_subscription(Odometry, '/whill/odom', self._on_odom, 50)
-        n.create_subscription(Range, '/zcbf/obstacle_range', self._on_range, 50)
-        n.create_subscription(Odometry, '/zcbf/obstacle_estimate', self._on_estimate, 50)
-        n.create_subscription(Float64MultiArray, '/zcbf/assist/state', self._on_state, 50)
+        n.create_subscription(Odometry, TOPICS['odom'].name, self._on_odom, 50)
+        n.create_subscription(Range, TOPICS['range'].name, self._on_range, 50)
+        n.create_subscription(Odometry, TOPICS['estimate'].name, self._on_estimate, 50)
+        n.create_subscription(Float64MultiArray, TOPICS['state'].name, self._on_state, 50)
 
     def _now(self) -> float:
         return self.node.get_clock().now().nanoseconds * 1e-9
@@ -60,7 +61,7 @@ class Monitor:
             self._seen.add(what)
             if {'odom', 'state'} <= self._seen:
                 self._truth_subscription = self.node.create_subscription(
-                    PointStamped, '/sim/obstacle', self._on_truth, 10)
+                    PointStamped, TOPICS['truth'].name, self._on_truth, 10)
 
     def _on_odom(self, msg: Odometry) -> None:
         self._saw('odom')

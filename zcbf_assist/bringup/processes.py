@@ -30,7 +30,11 @@ FASTDDS_PROFILE = 'fastdds_large_data.xml'
 
 
 def ros_environment(domain_id: int | None = None) -> dict[str, str]:
-    """Return os.environ with a private domain id and localhost-only discovery.
+    """Return os.environ for a bring-up: the user's ROS_DOMAIN_ID (or domain_id) and discovery.
+
+    The domain is the one exported (ROS 2's default 0 when none is), so `ros2 node list`, RViz
+    or Foxglove in another terminal see the graph; tests export a private one. Discovery stays
+    on this machine (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) unless the user chose a range.
 
     Unless the caller chose a Fast DDS profile, config/fastdds_large_data.xml is used: its
     32 MB shared-memory segments carry whole 848x480 depth frames (the default 0.5 MB
@@ -42,8 +46,10 @@ def ros_environment(domain_id: int | None = None) -> dict[str, str]:
                                   or env.get('FASTDDS_DEFAULT_PROFILES_FILE')):
         env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(profile)      # Fast DDS 2.x (Jazzy)
         env['FASTDDS_DEFAULT_PROFILES_FILE'] = str(profile)       # Fast DDS 3.x
-    env['ROS_DOMAIN_ID'] = str(domain_id if domain_id is not None else 1 + os.getpid() % 100)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    if domain_id is not None:
+        env['ROS_DOMAIN_ID'] = str(domain_id)
+    env.setdefault('ROS_DOMAIN_ID', '0')                 # the user's, else ROS's default
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     env.setdefault('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp')
     env['PYTHONUNBUFFERED'] = '1'
     return env

@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 from pathlib import Path
 import sys
 
@@ -236,12 +237,16 @@ def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of `zcbf-assist`."""
     parser = argparse.ArgumentParser(prog='zcbf-assist', description=__doc__)
     sub = parser.add_subparsers(dest='command', required=True)
+    dds = argparse.ArgumentParser(add_help=False)
+    dds.add_argument('--domain-id', type=int, metavar='N',
+                     help='ROS_DOMAIN_ID of the nodes it starts (default: the exported one, '
+                     'else 0)')
     rep = sub.add_parser('reproduce', help='rerun the simulations of chapters 3-4')
     rep.add_argument('ids', nargs='*', metavar='ID', help='reproduction IDs (default: all)')
     rep.add_argument('--out', default='out/reproduce', help='output folder (default: %(default)s)')
     rep.add_argument('--list', action='store_true', help='print the IDs and exit')
     rep.set_defaults(func=_reproduce)
-    sim = sub.add_parser('sim', help='run a scenario through the node graph')
+    sim = sub.add_parser('sim', parents=[dds], help='run a scenario through the node graph')
     sim.add_argument('--scenario', default='paper-4.3', help='shipped name or YAML file')
     sim.add_argument('--out', default='out/sim', help='output folder (default: %(default)s)')
     sim.add_argument('--mode', choices=('ros', 'offline'), default='ros',
@@ -254,7 +259,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument('--record', action='store_true',
                      help='also write every topic into DIR/bag (rosbag2 MCAP)')
     sim.set_defaults(func=_sim)
-    rep_bag = sub.add_parser('replay', help='replay a bag through the node logic')
+    rep_bag = sub.add_parser('replay', parents=[dds],
+                             help='replay a bag through the node logic')
     rep_bag.add_argument('bag', help='rosbag2 folder (metadata.yaml + .mcap)')
     rep_bag.add_argument('--out', required=True, help='output folder')
     rep_bag.add_argument('--mode', choices=('offline', 'ros'), default='offline',
@@ -264,13 +270,15 @@ def build_parser() -> argparse.ArgumentParser:
     rep_bag.add_argument('--remap', action='append', default=[], metavar='FROM:=TO',
                          help="take the bag's topic FROM as TO (repeatable)")
     rep_bag.set_defaults(func=_replay)
-    rec = sub.add_parser('record', help='record live topics into a rosbag2 MCAP bag')
+    rec = sub.add_parser('record', parents=[dds],
+                         help='record live topics into a rosbag2 MCAP bag')
     rec.add_argument('topics', nargs='+', metavar='TOPIC')
     rec.add_argument('--out', required=True, help='bag folder to create')
     rec.add_argument('--duration', type=float, help='stop after this many seconds '
                      '(default: at SIGINT/SIGTERM)')
     rec.set_defaults(func=_record)
-    ben = sub.add_parser('bench', help='measure speed against the usual alternatives')
+    ben = sub.add_parser('bench', parents=[dds],
+                         help='measure speed against the usual alternatives')
     ben.add_argument('--quick', action='store_true', help='fewer samples (under 3 minutes)')
     ben.add_argument('--soak', type=float, metavar='MIN',
                      help='run the end-to-end part for MIN minutes: RSS and latency growth')
@@ -284,7 +292,8 @@ def build_parser() -> argparse.ArgumentParser:
                       help='write case ID as scenario YAML into DIR and rerun it')
     camp.add_argument('--out', default='out/campaign', help='output folder (default: %(default)s)')
     camp.set_defaults(func=_campaign)
-    flt = sub.add_parser('faults', help='inject faults into the live node graph over DDS')
+    flt = sub.add_parser('faults', parents=[dds],
+                         help='inject faults into the live node graph over DDS')
     flt.add_argument('--out', default='out/faults', help='output folder (default: %(default)s)')
     flt.add_argument('--only', action='append', metavar='FAULT',
                      help='run only this fault (repeatable; names as in the table)')
@@ -314,6 +323,12 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """Run `zcbf-assist`; return the exit code."""
     args = build_parser().parse_args(argv)
+    domain_id = getattr(args, 'domain_id', None)
+    if domain_id is not None:
+        if not 0 <= domain_id <= 232:
+            print(f'zcbf-assist: --domain-id {domain_id}: must be in [0, 232]', file=sys.stderr)
+            return 2
+        os.environ['ROS_DOMAIN_ID'] = str(domain_id)
     return int(args.func(args))
 
 

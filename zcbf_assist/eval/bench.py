@@ -27,6 +27,7 @@ from zcbf_assist.core.depth import (
 from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.observer import HighGainObserver
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist
+from zcbf_assist.interfaces import TOPICS
 from zcbf_assist.output import write_json
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 
@@ -216,17 +217,17 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
     rclpy.init()
     try:
         node = rclpy.create_node('zcbf_bench_player')
-        images = node.create_publisher(Image, '/camera/camera/depth/image_rect_raw',
+        images = node.create_publisher(Image, TOPICS['depth'].name,
                                        qos_profile_sensor_data)
-        infos = node.create_publisher(CameraInfo, '/camera/camera/depth/camera_info',
+        infos = node.create_publisher(CameraInfo, TOPICS['camera_info'].name,
                                       qos_profile_sensor_data)
-        joys = node.create_publisher(Joy, '/joy', 10)
-        odoms = node.create_publisher(Odometry, '/whill/odom', 10)
+        joys = node.create_publisher(Joy, TOPICS['joy'].name, 10)
+        odoms = node.create_publisher(Odometry, TOPICS['odom'].name, 10)
         range_at: dict[int, float] = {}
         commands: list[float] = []
-        node.create_subscription(Range, '/zcbf/obstacle_range', lambda m: range_at.setdefault(
+        node.create_subscription(Range, TOPICS['range'].name, lambda m: range_at.setdefault(
             m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, time.time()), 1000)
-        node.create_subscription(Joy, '/whill/controller/joy',
+        node.create_subscription(Joy, TOPICS['command_joy'].name,
                                  lambda m: commands.append(time.time()), 1000)
         camera = SimulatedD435i(SimCameraParams(seed=3))
         fx, fy, cx, cy = camera.params.intrinsics

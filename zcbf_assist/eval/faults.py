@@ -34,6 +34,7 @@ from zcbf_assist.bringup.processes import (
     share_environment,
     stop_on_signals,
 )
+from zcbf_assist.interfaces import DIAGNOSTICS_TOPIC, TOPICS
 from zcbf_assist.output import write_json
 
 NORMAL_PCT = 30.0
@@ -43,10 +44,10 @@ INPUT_HZ = 50.0
 FAULT_S = 2.0
 RECOVER_TIMEOUT_S = 8.0
 SAFE_PCT = 0.5
-TOPIC_IMAGE = '/camera/camera/depth/image_rect_raw'
-TOPIC_INFO = '/camera/camera/depth/camera_info'
-TOPIC_RANGE = '/zcbf/obstacle_range'
-TOPIC_COMMAND = '/whill/controller/joy'
+TOPIC_IMAGE = TOPICS['depth'].name
+TOPIC_INFO = TOPICS['camera_info'].name
+TOPIC_RANGE = TOPICS['range'].name
+TOPIC_COMMAND = TOPICS['command_joy'].name
 
 
 #: A parameter change (node, ROS name, value) the injector makes through the node's service.
@@ -172,12 +173,12 @@ class Injector:
         self.info_pub = self.node.create_publisher(CameraInfo, TOPIC_INFO,
                                                    qos_profile_sensor_data)
         self.range_pub = self.node.create_publisher(Range, TOPIC_RANGE, 10)
-        self.joy_pub = self.node.create_publisher(Joy, '/joy', 10)
-        self.odom_pub = self.node.create_publisher(Odometry, '/whill/odom', 10)
+        self.joy_pub = self.node.create_publisher(Joy, TOPICS['joy'].name, 10)
+        self.odom_pub = self.node.create_publisher(Odometry, TOPICS['odom'].name, 10)
         self.commands: list[tuple[float, float]] = []
         self.diagnostics: list[tuple[float, int, str]] = []
         self.node.create_subscription(Joy, TOPIC_COMMAND, self._on_command, 10)
-        self.node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diag, 50)
+        self.node.create_subscription(DiagnosticArray, DIAGNOSTICS_TOPIC, self._on_diag, 50)
         self.camera = SimulatedD435i(SimCameraParams(width=424, height=240, seed=5))
         fx, fy, cx, cy = self.camera.params.intrinsics
         self.info = CameraInfo(width=424, height=240, k=[fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0])

@@ -29,16 +29,22 @@ from zcbf_assist.nodes.common import (
     stamp_to_seconds,
 )
 
-JOY_OUT = '/whill/controller/joy'
-TWIST_OUT = '/whill/controller/cmd_vel'
+#: The WHILL driver's inputs, relative names (remappable, and namespaced with the node).
+JOY_OUT = 'whill/controller/joy'
+TWIST_OUT = 'whill/controller/cmd_vel'
 
 
 class AssistNode(Node):
     """Subscribe to joy, cmd_vel_in, obstacle_range, obstacle_estimate; publish commands."""
 
+    NAME = 'assist_node'
+    PARAMS = AssistParams
+    KEY_PARAMS = ('margin', 'input_limit', 'rate', 'sensor_timeout', 'require_enable_button',
+                  'output')
+
     def __init__(self) -> None:
         """Declare parameters, topics and the timer."""
-        super().__init__('assist_node')
+        super().__init__(self.NAME)
         self.params = ValidatedParameters(self, AssistParams, self._apply)
         self.logic = AssistLogic(self.params.value)
         self.diagnostics = Diagnostics(self, 'zcbf_assist: assist_node')
@@ -95,8 +101,8 @@ class AssistNode(Node):
 
     def _check_bypass(self) -> None:
         others = 0
-        for topic in (JOY_OUT, TWIST_OUT):
-            others += max(self.count_publishers(topic) - 1, 0)
+        for publisher in (self.joy_pub, self.twist_pub):
+            others += max(self.count_publishers(publisher.topic_name) - 1, 0)
         self.logic.bypass_publishers = others
 
     def _step(self) -> None:

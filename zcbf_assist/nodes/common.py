@@ -7,6 +7,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import fields
 import math
+import os
 import sys
 import time
 from typing import Any
@@ -28,6 +29,7 @@ from rclpy.parameter import Parameter
 
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.logic import CLOCK_SKEW_TOLERANCE_S, ClockJumpDetector
+from zcbf_assist.interfaces import DIAGNOSTICS_TOPIC, NODE_TOPICS, TOPICS
 from zcbf_assist.params import FIELD_TO_ROS, build, ros_names, specs
 
 ARRAY_FIELDS = {'initial_state'}
@@ -157,7 +159,7 @@ class Diagnostics:
         """Create the publisher."""
         self.node = node
         self.name = name
-        self.publisher = node.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.publisher = node.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, 10)
 
     def publish(self, level: int, message: str, values: dict[str, Any] | None = None) -> None:
         """Publish one status (level OK=0, WARN=1, ERROR=2)."""
@@ -173,21 +175,76 @@ class Diagnostics:
         self.publisher.publish(msg)
 
 
+def node_help(node_class: type) -> str:
+    """Return the --help text of a node: what it does, its topics and its parameters."""
+    module = sys.modules[node_class.__module__]
+    name = node_class.NAME  # type: ignore[attr-defined]
+    summary = (module.__doc__ or '').strip().splitlines()[0]
+    lines = [summary if summary.startswith(name) else f'{name}: {summary}', '',
+             f'usage: ros2 run zcbf_assist {name} [--ros-args [-p NAME:=VALUE] '
+             '[--params-file FILE] [-r FROM:=TO]]', '']
+    topics = NODE_TOPICS.get(name, {})
+    if topics:
+        lines.append('topics (node name -> default remap of the launch file):')
+        lines += [f'  {topic:<20} {TOPICS[role].name:<36} {TOPICS[role].msgtype}'
+                  for topic, role in topics.items()]
+        lines.append('')
+    params_class = getattr(node_class, 'PARAMS', None)
+    if params_class is not None:
+        lines.append('parameters (default [unit]: meaning; bounds: zcbf-assist params):')
+        defaults = params_class()
+        for field_name, s in specs(params_class).items():
+            unit = f' {s.unit}' if s.unit else ''
+            lines.append(f'  {FIELD_TO_ROS.get(field_name, field_name)} = '
+                         f'{getattr(defaults, field_name)!r}{unit}: {s.description}')
+    return '\n'.join(lines)
+
+
+def startup_line(node: Node, params: Any, keys: tuple[str, ...]) -> None:
+    """Log the one start-up line of a node: its name, domain and key parameters."""
+    values = ', '.join(f'{FIELD_TO_ROS.get(k, k)}={getattr(params, k)!r}' for k in keys)
+    node.get_logger().info(f'started (ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID", "0")}, '
+                           f'use_sim_time={node.get_parameter("use_sim_time").value}): '
+                           f'{values}')
+
+
 def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
-    """Init rclpy, spin the node until Ctrl-C or SIGTERM, and shut down cleanly."""
-    rclpy.init(args=args if args is not None else sys.argv)
+    """Init rclpy, spin the node until Ctrl-C or SIGTERM, and shut down cleanly.
+
+    --help / -h (before --ros-args) prints node_help() and exits without starting anything.
+    An error raised while the context is shutting down (a timer that publishes during
+    Ctrl-C) ends the node quietly; any other error propagates.
+    """
+    argv = list(args if args is not None else sys.argv)
+    own = argv[1:argv.index('--ros-args')] if '--ros-args' in argv else argv[1:]
+    if '--help' in own or '-h' in own:
+        print(node_help(factory))  # type: ignore[arg-type]
+        return 0
+    rclpy.init(args=argv)
     node = None
     try:
         node = factory()
+        keys = getattr(node, 'KEY_PARAMS', ())
+        params = getattr(getattr(node, 'params', None), 'value', None)
+        if params is not None:
+            startup_line(node, params, keys)
+        else:
+            node.get_logger().info('started')
         rclpy.spin(node)
     except ParameterError as error:
         print(f'invalid parameter {error}', file=sys.stderr)
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
-            node.destroy_node()
+            try:
+                node.destroy_node()
+            except Exception:       # noqa: BLE001 - already shutting down
+                pass
         if rclpy.ok():
             rclpy.try_shutdown()
     return 0

@@ -30,9 +30,13 @@ from zcbf_assist.nodes.common import (
 class DepthNode(Node):
     """Subscribe to depth (+ optional camera_info), publish obstacle_range."""
 
+    NAME = 'depth_node'
+    PARAMS = DepthParams
+    KEY_PARAMS = ('camera_height', 'camera_pitch', 'corridor_half_width', 'min_range', 'max_range')
+
     def __init__(self) -> None:
         """Declare parameters and topics."""
-        super().__init__('depth_node')
+        super().__init__(self.NAME)
         self.params = ValidatedParameters(self, DepthParams, self._apply)
         self.processor = DepthProcessor(self.params.value)
         self.diagnostics = Diagnostics(self, 'zcbf_assist: depth_node')

@@ -31,9 +31,13 @@ from zcbf_assist.nodes.common import (
 class ObserverNode(Node):
     """Subscribe to obstacle_range, odom and the command; publish obstacle_estimate."""
 
+    NAME = 'observer_node'
+    PARAMS = ObserverParams
+    KEY_PARAMS = ('alpha1', 'alpha2', 'epsilon', 'settle_time')
+
     def __init__(self) -> None:
         """Declare parameters and topics."""
-        super().__init__('observer_node')
+        super().__init__(self.NAME)
         self.params = ValidatedParameters(self, ObserverParams, self._apply)
         self.logic = ObserverLogic(self.params.value)
         self.diagnostics = Diagnostics(self, 'zcbf_assist: observer_node')

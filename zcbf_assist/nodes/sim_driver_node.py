@@ -32,9 +32,11 @@ JOYSTICK_RATE_HZ = 50.0
 class SimDriverNode(Node):
     """Play one scenario into the graph."""
 
+    NAME = 'sim_driver_node'
+
     def __init__(self) -> None:
         """Load the scenario and create the camera, publishers and timers."""
-        super().__init__('sim_driver_node')
+        super().__init__(self.NAME)
         name = self.declare_parameter('scenario', 'paper-4.3').value
         # the monitor (and a recorder, when recording) must see the ground truth from t = 0
         self.truth_subscribers = int(self.declare_parameter('truth_subscribers', 1).value)
@@ -47,7 +49,7 @@ class SimDriverNode(Node):
                                               qos_profile_sensor_data)
         self.joy_pub = self.create_publisher(Joy, 'joy', 10)
         self.truth_pub = self.create_publisher(PointStamped, 'sim/obstacle', 10)
-        self.create_subscription(Odometry, '/whill/odom', self._on_odom, 10)
+        self.create_subscription(Odometry, 'whill/odom', self._on_odom, 10)
         self.chair_x: float | None = None
         self.t0: float | None = None
         self.create_timer(1.0 / spec.rate_hz, self._camera)

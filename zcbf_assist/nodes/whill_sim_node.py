@@ -17,15 +17,19 @@ from zcbf_assist.nodes.common import ValidatedParameters, spin_node
 class WhillSimNode(Node):
     """Subscribe to the WHILL driver's command topics; integrate; publish odometry."""
 
+    NAME = 'whill_sim_node'
+    PARAMS = WhillSimParams
+    KEY_PARAMS = ('rate', 'acceleration_limit', 'command_timeout')
+
     def __init__(self) -> None:
         """Declare parameters, topics and the integration timer."""
-        super().__init__('whill_sim_node')
+        super().__init__(self.NAME)
         self.params = ValidatedParameters(self, WhillSimParams)
         self.logic = WhillSimLogic(self.params.value)
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        self.create_subscription(Joy, '/whill/controller/joy', self._on_joy, qos)
-        self.create_subscription(Twist, '/whill/controller/cmd_vel', self._on_twist, qos)
-        self.publisher = self.create_publisher(Odometry, '/whill/odom', 10)
+        self.create_subscription(Joy, 'whill/controller/joy', self._on_joy, qos)
+        self.create_subscription(Twist, 'whill/controller/cmd_vel', self._on_twist, qos)
+        self.publisher = self.create_publisher(Odometry, 'whill/odom', 10)
         self._last = self._now()
         self.create_timer(1.0 / self.params.value.rate, self._step)
 
