@@ -110,6 +110,42 @@ def test_bad_bags_get_clear_errors(tmp_path: Path) -> None:
                  '--remap', 'nonsense']) == 2
 
 
+def test_unreadable_bags_name_the_file_and_the_way_out(recorded: Path, tmp_path: Path,
+                                                       capsys) -> None:
+    import shutil
+
+    garbage = tmp_path / 'garbage'
+    shutil.copytree(recorded, garbage)
+    (garbage / 'metadata.yaml').write_text('{{{ : [')
+    with pytest.raises(BagError, match='metadata.yaml: not a rosbag2 metadata file'):
+        replay_offline(garbage, tmp_path / 'o1')
+    missing = tmp_path / 'missing-metadata'
+    shutil.copytree(recorded, missing)
+    (missing / 'metadata.yaml').unlink()
+    with pytest.raises(BagError, match='bag recover'):
+        replay_offline(missing, tmp_path / 'o2')
+    truncated = tmp_path / 'truncated'
+    shutil.copytree(recorded, truncated)
+    mcap = next(truncated.glob('*.mcap'))
+    mcap.write_bytes(mcap.read_bytes()[:mcap.stat().st_size // 2])
+    assert main(['replay', str(truncated), '--out', str(tmp_path / 'o3')]) == 2
+    assert 'bag recover' in capsys.readouterr().err
+    assert main(['bag', 'recover', str(truncated), '--out', str(tmp_path / 'fixed')]) == 0
+
+
+def test_recover_reports_a_writer_error_instead_of_a_recovered_bag(recorded: Path,
+                                                                   tmp_path: Path,
+                                                                   monkeypatch) -> None:
+    from zcbf_assist.bag import format as bag_format
+    from zcbf_assist.bag.tools import recover
+
+    def full_disk(*_args, **_kwargs):
+        raise OSError(28, 'No space left on device')
+    monkeypatch.setattr(bag_format.BagWriter, 'write_raw', full_disk)
+    with pytest.raises(OSError, match='No space'):
+        recover(recorded, tmp_path / 'out')
+
+
 def _output_count(bag: Path) -> int:
     meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     inputs = {'/camera/camera/depth/image_rect_raw', '/camera/camera/depth/camera_info', '/joy',

@@ -97,3 +97,24 @@ def test_offline_mode_is_deterministic() -> None:
     assert first.keys() == second.keys()
     for key in first:
         np.testing.assert_array_equal(first[key], second[key])
+
+
+def test_summary_and_plot_use_the_runs_margin_limit_and_filter_interventions(tmp_path) -> None:
+    # the plot drew the margin at 0.3 m and the limits at +-100 % whatever the run used, and
+    # fail-safe ramps counted as interventions of the filter
+    from dataclasses import replace
+
+    from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize, write_outputs
+    from zcbf_assist.sim.scenario import load_scenario
+
+    scenario = load_scenario('sensor-dropout')
+    scenario = replace(scenario, duration=4.0)
+    config = LoopConfig.from_config(scenario)
+    config = replace(config, assist=replace(config.assist, margin=0.45, input_limit=70.0))
+    record = run_offline(scenario, config)
+    summary = summarize(scenario, record, config.assist, 'offline')
+    assert summary['margin_m'] == 0.45 and summary['input_limit_pct'] == 70.0
+    filter_only = (record['cmd_intervening'] > 0.5) & (record['cmd_failsafe'] < 0.5)
+    assert summary['intervention_fraction'] == float(filter_only.mean())
+    write_outputs(tmp_path, scenario, record, summary)
+    assert (tmp_path / 'closed_loop.png').stat().st_size > 10_000

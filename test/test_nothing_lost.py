@@ -10,7 +10,7 @@ import sys
 import time
 
 import numpy as np
-from procs import domain_processes
+from procs import domain_processes, own_domain
 import pytest
 from rosbags.highlevel import AnyReader
 
@@ -100,13 +100,14 @@ def test_kill_9_of_a_ros_mode_sim_ends_every_node_and_closes_the_bag(tmp_path) -
                                 'too-close-start', '--mode', 'ros', '--record', '--out',
                                 str(tmp_path)], stdout=subprocess.DEVNULL,
                                stderr=subprocess.DEVNULL)
-    domain = 1 + process.pid % 100
+    domain = own_domain()           # the bring-up keeps the domain it inherits
     try:
         # kill it once the scenario runs (the driver logs its start), with commands recorded
         log = tmp_path / 'logs' / 'sim_driver_node.log'
         deadline = time.monotonic() + 60.0
         while time.monotonic() < deadline and not (log.is_file() and
-                                                   b'started' in log.read_bytes()):
+                                                   b'scenario too-close-start started' in
+                                                   log.read_bytes()):
             time.sleep(0.05)
         time.sleep(2.0)
         assert process.poll() is None and _domain_processes(domain)

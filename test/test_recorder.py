@@ -58,3 +58,13 @@ def test_recorder_stopped_by_a_signal_keeps_every_message(tmp_path: Path,
                 ranges.append(msg.range)
     assert counts == {'/rec_test/joy': sent, '/rec_test/range': sent}
     assert ranges == [float(k) for k in range(sent)]
+
+
+def test_recorder_says_so_when_a_topic_had_no_publisher(tmp_path: Path) -> None:
+    result = subprocess.run(
+        [sys.executable, '-m', 'zcbf_assist.cli', 'record', '/rec_test/nobody', '--duration',
+         '1.0', '--out', str(tmp_path / 'bag')], env=dict(os.environ), capture_output=True,
+        text=True, timeout=60)
+    assert result.returncode == 0
+    assert 'no publisher was seen' in result.stdout
+    assert '/rec_test/nobody' in result.stderr

@@ -26,7 +26,10 @@ def test_paper_43_over_dds_is_safe_and_matches_offline(tmp_path: Path, capsys) -
                  str(tmp_path)]) == 0
     summary = json.loads((tmp_path / 'summary.json').read_text())
     assert summary['violations'] == 0
-    assert summary['samples'] > 1900                 # 100 Hz over 20 s, recorded from t = 0
+    # what the chair needs, with slack for a loaded machine (not a count of deliveries): the
+    # command stream has no gap longer than the sensor timeout, from the start on
+    assert summary['max_command_gap_s'] <= 0.2, summary['max_command_gap_s']
+    assert summary['first_command_s'] <= 0.5
     scenario = load_scenario('paper-4.3')
     config = LoopConfig.from_config(scenario)
     offline = summarize(scenario, run_offline(scenario, config), config.assist, 'offline')

@@ -45,7 +45,19 @@ def config_json(depth: DepthParams, observer: ObserverParams, assist: AssistPara
 
 def _bag_config(bag: Path) -> tuple[DepthParams, ObserverParams, AssistParams]:
     """Return the parameters stored in the bag, else config/*.yaml."""
-    meta = yaml.safe_load((bag / 'metadata.yaml').read_text()) if bag.is_dir() else None
+    meta = None
+    if bag.is_dir():
+        path = bag / 'metadata.yaml'
+        try:
+            meta = yaml.safe_load(path.read_text())
+        except FileNotFoundError:
+            raise BagError(f'{path}: missing. A bag whose writer was killed has none: '
+                           f'`zcbf-assist bag recover {bag} --out NEW` rewrites it') from None
+        except (OSError, yaml.YAMLError) as error:
+            problem = str(error).splitlines()[0]
+            raise BagError(f'{path}: not a rosbag2 metadata file ({problem})') from None
+        if not isinstance(meta, dict):
+            raise BagError(f'{path}: not a rosbag2 metadata file (no mapping)')
     custom = ((meta or {}).get('rosbag2_bagfile_information', {}).get('custom_data') or {})
     if CONFIG_KEY in custom:
         data = json.loads(custom[CONFIG_KEY])
@@ -109,7 +121,9 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
         reader_cm = AnyReader([bag], default_typestore=TYPESTORE)
         reader = reader_cm.__enter__()
     except Exception as error:  # rosbags raises several types for unreadable bags
-        raise BagError(f'{bag}: cannot read: {error}') from None
+        raise BagError(f'{bag}: cannot read: {error}. If its writer was killed (a truncated '
+                       f'MCAP), `zcbf-assist bag recover {bag} --out NEW` keeps what it '
+                       'holds') from None
     try:
         seq = 0
         for connection, t_ns, raw in reader.messages():

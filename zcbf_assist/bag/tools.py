@@ -78,8 +78,12 @@ def recover(bag: Path, out: Path) -> dict[str, int]:
     Raises:
         BagError: bag holds no .mcap file, or not even the MCAP header is readable.
     """
+    import struct
+
+    from mcap.exceptions import McapError
     from mcap.records import Channel, Message, Schema
     from mcap.stream_reader import StreamReader
+    import zstandard as zstd
 
     files = sorted(Path(bag).glob('*.mcap'))
     if not files:
@@ -90,19 +94,25 @@ def recover(bag: Path, out: Path) -> dict[str, int]:
     with BagWriter(out) as writer:
         for path in files:
             with open(path, 'rb') as stream:
-                records = StreamReader(stream, record_size_limit=1 << 31).records
-                try:
-                    for record in records:
-                        if isinstance(record, Schema):
-                            schemas[record.id] = record.name
-                        elif isinstance(record, Channel):
-                            channels[record.id] = (record.topic,
-                                                   schemas.get(record.schema_id, ''))
-                        elif isinstance(record, Message) and record.channel_id in channels:
-                            topic, msgtype = channels[record.channel_id]
-                            writer.write_raw(topic, msgtype, record.log_time, record.data,
-                                             sensor_qos=msgtype in sensor_types)
-                except Exception as error:  # noqa: BLE001 - a truncated tail ends the copy
-                    if not channels and not writer.counts:
-                        raise BagError(f'{path}: not readable as MCAP: {error}') from None
+                records = iter(StreamReader(stream, record_size_limit=1 << 31).records)
+                while True:
+                    # only reading may fail at a truncated tail: that ends the copy; an
+                    # error of the writer (disk full, ...) is raised, never a "recovered" bag
+                    try:
+                        record = next(records)
+                    except StopIteration:
+                        break
+                    except (McapError, EOFError, struct.error, ValueError, RuntimeError,
+                            zstd.ZstdError) as error:      # lz4 raises RuntimeError
+                        if not channels and not writer.counts:
+                            raise BagError(f'{path}: not readable as MCAP: {error}') from None
+                        break
+                    if isinstance(record, Schema):
+                        schemas[record.id] = record.name
+                    elif isinstance(record, Channel):
+                        channels[record.id] = (record.topic, schemas.get(record.schema_id, ''))
+                    elif isinstance(record, Message) and record.channel_id in channels:
+                        topic, msgtype = channels[record.channel_id]
+                        writer.write_raw(topic, msgtype, record.log_time, record.data,
+                                         sensor_qos=msgtype in sensor_types)
         return dict(writer.counts)

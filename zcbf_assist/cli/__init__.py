@@ -165,7 +165,12 @@ def _record(args: argparse.Namespace) -> int:
         print(f'zcbf-assist record: {error}', file=sys.stderr)
         return 2
     for topic in args.topics:
-        print(f'{topic:<40} {counts.get(topic, 0):>7}')
+        count = counts.get(topic, 0)
+        print(f'{topic:<40} {count:>7}' + ('  (no publisher was seen: nothing recorded)'
+                                           if count == 0 else ''))
+    silent = [t for t in args.topics if not counts.get(t)]
+    if silent:
+        print(f'zcbf-assist record: no message on {", ".join(silent)}', file=sys.stderr)
     print(f'bag: {Path(args.out).resolve()}')
     return 0
 

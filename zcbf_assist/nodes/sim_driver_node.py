@@ -79,10 +79,12 @@ class SimDriverNode(Node):
     def _check_start(self) -> None:
         if self.t0 is not None or self.chair_x is None:
             return
-        # the depth node, the assist node and a recorder of the ground truth (the monitor)
-        connected = (self.image_pub.get_subscription_count() >= 1 and
-                     self.joy_pub.get_subscription_count() >= 1 and
-                     self.truth_pub.get_subscription_count() >= self.truth_subscribers)
+        # the depth node, the assist node and the monitor; with a recorder (truth_subscribers
+        # 2) it must have matched the camera and the joystick too, or it loses their start
+        wanted = self.truth_subscribers
+        connected = (self.image_pub.get_subscription_count() >= wanted and
+                     self.joy_pub.get_subscription_count() >= wanted and
+                     self.truth_pub.get_subscription_count() >= wanted)
         if connected:
             self.t0 = self._now()
             self.get_logger().info(f'scenario {self.scenario.name} started')

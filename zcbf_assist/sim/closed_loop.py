@@ -212,13 +212,19 @@ def summarize(scenario: Scenario, record: dict[str, FloatArray], assist: AssistP
     h_true = np.where(visible, barrier.value(np.where(visible, gap, 1.0)), np.inf)
     k_min = int(np.argmin(h_true)) if visible.any() else 0
     total = record['cmd_total']
-    u = record['cmd_u']
     failsafe = record['cmd_failsafe'] > 0.5
-    intervening = np.abs(u) > 1e-9
+    # the filter's own interventions: fail-safe ramps and input saturation are not the filter
+    intervening = (record['cmd_intervening'] > 0.5) & ~failsafe
+    cmd_t = record['cmd_t']
     events = int(np.count_nonzero(np.diff(failsafe.astype(int)) == 1) + int(failsafe[0]))
     return {
         'scenario': scenario.name, 'mode': mode, 'duration_s': scenario.duration,
+        'margin_m': assist.margin, 'input_limit_pct': assist.input_limit,
         'samples': int(total.size),
+        # what the chair needs of the command stream: no long silence (the WHILL driver holds
+        # the last command), from the first command on
+        'max_command_gap_s': float(np.max(np.diff(cmd_t))) if cmd_t.size > 1 else math.inf,
+        'first_command_s': float(cmd_t[0]) if cmd_t.size else math.inf,
         'min_h': float(h_true[k_min]) if visible.any() else math.inf,
         't_min_h': float(t[k_min]) if visible.any() else math.nan,
         'min_clearance_m': float(np.min(gap[visible]) - assist.margin) if visible.any()
@@ -245,7 +251,9 @@ def write_outputs(out_dir: Path, scenario: Scenario, record: dict[str, FloatArra
     t = record['truth_t']
     ax[0].plot(t, record['truth_x'], label='wheelchair x')
     ax[0].plot(t, record['truth_x_o'], 'k', label='obstacle x_o (truth)')
-    ax[0].plot(t, record['truth_x_o'] - 0.3, 'r--', label='safe boundary x_o - margin')
+    margin, limit = summary['margin_m'], summary['input_limit_pct']
+    ax[0].plot(t, record['truth_x_o'] - margin, 'r--',
+               label=f'safe boundary x_o - margin ({margin:g} m)')
     ax[0].set_ylabel('position [m]')
     ts = record['sensing_t']
     with np.errstate(invalid='ignore'):
@@ -260,16 +268,17 @@ def write_outputs(out_dir: Path, scenario: Scenario, record: dict[str, FloatArra
     ax[2].plot(tc, record['cmd_total'], '--', label='u + u_h (to WHILL)')
     fs = record['cmd_failsafe'] > 0.5
     if fs.any():
-        ax[2].fill_between(tc, -100, 100, where=fs, color='orange', alpha=0.2,
+        ax[2].fill_between(tc, -limit, limit, where=fs, color='orange', alpha=0.2,
                            label='fail-safe')
     for sign in (1, -1):
-        ax[2].axhline(sign * 100.0, color='r', lw=1.0, ls='--')
+        ax[2].axhline(sign * limit, color='r', lw=1.0, ls='--',
+                      label=f'input limit +-{limit:g} %' if sign > 0 else None)
     ax[2].set_ylabel('input [%]')
     ax[2].set_xlabel('t [s]')
     for a in ax:
         a.grid(alpha=0.3)
         a.legend(fontsize=7, loc='best')
-    fig.suptitle(f'{scenario.name} ({summary["mode"]}): min clearance '
+    fig.suptitle(f'{scenario.name} ({summary["mode"]}): min clearance (x_o - x) - margin = '
                  f'{summary["min_clearance_m"]:.3f} m, violations {summary["violations"]}',
                  fontsize=10)
     fig.tight_layout()
