@@ -14,3 +14,35 @@ def pytest_addoption(parser) -> None:
     """--adversary-examples N: examples of the stateful adversary test (test_adversary.py)."""
     parser.addoption('--adversary-examples', type=int, default=30,
                      help='examples of the stateful adversary test (default 30)')
+
+
+#: Test tiers by file (one place): `make test-fast` runs the unit tier, `make test` all of them.
+TIERS = {
+    'ros': {'test_nodes', 'test_ros_mode', 'test_faults', 'test_replay_ros', 'test_nothing_lost',
+            'test_recorder', 'test_bench'},
+    'slow': {'test_campaign', 'test_reproduce', 'test_faults', 'test_bench', 'test_ros_mode'},
+    'linter': {'test_lint'},
+}
+MARKERS = {
+    'unit': 'pure logic and files, no DDS (make test-fast)',
+    'ros': 'real rclpy over DDS: nodes, bring-ups, recorder (a private ROS_DOMAIN_ID)',
+    'slow': 'more than about 30 s',
+    'linter': 'ruff, mypy and the licence headers',
+}
+
+
+def pytest_configure(config) -> None:
+    """Register the tiers' markers."""
+    for name, text in MARKERS.items():
+        config.addinivalue_line('markers', f'{name}: {text}')
+
+
+def pytest_collection_modifyitems(items) -> None:
+    """Mark every test with its tiers; a test in no other tier is 'unit'."""
+    import pytest
+
+    for item in items:
+        module = item.module.__name__.rsplit('.', 1)[-1]
+        tiers = [tier for tier, files in TIERS.items() if module in files]
+        for tier in tiers or ['unit']:
+            item.add_marker(getattr(pytest.mark, tier))

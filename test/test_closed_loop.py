@@ -5,7 +5,7 @@
 import numpy as np
 import pytest
 
-from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize
+from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize, verdict
 from zcbf_assist.sim.scenario import load_scenario, shipped_scenarios
 
 _CACHE: dict = {}
@@ -38,6 +38,8 @@ def test_scenario_meets_its_expected_outcome(name: str) -> None:
         assert summary['min_clearance_m'] >= expect.min_clearance_m_at_least
     assert summary['input_limit_violations'] == 0
     assert summary['max_abs_total_input_pct'] <= 100.0
+    ok, line = verdict(scenario, summary)
+    assert ok and line.startswith('PASS'), line
     assert summary['samples'] == int(scenario.duration * 100) + 1
 
 

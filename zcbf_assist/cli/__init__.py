@@ -88,7 +88,9 @@ def _sim(args: argparse.Namespace) -> int:
         print(f'{key:<{width}}  {shown}')
     print(f'\nsummary: {(out / "summary.json").resolve()}\nfigure:  '
           f'{(out / "closed_loop.png").resolve()}')
-    return 0
+    ok, line = closed_loop.verdict(scenario, summary)
+    print(line)
+    return 0 if ok else 1
 
 
 def _replay(args: argparse.Namespace) -> int:

@@ -239,6 +239,35 @@ def summarize(scenario: Scenario, record: dict[str, FloatArray], assist: AssistP
     }
 
 
+def verdict(scenario: Scenario, summary: dict[str, Any]) -> tuple[bool, str]:
+    """Return whether the run met the scenario's expect section, and one line that says so."""
+    expect = scenario.expect
+    problems = []
+    if expect.safe and summary['violations']:
+        problems.append(f'{summary["violations"]} samples inside the margin (expected safe)')
+    if expect.safe is False and not summary['violations']:
+        problems.append('no violation although the scenario is infeasible')
+    if expect.intervenes is not None and (summary['intervention_fraction'] > 0) != \
+            expect.intervenes:
+        problems.append(f'intervened: {summary["intervention_fraction"] > 0}, expected '
+                        f'{expect.intervenes}')
+    if expect.failsafe is not None and (summary['failsafe_events'] > 0) != expect.failsafe:
+        problems.append(f'fail-safe: {summary["failsafe_events"] > 0}, expected '
+                        f'{expect.failsafe}')
+    if expect.min_clearance_m_at_least is not None and \
+            summary['min_clearance_m'] < expect.min_clearance_m_at_least:
+        problems.append(f'min clearance {summary["min_clearance_m"]:.3f} m < '
+                        f'{expect.min_clearance_m_at_least} m')
+    if summary['input_limit_violations']:
+        problems.append(f'{summary["input_limit_violations"]} commands beyond the input limit')
+    head = f'{scenario.name} ({summary["mode"]})'
+    if problems:
+        return False, f'FAIL {head}: ' + '; '.join(problems)
+    return True, (f'PASS {head}: {summary["violations"]} violations, min clearance '
+                  f'{summary["min_clearance_m"]:.3f} m beyond the {summary["margin_m"]:g} m '
+                  'margin, as the scenario expects')
+
+
 def write_outputs(out_dir: Path, scenario: Scenario, record: dict[str, FloatArray],
                   summary: dict[str, Any]) -> None:
     """Write summary.json and the Figs. 4.9-4.11 panels of the run (closed_loop.png)."""
