@@ -103,6 +103,39 @@ def test_depth_node_on_synthetic_frames_and_bad_images(ros) -> None:
     assert any(s.level == bytes([2]) for d in diags for s in d.status)
 
 
+def test_depth_node_frame_front_offset_and_markers(ros) -> None:
+    # frames were hard-coded, the range was from the camera, and nothing was there to see
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    executor, probe = ros
+    node = DepthNode()
+    node.set_parameters([Parameter('camera_to_front', value=0.1),
+                         Parameter('frame_id', value='front_camera')])
+    executor.add_node(node)
+    ranges = _collect(probe, Range, 'obstacle_range')
+    markers = _collect(probe, MarkerArray, 'depth/markers', 1)
+    images = probe.create_publisher(Image, 'depth', qos_profile_sensor_data)
+    infos = probe.create_publisher(CameraInfo, 'depth_camera_info', qos_profile_sensor_data)
+    camera = SimulatedD435i(SimCameraParams(seed=11))
+    fx, fy, cx, cy = camera.params.intrinsics
+    info = CameraInfo(width=848, height=480, k=[fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0])
+    assert spin_until(executor, lambda: images.get_subscription_count() > 0 and
+                      probe.count_publishers('/depth/markers') > 0)
+    for _ in range(3):
+        infos.publish(info)
+        spin_for(executor, 0.05)
+    images.publish(_image(camera.render(1.2), probe.get_clock().now().to_msg()))
+    assert spin_until(executor, lambda: ranges and markers)
+    assert ranges[-1].range == pytest.approx(1.1, abs=0.05)      # from the chair's front
+    assert ranges[-1].header.frame_id == 'front_camera'
+    assert ranges[-1].min_range == pytest.approx(0.18)
+    by_ns = {m.ns: m for m in markers[-1].markers}
+    corridor, hazard = by_ns['corridor'], by_ns['hazard']
+    assert corridor.header.frame_id == 'front_camera' and corridor.type == Marker.CUBE
+    assert corridor.scale.y == pytest.approx(0.8) and corridor.scale.x == pytest.approx(3.0)
+    assert hazard.pose.position.x == pytest.approx(1.2, abs=0.05)   # in the camera frame
+
+
 def test_depth_node_on_the_real_d435_recording(ros) -> None:
     executor, probe = ros
     node = DepthNode()
@@ -121,6 +154,33 @@ def test_depth_node_on_the_real_d435_recording(ros) -> None:
         spin_for(executor, 0.1)
     assert spin_until(executor, lambda: len(ranges) == 2)
     assert all(1.3 <= r.range <= 1.8 for r in ranges)
+
+
+def test_assist_node_markers_show_rider_and_sent_speed(ros) -> None:
+    from visualization_msgs.msg import MarkerArray
+
+    executor, probe = ros
+    node = AssistNode()
+    node.set_parameters([Parameter('base_frame', value='chair')])
+    executor.add_node(node)
+    markers = _collect(probe, MarkerArray, 'assist/markers', 1)
+    joy_out = _collect(probe, Joy, '/whill/controller/joy')
+    joys = probe.create_publisher(Joy, 'joy', 10)
+    ranges = probe.create_publisher(Range, 'obstacle_range', 10)
+    assert spin_until(executor, lambda: joys.get_subscription_count() > 0 and
+                      ranges.get_subscription_count() > 0)
+    end = time.monotonic() + 1.0
+    while time.monotonic() < end:
+        joys.publish(Joy(axes=[0.0, 0.4]))
+        ranges.publish(Range(range=math.inf, min_range=0.28, max_range=3.0))
+        spin_for(executor, 0.02)
+    assert joy_out and joy_out[-1].header.frame_id == 'chair'
+    assert markers
+    by_ns = {m.ns: m for m in markers[-1].markers}
+    assert by_ns['rider_speed'].header.frame_id == 'chair'
+    assert by_ns['rider_speed'].points[1].x == pytest.approx(0.5)          # 40 % = 0.5 m/s
+    assert by_ns['sent_speed'].points[1].x == pytest.approx(0.5)
+    assert 'u_h 40 %' in by_ns['state'].text
 
 
 def _assist(ros):

@@ -187,6 +187,13 @@ class DepthParams:
         description='no-data fraction of the near corridor (its pixels at min_range at or '
                     'above the horizon) that keeps the close hold going, and turns +Inf into '
                     'NaN: an obstacle under the minimum depth')
+    camera_to_front: float = spec(
+        0.0, unit='m', low=-0.5, high=1.5,
+        description="forward distance from the camera to the chair's front (positive: the "
+                    'camera sits behind it); obstacle_range is measured from the front')
+    frame_id: str = spec('camera_depth_frame',
+                         description='frame of obstacle_range and the corridor markers '
+                                     '(x forward, z up, at the camera)')
     max_pixels: int = spec(
         D435I_MAX_PIXELS, unit='px', low=1_000, high=16_777_216,
         description='larger frames are rejected with an ERROR diagnostic (no range)',
@@ -428,13 +435,14 @@ class DepthProcessor:
             self._close_measured = True
         if value < p.min_range:
             return RangeReading(-math.inf, support, 'closer than min_range')
-        if value > p.max_range:
-            if dark() >= p.dark_hold_fraction:
-                self._start_dark_hold(now)
-                return RangeReading(math.nan, support, 'near corridor dark with nothing in '
-                                    'range: an obstacle under the minimum depth, or no return')
-            return RangeReading(math.inf, support, 'nothing within max_range')
-        return RangeReading(value, support, 'ok')
+        if value <= p.max_range:
+            # from the chair's front; an obstacle between the camera and the front is at 0
+            return RangeReading(max(value - p.camera_to_front, 0.0), support, 'ok')
+        if dark() >= p.dark_hold_fraction:
+            self._start_dark_hold(now)
+            return RangeReading(math.nan, support, 'near corridor dark with nothing in range: '
+                                'an obstacle under the minimum depth, or no return')
+        return RangeReading(math.inf, support, 'nothing within max_range')
 
     def _start_dark_hold(self, now: float) -> None:
         self._close_time = now

@@ -73,6 +73,8 @@ class ObserverParams:
         description='odometry this far from its own prediction is a jump: the chair frame is '
                     're-anchored, with a WARN',
         reason='a jump taken as chair motion shifts x_o = range + x and the velocity estimate')
+    odom_frame: str = spec('odom', description='frame of obstacle_estimate (as the odometry)')
+    obstacle_frame: str = spec('obstacle', description='child frame of obstacle_estimate')
     initial_state: tuple[float, float] | None = spec(
         None, unit='m, m/s',
         description='initial observer state [z1, z2]; empty = from the first range')
@@ -359,6 +361,8 @@ class AssistParams:
     require_enable_button: bool = spec(
         False, description='zero every human input unless enable_button is held on a fresh '
                            'Joy (cmd_vel_in cannot hold it: it never drives then)')
+    base_frame: str = spec('base_link', description="frame of the WHILL Joy command's header "
+                                                    'and of the assist markers (the chair)')
     output: str = spec('both', choices=('joy', 'twist', 'both'),
                        description='command outputs: joy (/whill/controller/joy), twist '
                                    '(cmd_vel) or both')

@@ -76,6 +76,9 @@ def validate(instance: Any) -> None:
             if value not in s.choices:
                 raise ParameterError(f.name, f'must be one of {", ".join(s.choices)}, got '
                                      f'{value!r}')
+        elif isinstance(f.default, str):
+            if not isinstance(value, str) or not value.strip():
+                raise ParameterError(f.name, f'must be a non-empty string, got {value!r}')
         elif isinstance(f.default, bool):
             if not isinstance(value, bool):
                 raise ParameterError(f.name, f'must be true or false, got {value!r}')

@@ -19,6 +19,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Joy, Range
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from visualization_msgs.msg import MarkerArray
 
 from zcbf_assist.core.logic import STATE_LABELS, AssistLogic, AssistParams
 from zcbf_assist.nodes.common import (
@@ -28,6 +29,7 @@ from zcbf_assist.nodes.common import (
     spin_node,
     stamp_to_seconds,
 )
+from zcbf_assist.nodes.markers import assist_markers
 
 #: The WHILL driver's inputs, relative names (remappable, and namespaced with the node).
 JOY_OUT = 'whill/controller/joy'
@@ -53,6 +55,8 @@ class AssistNode(Node):
         self.joy_pub = self.create_publisher(Joy, JOY_OUT, qos)
         self.twist_pub = self.create_publisher(Twist, TWIST_OUT, qos)
         self.state_pub = self.create_publisher(Float64MultiArray, 'assist/state', 10)
+        self.marker_pub = self.create_publisher(MarkerArray, 'assist/markers', 1)
+        self._steps = 0
         self.create_subscription(Joy, 'joy', self._on_joy, 10)
         self.create_subscription(Twist, 'cmd_vel_in', self._on_twist, 10)
         self.create_subscription(Range, 'obstacle_range', self._on_range, 10)
@@ -113,7 +117,7 @@ class AssistNode(Node):
         if output in ('joy', 'both'):
             joy = Joy()
             joy.header.stamp = stamp
-            joy.header.frame_id = 'base_link'
+            joy.header.frame_id = self.logic.params.base_frame
             joy.axes = [float(cmd.turn), float(cmd.total) / 100.0]
             joy.buttons = []
             self.joy_pub.publish(joy)
@@ -127,6 +131,9 @@ class AssistNode(Node):
                                                 size=len(STATE_LABELS), stride=1)]
         state.data = cmd.vector()
         self.state_pub.publish(state)
+        self._steps += 1
+        if self._steps % max(1, round(self.logic.params.rate / 10.0)) == 0:   # 10 Hz
+            self.marker_pub.publish(assist_markers(stamp, self.logic.params.base_frame, cmd))
         if int(cmd.level) != self._last_level or now - self._last_diag >= 1.0:
             self.diagnostics.publish(int(cmd.level), cmd.reason, {
                 'total_pct': f'{cmd.total:.2f}', 'u_h_pct': f'{cmd.u_h:.2f}',

@@ -5,10 +5,12 @@
 from __future__ import annotations
 
 import math
+import time
 
 from rclpy.node import Node
 import rclpy.qos
 from sensor_msgs.msg import CameraInfo, Image, Range
+from visualization_msgs.msg import MarkerArray
 
 from zcbf_assist.core.depth import (
     DepthFormatError,
@@ -25,6 +27,10 @@ from zcbf_assist.nodes.common import (
     spin_node,
     stamp_to_seconds,
 )
+from zcbf_assist.nodes.markers import depth_markers
+
+#: Period of the RViz/Foxglove markers [s].
+MARKER_PERIOD_S = 0.1
 
 
 class DepthNode(Node):
@@ -42,6 +48,8 @@ class DepthNode(Node):
         self.diagnostics = Diagnostics(self, 'zcbf_assist: depth_node')
         self.clock = NodeClock(self, self._on_clock_jump)
         self.publisher = self.create_publisher(Range, 'obstacle_range', 10)
+        self.marker_pub = self.create_publisher(MarkerArray, 'depth/markers', 1)
+        self._next_marker = 0.0
         qos = rclpy.qos.qos_profile_sensor_data
         self.create_subscription(Image, 'depth', self._on_image, qos)
         self.create_subscription(CameraInfo, 'depth_camera_info', self._on_info, qos)
@@ -79,13 +87,19 @@ class DepthNode(Node):
         reading = self.processor.process_raw(depth, stamp, self.clock.now())
         out = Range()
         out.header.stamp = msg.header.stamp
-        out.header.frame_id = 'camera_depth_frame'
+        p = self.processor.params
+        out.header.frame_id = p.frame_id
         out.radiation_type = Range.INFRARED
         out.field_of_view = math.radians(87.0)
-        out.min_range = float(self.processor.params.min_range)
-        out.max_range = float(self.processor.params.max_range)
+        # REP 117 limits from the chair's front, as the range
+        out.min_range = float(max(p.min_range - p.camera_to_front, 0.0))
+        out.max_range = float(p.max_range - p.camera_to_front)
         out.range = float(reading.value)
         self.publisher.publish(out)
+        now = time.monotonic()
+        if now >= self._next_marker:                 # 10 Hz is plenty for a person
+            self._next_marker = now + MARKER_PERIOD_S
+            self.marker_pub.publish(depth_markers(msg.header.stamp, p, float(reading.value)))
         self.frames += 1
         changed = reading.reason.split(':')[0] != self._last_reason
         self._last_reason = reading.reason.split(':')[0]

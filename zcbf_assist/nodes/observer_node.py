@@ -86,8 +86,8 @@ class ObserverNode(Node):
             return
         out = Odometry()
         out.header.stamp = msg.header.stamp
-        out.header.frame_id = 'odom'
-        out.child_frame_id = 'obstacle'
+        out.header.frame_id = self.logic.params.odom_frame
+        out.child_frame_id = self.logic.params.obstacle_frame
         out.pose.pose.position.x = float(estimate.position)
         out.pose.pose.orientation.w = 1.0
         out.twist.twist.linear.x = float(estimate.velocity)

@@ -1,0 +1,88 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""visualization_msgs markers of the live state, for RViz and Foxglove.
+
+depth/markers (depth_node, in its frame_id): the forward corridor as a translucent box and the
+nearest hazard as a red plate at obstacle_range. assist/markers (assist_node, in base_frame):
+the rider's speed u_h/80 as a grey arrow, the speed sent to the WHILL (u + u_h)/80 as a green
+arrow (orange while the filter intervenes, red in fail-safe), both 1 m per m/s, and a text with
+h and the two percentages.
+"""
+
+from __future__ import annotations
+
+import math
+
+from builtin_interfaces.msg import Duration, Time
+from geometry_msgs.msg import Point
+from visualization_msgs.msg import Marker, MarkerArray
+
+from zcbf_assist.core.depth import DepthParams
+from zcbf_assist.core.logic import AssistCommand
+from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
+
+#: markers vanish this long after their last update [s] (a node that stops leaves nothing)
+LIFETIME_S = 0.5
+
+
+def _marker(stamp: Time, frame: str, namespace: str, kind: int, rgba: tuple[float, ...]
+            ) -> Marker:
+    marker = Marker()
+    marker.header.stamp = stamp
+    marker.header.frame_id = frame
+    marker.ns = namespace
+    marker.type = kind
+    marker.action = Marker.ADD
+    marker.pose.orientation.w = 1.0
+    marker.color.r, marker.color.g, marker.color.b, marker.color.a = rgba
+    marker.lifetime = Duration(sec=0, nanosec=int(LIFETIME_S * 1e9))
+    return marker
+
+
+def depth_markers(stamp: Time, params: DepthParams, range_m: float) -> MarkerArray:
+    """Return the corridor box and (for a finite range) the hazard plate, in params.frame_id.
+
+    The corridor is cut in the floor frame: in the camera frame (x forward, z up) it is the box
+    x in [0, max_range], |y| <= corridor_half_width, z in [min, max height] - camera_height,
+    turned by the camera pitch about y.
+    """
+    corridor = _marker(stamp, params.frame_id, 'corridor', Marker.CUBE, (0.2, 0.6, 1.0, 0.15))
+    low = params.corridor_min_height - params.camera_height
+    high = params.corridor_max_height - params.camera_height
+    corridor.scale.x = params.max_range
+    corridor.scale.y = 2.0 * params.corridor_half_width
+    corridor.scale.z = high - low
+    pitch = params.camera_pitch          # down positive: the floor frame is pitched up
+    cx, cz = 0.5 * params.max_range, 0.5 * (low + high)
+    corridor.pose.position.x = cx * math.cos(pitch) - cz * math.sin(pitch)
+    corridor.pose.position.z = cx * math.sin(pitch) + cz * math.cos(pitch)
+    corridor.pose.orientation.y = math.sin(-pitch / 2.0)
+    corridor.pose.orientation.w = math.cos(-pitch / 2.0)
+    markers = [corridor]
+    hazard = _marker(stamp, params.frame_id, 'hazard', Marker.CUBE, (1.0, 0.1, 0.1, 0.6))
+    if math.isfinite(range_m):
+        hazard.pose.position.x = range_m + params.camera_to_front
+        hazard.pose.position.z = corridor.pose.position.z
+        hazard.scale.x, hazard.scale.y, hazard.scale.z = 0.02, corridor.scale.y, corridor.scale.z
+    else:
+        hazard.action = Marker.DELETE
+    markers.append(hazard)
+    return MarkerArray(markers=markers)
+
+
+def assist_markers(stamp: Time, frame: str, cmd: AssistCommand) -> MarkerArray:
+    """Return the rider's and the sent speed as arrows and the state as text, in frame."""
+    rider = _marker(stamp, frame, 'rider_speed', Marker.ARROW, (0.6, 0.6, 0.6, 0.9))
+    sent_colour = (1.0, 0.1, 0.1, 0.9) if cmd.failsafe else (
+        (1.0, 0.6, 0.0, 0.9) if cmd.intervening else (0.1, 0.8, 0.2, 0.9))
+    sent = _marker(stamp, frame, 'sent_speed', Marker.ARROW, sent_colour)
+    for marker, pct, z in ((rider, cmd.u_h, 0.05), (sent, cmd.total, 0.15)):
+        marker.points = [Point(x=0.0, y=0.0, z=z),
+                         Point(x=float(pct) * WHILL_GAIN_MPS_PER_PCT, y=0.0, z=z)]
+        marker.scale.x, marker.scale.y, marker.scale.z = 0.03, 0.06, 0.06
+    text = _marker(stamp, frame, 'state', Marker.TEXT_VIEW_FACING, (1.0, 1.0, 1.0, 1.0))
+    text.pose.position.z = 0.5
+    text.scale.z = 0.08
+    text.text = (f'h {cmd.h:.2f} m  u_h {cmd.u_h:.0f} %  sent {cmd.total:.0f} %'
+                 + ('  FAIL-SAFE' if cmd.failsafe else ''))
+    return MarkerArray(markers=[rider, sent, text])
