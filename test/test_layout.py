@@ -56,3 +56,34 @@ def test_imports_point_down(path: Path) -> None:
             upward.append(name)
     assert not upward, f'{path.name} imports above its layer: {upward}'
 
+
+
+def test_every_error_the_package_raises_is_a_zcbf_error() -> None:
+    # callers catch ZcbfError (or a named subclass) and nothing else; control flow
+    # (SystemExit, KeyboardInterrupt) and bare re-raises are not errors
+    import zcbf_assist.core.errors as errors
+
+    ours = {name for name, value in vars(errors).items()
+            if isinstance(value, type) and issubclass(value, errors.ZcbfError)}
+    allowed = ours | {'SystemExit', 'KeyboardInterrupt', 'DepthFormatError', 'ScenarioError',
+                      'ExpressionError', 'BagError'}
+    foreign = []
+    for path in MODULES + [PACKAGE / '__init__.py']:
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Raise) and node.exc is not None:
+                call = node.exc.func if isinstance(node.exc, ast.Call) else node.exc
+                name = call.id if isinstance(call, ast.Name) else getattr(call, 'attr', '?')
+                if name not in allowed and name not in ('error',):
+                    foreign.append(f'{path.relative_to(PACKAGE)}:{node.lineno} {name}')
+    assert not foreign, foreign
+
+
+def test_the_named_errors_derive_from_zcbf_error() -> None:
+    from zcbf_assist.bag.format import BagError
+    from zcbf_assist.core.depth import DepthFormatError
+    from zcbf_assist.core.errors import ZcbfError
+    from zcbf_assist.sim.expression import ExpressionError
+    from zcbf_assist.sim.scenario import ScenarioError
+
+    for error in (BagError, DepthFormatError, ExpressionError, ScenarioError):
+        assert issubclass(error, ZcbfError), error

@@ -31,6 +31,7 @@ from zcbf_assist.bringup.processes import (
     ros_environment,
     share_environment,
 )
+from zcbf_assist.core.errors import BringupError
 from zcbf_assist.output import write_json
 from zcbf_assist.params import FIELD_TO_ROS
 
@@ -143,7 +144,7 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
             if ready or group.failed():
                 break
         if not ready:
-            raise RuntimeError(f'graph not connected after {startup_timeout} s; see '
+            raise BringupError(f'graph not connected after {startup_timeout} s; see '
                                f'{group.log_dir}')
         # discovery completes on the subscriber side a little after the publisher sees the
         # match; best-effort depth frames sent before that are lost

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from zcbf_assist.core.errors import BringupError
 from zcbf_assist.interfaces import DRIVER_REMAPS, GRAPH, TOPICS, config_dir
 from zcbf_assist.sim.scenario import Scenario
 
@@ -208,13 +209,13 @@ def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
             monitor.spin_once(0.05)
             failed = group.failed()
             if failed:
-                raise RuntimeError(f'node(s) {failed} exited with an error; see '
+                raise BringupError(f'node(s) {failed} exited with an error; see '
                                    f'{group.log_dir}')
             if time.monotonic() > deadline:
-                raise TimeoutError(f'scenario did not finish in time; see {group.log_dir}')
+                raise BringupError(f'scenario did not finish in time; see {group.log_dir}')
         monitor.spin_for(0.3)
         if driver.returncode != 0:
-            raise RuntimeError(f'sim_driver_node exited with {driver.returncode}; see '
+            raise BringupError(f'sim_driver_node exited with {driver.returncode}; see '
                                f'{group.log_dir}')
     finally:
         group.stop()
@@ -222,6 +223,6 @@ def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
         restore()
     record = monitor.record()
     if record['cmd_t'].size == 0 or record['truth_t'].size == 0:
-        raise RuntimeError('the monitor received no commands or odometry')
+        raise BringupError('the monitor received no commands or odometry')
     return record
 

@@ -32,10 +32,12 @@ def _camera_override(scenario, args: argparse.Namespace):
     """Apply --camera-profile WxH@HZ and --depth-noise (offline mode) to the scenario."""
     from dataclasses import replace
 
+    from zcbf_assist.core.errors import ParameterError
+
     if args.camera_profile is None and args.depth_noise is None:
         return scenario
     if args.mode != 'offline':
-        raise ValueError('--camera-profile/--depth-noise: only with --mode offline')
+        raise ParameterError('--camera-profile/--depth-noise', 'only with --mode offline')
     camera = scenario.camera
     if args.camera_profile is not None:
         try:
@@ -43,10 +45,10 @@ def _camera_override(scenario, args: argparse.Namespace):
             width, height = (int(v) for v in size.lower().split('x'))
             rate_hz = float(rate)
         except ValueError:
-            raise ValueError(f'--camera-profile {args.camera_profile!r}: expected WxH@HZ, '
-                             'e.g. 424x240@30') from None
+            raise ParameterError('--camera-profile', f'{args.camera_profile!r}: expected '
+                                 'WxH@HZ, e.g. 424x240@30') from None
         if not (16 <= width <= 1920 and 16 <= height <= 1080 and 1.0 <= rate_hz <= 300.0):
-            raise ValueError(f'--camera-profile {args.camera_profile!r}: out of range')
+            raise ParameterError('--camera-profile', f'{args.camera_profile!r}: out of range')
         camera = replace(camera, width=width, height=height, rate_hz=rate_hz)
     if args.depth_noise is not None:
         camera = replace(camera, noise=args.depth_noise == 'on')
@@ -74,10 +76,11 @@ def _sim(args: argparse.Namespace) -> int:
             record = closed_loop.run_offline(scenario, config)
     else:
         from zcbf_assist.bringup.processes import run_ros
+        from zcbf_assist.core.errors import BringupError
         try:
             record = run_ros(scenario, args.scenario, out,
                              record_to=out / 'bag' if args.record else None)
-        except (RuntimeError, TimeoutError) as error:
+        except BringupError as error:
             print(f'zcbf-assist sim: {error}', file=sys.stderr)
             return 1
     summary = closed_loop.summarize(scenario, record, config.assist, args.mode)

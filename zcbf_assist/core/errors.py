@@ -41,3 +41,18 @@ def require_finite_nonnegative(name: str, value: float) -> float:
     if not number >= 0.0 or number == float('inf'):
         raise ParameterError(name, f'must be finite and >= 0, got {value!r}')
     return number
+
+
+class BringupError(ZcbfError, RuntimeError):
+    """A bring-up failed: a node exited, the graph did not connect or a run timed out.
+
+    The message says which, and where the node logs are.
+    """
+
+
+class UnknownNameError(ZcbfError, KeyError):
+    """A name (reproduction ID, harness case, parameter) is not one the package knows."""
+
+
+class IntegrationError(ZcbfError, RuntimeError):
+    """A numerical integration of a reproduction failed; the message is the solver's."""

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field, fields
 import math
 from typing import Any
 
-from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.errors import ParameterError, UnknownNameError
 
 
 @dataclass(frozen=True)
@@ -43,7 +43,7 @@ def spec_of(cls: type, name: str) -> Spec:
     for f in fields(cls):
         if f.name == name:
             return f.metadata.get('spec', Spec())
-    raise KeyError(name)
+    raise UnknownNameError(f'{cls.__name__} has no parameter {name!r}')
 
 
 def _check_number(name: str, value: Any, s: Spec, integer: bool) -> None:

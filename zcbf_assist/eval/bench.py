@@ -24,6 +24,7 @@ from zcbf_assist.core.depth import (
     Intrinsics,
     decode_depth_raw,
 )
+from zcbf_assist.core.errors import BringupError
 from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.observer import HighGainObserver
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist
@@ -239,7 +240,7 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
             joys.publish(Joy(axes=[0.0, 0.3]))
             rclpy.spin_once(node, timeout_sec=0.02)
             if time.monotonic() > deadline:
-                raise RuntimeError(f'the graph did not start; see {log_dir}')
+                raise BringupError(f'the graph did not start; see {log_dir}')
         pids = {name: group.processes[name].pid for name in names}
         cpu0 = {name: _proc_cpu_seconds(pid) for name, pid in pids.items()}
         rss_samples: list[tuple[float, dict[str, float]]] = []

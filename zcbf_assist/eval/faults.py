@@ -34,6 +34,7 @@ from zcbf_assist.bringup.processes import (
     share_environment,
     stop_on_signals,
 )
+from zcbf_assist.core.errors import BringupError
 from zcbf_assist.interfaces import DIAGNOSTICS_TOPIC, TOPICS
 from zcbf_assist.output import write_json
 
@@ -375,14 +376,14 @@ def run_faults(out: Path, names: list[str] | None = None) -> list[FaultResult]:
         injector = Injector()
         t0 = time.monotonic()
         if not injector.spin(60.0, None, _normal_reached(injector, t0)):
-            raise RuntimeError(f'the graph did not reach the normal command; see {group.log_dir}')
+            raise BringupError(f'the graph did not reach the normal command; see {group.log_dir}')
         for fault in FAULTS:
             if names and fault.name not in names:
                 continue
             results.append(_inject(injector, fault, group, start))
             failed = group.failed()
             if failed:
-                raise RuntimeError(f'node(s) {failed} exited; see {group.log_dir}')
+                raise BringupError(f'node(s) {failed} exited; see {group.log_dir}')
         sim_faults = [f for f in SIM_TIME_FAULTS if not names or f.name in names]
         if sim_faults:
             # the same graph under use_sim_time, on the /clock the injector publishes
@@ -395,7 +396,7 @@ def run_faults(out: Path, names: list[str] | None = None) -> list[FaultResult]:
                             node_arguments(name, config, remaps) + sim_time)
             t0 = time.monotonic()
             if not injector.spin(60.0, None, _normal_reached(injector, t0)):
-                raise RuntimeError('the sim-time graph did not reach the normal command; '
+                raise BringupError('the sim-time graph did not reach the normal command; '
                                    f'see {group.log_dir}')
             for fault in sim_faults:
                 results.append(_inject(injector, fault, group, start))

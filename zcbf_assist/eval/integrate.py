@@ -12,6 +12,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
+from zcbf_assist.core.errors import IntegrationError
+
 FloatArray = NDArray[np.float64]
 Rhs = Callable[[float, FloatArray], FloatArray]
 
@@ -42,7 +44,7 @@ def adaptive(rhs: Rhs, x0: FloatArray, t_end: float, *, samples: int = 4001,
     solution = solve_ivp(rhs, (0.0, t_end), np.asarray(x0, float), method=method, rtol=rtol,
                          atol=atol, max_step=max_step, dense_output=True, events=events)
     if solution.status < 0:
-        raise RuntimeError(f'integration failed: {solution.message}')
+        raise IntegrationError(f'integration failed: {solution.message}')
     stopped = None
     t_final = t_end
     if events is not None and solution.t_events[0].size:

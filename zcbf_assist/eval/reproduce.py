@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta, linear_class_k
+from zcbf_assist.core.errors import UnknownNameError
 from zcbf_assist.core.filters import input_constrained_filter, szcbf_filter_1d, tv_zcbf_filter
 from zcbf_assist.core.observer import HighGainObserver, ObserverGains
 from zcbf_assist.core.wheelchair import WheelchairAssist, WheelchairBarrier, percent_to_velocity
@@ -628,7 +629,8 @@ def run(ids: list[str], out_dir: Path) -> dict[str, Result]:
     """Simulate, check, plot and write ID.png and ID.json for each ID; return the results."""
     unknown = [i for i in ids if i not in REPRODUCTIONS]
     if unknown:
-        raise KeyError(f'unknown reproduction ID(s) {unknown}; known: {list(REPRODUCTIONS)}')
+        raise UnknownNameError(f'unknown reproduction ID(s) {unknown}; known: '
+                               f'{list(REPRODUCTIONS)}')
     out_dir.mkdir(parents=True, exist_ok=True)
     results = {}
     for rid in ids:

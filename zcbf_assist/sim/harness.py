@@ -23,6 +23,7 @@ import math
 import numpy as np
 
 from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, decode_depth_raw
+from zcbf_assist.core.errors import UnknownNameError
 from zcbf_assist.core.logic import (
     AssistCommand,
     AssistLogic,
@@ -251,7 +252,7 @@ def run_finding_case(name: str) -> Harness:
                 h.adversary.odom_offset = 0.4
         harness.run(7.0, jump)
     else:
-        raise KeyError(name)
+        raise UnknownNameError(f'{name!r}: not one of FINDING_CASES')
     return harness
 
 
