@@ -33,10 +33,9 @@ def test_every_python_file_has_copyright_and_licence_header() -> None:
     assert not missing, f'files without the copyright/licence header: {missing}'
 
 
-def test_mypy_on_the_core() -> None:
-    """Type checking where it pays: the numerical core every node and simulation uses."""
+def test_mypy_strict_on_the_whole_package() -> None:
+    """Strict type checking of every module (setup.cfg [mypy]; calls into rclpy are allowed)."""
     mypy = shutil.which('mypy') or str(Path(sys.executable).parent / 'mypy')
-    result = subprocess.run([mypy, '--ignore-missing-imports', '--no-incremental',
-                             str(ROOT / 'zcbf_assist' / 'core')], capture_output=True,
-                            text=True, cwd=ROOT)
+    result = subprocess.run([mypy, '--no-incremental', str(ROOT / 'zcbf_assist')],
+                            capture_output=True, text=True, cwd=ROOT)
     assert result.returncode == 0, result.stdout + result.stderr

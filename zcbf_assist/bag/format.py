@@ -120,7 +120,7 @@ def twist_msg(linear_x: float, angular_z: float) -> Any:
 def range_msg(t_ns: int, value: float, min_range: float, max_range: float) -> Any:
     """Return a sensor_msgs/Range (REP 117 values) in camera_depth_frame."""
     cls = _T['sensor_msgs/msg/Range']
-    return cls(header=_header(t_ns, 'camera_depth_frame'), radiation_type=cls.INFRARED,
+    return cls(header=_header(t_ns, 'camera_depth_frame'), radiation_type=cls.INFRARED,  # type: ignore[attr-defined]
                field_of_view=math.radians(87.0), min_range=float(min_range),
                max_range=float(max_range), range=float(value), variance=0.0)
 

@@ -21,9 +21,10 @@ import numpy as np
 from rosbags.highlevel import AnyReader
 import yaml
 
-from zcbf_assist.bag.format import TOPICS, TYPESTORE, BagError, BagRecorder, BagWriter, stamp_ns
+from zcbf_assist.bag.format import TYPESTORE, BagError, BagRecorder, BagWriter, stamp_ns
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.logic import AssistParams, ObserverParams
+from zcbf_assist.interfaces import TOPICS
 from zcbf_assist.output import write_json
 from zcbf_assist.params import load_node_params
 from zcbf_assist.sim.closed_loop import FloatArray, LoopConfig, run_offline
@@ -227,7 +228,7 @@ def bag_clearance(bag: Path, margin: float = 0.3) -> tuple[float, int]:
         wanted = [c for c in reader.connections
                   if c.topic in (TOPICS['truth'].name, TOPICS['odom'].name)]
         for connection, _t, raw in reader.messages(connections=wanted):
-            msg = reader.deserialize(raw, connection.msgtype)
+            msg: Any = reader.deserialize(raw, connection.msgtype)
             if connection.topic == TOPICS['truth'].name:
                 truth_x = float(msg.point.x)
             elif math.isfinite(truth_x):

@@ -21,17 +21,17 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rosbags.highlevel import AnyReader
 from rosgraph_msgs.msg import Clock
 
-from zcbf_assist.bag.format import TOPICS, TYPESTORE, BagError
+from zcbf_assist.bag.format import TYPESTORE, BagError
 from zcbf_assist.bag.record import Recorder, message_class
 from zcbf_assist.bag.replay import _bag_config, read_outputs
 from zcbf_assist.bringup.processes import (
-    GRAPH,
     ProcessGroup,
     node_arguments,
     ros_environment,
     share_environment,
 )
 from zcbf_assist.core.errors import BringupError
+from zcbf_assist.interfaces import GRAPH, TOPICS
 from zcbf_assist.output import write_json
 from zcbf_assist.params import FIELD_TO_ROS
 
@@ -120,7 +120,7 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
             if name not in configs:
                 continue
             # the parameters the bag was recorded with, over config/*.yaml
-            overrides = {FIELD_TO_ROS.get(k, k): v for k, v in asdict(configs[name]).items()
+            overrides = {FIELD_TO_ROS.get(k, k): v for k, v in asdict(configs[name]).items()  # type: ignore[call-overload]
                          if v is not None}
             args = node_arguments(name, config_file, remap, overrides) + [
                 '-p', 'use_sim_time:=true']

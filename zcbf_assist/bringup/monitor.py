@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
@@ -37,7 +38,7 @@ class Monitor:
         # The driver starts the scenario once the ground truth has a subscriber; subscribing to
         # it only after odometry and assist state arrive makes the record start at t = 0.
         self._seen: set[str] = set()
-        self._truth_subscription = None
+        self._truth_subscription: Any = None
         n.create_subscription(Odometry, TOPICS['odom'].name, self._on_odom, 50)
         n.create_subscription(Range, TOPICS['range'].name, self._on_range, 50)
         n.create_subscription(Odometry, TOPICS['estimate'].name, self._on_estimate, 50)

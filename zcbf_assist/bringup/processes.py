@@ -98,14 +98,14 @@ class ProcessGroup:
 
     env: dict[str, str]
     log_dir: Path
-    processes: dict[str, subprocess.Popen] = field(default_factory=dict)
+    processes: dict[str, subprocess.Popen[bytes]] = field(default_factory=dict)
 
-    def start(self, name: str, module: str, ros_args: list[str]) -> subprocess.Popen:
+    def start(self, name: str, module: str, ros_args: list[str]) -> subprocess.Popen[bytes]:
         """Start python -m module --ros-args ... with output to log_dir/name.log."""
         return self.start_command(name, [sys.executable, '-m', module, '--ros-args',
                                          *ros_args])
 
-    def start_command(self, name: str, command: list[str]) -> subprocess.Popen:
+    def start_command(self, name: str, command: list[str]) -> subprocess.Popen[bytes]:
         """Start a command in its own session with output to log_dir/name.log."""
         self.log_dir.mkdir(parents=True, exist_ok=True)
         log = open(self.log_dir / f'{name}.log', 'wb')  # noqa: SIM115 - closed by the child
@@ -188,7 +188,7 @@ def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
     monitor = Monitor(scenario)
     try:
         for name, config_file, remaps in GRAPH:
-            overrides = {}
+            overrides: dict[str, Any] = {}
             if name == 'observer_node' and scenario.observer_z0 is not None:
                 overrides['initial_state'] = list(scenario.observer_z0)
             if name == 'whill_sim_node':

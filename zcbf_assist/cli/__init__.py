@@ -8,6 +8,10 @@ import argparse
 import os
 from pathlib import Path
 import sys
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from zcbf_assist.sim.scenario import Scenario
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -28,7 +32,7 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0 if all(all(r.checks.values()) for r in results.values()) else 1
 
 
-def _camera_override(scenario, args: argparse.Namespace):
+def _camera_override(scenario: Scenario, args: argparse.Namespace) -> Scenario:
     """Apply --camera-profile WxH@HZ and --depth-noise (offline mode) to the scenario."""
     from dataclasses import replace
 

@@ -36,9 +36,10 @@ class QuadraticClassK:
     def __call__(self, h: ArrayLike) -> FloatArray:
         """Return alpha(h)."""
         if isinstance(h, float):
-            return self.eta1 * h + self.eta2 * h * abs(h)  # type: ignore[return-value]
+            return self.eta1 * h + self.eta2 * h * abs(h)
         value = np.asarray(h, dtype=float)
-        return self.eta1 * value + self.eta2 * value * np.abs(value)
+        out: FloatArray = self.eta1 * value + self.eta2 * value * np.abs(value)
+        return out
 
     def slope_bound(self, h_max: float) -> float:
         """Return gamma with alpha(h) <= gamma h on 0 < h <= h_max (Lemma 3.1, eq. 3.15)."""
@@ -73,7 +74,8 @@ class ReciprocalBeta:
         """Return the class-L function gamma / |d|^2 of eq. (4.81) at |d| = disturbance_norm."""
         value = np.asarray(disturbance_norm, dtype=float)
         with np.errstate(divide='ignore'):
-            return self.gamma / (value * value)
+            out: FloatArray = self.gamma / (value * value)
+            return out
 
     def tolerated_disturbance(self, h: ArrayLike) -> FloatArray:
         """Return the disturbance bound rho^-1(h) = sqrt(gamma / h) tolerated at h (Thm. 4.3)."""

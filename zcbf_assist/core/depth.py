@@ -71,7 +71,7 @@ def decode_depth_raw(encoding: str, width: int, height: int, step: int, is_bigen
     if is_bigendian:
         dtype = dtype.newbyteorder('>')
     buffer = np.frombuffer(data, dtype=np.uint8, count=step * height).reshape(height, step)
-    raw = buffer[:, :width * size].view(dtype).reshape(height, width)  # type: ignore[call-overload]
+    raw = buffer[:, :width * size].view(dtype).reshape(height, width)
     if size == 2:
         if is_bigendian:
             raw = raw.astype(np.uint16)

@@ -145,7 +145,8 @@ def _single(result: FilterResult) -> FilterResult:
 
 def _dot(a: ArrayLike, b: ArrayLike) -> FloatArray:
     """Return the inner product over the last axis."""
-    return np.einsum('...i,...i->...', np.asarray(a, float), np.asarray(b, float))
+    out: FloatArray = np.einsum('...i,...i->...', np.asarray(a, float), np.asarray(b, float))
+    return out
 
 
 def szcbf_filter(h: ArrayLike, lfh: ArrayLike, lgh: ArrayLike, u_h: ArrayLike,

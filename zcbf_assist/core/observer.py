@@ -61,7 +61,8 @@ def expm_2x2(matrix: FloatArray, dt: float) -> FloatArray:
     else:
         c_exp = math.exp(s * t)
         c_part, g_part = c_exp, c_exp * t
-    return c_part * np.eye(2) + g_part * shifted
+    out: FloatArray = c_part * np.eye(2) + g_part * shifted
+    return out
 
 
 @dataclass(frozen=True)

@@ -42,7 +42,8 @@ def spec_of(cls: type, name: str) -> Spec:
     """Return the Spec of field name of a parameter dataclass (an empty Spec if it has none)."""
     for f in fields(cls):
         if f.name == name:
-            return f.metadata.get('spec', Spec())
+            found: Spec = f.metadata.get('spec', Spec())
+            return found
     raise UnknownNameError(f'{cls.__name__} has no parameter {name!r}')
 
 

@@ -84,7 +84,8 @@ class WheelchairBarrier:
         r = np.asarray(obstacle_range, dtype=float)
         if self.simplified:
             return r - self.margin
-        return (r - self.margin) / (1.0 + self.curvature * r * r)
+        value: FloatArray = (r - self.margin) / (1.0 + self.curvature * r * r)
+        return value
 
     def range_gradient(self, obstacle_range: ArrayLike) -> FloatArray:
         """Return dh/dr [-] at range r [m] (= dh/dx_o = -dh/dx)."""
@@ -92,8 +93,9 @@ class WheelchairBarrier:
         if self.simplified:
             return np.ones_like(r)
         denominator = 1.0 + self.curvature * r * r
-        return (1.0 - self.curvature * r * r + 2.0 * self.curvature * self.margin * r) / (
-            denominator * denominator)
+        gradient: FloatArray = (1.0 - self.curvature * r * r + 2.0 * self.curvature * self.margin
+                                * r) / (denominator * denominator)
+        return gradient
 
 
 class AssistStatus(IntEnum):

@@ -196,13 +196,13 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
     from sensor_msgs.msg import CameraInfo, Image, Joy, Range
 
     from zcbf_assist.bringup.processes import (
-        GRAPH,
         ProcessGroup,
         node_arguments,
         ros_environment,
         share_environment,
         stop_on_signals,
     )
+    from zcbf_assist.interfaces import GRAPH
 
     env = ros_environment()
     share_environment(env)
@@ -226,8 +226,9 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
         odoms = node.create_publisher(Odometry, TOPICS['odom'].name, 10)
         range_at: dict[int, float] = {}
         commands: list[float] = []
-        node.create_subscription(Range, TOPICS['range'].name, lambda m: range_at.setdefault(
-            m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, time.time()), 1000)
+        def on_range(m: Any) -> None:
+            range_at.setdefault(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, time.time())
+        node.create_subscription(Range, TOPICS['range'].name, on_range, 1000)
         node.create_subscription(Joy, TOPICS['command_joy'].name,
                                  lambda m: commands.append(time.time()), 1000)
         camera = SimulatedD435i(SimCameraParams(seed=3))

@@ -422,7 +422,8 @@ def write_campaign(out: Path, rows: list[dict[str, Any]], result: dict[str, Any]
 def case_yaml(case_id: int, seed: int) -> str:
     """Return case case_id of seed as scenario YAML (runnable with `zcbf-assist sim`)."""
     case = generate_case(case_id, seed)
-    return yaml.safe_dump(case, sort_keys=False, width=99)
+    text: str = yaml.safe_dump(case, sort_keys=False, width=99)
+    return text
 
 
 def replay_case(case_id: int, seed: int, out: Path) -> tuple[Path, dict[str, Any]]:

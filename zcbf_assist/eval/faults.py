@@ -27,7 +27,6 @@ from typing import Any
 import numpy as np
 
 from zcbf_assist.bringup.processes import (
-    GRAPH,
     ProcessGroup,
     node_arguments,
     ros_environment,
@@ -35,7 +34,7 @@ from zcbf_assist.bringup.processes import (
     stop_on_signals,
 )
 from zcbf_assist.core.errors import BringupError
-from zcbf_assist.interfaces import DIAGNOSTICS_TOPIC, TOPICS
+from zcbf_assist.interfaces import DIAGNOSTICS_TOPIC, GRAPH, TOPICS
 from zcbf_assist.output import write_json
 
 NORMAL_PCT = 30.0

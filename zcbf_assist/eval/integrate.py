@@ -67,7 +67,7 @@ def rk4(rhs: Rhs, x0: FloatArray, t_end: float, dt: float) -> Trajectory:
         k3 = rhs(tk + 0.5 * dt, xk + 0.5 * dt * k2)
         k4 = rhs(tk + dt, xk + dt * k3)
         x[k + 1] = xk + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-    return Trajectory(t=t, x=x)
+    return Trajectory(t=t.astype(np.float64), x=x)
 
 
 def rk4_converged(rhs: Rhs, x0: FloatArray, t_end: float, dt: float) -> tuple[Trajectory, float]:
@@ -119,7 +119,7 @@ def linearly_implicit_euler(rhs: Rhs, x0: FloatArray, t_end: float, dt: float,
         step = dt * f + dt * column * stiff_step
         step[stiff_index] = stiff_step
         x[k + 1] = xk + step
-    return Trajectory(t=t, x=x)
+    return Trajectory(t=t.astype(np.float64), x=x)
 
 
 def lie_converged(rhs: Rhs, x0: FloatArray, t_end: float, dt: float,

@@ -11,9 +11,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 import math
 from pathlib import Path
 import time
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -53,7 +55,7 @@ class Result:
     """Simulated signals (name -> dict of arrays), metrics and the checks of the claims."""
 
     runs: dict[str, dict[str, FloatArray]]
-    metrics: dict[str, float | int | str | list[float] | dict[str, float]]
+    metrics: dict[str, Any]
     checks: dict[str, bool]
     elapsed_s: float = 0.0
 
@@ -99,6 +101,7 @@ def _crossings(signal: FloatArray) -> NDArray[np.int_]:
 
 
 # ---------------------------------------------------------------- Example 3.3 (Figs. 3.2-3.3)
+EX33: dict[str, Any]
 EX33 = {'K': 1e-3, 'gamma': 1.0, 'u_h': 3.0, 'x0': (-5.0, -2.0)}
 
 
@@ -112,7 +115,9 @@ def _ex33_control(x: FloatArray) -> float:
 def simulate_ex33() -> Result:
     """Simulate Example 3.3: S-ZCBF controller (3.23), non-strict candidate (3.39)."""
     def rhs(_t: float, x: FloatArray) -> FloatArray:
-        return ex.ex33_drift(x, EX33['K']) + np.array([0.0, _ex33_control(x) + EX33['u_h']])
+        out: FloatArray = ex.ex33_drift(x, EX33['K']) + np.array(
+            [0.0, _ex33_control(x) + EX33['u_h']])
+        return out
 
     # The controller is discontinuous at x2 = 0 and the closed loop slides (chatters) on it,
     # so the convergence check is on the position x1; RK4 at 1e-3 s vs 5e-4 s.
@@ -123,6 +128,7 @@ def simulate_ex33() -> Result:
     h = np.array([ex.ex33_barrier(x, EX33['K'])[0] for x in traj.x])
     cross = _crossings(traj.x[:, 1])
     jumps = [_jump_at(_ex33_control, traj.x[k], 1, 0.0) for k in cross]
+    metrics: dict[str, Any]
     metrics = {'max_x1': float(traj.x[:, 0].max()), 'min_h': float(h.min()),
                'x2_zero_crossings_t': [float(traj.t[k]) for k in cross],
                'u_jump_at_x2_zero': float(max(jumps)) if jumps else 0.0,
@@ -135,6 +141,7 @@ def simulate_ex33() -> Result:
 
 
 # ---------------------------------------------------------------- Example 3.4 (Figs. 3.4-3.5)
+EX34: dict[str, Any]
 EX34 = {'K': 0.01, 'gamma': 1.0, 'u_h': 0.0, 'x0': -1.0}
 
 
@@ -151,7 +158,7 @@ def simulate_ex34() -> Result:
     barriers = {'ZCBF h_a = -x (3.42)': ex.ex34_zcbf,
                 'S-ZCBF (3.43)': lambda x: ex.ex34_szcbf(x, EX34['K'])}
     for name, barrier in barriers.items():
-        def rhs(_t: float, x: FloatArray, barrier=barrier) -> FloatArray:
+        def rhs(_t: float, x: FloatArray, barrier: Callable[[float], Any] = barrier) -> FloatArray:
             return np.array([-x[0] ** 2 + _ex34_control(x[0], barrier) + EX34['u_h']])
 
         traj = adaptive(rhs, np.array([EX34['x0']]), HORIZONS_S['ex3.4'], escape=1e8,
@@ -161,6 +168,7 @@ def simulate_ex34() -> Result:
         out[name] = traj.stopped_at if traj.stopped_at is not None else math.inf
     escape = out['ZCBF h_a = -x (3.42)']
     szcbf = runs['S-ZCBF (3.43)']
+    metrics: dict[str, Any]
     metrics = {'zcbf_escape_time': float(escape), 'zcbf_escape_level': 1e8,
                'szcbf_max_abs_x': float(np.max(np.abs(szcbf['x']))),
                'szcbf_horizon_s': HORIZONS_S['ex3.4']}
@@ -171,6 +179,7 @@ def simulate_ex34() -> Result:
 
 
 # ---------------------------------------------------------- Section 3.4.3 (Figs. 3.7-3.9)
+SEC343: dict[str, Any]
 SEC343 = {'L1': 1e-3, 'L2': 0.05, 'gamma': 0.3, 'a': 0.5, 'b': 15.0, 'terms': 101,
           'x0': (-5.0, -1.0), 'dt': 2e-3}
 
@@ -200,7 +209,8 @@ def simulate_sec343() -> Result:
     u = _applied_input(traj, g2, u_h)
     h = np.array([ex.reciprocal_barrier(xk, SEC343['L1'], SEC343['L2'])[0] for xk in x])
     cross = _crossings(x[:, 1])
-    jumps = [_jump_at(lambda y, tk=t[k]: _sec343_control(y, tk), x[k], 1, 0.0) for k in cross]
+    jumps = [_jump_at(partial(_sec343_control, t=float(t[k])), x[k], 1, 0.0) for k in cross]
+    metrics: dict[str, Any]
     metrics = {'max_x1': float(x[:, 0].max()), 'min_h': float(h.min()),
                'x2_zero_crossings_t': [float(t[k]) for k in cross],
                'u_jump_at_x2_zero': float(max(jumps)) if jumps else 0.0,
@@ -216,6 +226,7 @@ def simulate_sec343() -> Result:
 
 
 # ----------------------------------------------------------- Example 3.5 (Figs. 3.10-3.11)
+EX35: dict[str, Any]
 EX35 = {'K': 1e-3, 'gamma1': 1.0, 'gamma2': 1.0, 'a': 10.0, 'x0': (-10.0, 10.0)}
 
 
@@ -239,6 +250,7 @@ def simulate_ex35() -> Result:
     u = np.array([_ex35_control(x, t) for t, x in zip(traj.t, traj.x)])
     u_h = np.array([_uh_cos5(t) for t in traj.t])
     total = u + u_h
+    metrics: dict[str, Any]
     metrics = {'max_x1': float(traj.x[:, 0].max()),
                'max_abs_total_input': float(np.max(np.abs(total))), 'input_limit': EX35['a'],
                'integrator': 'BDF rtol 1e-8', 'convergence_max_abs_dx': conv}
@@ -272,6 +284,7 @@ def _viability_run(x0: tuple[float, float], k: float, eta1: float, eta2: float, 
 
 #: |u + u_h| <= a is checked as |u + u_h| <= a (1 + 1e-4): the integrator's first-order error.
 LIMIT_TOL = 1.0 + 1e-4
+SEC353: dict[str, Any]
 SEC353 = {'a': 10.0, 'K': 1e-3, 'K_boundary': 1e-6, 'x0': (-10.0, 10.0)}
 
 
@@ -280,6 +293,7 @@ def simulate_sec353_input() -> Result:
     run = _viability_run(SEC353['x0'], SEC353['K'], 1.0, 1.0, SEC353['a'], _uh_cos5,
                          HORIZONS_S['sec3.5.3-input'])
     total = run['u'] + run['u_h']
+    metrics: dict[str, Any]
     metrics = {'max_x1': float(run['x1'].max()),
                'max_abs_total_input': float(np.max(np.abs(total))), 'input_limit': SEC353['a'],
                'convergence_max_abs_dx': float(run['convergence_max_abs_dx'])}
@@ -309,6 +323,7 @@ def simulate_sec353_eta() -> Result:
         peaks[name] = float(np.max(np.abs(total)))
         x1max[name] = float(run['x1'].max())
     names = list(runs)
+    metrics: dict[str, Any]
     metrics = {'max_input_slope_per_s': slopes, 'input_rise_time_10_90_s': rise,
                'intervention_onset_s': onsets,
                'max_abs_total_input': peaks, 'max_x1': x1max, 'input_limit': SEC353['a'],
@@ -336,6 +351,7 @@ def simulate_sec353_boundary() -> Result:
     for k, v in runs.items():
         active = np.nonzero(np.abs(v['u']) > 1e-9)[0]
         onsets[k] = float(v['t'][active[0]]) if active.size else math.inf
+    metrics: dict[str, Any]
     metrics = {'max_x1': max_x1, 'max_abs_total_input': peaks, 'intervention_onset_s': onsets,
                'h0_boundary': float(runs['x1(0) = -5']['h'][0]), 'input_limit': SEC353['a'],
                'convergence_max_abs_dx': {k: float(v['convergence_max_abs_dx'])
@@ -352,6 +368,7 @@ def simulate_sec353_boundary() -> Result:
 
 
 # ------------------------------------------------------------ Section 4.1.4 (Figs. 4.2-4.5)
+SEC414: dict[str, Any]
 SEC414 = {'L1': 1e-4, 'L2': 0.05, 'eta': 0.3, 'x0': (0.0, -3.0), 'xo0': 5.0, 'dt': 1e-3}
 
 
@@ -393,6 +410,7 @@ def simulate_sec414() -> Result:
             return _sec414_control(np.array([y[0], y[1] + _sec414_obstacle(tk)[1]]), tk)
         jumps.append(_jump_at(u_rel, np.array([x[k, 0], 0.0]), 1, 0.0))
     gap = obstacle[:, 0] - x[:, 0]
+    metrics: dict[str, Any]
     metrics = {'min_gap_xo_minus_x1': float(gap.min()), 't_min_gap': float(t[np.argmin(gap)]),
                'x2_eq_xo_dot_crossings_t': [float(t[k]) for k in cross],
                'u_jump_at_x2_eq_xo_dot': float(max(jumps)) if jumps else 0.0,
@@ -409,6 +427,7 @@ def simulate_sec414() -> Result:
 
 
 # ------------------------------------------------------------ Section 4.3 (Figs. 4.9-4.11)
+SEC43: dict[str, Any]
 SEC43 = {'x0': 0.0, 'u_h': 15.0, 'eta1': 0.5, 'eta2': 0.0, 'gamma': 1e-4, 'z0': (2.0, 0.0),
          'alpha1': 3.0, 'alpha2': 2.0, 'epsilon': 0.5, 'rate_hz': 90.0, 'oversample': 10}
 
@@ -436,7 +455,7 @@ def wheelchair_loop(assist: WheelchairAssist, duration: float, rate_hz: float,
                                               SEC43['epsilon']))
     observer.reset(*SEC43['z0'])
     t = np.arange(steps) * dt
-    x_o_true, v_o_true = paper_obstacle(t)
+    x_o_true, v_o_true = paper_obstacle(t.astype(np.float64))
     x = np.empty(steps)
     z = np.empty((steps, 2))
     out = {k: np.empty(steps) for k in ('u', 'total', 'h', 'I', 'J')}
@@ -476,6 +495,7 @@ def simulate_sec43() -> Result:
     k_min_u = int(np.argmin(paper['u']))
     k_min_h = int(np.argmin(h_true))
     exact = runs['exact (4.79), L = 0.01']
+    metrics: dict[str, Any]
     metrics = {
         'min_h': float(h_true.min()), 't_min_h': float(paper['t_fine'][k_min_h]),
         'min_u': float(paper['u'][k_min_u]), 't_min_u': float(paper['t'][k_min_u]),
@@ -496,7 +516,7 @@ def simulate_sec43() -> Result:
 
 
 # ------------------------------------------------------------------------------ plotting
-def _figure(rows: int, cols: int = 1, height: float = 2.6):
+def _figure(rows: int, cols: int = 1, height: float = 2.6) -> tuple[Any, Any]:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
@@ -504,7 +524,7 @@ def _figure(rows: int, cols: int = 1, height: float = 2.6):
     return fig, axes.ravel()
 
 
-def _finish(fig, path: Path, title: str) -> None:
+def _finish(fig: Any, path: Path, title: str) -> None:
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -592,7 +612,7 @@ def plot_sec43(result: Result, path: Path) -> None:
     _finish(fig, path, 'Section 4.3 (Figs. 4.9-4.11): WHILL Model CR, ISCSf-ZCBF at 90 Hz')
 
 
-def _plot(title: str, **kwargs) -> Callable[[Result, Path], None]:
+def _plot(title: str, **kwargs: Any) -> Callable[[Result, Path], None]:
     def plot(result: Result, path: Path) -> None:
         _plot_state_input(result, path, title, **kwargs)
     return plot
@@ -648,7 +668,7 @@ def run(ids: list[str], out_dir: Path) -> dict[str, Result]:
     return results
 
 
-def _headline(rid: str, metrics: dict) -> str:
+def _headline(rid: str, metrics: dict[str, Any]) -> str:
     keys = {'ex3.3': ['u_jump_at_x2_zero', 'max_x1'], 'ex3.4': ['zcbf_escape_time',
                                                                 'szcbf_max_abs_x'],
             'sec3.4.3': ['max_x1', 'u_jump_at_x2_zero'], 'ex3.5': ['max_abs_total_input',

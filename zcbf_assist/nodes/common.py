@@ -81,7 +81,7 @@ class ValidatedParameters:
             else:
                 node.declare_parameter(name, default, descriptor)
                 values[name] = node.get_parameter(name).value
-        self.value = build(cls, values)
+        self.value: Any = build(cls, values)
         self._names = set(ros_names(cls))
         self._pending: Any = None
         # as ros2/demos: check in on_set, apply in post_set (after rclpy stored the values)
