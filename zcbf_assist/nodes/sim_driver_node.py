@@ -80,9 +80,10 @@ class SimDriverNode(Node):
         if self.t0 is not None or self.chair_x is None:
             return
         # the depth node, the assist node and the monitor; with a recorder (truth_subscribers
-        # 2) it must have matched the camera and the joystick too, or it loses their start
+        # 2) it must have matched the joystick too, or it loses the joystick's start (the
+        # depth stream is best effort: a recorder that loses frames must not hold the start)
         wanted = self.truth_subscribers
-        connected = (self.image_pub.get_subscription_count() >= wanted and
+        connected = (self.image_pub.get_subscription_count() >= 1 and
                      self.joy_pub.get_subscription_count() >= wanted and
                      self.truth_pub.get_subscription_count() >= wanted)
         if connected:
