@@ -297,3 +297,34 @@ def test_parameters_are_declared_with_descriptions_and_ranges(ros) -> None:
     assert node.describe_parameter('axis_linear.x').integer_range[0].to_value == 64
     # out of the declared range: rejected by rclpy before the core's validation
     assert not node.set_parameters([Parameter('input_limit', value=250.0)])[0].successful
+
+
+@pytest.mark.parametrize('node', ['assist_node', 'depth_node', 'observer_node'])
+def test_node_answers_help_and_stops_on_sigint_without_a_traceback(node: str) -> None:
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    helped = subprocess.run([sys.executable, '-m', f'zcbf_assist.nodes.{node}', '--help'],
+                            capture_output=True, text=True, timeout=30)
+    assert helped.returncode == 0 and node in helped.stdout and 'parameters' in helped.stdout
+    # assist_node printed an RCLError traceback on SIGINT in 1 of 4 runs: try it 4 times
+    for _ in range(4):
+        process = subprocess.Popen([sys.executable, '-m', f'zcbf_assist.nodes.{node}'],
+                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                   env=dict(os.environ), start_new_session=True)
+        output = b''
+        deadline = time.monotonic() + 20.0
+        while b'started' not in output and time.monotonic() < deadline:
+            line = process.stdout.readline()
+            if not line:
+                break
+            output += line
+        assert b'started' in output, output          # the one start-up line
+        time.sleep(0.3)
+        process.send_signal(signal.SIGINT)
+        rest, _ = process.communicate(timeout=20)
+        output += rest
+        assert process.returncode == 0, output
+        assert b'Traceback' not in output, output
