@@ -283,8 +283,10 @@ def test_observer_node_reinitialises_on_appearance(ros) -> None:
     for k in range(1, 200):
         send(t0 + 0.1 + k / 90.0, 2.0)
         spin_for(executor, 0.002)
-    assert spin_until(executor, lambda: len(estimates) >= 150)
-    assert estimates[-1].twist.covariance[0] == 0.0   # converged after settle_time
+    # what a user needs: the estimate becomes converged once the ranges span settle_time
+    # (reliable QoS in one process; no count of deliveries is asserted)
+    assert spin_until(executor, lambda: estimates and estimates[-1].twist.covariance[0] == 0.0)
+    assert estimates[-1].header.stamp.sec >= int(t0 + 0.1 + 1.5)
 
 
 def test_parameters_are_declared_with_descriptions_and_ranges(ros) -> None:

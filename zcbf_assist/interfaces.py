@@ -16,11 +16,11 @@ import os
 from pathlib import Path
 import sys
 
-from zcbf_assist.core.logic import STATE_LABELS
+from zcbf_assist.core.logic import STATE_INDEX, STATE_LABELS
 
 __all__ = ['COMMAND_JOY_TOPIC', 'COMMAND_TWIST_TOPIC', 'CONFIG_FILES', 'DIAGNOSTICS_TOPIC',
-           'DRIVER_REMAPS', 'GRAPH', 'NODE_TOPICS', 'PARAMS_ARGS', 'STATE_LABELS', 'TOPICS',
-           'TOPIC_ARGS', 'Topic', 'config_dir', 'remaps']
+           'DRIVER_REMAPS', 'GRAPH', 'NODE_TOPICS', 'PARAMS_ARGS', 'STATE_INDEX',
+           'STATE_LABELS', 'TOPICS', 'TOPIC_ARGS', 'Topic', 'config_dir', 'remaps']
 
 
 @dataclass(frozen=True)

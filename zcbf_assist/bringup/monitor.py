@@ -15,7 +15,7 @@ from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import Range
 from std_msgs.msg import Float64MultiArray
 
-from zcbf_assist.interfaces import TOPICS
+from zcbf_assist.interfaces import STATE_INDEX, STATE_LABELS, TOPICS
 from zcbf_assist.sim.closed_loop import Record
 from zcbf_assist.sim.scenario import Scenario
 
@@ -85,11 +85,13 @@ class Monitor:
     def _on_state(self, msg: Float64MultiArray) -> None:
         self._saw('state')
         t = self._t()
-        if t is None or t < 0 or t > self.scenario.duration or len(msg.data) < 8:
+        if t is None or t < 0 or t > self.scenario.duration or \
+                len(msg.data) < len(STATE_LABELS):
             return
-        total, u_h, u, h = msg.data[0], msg.data[1], msg.data[2], msg.data[3]
-        self.commands.add(t=t, total=total, u_h=u_h, u=u, h=h, intervening=msg.data[6],
-                          failsafe=msg.data[7])
+        value = {label: msg.data[index] for label, index in STATE_INDEX.items()}
+        self.commands.add(t=t, total=value['total_pct'], u_h=value['u_h_pct'], u=value['u_pct'],
+                          h=value['h'], intervening=value['intervening'],
+                          failsafe=value['failsafe'])
 
     def spin_once(self, timeout: float) -> None:
         """Process callbacks for up to timeout seconds."""

@@ -381,6 +381,8 @@ class AssistParams:
 #: Labels of the assist/state vector (std_msgs/Float64MultiArray), see AssistCommand.vector().
 STATE_LABELS = ('total_pct', 'u_h_pct', 'u_pct', 'h', 'I', 'J', 'intervening', 'failsafe',
                 'level')
+#: Index of each label in assist/state.data.
+STATE_INDEX = {label: index for index, label in enumerate(STATE_LABELS)}
 
 #: The human input sources in priority order: the joystick drives whenever it is fresh (at
 #: rest too, so the rider's stick can always stop the chair); cmd_vel_in only while the
