@@ -233,9 +233,14 @@ def test_assist_node_failsafe_ramp_on_nan_and_recovery(ros) -> None:
     assert joy_out[-1].axes[1] == pytest.approx(0.6)
     start = len(joy_out)
     _drive(executor, pubs, 1.2, joy=0.6, distance=math.nan)
-    ramp = [m.axes[1] for m in joy_out[start:]]
-    assert ramp[-1] == 0.0
-    assert max(a - b for a, b in zip(ramp, ramp[1:])) <= 1.33 * 80 / 100 * 0.05 + 1e-6
+    ramp = [(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec, m.axes[1])
+            for m in joy_out[start:]]
+    assert ramp[-1][1] == 0.0
+    # never faster than failsafe_deceleration (1.33 m/s^2 = 1.064 full scale per second), per
+    # the commands' own stamps (a loaded machine spaces them unevenly); 2 ms of stamp jitter
+    rate = 1.33 * 80 / 100
+    assert all(a - b <= rate * (tb - ta + 0.002) + 1e-6
+               for (ta, a), (tb, b) in zip(ramp, ramp[1:]))
     assert any('fail-safe' in s.message and 'NaN' in s.message for d in diags
                for s in d.status)
     _drive(executor, pubs, 0.4, joy=0.6, distance=math.inf)

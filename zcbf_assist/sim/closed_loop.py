@@ -224,6 +224,8 @@ def summarize(scenario: Scenario, record: dict[str, FloatArray], assist: AssistP
         # what the chair needs of the command stream: no long silence (the WHILL driver holds
         # the last command), from the first command on
         'max_command_gap_s': float(np.max(np.diff(cmd_t))) if cmd_t.size > 1 else math.inf,
+        'command_gap_p99_s': float(np.percentile(np.diff(cmd_t), 99)) if cmd_t.size > 1
+        else math.inf,
         'first_command_s': float(cmd_t[0]) if cmd_t.size else math.inf,
         'min_h': float(h_true[k_min]) if visible.any() else math.inf,
         't_min_h': float(t[k_min]) if visible.any() else math.nan,
