@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from zcbf_assist.core.errors import ParameterError, ZcbfError
+from zcbf_assist.core.logic import CLOCK_SKEW_TOLERANCE_S
 from zcbf_assist.core.parameters import spec, validate
 
 FloatArray = NDArray[np.float64]
@@ -315,7 +316,8 @@ class DepthProcessor:
         self.params = params or DepthParams()
         self.intrinsics: Intrinsics | None = None
         self._geometry: CorridorGeometry | None = None
-        self._close_time = -math.inf
+        self._close_time = -math.inf        # stamp of the hold's anchor [s]
+        self._close_now = -math.inf         # reception time of the hold's anchor [s]
         self._close_value = math.inf
         self._close_measured = False
 
@@ -364,8 +366,8 @@ class DepthProcessor:
         def dark() -> float:
             near = z[geometry.near]
             return float(np.count_nonzero(~np.isfinite(near))) / near.size if near.size else 0.0
-        return self._reading(distances[np.isfinite(distances)], stamp if now is None else now,
-                             dark)
+        return self._reading(distances[np.isfinite(distances)], stamp,
+                             stamp if now is None else now, dark)
 
     def process_raw(self, raw: RawDepth, stamp: float, now: float | None = None) -> RangeReading:
         """Return process() of a decoded image; 16-bit depth never becomes a float image."""
@@ -389,40 +391,58 @@ class DepthProcessor:
             if not near.size:
                 return 0.0
             return float(np.count_nonzero((near == 0) | (near == 0xFFFF))) / near.size
-        return self._reading(distances, stamp if now is None else now, dark)
+        return self._reading(distances, stamp, stamp if now is None else now, dark)
 
-    def _reading(self, distances: NDArray[np.float32], now: float,
+    def _hold_age(self, stamp: float, now: float) -> float:
+        """Return the time since the hold's anchor [s]: by the stamps, unless they disagree.
+
+        The stamps time the hold (so a replay over DDS decides exactly as the recording did);
+        when they disagree with the node's reception clock by more than
+        CLOCK_SKEW_TOLERANCE_S (a stamp glitch), the reception clock times it. When both went
+        back (a clock step), the hold runs from now.
+        """
+        age_stamp = stamp - self._close_time
+        age_now = now - self._close_now
+        age = age_now if abs(age_stamp - age_now) > CLOCK_SKEW_TOLERANCE_S else age_stamp
+        if age < 0.0:
+            self._anchor(stamp, now)
+            age = 0.0
+        return age
+
+    def _anchor(self, stamp: float, now: float) -> None:
+        self._close_time, self._close_now = stamp, now
+
+    def _reading(self, distances: NDArray[np.float32], stamp: float, now: float,
                  dark: Callable[[], float]) -> RangeReading:
         """Return the REP 117 reading of the corridor's forward distances [m].
 
+        stamp [s] is the capture stamp, now [s] the node's clock at reception (_hold_age).
         dark() is the no-data fraction of the near corridor, computed only when it matters.
         A hold started by a measured close reading gives -Inf (closer than min_range); one
         started by a dark near corridor alone gives NaN (too close, or no return: unknown).
         """
         p = self.params
         support = int(distances.size)
-        if now < self._close_time:
-            self._close_time = now          # the clock went back: the hold runs from now
-        age = now - self._close_time
+        age = self._hold_age(stamp, now)
         holding = age <= p.close_hold_time
         if support < p.min_points:
             is_dark = dark() >= p.dark_hold_fraction
             if holding:
                 if is_dark:
-                    self._close_time = now
+                    self._anchor(stamp, now)
                 if self._close_measured:
                     return RangeReading(-math.inf, support, 'region dark right after a close '
                                         'reading: closer than min_range')
                 return RangeReading(math.nan, support, 'near corridor still dark: too close '
                                     'or no return')
             if is_dark:
-                self._start_dark_hold(now)
+                self._start_dark_hold(stamp, now)
             return RangeReading(math.nan, support, f'only {support} valid pixels '
                                 f'(< min_points {p.min_points})')
         value = percentile_linear(distances, p.percentile)
         if holding and value > self._close_value + p.max_range_rate * age:
             if dark() >= p.dark_hold_fraction:
-                self._close_time = now
+                self._anchor(stamp, now)
             if not self._close_measured:
                 return RangeReading(math.nan, support, 'near corridor was dark: too close or '
                                     'no return, the range behind it tells nothing')
@@ -430,7 +450,7 @@ class DepthProcessor:
                                 'max_range_rate since a close reading of '
                                 f'{self._close_value:.2f} m: too close to measure')
         if value < p.close_threshold:
-            self._close_time = now
+            self._anchor(stamp, now)
             self._close_value = max(value, 0.0)
             self._close_measured = True
         if value < p.min_range:
@@ -439,12 +459,12 @@ class DepthProcessor:
             # from the chair's front; an obstacle between the camera and the front is at 0
             return RangeReading(max(value - p.camera_to_front, 0.0), support, 'ok')
         if dark() >= p.dark_hold_fraction:
-            self._start_dark_hold(now)
+            self._start_dark_hold(stamp, now)
             return RangeReading(math.nan, support, 'near corridor dark with nothing in range: '
                                 'an obstacle under the minimum depth, or no return')
         return RangeReading(math.inf, support, 'nothing within max_range')
 
-    def _start_dark_hold(self, now: float) -> None:
-        self._close_time = now
+    def _start_dark_hold(self, stamp: float, now: float) -> None:
+        self._anchor(stamp, now)
         self._close_value = 0.0
         self._close_measured = False
