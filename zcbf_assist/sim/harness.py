@@ -95,7 +95,6 @@ class Harness:
         self.last: AssistCommand | None = None
         self.in_flight: deque[tuple[float, float, np.ndarray]] = deque()
         self.min_gap = math.inf
-        self.max_excess_pct = -math.inf    # largest command - joystick [%] (forward excess)
         self.log: list[tuple[float, float, float, float]] = []   # t, gap, u_h, total
 
     # -- clocks
@@ -147,8 +146,6 @@ class Harness:
         self.last = cmd
         # the observer listens to the WHILL command (command_joy) for dead reckoning
         self.observer.on_command(self._observer_now(), cmd.total * WHILL_GAIN_MPS_PER_PCT)
-        self.max_excess_pct = max(self.max_excess_pct, cmd.total - max(u_h, 0.0)
-                                  if cmd.total > 0 else -math.inf)
         self.log.append((self.t, gap, u_h, cmd.total))
         return cmd
 
