@@ -2,10 +2,13 @@
 # SPDX-License-Identifier: Apache-2.0
 """Recording rosbag2 MCAP bags and replaying them through the node logic (offline)."""
 
+import os
 from pathlib import Path
+import signal
 
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
+import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 import yaml
@@ -146,6 +149,14 @@ def test_recover_reports_a_writer_error_instead_of_a_recovered_bag(recorded: Pat
         recover(recorded, tmp_path / 'out')
 
 
+class _TerminatedError(Exception):
+    pass
+
+
+def _raise_terminated(_signum, _frame):
+    raise _TerminatedError
+
+
 def _output_count(bag: Path) -> int:
     meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
     inputs = {'/camera/camera/depth/image_rect_raw', '/camera/camera/depth/camera_info', '/joy',
@@ -232,3 +243,68 @@ def test_from_png_rejects_bad_input_naming_the_file(tmp_path: Path) -> None:
     from zcbf_assist.bag.tools import load_camera_info
     with pytest.raises(BagError, match='image_height: missing'):
         load_camera_info(bad_info)
+
+
+
+def _write_interrupted(path: Path, signum: int | None, at_call: int,
+                       accepted: list[int]) -> int:
+    """Write 30 depth-sized messages, signalling after the at_call-th MCAP record.
+
+    3 MB: chunks close on the way. Return the records written in all; append the accepted
+    messages' times [ns].
+    """
+    from rosbags.rosbag2 import storage_mcap
+
+    from zcbf_assist.bag import format as bag_format
+
+    original = storage_mcap.write_record
+    calls = {'n': 0}
+
+    def interrupted(*args, **kwargs):
+        calls['n'] += 1
+        result = original(*args, **kwargs)
+        if calls['n'] == at_call and signum is not None:
+            os.kill(os.getpid(), signum)      # the writer is between two records
+        return result
+
+    payload = np.random.default_rng(0).bytes(100_000)
+    storage_mcap.write_record = interrupted
+    try:
+        with bag_format.BagWriter(path) as writer:
+            for i in range(30):
+                writer.write_raw('/camera/camera/depth/image_rect_raw', 'sensor_msgs/msg/Image',
+                                 i * 10**7, payload)
+                accepted.append(i * 10**7)
+    finally:
+        storage_mcap.write_record = original
+    return calls['n']
+
+
+def test_a_signal_at_any_moment_of_a_bag_write_still_leaves_a_complete_bag(
+        tmp_path: Path) -> None:
+    """Ctrl-C / SIGTERM while the writer is half-way through (the CI failure of stop 15).
+
+    Whatever the moment, the bag is closed and holds every message accepted before it.
+    """
+    records = _write_interrupted(tmp_path / 'dry', None, 0, [])
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    broken = []
+    try:
+        for at_call in range(1, records + 1):
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                bag = tmp_path / f'{at_call}-{signum}'
+                accepted: list[int] = []
+                with pytest.raises((KeyboardInterrupt, _TerminatedError)):
+                    _write_interrupted(bag, signum, at_call, accepted)
+                try:
+                    with AnyReader([bag]) as reader:
+                        got = [t for _, t, _ in reader.messages()]
+                except Exception as error:      # noqa: BLE001 - reported below
+                    broken.append((at_call, signum, repr(error)[:80]))
+                    continue
+                if got[:len(accepted)] != accepted or got != sorted(got):
+                    broken.append((at_call, signum, f'{len(got)} of {len(accepted)}'))
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert not broken, f'{len(broken)} of {2 * records} moments: {broken[:4]}'
+

@@ -9,9 +9,12 @@ offered QoS of each topic. Times are nanoseconds.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 import math
 from pathlib import Path
+import signal
+import threading
 from typing import Any
 
 import numpy as np
@@ -140,8 +143,44 @@ def point(t_ns: int, x: float, z: float) -> Any:
         header=_header(t_ns, 'odom'), point=_T['geometry_msgs/msg/Point'](x=x, y=0.0, z=z))
 
 
+_DEFERRED_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+@contextmanager
+def signals_deferred() -> Iterator[None]:
+    """Hold SIGINT and SIGTERM until the block is done, then deliver them to their handlers.
+
+    An MCAP record half written when Ctrl-C raises KeyboardInterrupt leaves a bag no reader
+    opens (offsets pointing past the data, no footer). Only the main thread runs Python signal
+    handlers, so elsewhere, or while a handler installed outside Python is in place, this is a
+    plain block.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {sig: signal.getsignal(sig) for sig in _DEFERRED_SIGNALS}
+    if any(handler is None for handler in previous.values()):
+        yield
+        return
+    received: list[int] = []
+    for sig in _DEFERRED_SIGNALS:
+        signal.signal(sig, lambda signum, _frame: received.append(signum))
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        for signum in received:
+            signal.raise_signal(signum)
+
+
 class BagWriter:
-    """Write messages by role or topic into a new rosbag2 MCAP bag (a context manager)."""
+    """Write messages by role or topic into a new rosbag2 MCAP bag (a context manager).
+
+    Every write, the opening and the closing hold SIGINT/SIGTERM until they are done
+    (signals_deferred): Ctrl-C at any moment leaves a complete bag with every message accepted
+    before it.
+    """
 
     def __init__(self, path: Path, compress: bool = True) -> None:
         """Prepare; the bag folder must not exist.
@@ -157,15 +196,28 @@ class BagWriter:
             self.writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
         self.connections: dict[str, Any] = {}
         self.counts: dict[str, int] = {}
+        self.closed = False
 
     def __enter__(self) -> BagWriter:
-        """Open the bag."""
-        self.writer.open()
+        """Open the bag (a signal during the opening closes it again before it is raised)."""
+        try:
+            with signals_deferred():
+                self.writer.open()
+        except BaseException:
+            self.close()
+            raise
         return self
 
     def __exit__(self, *exc: object) -> None:
         """Close the bag (its metadata.yaml and MCAP summary are written here)."""
-        self.writer.close()
+        self.close()
+
+    def close(self) -> None:
+        """Close the bag unless it is closed."""
+        with signals_deferred():
+            if self.writer.storage is not None and not self.closed:
+                self.closed = True
+                self.writer.close()
 
     def connection(self, topic: str, msgtype: str, sensor_qos: bool = False) -> Any:
         """Return the connection of topic, adding it on first use."""
@@ -178,16 +230,18 @@ class BagWriter:
         """Serialize and write a message of a role (TOPICS) at log time t_ns."""
         spec = TOPICS[role]
         name = topic or spec.name
-        connection = self.connection(name, spec.msgtype, spec.sensor_qos)
-        self.writer.write(connection, int(t_ns),
-                          TYPESTORE.serialize_cdr(message, spec.msgtype))
-        self.counts[name] = self.counts.get(name, 0) + 1
+        data = TYPESTORE.serialize_cdr(message, spec.msgtype)
+        with signals_deferred():
+            connection = self.connection(name, spec.msgtype, spec.sensor_qos)
+            self.writer.write(connection, int(t_ns), data)
+            self.counts[name] = self.counts.get(name, 0) + 1
 
     def write_raw(self, topic: str, msgtype: str, t_ns: int, data: bytes,
                   sensor_qos: bool = False) -> None:
         """Write an already serialized (CDR) message."""
-        self.writer.write(self.connection(topic, msgtype, sensor_qos), int(t_ns), data)
-        self.counts[topic] = self.counts.get(topic, 0) + 1
+        with signals_deferred():
+            self.writer.write(self.connection(topic, msgtype, sensor_qos), int(t_ns), data)
+            self.counts[topic] = self.counts.get(topic, 0) + 1
 
 
 class BagRecorder:
