@@ -100,8 +100,10 @@ def test_real_d435_bag_replays_with_remaps(tmp_path: Path) -> None:
     with AnyReader([tmp_path / 'replay']) as reader:
         ranges = [reader.deserialize(raw, c.msgtype).range
                   for c, _t, raw in reader.messages()
-                  if c.topic == '/zcbf/obstacle_range']
-    assert all(0.3 <= r <= 0.8 for r in ranges)     # the nearest object in the corridor
+                  if c.topic == '/zcbf/obstacle_range/solid']
+    # the nearest object in the corridor (the hand-held camera's mounting is unknown: with the
+    # default one its lower rows read as a drop-off, so the solid kind is asserted)
+    assert len(ranges) == 2 and all(0.3 <= r <= 0.8 for r in ranges)
 
 
 def test_bad_bags_get_clear_errors(tmp_path: Path) -> None:

@@ -136,12 +136,14 @@ def test_real_d435_recording_reads_the_wall_distance() -> None:
                              image.is_bigendian, image.data.tobytes())
         reading = centre.process(depth, 0.0)
         assert 1.3 <= reading.value <= 1.8, reading
-    # with the intrinsics, the corridor also sees the nearer object on the right (0.4-0.8 m)
+    # with the intrinsics, the corridor also sees the nearer object on the right (0.4-0.8 m);
+    # the hand-held camera's mounting is unknown, so only the solid kind is asserted (with the
+    # default mounting its lower rows, farther than a floor 0.6 m below, read as a drop-off)
     corridor = DepthProcessor(DepthParams())
     corridor.set_intrinsics(Intrinsics(info.k[0], info.k[4], info.k[2], info.k[5], info.width,
                                        info.height))
     reading = corridor.process(depth, 0.0)
-    assert 0.3 <= reading.value <= 0.8 and reading.support > 1000
+    assert 0.3 <= reading.solid <= 0.8 and reading.support > 1000
 
 
 @pytest.mark.parametrize('pitch', [0.0, 0.2, -0.1])

@@ -42,6 +42,9 @@ TOPICS: dict[str, Topic] = {
     'odom': Topic('/whill/odom', 'nav_msgs/msg/Odometry', False, False),
     'truth': Topic('/sim/obstacle', 'geometry_msgs/msg/PointStamped', False, False),
     'range': Topic('/zcbf/obstacle_range', 'sensor_msgs/msg/Range', False, True),
+    'range_solid': Topic('/zcbf/obstacle_range/solid', 'sensor_msgs/msg/Range', False, True),
+    'range_dropoff': Topic('/zcbf/obstacle_range/dropoff', 'sensor_msgs/msg/Range', False,
+                           True),
     'estimate': Topic('/zcbf/obstacle_estimate', 'nav_msgs/msg/Odometry', False, True),
     'command_joy': Topic('/whill/controller/joy', 'sensor_msgs/msg/Joy', False, True),
     'command_twist': Topic('/whill/controller/cmd_vel', 'geometry_msgs/msg/Twist', False, True),
@@ -57,7 +60,8 @@ DIAGNOSTICS_TOPIC = '/diagnostics'
 #: Each node's topics (as it names them) -> the role whose topic it is remapped to.
 NODE_TOPICS: dict[str, dict[str, str]] = {
     'depth_node': {'depth': 'depth', 'depth_camera_info': 'camera_info',
-                   'obstacle_range': 'range'},
+                   'obstacle_range': 'range', 'obstacle_range/solid': 'range_solid',
+                   'obstacle_range/dropoff': 'range_dropoff'},
     'observer_node': {'obstacle_range': 'range', 'obstacle_estimate': 'estimate',
                       'odom': 'odom', 'cmd_vel': 'command_twist',
                       'command_joy': 'command_joy'},

@@ -275,9 +275,11 @@ class BagRecorder:
         self.writer.write('truth', to_ns(t), point(to_ns(t), x_o, t))
 
     def range(self, t: float, reading: RangeReading) -> None:
-        """Record obstacle_range."""
-        self.writer.write('range', to_ns(t), range_msg(
-            to_ns(t), reading.value, self.depth.min_range, self.depth.max_range))
+        """Record obstacle_range and its two kinds (obstacle_range/solid, /dropoff)."""
+        for role, value in (('range', reading.value), ('range_solid', reading.solid),
+                            ('range_dropoff', reading.dropoff)):
+            self.writer.write(role, to_ns(t), range_msg(
+                to_ns(t), value, self.depth.min_range, self.depth.max_range))
 
     def estimate(self, t: float, estimate: Estimate) -> None:
         """Record obstacle_estimate."""

@@ -73,7 +73,7 @@ def _bag_config(bag: Path) -> tuple[DepthParams, ObserverParams, AssistParams]:
 
 def _values(role: str, msg: Any) -> list[float]:
     """Return the compared values of an output message."""
-    if role == 'range':
+    if role in ('range', 'range_solid', 'range_dropoff'):
         return [float(msg.range)]
     if role == 'estimate':
         return [float(msg.pose.pose.position.x), float(msg.twist.twist.linear.x),

@@ -40,9 +40,11 @@ from zcbf_assist.params import FIELD_TO_ROS
 #: Tolerances of a replay over DDS against the recording: ranges are computed from the same
 #: frames (exact); estimates and commands depend on when a timer fires, which a loaded
 #: machine shifts (measured with one core busy: 0.054 of full scale in the commands).
-ROS_TOLERANCE = {TOPICS['range'].name: 1e-6, TOPICS['estimate'].name: 0.05,
+ROS_TOLERANCE = {TOPICS['range'].name: 1e-6, TOPICS['range_solid'].name: 1e-6,
+                 TOPICS['range_dropoff'].name: 1e-6, TOPICS['estimate'].name: 0.05,
                  TOPICS['command_joy'].name: 0.1}
 INPUT_ROLES = ('depth', 'camera_info', 'joy', 'odom')
+RANGE_TOPICS = {TOPICS[r].name for r in ('range', 'range_solid', 'range_dropoff')}
 EDGE_NS = 500_000_000
 WINDOW_NS = 15_000_000
 
@@ -111,8 +113,8 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
     env = ros_environment()
     share_environment(env)
     group = ProcessGroup(env, out_dir / 'logs')
-    outputs = [TOPICS[r].name for r in ('range', 'estimate', 'command_joy', 'command_twist',
-                                         'state')]
+    outputs = [TOPICS[r].name for r in ('range', 'range_solid', 'range_dropoff', 'estimate',
+                                         'command_joy', 'command_twist', 'state')]
     recorder = None
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=rclpy.SignalHandlerOptions.NO)
@@ -198,7 +200,7 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
                 candidates = [c for c in candidates
                               if first + EDGE_NS <= c[0] <= last - EDGE_NS]
             worst = _nearest_deviation(candidates, recorded[topic],
-                                       by_order=topic == TOPICS['range'].name)
+                                       by_order=topic in RANGE_TOPICS)
             deviation[topic] = {'max_abs': worst, 'tolerance': tolerance,
                                 'pass': bool(worst <= tolerance)}
     range_topic = TOPICS['range'].name

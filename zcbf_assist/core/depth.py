@@ -1,22 +1,33 @@
 # Copyright 2026 The zcbf_assist Authors
 # SPDX-License-Identifier: Apache-2.0
-"""Depth images (D435i format) to the range of the obstacle ahead, with REP 117 semantics.
+"""Depth images (D435i format) to the range of the nearest hazard ahead, REP 117 semantics.
 
 Depth is the camera-frame Z [m] of each pixel. Encodings: 16UC1 / mono16 (unsigned mm,
-0 = no data), 32FC1 (m, 0 or NaN = no data). The forward corridor uses the pinhole intrinsics
-(fx, fy, cx, cy [px]) and the camera mounting height [m] and pitch [rad, down positive].
+0 = no data), 32FC1 (m, 0 or NaN = no data). The forward corridor is cut in the floor frame
+(core/floor.py) from the pinhole intrinsics (fx, fy, cx, cy [px]) and the camera mounting:
+height [m], pitch [rad, down positive] and roll [rad, right side down positive], as configured
+or calibrated (`zcbf-assist calibrate`, floor_fit). Hazards: solid objects standing 0.05-1.6 m
+above the floor in the corridor, and drop-offs (the floor ends). Distances are along the floor
+in the chair's forward direction.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 
 import numpy as np
 from numpy.typing import NDArray
 
 from zcbf_assist.core.errors import ParameterError, ZcbfError
+from zcbf_assist.core.floor import (
+    FloorFitError,
+    Mounting,
+    fit_plane,
+    mounting_difference,
+    ray_factors,
+)
 from zcbf_assist.core.logic import CLOCK_SKEW_TOLERANCE_S
 from zcbf_assist.core.parameters import spec, validate
 
@@ -146,14 +157,28 @@ class DepthParams:
                                         'resolution)')
     max_range: float = spec(3.0, unit='m', low=0.5, high=20.0,
                             description='REP 117 max_range (D435i ideal range)')
+    range_statistic: str = spec(
+        'objects', choices=('objects', 'percentile'),
+        description='objects: the nearest object with support of its own (object_min_rows '
+                    'consecutive grid pixels in each of object_min_columns adjacent columns); '
+                    'percentile: the percentile of all corridor pixels (before issue 11)')
+    object_min_rows: int = spec(
+        5, low=2, high=40,
+        description='vertically consecutive grid pixels an object needs in a column',
+        reason='fewer lets stereo speckle read as an obstacle')
+    object_min_columns: int = spec(
+        2, low=1, high=20, description='adjacent grid columns an object needs',
+        reason='more misses a 1 cm pole (4 px at 1 m, 848x480)')
     percentile: float = spec(
         5.0, unit='%', low=0.0, high=25.0,
-        description='percentile of the corridor forward distances',
+        description='range_statistic percentile: percentile of the corridor forward distances',
         reason='a high percentile reads through a near obstacle to what is behind it')
     min_points: int = spec(50, low=1, high=100_000,
                            description='supporting pixels needed for a reading')
-    stride: int = spec(2, low=1, high=8, description='pixel subsampling',
+    stride: int = spec(2, low=1, high=8, description='pixel subsampling (columns)',
                        reason='a coarser grid steps over thin obstacles')
+    row_stride: int = spec(2, low=1, high=8, description='pixel subsampling (rows)',
+                           reason='a coarser grid misses low kerbs at the far end')
     corridor_half_width: float = spec(
         0.40, unit='m', low=0.25, high=2.0, description='corridor lateral half width',
         reason='narrower than half a WHILL Model CR (0.554 m wide) leaves its sides unseen')
@@ -167,6 +192,33 @@ class DepthParams:
                                 description='camera height above the floor')
     camera_pitch: float = spec(0.0, unit='rad', low=-1.5, high=1.5,
                                description='camera pitch, down positive')
+    camera_roll: float = spec(0.0, unit='rad', low=-0.8, high=0.8,
+                              description='camera roll about its optical axis, right side '
+                                          'down positive (zcbf-assist calibrate)')
+    dropoff_threshold: float = spec(
+        0.08, unit='m', low=0.03, high=1.0,
+        description='depth this far below the floor plane where the floor is expected is a '
+                    'drop-off (the floor ends)',
+        reason='lower reads floor noise as a drop-off; higher misses kerbs')
+    dropoff_min_points: int = spec(30, low=1, high=100_000,
+                                   description='below-floor grid pixels a drop-off needs')
+    floor_fit: str = spec(
+        'off', choices=('off', 'startup', 'track'),
+        description='off: the configured mounting; startup: fit the floor over the first '
+                    'floor_fit_frames frames (NaN until then); track: startup, then refit '
+                    'every floor_fit_every frames; fits are bounded by floor_fit_max_tilt and '
+                    'floor_fit_max_height around the configured mounting')
+    floor_fit_frames: int = spec(30, low=1, high=3000,
+                                 description='frames of the startup floor fit')
+    floor_fit_every: int = spec(15, low=1, high=3000,
+                                description='frames between two tracking fits')
+    floor_fit_max_tilt: float = spec(
+        0.15, unit='rad', low=0.0, high=0.5,
+        description='largest angle between a fitted and the configured floor normal',
+        reason='larger lets a ramp or a large obstacle be taken for the floor')
+    floor_fit_max_height: float = spec(
+        0.10, unit='m', low=0.0, high=0.5,
+        description='largest difference of a fitted from the configured camera height')
     window_fraction: float = spec(0.4, low=0.05, high=1.0,
                                   description='central window size without camera_info')
     close_hold_time: float = spec(
@@ -214,73 +266,126 @@ class DepthParams:
                                  f'got {self.close_threshold!r}')
 
 
+    @property
+    def mounting(self) -> Mounting:
+        """Return the configured camera mounting."""
+        return Mounting(self.camera_height, self.camera_pitch, self.camera_roll)
+
+
 @dataclass(frozen=True)
 class RangeReading:
     """A REP 117 range [m] with its supporting pixel count and a reason.
 
     value: finite, +inf (nothing within max_range), -inf (closer than min_range) or NaN (this
-    frame tells nothing).
+    frame tells nothing); the nearer of the two kinds of hazard:
+    solid (an object standing in the corridor) and dropoff (where the floor ends; +inf: the
+    floor goes on, NaN: no floor seen). kind names the nearer; floor_no_data is the no-data
+    fraction where the floor is expected (black carpet, sunlight: not a drop-off).
     """
 
     value: float
     support: int
     reason: str
+    solid: float = math.nan
+    dropoff: float = math.inf
+    kind: str = 'solid'
+    floor_no_data: float = 0.0
+
+
+def _kth_smallest(values: NDArray[np.float32], k: int) -> float:
+    """Return the k-th smallest value (1-based) of a non-empty array."""
+    k = min(k, values.size)
+    return float(np.partition(values, k - 1)[k - 1])
 
 
 class CorridorGeometry:
-    """Per-pixel factors of the forward corridor for one image size and intrinsics.
+    """Per-pixel corridor and floor bounds on the stride grid.
 
-    For a pixel ray (a, b) = ((u - cx)/fx, (v - cy)/fy) and depth Z, the point is
-    lateral = a Z, forward = Z (cos p - b sin p), height = H - Z (b cos p + sin p).
+    One image size, intrinsics and mounting (see core/floor.py for the frames).
+
+    For a pixel of factors (forward, right, drop) per metre of depth Z, the point is
+    forward = Z forward, lateral = Z |right|, height = H - Z drop above the floor; all linear in
+    Z, so the corridor is an interval of Z per pixel (_integer_bounds). Where the pixel's ray
+    meets the floor inside the corridor (drop > 0), the floor is expected at Z_f = H / drop;
+    a depth beyond (H + dropoff_threshold) / drop lies below the floor: the floor ended
+    before forward_f = Z_f forward, the distance the drop-off is reported at.
     """
 
     def __init__(self, intrinsics: Intrinsics | None, width: int, height: int,
-                 params: DepthParams) -> None:
+                 params: DepthParams, mounting: Mounting) -> None:
         """Precompute the subsampled pixel factors."""
         self.width, self.height = width, height
-        s = params.stride
-        rows = np.arange(0, height, s)
-        cols = np.arange(0, width, s)
+        self.mounting = mounting
+        rows = np.arange(0, height, params.row_stride)
+        cols = np.arange(0, width, params.stride)
         self.intrinsics = intrinsics
+        self.window = intrinsics is None
         if intrinsics is None:
             half_w = int(width * params.window_fraction / 2)
             half_h = int(height * params.window_fraction / 2)
             rows = rows[(rows >= height // 2 - half_h) & (rows < height // 2 + half_h)]
             cols = cols[(cols >= width // 2 - half_w) & (cols < width // 2 + half_w)]
         self.rows, self.cols = rows, cols
+        self.row_step, self.col_step = params.row_stride, params.stride
+        shape = (rows.size, cols.size)
         #: grid pixels that see the corridor at min_range and never the floor (at or above
         #: the horizon): where an obstacle under the minimum depth is dark, a dark floor never
-        self.near: NDArray[np.bool_] = np.ones((rows.size, cols.size), dtype=bool)
-        if intrinsics is not None:
-            a = ((cols - intrinsics.cx) / intrinsics.fx).astype(np.float32)
-            b = ((rows - intrinsics.cy) / intrinsics.fy).astype(np.float32)
-            p = params.camera_pitch
-            self.lateral = np.abs(a)[None, :]
-            self.forward = (math.cos(p) - b * math.sin(p))[:, None]
-            self.drop = (b * math.cos(p) + math.sin(p))[:, None]
-            z = params.min_range
-            height_at = params.camera_height - z * self.drop
-            self.near = ((z * self.lateral <= params.corridor_half_width)
-                         & (height_at >= params.corridor_min_height)
-                         & (height_at <= params.corridor_max_height) & (self.drop <= 0.0))
-            self._integer_bounds(params)
+        self.near: NDArray[np.bool_] = np.ones(shape, dtype=bool)
+        # window: every valid pixel counts, at its depth; no floor is known
+        self.lo_mm = np.ones(shape, dtype=np.uint16)
+        self.hi_mm = np.full(shape, 65534, dtype=np.uint16)
+        self.forward_per_mm = np.full(shape, 0.001, dtype=np.float32)
+        self.below_mm = np.full(shape, 0xFFFF, dtype=np.uint16)
+        self.floor_expected = np.zeros(shape, dtype=bool)
+        self.floor_forward = np.full(shape, np.inf, dtype=np.float32)
+        self.floor_view_near = math.inf
+        self.floor_expected_count = 0
+        self.a: NDArray[np.float64] = np.zeros(cols.size)
+        self.b: NDArray[np.float64] = np.zeros(rows.size)
+        if intrinsics is None:
+            return
+        self.a = ((cols - intrinsics.cx) / intrinsics.fx).astype(np.float64)
+        self.b = ((rows - intrinsics.cy) / intrinsics.fy).astype(np.float64)
+        factors = ray_factors(self.a[None, :], self.b[:, None], mounting)
+        self.forward = factors.forward_per_z
+        self.lateral = np.abs(factors.right_per_z)
+        self.drop = factors.drop_per_z
+        z = params.min_range
+        height_at = mounting.height - z * self.drop
+        self.near = ((z * self.lateral <= params.corridor_half_width)
+                     & (height_at >= params.corridor_min_height)
+                     & (height_at <= params.corridor_max_height) & (self.drop <= 0.0))
+        self._integer_bounds(params)
+        self._floor_bounds(params)
+
+    def grid(self, values: NDArray[np.uint16]) -> NDArray[np.uint16]:
+        """Return the grid pixels of a 16-bit image, contiguous.
+
+        Every later pass is faster on a contiguous array than on a strided view by more than
+        the copy costs.
+        """
+        if self.window:
+            return values[np.ix_(self.rows, self.cols)]
+        return np.ascontiguousarray(values[::self.row_step, ::self.col_step])
 
     def _integer_bounds(self, params: DepthParams) -> None:
         """Precompute, per pixel, the depths [mm] for which it lies inside the corridor.
 
-        lateral |a| Z <= half width and min height <= H - Z drop <= max height are linear in Z,
-        so each pixel is inside for Z in [lo, hi]; on 16-bit depth in mm the test is two
+        lateral |right| Z <= half width and min height <= H - Z drop <= max height are linear in
+        Z, so each pixel is inside for Z in [lo, hi]; on 16-bit depth in mm the test is two
         integer comparisons, lo = ceil(1000 Z_lo) >= 1 and hi = floor(1000 Z_hi) <= 65534
         (0 and 65535 are no data).
         """
-        lateral = np.broadcast_to(self.lateral, (self.rows.size, self.cols.size)).astype(float)
-        drop = np.broadcast_to(self.drop, lateral.shape).astype(float)
-        forward = np.broadcast_to(self.forward, lateral.shape).astype(float)
-        rise_low = params.camera_height - params.corridor_max_height    # Z drop >= rise_low
-        rise_high = params.camera_height - params.corridor_min_height   # Z drop <= rise_high
+        lateral = self.lateral.astype(float)
+        drop = self.drop.astype(float)
+        height = self.mounting.height
+        rise_low = height - params.corridor_max_height    # Z drop >= rise_low
+        rise_high = height - params.corridor_min_height   # Z drop <= rise_high
         with np.errstate(divide='ignore', invalid='ignore'):
             high = np.where(lateral > 0, params.corridor_half_width / lateral, np.inf)
             low = np.zeros_like(high)
+            # behind the camera (forward <= 0) is never ahead
+            high = np.where(self.forward > 0, high, 0.0)
             down, up = drop > 0, drop < 0
             high = np.where(down, np.minimum(high, rise_high / drop), high)
             low = np.where(down, np.maximum(low, rise_low / drop), low)
@@ -295,13 +400,168 @@ class CorridorGeometry:
         hi_mm[never] = 0
         self.lo_mm = lo_mm.astype(np.uint16)
         self.hi_mm = hi_mm.astype(np.uint16)
-        self.forward_per_mm = (forward * 0.001).astype(np.float32)
+        self.forward_per_mm = (self.forward.astype(float) * 0.001).astype(np.float32)
+
+    def _floor_bounds(self, params: DepthParams) -> None:
+        """Precompute where the floor is expected and the depth [mm] below which it is not."""
+        height = self.mounting.height
+        drop = self.drop.astype(float)
+        with np.errstate(divide='ignore', invalid='ignore'):
+            z_floor = np.where(drop > 0, height / drop, np.inf)
+            forward = self.forward * z_floor
+            expected = ((drop > 0) & (self.lateral * z_floor <= params.corridor_half_width)
+                        & (forward >= 0.0) & (forward <= params.max_range))
+            below = np.where(expected, np.ceil((height + params.dropoff_threshold) / drop
+                                               * 1000.0), 65535.0)
+        self.floor_expected = expected
+        self.floor_expected_count = int(np.count_nonzero(expected))
+        self.below_mm = np.clip(below, 1, 65535).astype(np.uint16)
+        self.floor_forward = np.where(expected, forward, np.inf).astype(np.float32)
+        if np.count_nonzero(expected) >= params.dropoff_min_points:
+            self.floor_view_near = _kth_smallest(self.floor_forward[expected],
+                                                 params.dropoff_min_points)
+
+    def optical_points(self, grid: NDArray[np.uint16], mask: NDArray[np.bool_]
+                       ) -> NDArray[np.float64]:
+        """Return the masked grid pixels as optical-frame points (N x 3) [m]."""
+        rows, cols = np.nonzero(mask)
+        z = grid[rows, cols].astype(np.float64) * 0.001
+        return np.stack([self.a[cols] * z, self.b[rows] * z, z], axis=1)
+
+
+def nearest_object(forward: NDArray[np.float32], min_rows: int, min_columns: int) -> float:
+    """Return the nearest forward distance [m] held by an object with support of its own.
+
+    forward: grid of corridor forward distances (inf outside the corridor or no data). A
+    column holds an object at d when min_rows vertically consecutive pixels are all within d
+    (the smallest sliding maximum); the object needs min_columns adjacent columns (the
+    smallest sliding maximum across columns). Isolated speckle, shorter than min_rows or
+    narrower than min_columns, never sets the range; a thin pole several pixels wide does.
+    """
+    rows, cols = forward.shape
+    if rows < min_rows or cols < min_columns:
+        return math.inf
+    run = forward[:rows - min_rows + 1].copy()
+    for i in range(1, min_rows):
+        np.maximum(run, forward[i:rows - min_rows + 1 + i], out=run)
+    column = run.min(axis=0)
+    wide = column[:cols - min_columns + 1]
+    for j in range(1, min_columns):
+        wide = np.maximum(wide, column[j:cols - min_columns + 1 + j])
+    return float(wide.min())
+
+
+#: Points a floor fit draws per frame, and the most it keeps in all.
+FLOOR_FIT_POINTS_PER_FRAME = 1500
+FLOOR_FIT_MAX_POINTS = 20_000
+#: Inlier distance of the online floor fit [m], and the inlier fraction it must reach.
+FLOOR_FIT_INLIER_M = 0.02
+FLOOR_FIT_MIN_INLIERS = 0.5
+#: Fewest floor points a fit is made from.
+FLOOR_FIT_MIN_POINTS = 300
+
+
+class FloorTracker:
+    """The floor fit of depth_node (floor_fit = startup | track).
+
+    Bounded around the configured mounting.
+
+    startup: the first floor_fit_frames frames are fitted together (RANSAC, core/floor.py);
+    until a fit within floor_fit_max_tilt / floor_fit_max_height of the configured mounting is
+    found, there is no mounting and no range (NaN: the assist stops). track: after that, every
+    floor_fit_every frames the pixels within 0.1 m of the current floor are refitted; a fit
+    with fewer than FLOOR_FIT_MIN_POINTS points or FLOOR_FIT_MIN_INLIERS inliers (an obstacle
+    covers the floor), or outside the bounds, is refused and the current mounting kept.
+    """
+
+    def __init__(self, params: DepthParams) -> None:
+        """Start with no fit (off: the configured mounting)."""
+        self.params = params
+        self.configured = params.mounting
+        self.mounting: Mounting | None = self.configured if params.floor_fit == 'off' else None
+        self.status = 'configured mounting' if params.floor_fit == 'off' else 'fitting'
+        self._points: list[FloatArray] = []
+        self._frames = 0
+        self._rng = np.random.default_rng(0)
+        self.fits = 0
+        self.refused = 0
+
+    def wants(self) -> bool:
+        """Return True when this frame is used for a fit."""
+        p = self.params
+        if p.floor_fit == 'off':
+            return False
+        if self.mounting is None:
+            return True
+        return p.floor_fit == 'track' and self._frames % p.floor_fit_every == 0
+
+    def add(self, geometry: CorridorGeometry, grid: NDArray[np.uint16]) -> bool:
+        """Use one frame's grid for the fit; return True when the mounting changed.
+
+        geometry is that of the current (or the configured) mounting.
+        """
+        self._frames += 1
+        if self.mounting is None:
+            # below the horizon, within 4 m: the floor and what stands on it
+            mask = (grid > 0) & (grid < 4000) & (geometry.drop > 0.0)
+        else:
+            depth = grid.astype(np.float32) * 0.001
+            height = self.mounting.height - depth * geometry.drop
+            mask = (grid > 0) & (grid != 0xFFFF) & (np.abs(height) <= 0.1)
+        points = geometry.optical_points(grid, mask)
+        if points.shape[0] > FLOOR_FIT_POINTS_PER_FRAME:
+            points = points[self._rng.choice(points.shape[0], FLOOR_FIT_POINTS_PER_FRAME,
+                                              replace=False)]
+        if self.mounting is None:
+            self._points.append(points)
+            if len(self._points) < self.params.floor_fit_frames:
+                self.status = f'fitting the floor: {len(self._points)} of ' \
+                              f'{self.params.floor_fit_frames} frames'
+                return False
+            points = np.concatenate(self._points)
+            self._points = []
+        return self._fit(points)
+
+    def _fit(self, points: FloatArray) -> bool:
+        p = self.params
+        if points.shape[0] < FLOOR_FIT_MIN_POINTS:
+            return self._refuse(f'{points.shape[0]} floor points (< {FLOOR_FIT_MIN_POINTS}): '
+                                'the floor is covered or out of view')
+        try:
+            fit = fit_plane(points, FLOOR_FIT_INLIER_M, prior=self.configured,
+                            max_prior_angle=p.floor_fit_max_tilt + 0.05, seed=self.fits)
+        except FloorFitError as error:
+            return self._refuse(str(error))
+        tilt, height = mounting_difference(fit.mounting, self.configured)
+        if fit.inlier_fraction < FLOOR_FIT_MIN_INLIERS:
+            return self._refuse(f'floor fit inliers {fit.inlier_fraction:.0%} '
+                                f'(< {FLOOR_FIT_MIN_INLIERS:.0%}): the floor is covered')
+        if tilt > p.floor_fit_max_tilt or height > p.floor_fit_max_height:
+            return self._refuse(f'floor fit {math.degrees(tilt):.1f} deg / {height:.3f} m from '
+                                'the configured mounting (bounds floor_fit_max_tilt '
+                                f'{math.degrees(p.floor_fit_max_tilt):.1f} deg, '
+                                f'floor_fit_max_height {p.floor_fit_max_height:.3f} m)')
+        self.fits += 1
+        self.mounting = fit.mounting
+        m = fit.mounting
+        self.status = (f'floor fit: height {m.height:.3f} m, pitch {math.degrees(m.pitch):.2f} '
+                       f'deg, roll {math.degrees(m.roll):.2f} deg, inliers '
+                       f'{fit.inlier_fraction:.0%}, RMS {1000 * fit.rms_residual:.1f} mm')
+        return True
+
+    def _refuse(self, why: str) -> bool:
+        self.refused += 1
+        self.status = f'floor fit refused: {why}' + (
+            '' if self.mounting is not None else ' (no mounting yet: no range)')
+        return False
 
 
 class DepthProcessor:
     """Stateful depth-to-range logic shared by depth_node and the offline mode.
 
-    The close hold (a range can only grow as fast as physics allows): after a reading r_c
+    The range is the nearer hazard of two kinds in the floor-frame corridor (CorridorGeometry):
+    a solid object (range_statistic) or a drop-off (the floor ends). The close hold (a range
+    can only grow as fast as physics allows) applies to solid objects: after a reading r_c
     under close_threshold at stamp t_c, a reading larger than r_c + max_range_rate (t - t_c)
     within close_hold_time, +Inf included, is -Inf ("too close to measure"), whatever its
     support: an obstacle under the D435i's minimum depth is no data, and what stays valid
@@ -316,15 +576,32 @@ class DepthProcessor:
         self.params = params or DepthParams()
         self.intrinsics: Intrinsics | None = None
         self._geometry: CorridorGeometry | None = None
+        self.floor = FloorTracker(self.params)
         self._close_time = -math.inf        # stamp of the hold's anchor [s]
         self._close_now = -math.inf         # reception time of the hold's anchor [s]
         self._close_value = math.inf
         self._close_measured = False
 
+    @property
+    def mounting(self) -> Mounting | None:
+        """Return the mounting in use (None while the startup floor fit runs)."""
+        return self.floor.mounting
+
     def set_params(self, params: DepthParams) -> None:
-        """Apply new (validated) parameters; intrinsics and the close hold are kept."""
+        """Apply new (validated) parameters.
+
+        Intrinsics and the close hold are kept; the floor fit restarts when the mounting or
+        the fit settings changed.
+        """
+        old = self.params
         self.params = params
         self._geometry = None
+        keys = ('camera_height', 'camera_pitch', 'camera_roll', 'floor_fit', 'floor_fit_frames',
+                'floor_fit_max_tilt', 'floor_fit_max_height')
+        if any(getattr(old, k) != getattr(params, k) for k in keys):
+            self.floor = FloorTracker(params)
+        else:
+            self.floor.params = params
 
     def set_intrinsics(self, intrinsics: Intrinsics | None) -> None:
         """Use the forward corridor from these intrinsics (None: central window)."""
@@ -332,66 +609,97 @@ class DepthProcessor:
             self.intrinsics = intrinsics
             self._geometry = None
 
-    def _geometry_for(self, width: int, height: int) -> CorridorGeometry:
+    def _geometry_for(self, width: int, height: int,
+                      mounting: Mounting | None = None) -> CorridorGeometry:
         intr = self.intrinsics
         if intr is not None and (intr.width, intr.height) != (width, height):
             intr = None   # camera_info of another stream: fall back to the window
+        mounting = mounting or self.floor.mounting or self.params.mounting
         geometry = self._geometry
         if geometry is None or (geometry.width, geometry.height) != (width, height) or \
-                geometry.intrinsics is not intr:
-            geometry = CorridorGeometry(intr, width, height, self.params)
+                geometry.intrinsics is not intr or geometry.mounting != mounting:
+            geometry = CorridorGeometry(intr, width, height, self.params, mounting)
             self._geometry = geometry
         return geometry
 
     def process(self, depth: NDArray[np.float32], stamp: float,
                 now: float | None = None) -> RangeReading:
-        """Return the range of the obstacle ahead [m] in a decoded depth image.
+        """Return the range of the nearest hazard ahead [m] in a depth image [m] (NaN = none).
+
+        The image is taken to the 16-bit millimetre grid of the D435i (process_raw).
+        """
+        with np.errstate(invalid='ignore'):
+            valid = np.isfinite(depth) & (depth > 0.0)
+            mm = np.where(valid, np.minimum(np.rint(depth * 1000.0), 65535.0), 0.0)
+        return self.process_raw(RawDepth(mm.astype(np.uint16), 0.001), stamp, now)
+
+    def process_raw(self, raw: RawDepth, stamp: float, now: float | None = None) -> RangeReading:
+        """Return the range of the nearest hazard ahead [m] in a decoded image.
 
         stamp [s] is the capture stamp; now [s] the node's clock at reception (default: the
         stamp), on which the close hold is timed: a glitch of the stamps cannot end it early.
+        16-bit depth never becomes a float image.
         """
-        p = self.params
-        geometry = self._geometry_for(depth.shape[1], depth.shape[0])
-        z = depth[np.ix_(geometry.rows, geometry.cols)]
-        if geometry.intrinsics is not None:
-            with np.errstate(invalid='ignore'):
-                height = p.camera_height - z * geometry.drop
-                inside = ((z * geometry.lateral <= p.corridor_half_width)
-                          & (height >= p.corridor_min_height)
-                          & (height <= p.corridor_max_height))
-            distances = (z * geometry.forward)[inside]
-        else:
-            distances = z.ravel()
-
-        def dark() -> float:
-            near = z[geometry.near]
-            return float(np.count_nonzero(~np.isfinite(near))) / near.size if near.size else 0.0
-        return self._reading(distances[np.isfinite(distances)], stamp,
-                             stamp if now is None else now, dark)
-
-    def process_raw(self, raw: RawDepth, stamp: float, now: float | None = None) -> RangeReading:
-        """Return process() of a decoded image; 16-bit depth never becomes a float image."""
         if not raw.integer:
             return self.process(raw.values.astype(np.float32), stamp, now)
-        values = raw.values
+        values: NDArray[np.uint16] = raw.values      # type: ignore[assignment]
+        now = stamp if now is None else now
+        p = self.params
+        if self.intrinsics is not None and self.floor.wants():
+            geometry = self._geometry_for(values.shape[1], values.shape[0])
+            if not geometry.window:
+                self.floor.add(geometry, geometry.grid(values))
+        if self.floor.mounting is None:
+            return RangeReading(math.nan, 0, self.floor.status, kind='none')
         geometry = self._geometry_for(values.shape[1], values.shape[0])
-        if geometry.intrinsics is not None:
-            # 16-bit depth is in mm (ENCODINGS), the unit of the precomputed bounds
-            step = self.params.stride
-            grid = values[::step, ::step]
-            inside = (grid >= geometry.lo_mm) & (grid <= geometry.hi_mm)
-            distances = grid[inside] * geometry.forward_per_mm[inside]
+        grid = geometry.grid(values)
+        inside = (grid >= geometry.lo_mm) & (grid <= geometry.hi_mm)
+        support = int(np.count_nonzero(inside))
+        if p.range_statistic == 'percentile':
+            value = (percentile_linear(grid[inside] * geometry.forward_per_mm[inside],
+                                       p.percentile) if support >= p.min_points else math.nan)
         else:
-            grid = values[np.ix_(geometry.rows, geometry.cols)]
-            valid = grid[(grid != 0) & (grid != 0xFFFF)]
-            distances = valid.astype(np.float32) * np.float32(raw.scale)
+            forward = np.full(grid.shape, np.inf, dtype=np.float32)
+            np.multiply(grid, geometry.forward_per_mm, out=forward, where=inside)
+            value = nearest_object(forward, p.object_min_rows, p.object_min_columns)
 
         def dark() -> float:
             near = grid[geometry.near]
             if not near.size:
                 return 0.0
             return float(np.count_nonzero((near == 0) | (near == 0xFFFF))) / near.size
-        return self._reading(distances, stamp, stamp if now is None else now, dark)
+        solid = self._reading(value, support, stamp, now, dark)
+        return self._with_dropoff(solid, geometry, grid)
+
+    def _with_dropoff(self, solid: RangeReading, geometry: CorridorGeometry,
+                      grid: NDArray[np.uint16]) -> RangeReading:
+        """Return the nearer of the solid reading and the drop-off seen in grid.
+
+        A drop-off at the near edge of the visible floor (floor_view_near) may be nearer still:
+        it is -Inf. The solid reading's -Inf and NaN stand (too close / tells nothing).
+        """
+        p = self.params
+        expected = geometry.floor_expected
+        n_expected = geometry.floor_expected_count
+        if not n_expected:
+            return replace(solid, solid=solid.value, dropoff=math.nan, kind='solid')
+        floor_no_data = float(np.count_nonzero((grid == 0) & expected)) / n_expected
+        below = (grid > geometry.below_mm) & (grid != 0xFFFF)
+        count = int(np.count_nonzero(below))
+        dropoff, why = math.inf, ''
+        if count >= p.dropoff_min_points:
+            edge = _kth_smallest(geometry.floor_forward[below], p.dropoff_min_points)
+            if edge <= geometry.floor_view_near + 0.05:
+                dropoff, why = -math.inf, 'drop-off at the near edge of the visible floor: ' \
+                                          'closer than can be seen'
+            else:
+                dropoff = max(edge - p.camera_to_front, 0.0)
+                why = f'drop-off {dropoff:.2f} m ahead ({count} px below the floor)'
+        out = replace(solid, solid=solid.value, dropoff=dropoff, kind='solid',
+                      floor_no_data=floor_no_data)
+        if math.isnan(solid.value) or solid.value == -math.inf or not dropoff < solid.value:
+            return out
+        return replace(out, value=dropoff, reason=why, kind='dropoff')
 
     def _hold_age(self, stamp: float, now: float) -> float:
         """Return the time since the hold's anchor [s]: by the stamps, unless they disagree.
@@ -412,17 +720,17 @@ class DepthProcessor:
     def _anchor(self, stamp: float, now: float) -> None:
         self._close_time, self._close_now = stamp, now
 
-    def _reading(self, distances: NDArray[np.float32], stamp: float, now: float,
+    def _reading(self, value: float, support: int, stamp: float, now: float,
                  dark: Callable[[], float]) -> RangeReading:
-        """Return the REP 117 reading of the corridor's forward distances [m].
+        """Return the REP 117 reading of a solid object at forward distance value [m].
 
-        stamp [s] is the capture stamp, now [s] the node's clock at reception (_hold_age).
-        dark() is the no-data fraction of the near corridor, computed only when it matters.
-        A hold started by a measured close reading gives -Inf (closer than min_range); one
-        started by a dark near corridor alone gives NaN (too close, or no return: unknown).
+        support is the number of corridor pixels; stamp [s] the capture stamp, now [s] the
+        node's clock at reception (_hold_age). dark() is the no-data fraction of the near
+        corridor, computed only when it matters. A hold started by a measured close reading
+        gives -Inf (closer than min_range); one started by a dark near corridor alone gives
+        NaN (too close, or no return: unknown).
         """
         p = self.params
-        support = int(distances.size)
         age = self._hold_age(stamp, now)
         holding = age <= p.close_hold_time
         if support < p.min_points:
@@ -439,7 +747,6 @@ class DepthProcessor:
                 self._start_dark_hold(stamp, now)
             return RangeReading(math.nan, support, f'only {support} valid pixels '
                                 f'(< min_points {p.min_points})')
-        value = percentile_linear(distances, p.percentile)
         if holding and value > self._close_value + p.max_range_rate * age:
             if dark() >= p.dark_hold_fraction:
                 self._anchor(stamp, now)

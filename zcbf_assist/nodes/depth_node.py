@@ -1,6 +1,11 @@
 # Copyright 2026 The zcbf_assist Authors
 # SPDX-License-Identifier: Apache-2.0
-"""depth_node: D435i depth image -> sensor_msgs/Range of the obstacle ahead (REP 117)."""
+"""depth_node: D435i depth image -> sensor_msgs/Range of the nearest hazard ahead (REP 117).
+
+obstacle_range is the nearer of obstacle_range/solid (an object in the corridor) and
+obstacle_range/dropoff (where the floor ends); the diagnostics name the kind, the floor's
+no-data fraction and the floor fit.
+"""
 
 from __future__ import annotations
 
@@ -38,7 +43,8 @@ class DepthNode(Node):
 
     NAME = 'depth_node'
     PARAMS = DepthParams
-    KEY_PARAMS = ('camera_height', 'camera_pitch', 'corridor_half_width', 'min_range', 'max_range')
+    KEY_PARAMS = ('camera_height', 'camera_pitch', 'camera_roll', 'floor_fit',
+                  'corridor_half_width', 'min_range', 'max_range')
 
     def __init__(self) -> None:
         """Declare parameters and topics."""
@@ -48,13 +54,15 @@ class DepthNode(Node):
         self.diagnostics = Diagnostics(self, 'zcbf_assist: depth_node')
         self.clock = NodeClock(self, self._on_clock_jump)
         self.publisher = self.create_publisher(Range, 'obstacle_range', 10)
+        self.kind_publishers = {kind: self.create_publisher(Range, f'obstacle_range/{kind}', 10)
+                                for kind in ('solid', 'dropoff')}
         self.marker_pub = self.create_publisher(MarkerArray, 'depth/markers', 1)
         self._next_marker = 0.0
         qos = rclpy.qos.qos_profile_sensor_data
         self.create_subscription(Image, 'depth', self._on_image, qos)
         self.create_subscription(CameraInfo, 'depth_camera_info', self._on_info, qos)
         self.frames = 0
-        self._last_reason = ''
+        self._last_reason: tuple[str, str] = ('', '')
         self.bad_frames = 0
 
     def _on_clock_jump(self, step: float) -> None:
@@ -96,18 +104,26 @@ class DepthNode(Node):
         out.max_range = float(p.max_range - p.camera_to_front)
         out.range = float(reading.value)
         self.publisher.publish(out)
+        for kind, value in (('solid', reading.solid), ('dropoff', reading.dropoff)):
+            out.range = float(value)
+            self.kind_publishers[kind].publish(out)
         now = time.monotonic()
         if now >= self._next_marker:                 # 10 Hz is plenty for a person
             self._next_marker = now + MARKER_PERIOD_S
             self.marker_pub.publish(depth_markers(msg.header.stamp, p, float(reading.value)))
         self.frames += 1
-        changed = reading.reason.split(':')[0] != self._last_reason
-        self._last_reason = reading.reason.split(':')[0]
+        key = (reading.reason.split(':')[0], self.processor.floor.status)
+        changed = key != self._last_reason
+        self._last_reason = key
         if changed or self.frames % 90 == 0:
             level = 0 if reading.reason in ('ok', 'nothing within max_range') else 1
-            self.diagnostics.publish(level, reading.reason, {'range_m': reading.value,
-                                                             'support': reading.support,
-                                                             'frames': self.frames})
+            if self.processor.mounting is None:
+                level = 2          # no mounting yet (startup floor fit): no range
+            self.diagnostics.publish(level, reading.reason, {
+                'range_m': reading.value, 'kind': reading.kind, 'solid_m': reading.solid,
+                'dropoff_m': reading.dropoff, 'floor_no_data': round(reading.floor_no_data, 3),
+                'floor': self.processor.floor.status, 'support': reading.support,
+                'frames': self.frames})
 
 
 def main(args: list[str] | None = None) -> int:
