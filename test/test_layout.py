@@ -66,7 +66,7 @@ def test_every_error_the_package_raises_is_a_zcbf_error() -> None:
     ours = {name for name, value in vars(errors).items()
             if isinstance(value, type) and issubclass(value, errors.ZcbfError)}
     allowed = ours | {'SystemExit', 'KeyboardInterrupt', 'DepthFormatError', 'ScenarioError',
-                      'ExpressionError', 'BagError', 'FloorFitError'}
+                      'ExpressionError', 'BagError', 'FloorFitError', 'CalibrationError'}
     foreign = []
     for path in MODULES + [PACKAGE / '__init__.py']:
         for node in ast.walk(ast.parse(path.read_text())):
@@ -79,6 +79,7 @@ def test_every_error_the_package_raises_is_a_zcbf_error() -> None:
 
 
 def test_the_named_errors_derive_from_zcbf_error() -> None:
+    from zcbf_assist.bag.calibrate import CalibrationError
     from zcbf_assist.bag.format import BagError
     from zcbf_assist.core.depth import DepthFormatError
     from zcbf_assist.core.errors import ZcbfError
@@ -86,5 +87,6 @@ def test_the_named_errors_derive_from_zcbf_error() -> None:
     from zcbf_assist.sim.expression import ExpressionError
     from zcbf_assist.sim.scenario import ScenarioError
 
-    for error in (BagError, DepthFormatError, ExpressionError, ScenarioError, FloorFitError):
+    for error in (BagError, DepthFormatError, ExpressionError, ScenarioError, FloorFitError,
+                  CalibrationError):
         assert issubclass(error, ZcbfError), error

@@ -140,3 +140,43 @@ def load_node_params(node: str, path: Path | None = None) -> Any:
     if not isinstance(section, dict) or 'ros__parameters' not in section:
         raise ParameterError(f'{path}:{node}', 'needs a ros__parameters mapping')
     return build(NODES[node], flatten(section['ros__parameters']))
+
+
+def load_params_file(path: Path) -> dict[str, dict[str, Any]]:
+    """Return the node sections of a ROS 2 params file: {node: {ros_name: value}}.
+
+    Sections are node names (depth_node, /depth_node) or '/**' (every node); each value is
+    checked against that node's definitions. Raises ParameterError naming the file, node and
+    key when a section, key or value is wrong.
+    """
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text()) or {}
+    except (OSError, yaml.YAMLError) as error:
+        raise ParameterError(str(path), f'cannot read: {error}') from None
+    if not isinstance(data, dict):
+        raise ParameterError(str(path), 'expected a mapping of node sections')
+    out: dict[str, dict[str, Any]] = {}
+    for section, body in data.items():
+        node = str(section).lstrip('/')
+        if node not in NODES and node != '**':
+            raise ParameterError(f'{path}:{section}', f'unknown node (known: {sorted(NODES)}, '
+                                 "or '/**')")
+        if not isinstance(body, dict) or not isinstance(body.get('ros__parameters'), dict):
+            raise ParameterError(f'{path}:{section}', 'needs a ros__parameters mapping')
+        values = flatten(body['ros__parameters'])
+        for target in (NODES if node == '**' else [node]):
+            known = ros_names(NODES[target])
+            chosen = values if node != '**' else {k: v for k, v in values.items() if k in known}
+            try:
+                build(NODES[target], chosen)
+            except ParameterError as error:
+                raise ParameterError(f'{path}:{section}.{error.name}', error.problem) from None
+            out.setdefault(target, {}).update(chosen)
+    return out
+
+
+def apply_overrides(node: str, base: T, overrides: dict[str, dict[str, Any]]) -> T:
+    """Return base with the overrides of node (load_params_file) applied."""
+    values = overrides.get(node)
+    return build(type(base), values, base) if values else base

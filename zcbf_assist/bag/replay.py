@@ -26,7 +26,7 @@ from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.logic import AssistParams, ObserverParams
 from zcbf_assist.interfaces import TOPICS
 from zcbf_assist.output import write_json
-from zcbf_assist.params import load_node_params
+from zcbf_assist.params import apply_overrides, load_node_params
 from zcbf_assist.sim.closed_loop import FloatArray, LoopConfig, run_offline
 from zcbf_assist.sim.graph import GraphLogic, GraphOutputs, from_ns
 from zcbf_assist.sim.scenario import Scenario
@@ -100,15 +100,28 @@ def _deviation(a: list[list[float]], b: list[list[float]]) -> float:
     return worst
 
 
-def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None
-                   ) -> dict[str, Any]:
-    """Replay bag through the node logic; write out_dir/replay (bag) and summary.json."""
+def bag_config(bag: Path, overrides: dict[str, dict[str, Any]] | None = None
+               ) -> tuple[DepthParams, ObserverParams, AssistParams]:
+    """Return the node parameters a bag was recorded with, with overrides (--params) on top."""
+    depth, observer, assist = _bag_config(bag)
+    overrides = overrides or {}
+    return (apply_overrides('depth_node', depth, overrides),
+            apply_overrides('observer_node', observer, overrides),
+            apply_overrides('assist_node', assist, overrides))
+
+
+def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
+                   overrides: dict[str, dict[str, Any]] | None = None) -> dict[str, Any]:
+    """Replay bag through the node logic; write out_dir/replay (bag) and summary.json.
+
+    overrides {node: {ros_name: value}} (a --params file) go over the recorded parameters.
+    """
     bag = Path(bag)
     if not bag.exists():
         raise BagError(f'{bag}: no such bag')
     remaps = remaps or {}
     by_topic = {spec.name: role for role, spec in TOPICS.items()}
-    depth, observer, assist = _bag_config(bag)
+    depth, observer, assist = bag_config(bag, overrides)
     out_dir.mkdir(parents=True, exist_ok=True)
     out_bag = out_dir / 'replay'
     if out_bag.exists():

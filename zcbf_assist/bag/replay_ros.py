@@ -23,7 +23,7 @@ from rosgraph_msgs.msg import Clock
 
 from zcbf_assist.bag.format import TYPESTORE, BagError
 from zcbf_assist.bag.record import Recorder, message_class
-from zcbf_assist.bag.replay import _bag_config, read_outputs
+from zcbf_assist.bag.replay import bag_config, read_outputs
 from zcbf_assist.bringup.processes import (
     ProcessGroup,
     node_arguments,
@@ -98,7 +98,8 @@ def _max_abs(a: list[float], b: list[float]) -> float:
 
 
 def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
-               rate: float = 1.0, startup_timeout: float = 30.0) -> dict[str, Any]:
+               rate: float = 1.0, startup_timeout: float = 30.0,
+               overrides: dict[str, dict[str, Any]] | None = None) -> dict[str, Any]:
     """Publish the bag's inputs over DDS into the node processes; record and compare outputs."""
     bag = Path(bag)
     if not bag.exists():
@@ -120,7 +121,8 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
     rclpy.init(context=context, signal_handler_options=rclpy.SignalHandlerOptions.NO)
     player = rclpy.create_node('zcbf_player', context=context)
     try:
-        configs = dict(zip(('depth_node', 'observer_node', 'assist_node'), _bag_config(bag)))
+        configs = dict(zip(('depth_node', 'observer_node', 'assist_node'),
+                           bag_config(bag, overrides)))
         for name, config_file, remap in GRAPH:
             if name not in configs:
                 continue

@@ -22,6 +22,7 @@ import numpy as np
 
 from zcbf_assist.core.errors import BringupError
 from zcbf_assist.interfaces import DRIVER_REMAPS, GRAPH, TOPICS, config_dir
+from zcbf_assist.sim.closed_loop import node_overrides
 from zcbf_assist.sim.scenario import Scenario
 
 #: Variables a bring-up shares between its child processes and its own in-process nodes.
@@ -188,7 +189,7 @@ def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
     monitor = Monitor(scenario)
     try:
         for name, config_file, remaps in GRAPH:
-            overrides: dict[str, Any] = {}
+            overrides: dict[str, Any] = node_overrides(scenario, name)
             if name == 'observer_node' and scenario.observer_z0 is not None:
                 overrides['initial_state'] = list(scenario.observer_z0)
             if name == 'whill_sim_node':

@@ -66,6 +66,9 @@ def _sim(args: argparse.Namespace) -> int:
 
     try:
         scenario = load_scenario(args.scenario)
+        if args.params:
+            from zcbf_assist.params import load_params_file
+            scenario = scenario.with_params(load_params_file(Path(args.params)))
         config = closed_loop.LoopConfig.from_config(scenario)
         scenario = _camera_override(scenario, args)
     except (ZcbfError, ValueError) as error:
@@ -112,11 +115,16 @@ def _replay(args: argparse.Namespace) -> int:
             return 2
         remaps[source] = target
     try:
+        overrides = {}
+        if args.params:
+            from zcbf_assist.params import load_params_file
+            overrides = load_params_file(Path(args.params))
         if args.mode == 'offline':
-            summary = replay_offline(Path(args.bag), Path(args.out), remaps)
+            summary = replay_offline(Path(args.bag), Path(args.out), remaps, overrides)
         else:
             from zcbf_assist.bag.replay_ros import replay_ros
-            summary = replay_ros(Path(args.bag), Path(args.out), remaps, args.rate)
+            summary = replay_ros(Path(args.bag), Path(args.out), remaps, args.rate,
+                                 overrides=overrides)
     except (ZcbfError, RuntimeError) as error:
         print(f'zcbf-assist replay: {error}', file=sys.stderr)
         return 2
@@ -240,6 +248,22 @@ def _faults(args: argparse.Namespace) -> int:
     return 0 if ok else 1
 
 
+def _calibrate(args: argparse.Namespace) -> int:
+    from zcbf_assist.bag.calibrate import calibrate
+    from zcbf_assist.core.errors import ZcbfError
+
+    try:
+        result = calibrate(Path(args.source), Path(args.out), args.intrinsics,
+                           Path(args.camera_info) if args.camera_info else None, args.topic)
+    except ZcbfError as error:
+        print(f'zcbf-assist calibrate: {error}', file=sys.stderr)
+        return 2
+    print(result.report())
+    print(f'params: {Path(args.out).resolve()} (use: --params-file for depth_node, or '
+          '`zcbf-assist replay BAG --params FILE`)')
+    return 0
+
+
 def _params(args: argparse.Namespace) -> int:
     from zcbf_assist.params import parameter_table
 
@@ -272,6 +296,9 @@ def build_parser() -> argparse.ArgumentParser:
                      help="override the scenario's depth noise (offline)")
     sim.add_argument('--record', action='store_true',
                      help='also write every topic into DIR/bag (rosbag2 MCAP)')
+    sim.add_argument('--params', metavar='FILE',
+                     help="ROS 2 params file (any node's section, e.g. from `zcbf-assist "
+                     "calibrate`) over the shipped and the scenario's parameters")
     sim.set_defaults(func=_sim)
     rep_bag = sub.add_parser('replay', parents=[dds],
                              help='replay a bag through the node logic')
@@ -283,6 +310,9 @@ def build_parser() -> argparse.ArgumentParser:
     rep_bag.add_argument('--rate', type=float, default=1.0, help='ros mode playback rate')
     rep_bag.add_argument('--remap', action='append', default=[], metavar='FROM:=TO',
                          help="take the bag's topic FROM as TO (repeatable)")
+    rep_bag.add_argument('--params', metavar='FILE',
+                         help="ROS 2 params file (any node's section) over the parameters the "
+                         'bag was recorded with, e.g. a calibration')
     rep_bag.set_defaults(func=_replay)
     rec = sub.add_parser('record', parents=[dds],
                          help='record live topics into a rosbag2 MCAP bag')
@@ -315,6 +345,17 @@ def build_parser() -> argparse.ArgumentParser:
                      help="instead: issue 10's closed-loop cases through the node logic "
                      '(sim/harness.py), min true gap of each')
     flt.set_defaults(func=_faults)
+    cal = sub.add_parser('calibrate', help='fit the floor plane: the camera mounting '
+                         '(camera_height, camera_pitch, camera_roll) as a depth_node params file')
+    cal.add_argument('source', help='rosbag2 bag or folder of 16-bit depth PNGs (mm)')
+    cal.add_argument('--out', required=True, help='params file to write (YAML)')
+    source = cal.add_mutually_exclusive_group()
+    source.add_argument('--intrinsics', metavar='FX,FY,CX,CY',
+                        help='pinhole intrinsics [px] (default: the camera_info in the bag)')
+    source.add_argument('--camera-info', metavar='FILE', help='ROS camera calibration YAML')
+    cal.add_argument('--topic', help='depth image topic of the bag (default: the only one, or '
+                     '/camera/camera/depth/image_rect_raw)')
+    cal.set_defaults(func=_calibrate)
     par = sub.add_parser('params', help="print every node's parameters, defaults and bounds "
                          '(the README table, markdown)')
     par.set_defaults(func=_params)

@@ -23,7 +23,7 @@ from sensor_msgs.msg import CameraInfo, Image, Joy
 
 from zcbf_assist.nodes.common import spin_node
 from zcbf_assist.params import load_node_params
-from zcbf_assist.sim.closed_loop import camera_for
+from zcbf_assist.sim.closed_loop import camera_for, render_scene
 from zcbf_assist.sim.scenario import load_scenario
 
 JOYSTICK_RATE_HZ = 50.0
@@ -42,7 +42,8 @@ class SimDriverNode(Node):
         self.truth_subscribers = int(self.declare_parameter('truth_subscribers', 1).value)
         self.scenario = load_scenario(str(name))
         spec = self.scenario.camera
-        self.camera = camera_for(self.scenario, load_node_params('depth_node'))
+        self.camera = camera_for(self.scenario)
+        self.half_width = load_node_params('depth_node').corridor_half_width
         self.rng = np.random.default_rng(spec.seed + 1)
         self.image_pub = self.create_publisher(Image, 'depth', qos_profile_sensor_data)
         self.info_pub = self.create_publisher(CameraInfo, 'depth_camera_info',
@@ -106,7 +107,7 @@ class SimDriverNode(Node):
         t = self._scenario_time()
         if t is None or self.chair_x is None:
             return
-        x_o = float(self.scenario.obstacle(t))
+        x_o = float(self.scenario.nearest_hazard(t, self.half_width))
         stamp = self.get_clock().now().to_msg()
         truth = PointStamped()
         truth.header.stamp = stamp
@@ -116,7 +117,7 @@ class SimDriverNode(Node):
         self.truth_pub.publish(truth)
         if self.rng.random() < self.scenario.camera.dropout:
             return
-        frame = self.camera.render(x_o - self.chair_x)
+        frame = render_scene(self.camera, self.scenario, t, self.chair_x)
         image = Image()
         image.header.stamp = stamp
         image.header.frame_id = 'camera_depth_optical_frame'

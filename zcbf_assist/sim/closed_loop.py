@@ -31,7 +31,14 @@ from zcbf_assist.core.logic import (
 from zcbf_assist.core.wheelchair import WheelchairBarrier
 from zcbf_assist.output import write_json
 from zcbf_assist.params import NODES, build, load_node_params
-from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
+from zcbf_assist.sim.camera import (
+    Box,
+    SimCameraParams,
+    SimulatedD435i,
+    board_box,
+    person_boxes,
+    pole_box,
+)
 from zcbf_assist.sim.graph import GraphLogic, GraphOutputs, GraphRecorder, from_ns, to_ns
 from zcbf_assist.sim.scenario import NODE_NAMES, Scenario, ScenarioError
 
@@ -57,6 +64,10 @@ class LoopConfig:
         """
         loaded = {node: load_node_params(node) for node in NODE_NAMES}
         if scenario is not None:
+            told = scenario.camera.configured_mounting or scenario.camera.mounting
+            if told is not None:
+                loaded['depth_node'] = replace(loaded['depth_node'], camera_height=told.height,
+                                               camera_pitch=told.pitch, camera_roll=told.roll)
             for node, values in scenario.params.items():
                 try:
                     loaded[node] = build(NODES[node], values, loaded[node])
@@ -72,13 +83,61 @@ class LoopConfig:
                    loaded['whill_sim_node'])
 
 
-def camera_for(scenario: Scenario, depth: DepthParams) -> SimulatedD435i:
-    """Return the simulated D435i of a scenario, mounted as the depth node assumes."""
+def node_overrides(scenario: Scenario, node: str) -> dict[str, Any]:
+    """Return the parameter overrides {ros_name: value} a scenario gives node (ros mode).
+
+    The depth node is told camera.configured_mounting (else camera.mounting); the scenario's
+    params (and a --params file merged into them) go on top, as in LoopConfig.from_config.
+    """
+    out: dict[str, Any] = {}
+    told = scenario.camera.configured_mounting or scenario.camera.mounting
+    if node == 'depth_node' and told is not None:
+        out.update(camera_height=told.height, camera_pitch=told.pitch, camera_roll=told.roll)
+    out.update(scenario.params.get(node, {}))
+    return out
+
+
+def camera_for(scenario: Scenario, depth: DepthParams | None = None) -> SimulatedD435i:
+    """Return the simulated D435i of a scenario at its true mounting.
+
+    camera.mounting, else the mounting of depth (default: config/depth.yaml's): what the node
+    is told (LoopConfig.from_config) may differ, the scene is rendered as it really is.
+    """
     spec = scenario.camera
+    true = spec.mounting
+    if true is None:
+        default = (depth or load_node_params('depth_node')).mounting
+        height, pitch, roll = default.height, default.pitch, default.roll
+    else:
+        height, pitch, roll = true.height, true.pitch, true.roll
     return SimulatedD435i(SimCameraParams(
-        width=spec.width, height=spec.height, camera_height=depth.camera_height,
-        camera_pitch=depth.camera_pitch, noise=spec.noise, noise_scale=spec.noise_scale,
-        seed=spec.seed))
+        width=spec.width, height=spec.height, camera_height=height, camera_pitch=pitch,
+        camera_roll=roll, noise=spec.noise, noise_scale=spec.noise_scale, seed=spec.seed))
+
+
+def render_scene(camera: SimulatedD435i, scenario: Scenario, t: float,
+                 chair_x: float) -> NDArray[np.uint16]:
+    """Return the depth frame [mm] of the scenario's scene at t [s], chair at chair_x [m]."""
+    x_o = float(scenario.obstacle(t))
+    if not scenario.scene:
+        return camera.render(x_o - chair_x)
+    p = camera.params
+    boxes: list[Box] = [board_box(x_o - chair_x, p.obstacle_width, p.obstacle_height)]
+    dropoff, depth = math.inf, 0.2
+    for item in scenario.scene:
+        forward = float(item.x(t)) - chair_x
+        s = item.sizes
+        if item.kind == 'dropoff':
+            if forward < dropoff:
+                dropoff, depth = forward, s['depth']
+        elif item.kind == 'pole':
+            boxes.append(pole_box(forward, s['diameter'], s['lateral'], s['height']))
+        elif item.kind == 'board':
+            boxes.append(board_box(forward, s['width'], s['height'], s['lateral']))
+        else:
+            boxes += person_boxes(forward, s['leg_width'], s['leg_gap'], s['trunk_bottom'],
+                                  s['trunk_top'], s['lateral'])
+    return camera.render_boxes(boxes, None, dropoff, depth)
 
 
 @dataclass
@@ -104,7 +163,7 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None,
     With a recorder, every input and output message is also written to its bag.
     """
     config = config or LoopConfig.from_config(scenario)
-    camera = camera_for(scenario, config.depth)
+    camera = camera_for(scenario)
     width, height = scenario.camera.width, scenario.camera.height
     truth, sensing, commands = Record(), Record(), Record()
     last_range: list[float] = [math.nan]
@@ -150,7 +209,8 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None,
     events = sorted(e for e in events if e[0] <= scenario.duration)
     # the scenario's signals on every event time, in one vectorised evaluation each
     times = np.array([e[0] for e in events])
-    obstacle_at = dict(zip(times.tolist(), scenario.obstacle(times).tolist()))
+    obstacle_at = dict(zip(times.tolist(), scenario.nearest_hazard(
+        times, config.depth.corridor_half_width).tolist()))
     joy_times = times[[e[2] == 'joy' for e in events]]
     joystick_at = dict(zip(joy_times.tolist(), scenario.joystick(joy_times).tolist()))
     in_flight: deque[tuple[float, NDArray[np.uint16] | None]] = deque()
@@ -168,7 +228,7 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None,
                 if latency > 0.0:
                     in_flight.append((now, None))
                 continue
-            frame = camera.render(x_o - chair.position)
+            frame = render_scene(camera, scenario, now, chair.position)
             if latency > 0.0:
                 in_flight.append((now, frame))
                 continue

@@ -5,7 +5,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 from pathlib import Path
 from typing import Any
@@ -50,8 +50,56 @@ class Piecewise:
 
 
 @dataclass(frozen=True)
+class MountingSpec:
+    """A camera mounting in a scenario: height [m], pitch and roll [rad] (core/floor.py)."""
+
+    height: float
+    pitch: float = 0.0
+    roll: float = 0.0
+
+
+#: Kinds of scene items and their keys (besides kind and x) with defaults [m].
+SCENE_KINDS: dict[str, dict[str, float]] = {
+    'board': {'width': 1.0, 'height': 1.8, 'lateral': 0.0},
+    'pole': {'diameter': 0.02, 'height': 2.0, 'lateral': 0.0},
+    'person': {'lateral': 0.0, 'leg_width': 0.12, 'leg_gap': 0.15, 'trunk_bottom': 0.9,
+               'trunk_top': 1.7},
+    'dropoff': {'depth': 0.2},
+}
+
+
+@dataclass(frozen=True)
+class SceneItem:
+    """One thing in the scene: kind (SCENE_KINDS), position x(t) [m] and sizes [m].
+
+    x is the forward position in the world, as obstacle.x; for a drop-off, where the floor
+    ends.
+    """
+
+    kind: str
+    x: Callable[[ArrayLike], FloatArray]
+    sizes: dict[str, float]
+    source: str = ''
+
+    def half_width(self) -> float:
+        """Return the item's half extent across the corridor [m] (inf: a drop-off)."""
+        s = self.sizes
+        if self.kind == 'dropoff':
+            return math.inf
+        if self.kind == 'board':
+            return s['width'] / 2.0
+        if self.kind == 'pole':
+            return s['diameter'] / 2.0
+        return s['leg_gap'] / 2.0 + s['leg_width']
+
+
+@dataclass(frozen=True)
 class CameraSpec:
-    """Simulated D435i stream: rate [Hz], resolution [px], noise, dropout fraction, seed."""
+    """Simulated D435i stream: rate [Hz], resolution [px], noise, dropout fraction, seed.
+
+    mounting: the camera's true mounting (None: the configured one of config/depth.yaml);
+    configured_mounting: what the depth node is told (None: the true mounting).
+    """
 
     rate_hz: float = 90.0
     width: int = 848
@@ -61,6 +109,8 @@ class CameraSpec:
     seed: int = 0
     noise_scale: float = 1.0       # multiplies the D435i noise model
     latency: float = 0.0           # s from capture (the header stamp) to delivery
+    mounting: MountingSpec | None = None
+    configured_mounting: MountingSpec | None = None
 
 
 @dataclass(frozen=True)
@@ -88,6 +138,28 @@ class Scenario:
     source: dict[str, Any] = field(repr=False, default_factory=dict)
     #: node parameter overrides {node: {ros_name: value}} over config/*.yaml
     params: dict[str, dict[str, Any]] = field(default_factory=dict)
+    #: more things in view besides the obstacle board (poles, people, drop-offs)
+    scene: tuple[SceneItem, ...] = ()
+
+    def nearest_hazard(self, t: ArrayLike, half_width: float = 0.4) -> FloatArray:
+        """Return the world position [m] of the nearest hazard in the chair's path at t [s].
+
+        The obstacle board and every scene item whose lateral extent overlaps the corridor
+        |y| <= half_width (a drop-off spans it all): the ground truth of the clearance.
+        """
+        nearest = np.asarray(self.obstacle(t), dtype=float)
+        for item in self.scene:
+            lateral = abs(item.sizes.get('lateral', 0.0))
+            if lateral - item.half_width() <= half_width:
+                nearest = np.minimum(nearest, item.x(t))
+        return nearest
+
+    def with_params(self, overrides: dict[str, dict[str, Any]]) -> Scenario:
+        """Return the scenario with node parameter overrides (a --params file) on top."""
+        merged = {node: dict(values) for node, values in self.params.items()}
+        for node, values in overrides.items():
+            merged.setdefault(node, {}).update(values)
+        return replace(self, params=merged)
 
 
 def _number(value: Any, key: str, *, low: float | None = None, high: float | None = None,
@@ -142,11 +214,66 @@ def _piecewise(value: Any, key: str, field_name: str) -> Piecewise:
     return Piecewise(tuple(starts), tuple(pieces), tuple(sources))
 
 
+def _mounting(value: Any, key: str) -> MountingSpec | None:
+    """Parse {height [m], pitch | pitch_deg, roll | roll_deg}; None when absent."""
+    if value is None:
+        return None
+    m = _mapping(value, key, {'height', 'pitch', 'pitch_deg', 'roll', 'roll_deg'})
+    if 'height' not in m:
+        raise ScenarioError(f'{key}.height: missing')
+    angles = {}
+    for name, limit in (('pitch', 1.5), ('roll', 0.8)):
+        if name in m and f'{name}_deg' in m:
+            raise ScenarioError(f'{key}: give {name} [rad] or {name}_deg, not both')
+        if f'{name}_deg' in m:
+            angles[name] = math.radians(_number(m[f'{name}_deg'], f'{key}.{name}_deg',
+                                                low=-math.degrees(limit),
+                                                high=math.degrees(limit)))
+        else:
+            angles[name] = _number(m.get(name, 0.0), f'{key}.{name}', low=-limit, high=limit)
+    return MountingSpec(_number(m['height'], f'{key}.height', low=0.05, high=3.0),
+                        angles['pitch'], angles['roll'])
+
+
+def _scene(value: Any, probe: FloatArray) -> tuple[SceneItem, ...]:
+    """Parse scene: [{kind, x: EXPR, sizes...}]."""
+    if value is None:
+        return ()
+    if not isinstance(value, list):
+        raise ScenarioError('scene: must be a list of {kind, x, ...}')
+    items = []
+    for k, raw in enumerate(value):
+        key = f'scene[{k}]'
+        if not isinstance(raw, dict) or 'kind' not in raw:
+            raise ScenarioError(f'{key}: must be a mapping with kind (one of '
+                                f'{sorted(SCENE_KINDS)})')
+        kind = raw['kind']
+        if kind not in SCENE_KINDS:
+            raise ScenarioError(f'{key}.kind: {kind!r} is not one of {sorted(SCENE_KINDS)}')
+        item = _mapping(raw, key, {'kind', 'x', *SCENE_KINDS[kind]})
+        if 'x' not in item:
+            raise ScenarioError(f'{key}.x: missing (forward position [m], an expression of t)')
+        try:
+            x = compile_expression(item['x'])
+        except ExpressionError as error:
+            raise ScenarioError(f'{key}.x: {error}') from None
+        if np.any(np.isnan(x(probe))):
+            raise ScenarioError(f'{key}.x: NaN somewhere in the duration')
+        sizes = {}
+        for name, default in SCENE_KINDS[kind].items():
+            low = -3.0 if name == 'lateral' else 0.005
+            sizes[name] = _number(item.get(name, default), f'{key}.{name}', low=low, high=10.0)
+        if kind == 'person' and not sizes['trunk_top'] > sizes['trunk_bottom']:
+            raise ScenarioError(f'{key}.trunk_top: must be > trunk_bottom')
+        items.append(SceneItem(kind, x, sizes, str(item['x'])))
+    return tuple(items)
+
+
 def parse_scenario(data: Any) -> Scenario:
     """Validate a scenario mapping (as loaded from YAML) and return it parsed."""
     top = _mapping(data, 'scenario', {'name', 'description', 'duration', 'wheelchair',
                                       'obstacle', 'joystick', 'observer', 'camera', 'expect',
-                                      'params'})
+                                      'params', 'scene'})
     for required in ('name', 'duration', 'obstacle', 'joystick'):
         if required not in top:
             raise ScenarioError(f'{required}: missing')
@@ -174,7 +301,7 @@ def parse_scenario(data: Any) -> Scenario:
         z0 = (_number(raw[0], 'observer.z0[0]'), _number(raw[1], 'observer.z0[1]'))
     cam = _mapping(top.get('camera'), 'camera',
                    {'rate_hz', 'width', 'height', 'noise', 'dropout', 'seed', 'noise_scale',
-                    'latency'})
+                    'latency', 'mounting', 'configured_mounting'})
     noise = cam.get('noise', True)
     if not isinstance(noise, bool):
         raise ScenarioError(f'camera.noise: must be true or false, got {noise!r}')
@@ -189,7 +316,11 @@ def parse_scenario(data: Any) -> Scenario:
         latency=_number(cam.get('latency', 0.0), 'camera.latency', low=0.0, high=0.5),
         seed=int(_number(cam.get('seed', 0), 'camera.seed', low=0, integer=True)),
         noise_scale=_number(cam.get('noise_scale', 1.0), 'camera.noise_scale', low=0.0,
-                            high=20.0))
+                            high=20.0),
+        mounting=_mounting(cam.get('mounting'), 'camera.mounting'),
+        configured_mounting=_mounting(cam.get('configured_mounting'),
+                                      'camera.configured_mounting'))
+    scene = _scene(top.get('scene'), probe)
     exp = _mapping(top.get('expect'), 'expect',
                    {'safe', 'intervenes', 'failsafe', 'min_clearance_m_at_least'})
     for key in ('safe', 'intervenes', 'failsafe'):
@@ -214,7 +345,7 @@ def parse_scenario(data: Any) -> Scenario:
         overrides[node] = dict(values)
     return Scenario(name=top['name'], duration=duration, x0=x0, obstacle=obstacle,
                     joystick=joystick, camera=camera, observer_z0=z0, expect=expect,
-                    source=dict(top), params=overrides)
+                    source=dict(top), params=overrides, scene=scene)
 
 
 def load_scenario(name_or_path: str | Path) -> Scenario:
