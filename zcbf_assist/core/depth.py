@@ -202,6 +202,12 @@ class DepthParams:
         reason='lower reads floor noise as a drop-off; higher misses kerbs')
     dropoff_min_points: int = spec(30, low=1, high=100_000,
                                    description='below-floor grid pixels a drop-off needs')
+    dropoff_max_range: float = spec(
+        2.0, unit='m', low=0.5, high=5.0,
+        description='drop-offs are looked for up to this forward distance',
+        reason='farther, a 1 deg error of the pitch (3.5 cm at 2 m) and the stereo noise '
+               'approach dropoff_threshold: the floor reads as falling away (measured on the '
+               'shared D4xx data)')
     floor_fit: str = spec(
         'off', choices=('off', 'startup', 'track'),
         description='off: the configured mounting; startup: fit the floor over the first '
@@ -410,7 +416,8 @@ class CorridorGeometry:
             z_floor = np.where(drop > 0, height / drop, np.inf)
             forward = self.forward * z_floor
             expected = ((drop > 0) & (self.lateral * z_floor <= params.corridor_half_width)
-                        & (forward >= 0.0) & (forward <= params.max_range))
+                        & (forward >= 0.0)
+                        & (forward <= min(params.max_range, params.dropoff_max_range)))
             below = np.where(expected, np.ceil((height + params.dropoff_threshold) / drop
                                                * 1000.0), 65535.0)
         self.floor_expected = expected
