@@ -40,3 +40,15 @@ def test_paper_43_over_dds_is_safe_and_matches_offline(tmp_path: Path, capsys) -
     assert (tmp_path / 'closed_loop.png').stat().st_size > 10_000
     assert not _leftover_node_processes()
     assert 'violations' in capsys.readouterr().out
+
+
+@pytest.mark.parametrize('name', ['dropoff-ahead', 'mounting-error', 'thin-pole',
+                                  'person-approach'])
+def test_issue_11_scenarios_hold_their_expectations_over_dds(tmp_path: Path, name: str) -> None:
+    # the scene is rendered by sim_driver_node at the true mounting; depth_node gets the
+    # configured mounting and the scenario's parameters (mounting-error: the startup floor fit)
+    assert main(['sim', '--scenario', name, '--mode', 'ros', '--out', str(tmp_path)]) == 0
+    summary = json.loads((tmp_path / 'summary.json').read_text())
+    assert summary['violations'] == 0 and summary['min_clearance_m'] < 10.0
+    assert summary['intervention_fraction'] > 0.0
+    assert not _leftover_node_processes()

@@ -69,7 +69,7 @@ class Monitor:
         t = self._t()
         if t is None or t < 0 or t > self.scenario.duration:
             return
-        self.truth.add(t=t, x=msg.pose.pose.position.x, x_o=float(self.scenario.obstacle(t)),
+        self.truth.add(t=t, x=msg.pose.pose.position.x, x_o=float(self.scenario.nearest_hazard(t)),
                        v=msg.twist.twist.linear.x)
 
     def _on_estimate(self, msg: Odometry) -> None:

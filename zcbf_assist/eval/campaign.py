@@ -24,6 +24,7 @@ import yaml
 
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.output import write_json
+from zcbf_assist.params import load_node_params
 from zcbf_assist.sim import closed_loop
 from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize
 from zcbf_assist.sim.scenario import Scenario, load_scenario, parse_scenario
@@ -33,6 +34,21 @@ OBSTACLES = ('still', 'sinusoid', 'ramp', 'stop-and-go', 'enter-range', 'appear'
              'second-approach')
 JOYSTICKS = ('constant', 'full-forward', 'steps', 'reversals', 'noise')
 CAMERA_RATES_HZ = (30.0, 60.0, 90.0)
+#: What the obstacle trajectory is drawn as, with probabilities: the board, a person (legs
+#: below a trunk) or a pole; 'dropoff' keeps the board and adds a kerb across the path.
+SCENE_DRAWS = (('board', 0.55), ('person', 0.15), ('pole', 0.15), ('dropoff', 0.15))
+#: Pole diameters [m]: at the campaign's 212x120 an object needs about 4 px (thin poles are
+#: tested at 848x480 in test/test_perception.py).
+POLE_DIAMETER_RANGE = (0.06, 0.12)
+#: Drop-offs: edge distance [m] and depth [m].
+DROPOFF_RANGE = (2.0, 6.0)
+DROPOFF_DEPTH_RANGE = (0.1, 0.5)
+#: Fraction of cases with a hand-mounting error, and its bounds (pitch, roll [deg], height
+#: [m]); those cases fit the floor over their first second of frames (floor_fit: startup).
+MOUNTING_ERROR_FRACTION = 0.5
+MOUNTING_ERROR = (5.0, 3.0, 0.05)
+#: A command more than this below u_h [percentage points] is an intervention.
+INTERVENTION_PCT = 2.0
 #: Resolution of the campaign's simulated D435i (a quarter of 848x480 per axis, for speed).
 CAMERA_SIZE = (212, 120)
 DURATION_S = 10.0
@@ -175,7 +191,7 @@ def generate_case(case_id: int, seed: int) -> dict[str, Any]:
     joystick_kind = JOYSTICKS[int(rng.integers(len(JOYSTICKS)))]
     joystick = _joystick(rng, joystick_kind)
     epsilon = float(rng.uniform(*EPSILON_RANGE))
-    params = {
+    params: dict[str, dict[str, Any]] = {
         'observer_node': {'epsilon': round(epsilon, 4),
                           'alpha1': round(rng.uniform(*ALPHA1_RANGE), 4),
                           'alpha2': round(rng.uniform(*ALPHA2_RANGE), 4),
@@ -187,19 +203,48 @@ def generate_case(case_id: int, seed: int) -> dict[str, Any]:
                         'margin': round(rng.uniform(MARGIN_RANGE[0], MARGIN_RANGE[1]), 4),
                         'input_limit': round(rng.uniform(60.0, 100.0), 2)},
     }
-    camera = {'rate_hz': float(CAMERA_RATES_HZ[int(rng.integers(3))]),
+    camera: dict[str, Any] = {'rate_hz': float(CAMERA_RATES_HZ[int(rng.integers(3))]),
               'width': CAMERA_SIZE[0], 'height': CAMERA_SIZE[1], 'noise': True,
               'noise_scale': round(rng.uniform(0.0, 3.0), 3),
               'dropout': round(rng.uniform(0.0, 0.3), 3),
               'latency': round(rng.uniform(0.0, 0.05), 4),
               'seed': int(rng.integers(0, 2**31))}
-    return {'name': f'campaign-{seed}-{case_id}',
+    obstacle = _obstacle(rng, obstacle_kind, _farthest(joystick))
+    # issue 11's draws come last, so the draws above stay those of the earlier campaigns
+    kinds = [kind for kind, _ in SCENE_DRAWS]
+    scene_kind = kinds[int(rng.choice(len(kinds), p=[w for _, w in SCENE_DRAWS]))]
+    scene: list[dict[str, Any]] = []
+    if scene_kind in ('person', 'pole'):
+        item: dict[str, Any] = {'kind': scene_kind, 'x': obstacle}
+        if scene_kind == 'pole':
+            item['diameter'] = round(rng.uniform(*POLE_DIAMETER_RANGE), 4)
+        scene.append(item)
+        obstacle = [{'from': 0.0, 'x': 'inf'}]
+    elif scene_kind == 'dropoff':
+        scene.append({'kind': 'dropoff', 'x': _fmt(rng.uniform(*DROPOFF_RANGE)),
+                      'depth': round(rng.uniform(*DROPOFF_DEPTH_RANGE), 3)})
+    mounting = 'exact'
+    if rng.random() < MOUNTING_ERROR_FRACTION:
+        nominal = load_node_params('depth_node').mounting
+        pitch, roll, height = (float(v) for v in rng.uniform(-1.0, 1.0, 3) *
+                               np.array(MOUNTING_ERROR))
+        camera['mounting'] = {'height': round(nominal.height + height, 4),
+                              'pitch': round(nominal.pitch + math.radians(pitch), 5),
+                              'roll': round(nominal.roll + math.radians(roll), 5)}
+        camera['configured_mounting'] = {'height': nominal.height, 'pitch': nominal.pitch,
+                                         'roll': nominal.roll}
+        params['depth_node'] = {'floor_fit': 'startup',
+                                'floor_fit_frames': int(camera['rate_hz'])}
+        mounting = 'error'
+    case = {'name': f'campaign-{seed}-{case_id}',
             'description': f'campaign case {case_id} (seed {seed}): obstacle {obstacle_kind}, '
-                           f'joystick {joystick_kind}',
+                           f'joystick {joystick_kind}, scene {scene_kind}, mounting {mounting}',
             'duration': DURATION_S, 'wheelchair': {'x0': 0.0},
-            'obstacle': _obstacle(rng, obstacle_kind, _farthest(joystick)),
-            'joystick': joystick,
+            'obstacle': obstacle, 'joystick': joystick,
             'camera': camera, 'params': params}
+    if scene:
+        case['scene'] = scene
+    return case
 
 
 def classify(scenario: Scenario, config: LoopConfig) -> Classification:
@@ -221,7 +266,7 @@ def classify(scenario: Scenario, config: LoopConfig) -> Classification:
     assist = config.assist
     reverse_speed = assist.input_limit * WHILL_GAIN_MPS_PER_PCT
     t = np.arange(0.0, scenario.duration + CLASSIFY_DT / 2, CLASSIFY_DT)
-    x_o = scenario.obstacle(t)
+    x_o = scenario.nearest_hazard(t, config.depth.corridor_half_width)
     forward = np.maximum(scenario.joystick(t), 0.0) * WHILL_GAIN_MPS_PER_PCT
     x_max = scenario.x0 + np.concatenate([[0.0], np.cumsum(forward[:-1]) * CLASSIFY_DT])
     visible = np.isfinite(x_o)
@@ -262,10 +307,19 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
     record = run_offline(scenario, config)
     summary = summarize(scenario, record, config.assist, 'offline')
     gap = record['truth_x_o'] - record['truth_x']
+    # up to the first contact: after it, a hazard that went through the chair lies behind it
+    contact = np.flatnonzero(gap <= 0.0)
+    if contact.size:
+        gap = gap[:contact[0] + 1]
     min_gap = float(np.min(gap[np.isfinite(gap)])) if np.isfinite(gap).any() else math.inf
     error, age = _sensing_figures(scenario, record, config)
+    description = case['description']
     return {'id': int(case['name'].rsplit('-', 1)[1]), 'feasible': verdict.feasible,
-            'reason': verdict.reason, 'obstacle': case['description'].split('obstacle ')[1],
+            'reason': verdict.reason, 'obstacle': description.split('obstacle ')[1],
+            'scene': description.split('scene ')[1].split(',')[0],
+            'mounting_error': description.endswith('mounting error'),
+            'false_intervention_fraction': false_intervention_fraction(scenario, record,
+                                                                       config),
             'max_closing_speed': verdict.max_closing_speed,
             'max_closing_acceleration': verdict.max_closing_acceleration,
             'observer_lag': verdict.observer_lag, 'within_sensing': verdict.within_sensing,
@@ -278,6 +332,32 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
             'estimate_error_max': error, 'range_age_max_s': age,
             'sensing_bound_m': error * age,
             'input_limit_violations': summary['input_limit_violations']}
+
+
+def false_intervention_fraction(scenario: Scenario, record: dict[str, Any],
+                                config: LoopConfig) -> float:
+    """Return the fraction of command samples that are false interventions.
+
+    A sample is a false intervention when the command is more than INTERVENTION_PCT below u_h
+    while the same ISCSf filter (4.83)-(4.85), given the true range and closing velocity, would
+    not take it that far down: no hazard is within the distance the filter needs. Fail-safe
+    stops (stale or missing sensing, the startup floor fit) count: the rider feels them alike.
+    """
+    t = record['cmd_t']
+    if not t.size:
+        return 0.0
+    u_h, total = record['cmd_u_h'], record['cmd_total']
+    x = np.interp(t, record['truth_t'], record['truth_x'])
+    half = config.depth.corridor_half_width
+    with np.errstate(invalid='ignore'):
+        x_o = scenario.nearest_hazard(t, half)
+        velocity = (scenario.nearest_hazard(t + 1e-4, half) -
+                    scenario.nearest_hazard(t - 1e-4, half)) / 2e-4
+    velocity = np.where(np.isfinite(velocity), velocity, 0.0)
+    ideal = config.assist.controller().evaluate(x_o - x, velocity, u_h)
+    intervened = total < u_h - INTERVENTION_PCT
+    needed = np.asarray(ideal.total) < u_h - INTERVENTION_PCT
+    return float(np.mean(intervened & ~needed))
 
 
 def _sensing_figures(scenario: Scenario, record: dict[str, Any],
@@ -293,7 +373,8 @@ def _sensing_figures(scenario: Scenario, record: dict[str, Any],
     if stamps.size < 2:
         return 0.0, 0.0
     with np.errstate(invalid='ignore'):
-        truth = (scenario.obstacle(stamps + 1e-4) - scenario.obstacle(stamps - 1e-4)) / 2e-4
+        truth = (scenario.nearest_hazard(stamps + 1e-4) -
+                 scenario.nearest_hazard(stamps - 1e-4)) / 2e-4
     usable = ((record['sensing_converged'] > 0.5) & np.isfinite(truth)
               & np.isfinite(record['sensing_z2']))
     error = float(np.max(np.abs(record['sensing_z2'][usable] - truth[usable]))) \
@@ -330,7 +411,25 @@ def report(rows: list[dict[str, Any]], n: int, seed: int, worst: int = 10) -> di
     infeasible = [r for r in rows if not r['feasible']]
     sensed = [r for r in feasible if r['within_sensing']]
     ordered = sorted(feasible, key=lambda r: r['min_h'])[:worst]
+    mounted = [r for r in rows if r.get('mounting_error')]
+
+    def false(group: list[dict[str, Any]]) -> float:
+        return float(np.mean([r['false_intervention_fraction'] for r in group])) \
+            if group else 0.0
+
+    def summary(group: list[dict[str, Any]]) -> dict[str, Any]:
+        ok = [r for r in group if r['feasible']]
+        return {'cases': len(group), 'feasible': len(ok),
+                'violations': sum(1 for r in ok if r['violations'] > 0),
+                'min_h': min((r['min_h'] for r in ok), default=math.inf),
+                'min_gap_m': min((r['min_gap_m'] for r in ok), default=math.inf),
+                'false_interventions': false(group)}
     return {
+        'false_interventions': {'feasible': false(feasible), 'within_sensing': false(sensed),
+                                'infeasible': false(infeasible), 'all': false(rows)},
+        'mounting_error': summary(mounted),
+        'scenes': {kind: summary([r for r in rows if r.get('scene') == kind])
+                   for kind, _ in SCENE_DRAWS},
         'n': n, 'seed': seed,
         'feasible': {'cases': len(feasible),
                      'violations': sum(1 for r in feasible if r['violations'] > 0),
@@ -381,6 +480,16 @@ def table(result: dict[str, Any]) -> str:
         f'(worst loss / bound = {feasible["worst_loss_over_bound"]:.2f})',
         f'{"infeasible":<16} {infeasible["cases"]:>6} {infeasible["violations"]:>9}  '
         f'worst clearance loss = {infeasible["worst_clearance_loss_m"]:.3f} m',
+        f'mounting error (all classes) {result["mounting_error"]["cases"]:>6}, of which '
+        f'feasible {result["mounting_error"]["feasible"]}, violating '
+        f'{result["mounting_error"]["violations"]}, min_h = '
+        f'{result["mounting_error"]["min_h"]:.4f} m',
+        'false interventions (fraction of time): ' + ', '.join(
+            f'{k} {100 * v:.2f} %' for k, v in result['false_interventions'].items())
+        + f', mounting error {100 * result["mounting_error"]["false_interventions"]:.2f} %',
+        'by scene: ' + ', '.join(
+            f'{k} {v["cases"]} cases / {v["violations"]} violating feasible / false '
+            f'{100 * v["false_interventions"]:.2f} %' for k, v in result['scenes'].items()),
         f'input limit violations (samples): {result["input_limit_violations"]}',
         f'cases that failed to run: {len(result["errors"])}',
     ])

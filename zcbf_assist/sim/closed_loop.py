@@ -348,7 +348,7 @@ def write_outputs(out_dir: Path, scenario: Scenario, record: dict[str, FloatArra
     ax[0].set_ylabel('position [m]')
     ts = record['sensing_t']
     with np.errstate(invalid='ignore'):
-        xo_dot = (scenario.obstacle(t + 1e-4) - scenario.obstacle(t - 1e-4)) / 2e-4
+        xo_dot = (scenario.nearest_hazard(t + 1e-4) - scenario.nearest_hazard(t - 1e-4)) / 2e-4
     ax[1].plot(t, np.where(np.isfinite(xo_dot), xo_dot, np.nan), 'k', label='true dx_o/dt')
     ax[1].plot(ts, record['sensing_z2'], label='observer estimate z2 (4.69)')
     ax[1].set_ylabel('velocity [m/s]')

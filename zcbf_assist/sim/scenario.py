@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 import yaml
 
+from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ZcbfError
 from zcbf_assist.interfaces import config_dir
 from zcbf_assist.sim.expression import ExpressionError, compile_expression
@@ -141,12 +142,15 @@ class Scenario:
     #: more things in view besides the obstacle board (poles, people, drop-offs)
     scene: tuple[SceneItem, ...] = ()
 
-    def nearest_hazard(self, t: ArrayLike, half_width: float = 0.4) -> FloatArray:
+    def nearest_hazard(self, t: ArrayLike, half_width: float | None = None) -> FloatArray:
         """Return the world position [m] of the nearest hazard in the chair's path at t [s].
 
         The obstacle board and every scene item whose lateral extent overlaps the corridor
-        |y| <= half_width (a drop-off spans it all): the ground truth of the clearance.
+        |y| <= half_width (default: depth_node's corridor_half_width; a drop-off spans it all):
+        the ground truth of the clearance.
         """
+        if half_width is None:
+            half_width = DepthParams().corridor_half_width
         nearest = np.asarray(self.obstacle(t), dtype=float)
         for item in self.scene:
             lateral = abs(item.sizes.get('lateral', 0.0))
@@ -252,11 +256,16 @@ def _scene(value: Any, probe: FloatArray) -> tuple[SceneItem, ...]:
             raise ScenarioError(f'{key}.kind: {kind!r} is not one of {sorted(SCENE_KINDS)}')
         item = _mapping(raw, key, {'kind', 'x', *SCENE_KINDS[kind]})
         if 'x' not in item:
-            raise ScenarioError(f'{key}.x: missing (forward position [m], an expression of t)')
-        try:
-            x = compile_expression(item['x'])
-        except ExpressionError as error:
-            raise ScenarioError(f'{key}.x: {error}') from None
+            raise ScenarioError(f'{key}.x: missing (forward position [m], an expression of t '
+                                'or pieces [{from, x}] as obstacle)')
+        x: Callable[[ArrayLike], FloatArray]
+        if isinstance(item['x'], list):
+            x = _piecewise(item['x'], f'{key}.x', 'x')
+        else:
+            try:
+                x = compile_expression(item['x'])
+            except ExpressionError as error:
+                raise ScenarioError(f'{key}.x: {error}') from None
         if np.any(np.isnan(x(probe))):
             raise ScenarioError(f'{key}.x: NaN somewhere in the duration')
         sizes = {}
