@@ -5,6 +5,8 @@
 import json
 from pathlib import Path
 
+import pytest
+
 from zcbf_assist.cli import main
 from zcbf_assist.eval import bench
 
@@ -18,13 +20,17 @@ def test_filter_equals_the_osqp_solution() -> None:
     assert result['filter_max_abs_du'] <= 1e-6          # same QP, same answer
 
 
-def test_depth_equals_the_per_pixel_python_reference() -> None:
-    _python_ms, _fast_ms, difference = bench.bench_depth_reference(212, 120)
+@pytest.mark.parametrize('pitch, roll', [(0.0, 0.0), (0.25, 0.1), (-0.1, -0.2)])
+def test_depth_equals_the_per_pixel_python_reference(pitch, roll) -> None:
+    from zcbf_assist.core.depth import DepthParams
+
+    params = DepthParams(camera_pitch=pitch, camera_roll=roll)
+    _python_ms, _fast_ms, difference = bench.bench_depth_reference(212, 120, params)
     assert difference <= 1e-6
 
 
 def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> None:
-    monkeypatch.setattr(bench, 'bench_depth', lambda w, h, frames: (1.0, 2.0))
+    monkeypatch.setattr(bench, 'bench_depth', lambda w, h, frames, params=None: (1.0, 2.0))
     monkeypatch.setattr(bench, 'bench_filter', lambda n: _ORIGINAL_FILTER(200))
     # the end-to-end run over DDS for 4 s instead of 30 s, the replay bag 1 s long
     monkeypatch.setattr(bench, 'bench_e2e',
@@ -35,7 +41,8 @@ def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> 
     data = json.loads((tmp_path / 'bench.json').read_text())
     for key in ('filter_closed_form_us', 'filter_qp_osqp_us', 'filter_speedup',
                 'filter_max_abs_du', 'filter_batch_states_per_s', 'depth_848x480_median_ms',
-                'depth_848x480_p99_ms', 'depth_1280x720_median_ms', 'depth_speedup_vs_python',
+                'depth_848x480_p99_ms', 'depth_848x480_percentile_median_ms',
+                'depth_1280x720_median_ms', 'depth_speedup_vs_python',
                 'observer_step_us', 'assist_step_us', 'replay_offline_x_realtime', 'machine',
                 'e2e_latency_ms_p50', 'e2e_latency_ms_p99', 'e2e_latency_ms_max',
                 'e2e_frames_sent', 'e2e_frames_dropped', 'stack_cpu_pct_one_core',

@@ -317,3 +317,28 @@ def test_the_floor_fit_stays_within_its_bounds_and_keeps_a_covered_floor() -> No
     for k in range(3, 8):
         tracking.process_raw(RawDepth(covered.render(0.45), 0.001), k / 30)
     assert tracking.mounting == good and 'refused' in tracking.floor.status
+
+
+@pytest.mark.parametrize('mounting', [Mounting(0.6, 0.3, 0.1), Mounting(0.8, -0.1, -0.25)])
+def test_the_corridor_marker_lies_in_the_floor_frame_of_the_mounting(mounting) -> None:
+    from builtin_interfaces.msg import Time
+
+    from zcbf_assist.nodes.markers import depth_markers
+
+    box = depth_markers(Time(), DepthParams(), 1.0, mounting).markers[0]
+    q = box.pose.orientation
+    w, x, y, z = q.w, q.x, q.y, q.z
+    rotation = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    v = rotation @ np.array([1.0, 0.0, 0.0])     # the box's x axis, camera frame x fwd z up
+    # to the optical ray (a, b) = (-y/x, -z/x) per metre of depth x, then the floor frame:
+    # the box's axis is the floor's forward direction
+    f = ray_factors(np.array([[-v[1] / v[0]]]), np.array([[-v[2] / v[0]]]), mounting)
+    got = np.array([f.forward_per_z[0, 0], f.right_per_z[0, 0], f.drop_per_z[0, 0]]) * v[0]
+    assert np.allclose(got, (1.0, 0.0, 0.0), atol=1e-6), got
+    # the box centre sits mid-corridor: half max_range ahead, between the height bounds
+    c = box.pose.position
+    f = ray_factors(np.array([[-c.y / c.x]]), np.array([[-c.z / c.x]]), mounting)
+    assert f.forward_per_z[0, 0] * c.x == pytest.approx(1.5, abs=1e-6)
+    assert mounting.height - f.drop_per_z[0, 0] * c.x == pytest.approx(0.825, abs=1e-6)

@@ -82,18 +82,25 @@ def bench_filter(n: int, seed: int = 0) -> dict[str, float]:
             'filter_batch_states_per_s': batch_rate}
 
 
-def _depth_frames(width: int, height: int, count: int) -> tuple[list[bytes], DepthProcessor]:
+def _depth_frames(width: int, height: int, count: int,
+                  params: DepthParams | None = None) -> tuple[list[bytes], DepthProcessor]:
     camera = SimulatedD435i(SimCameraParams(width=width, height=height, seed=1))
     fx, fy, cx, cy = camera.params.intrinsics
-    processor = DepthProcessor(DepthParams())
+    processor = DepthProcessor(params or DepthParams())
     processor.set_intrinsics(Intrinsics(fx, fy, cx, cy, width, height))
     frames = [camera.render(float(d)).tobytes() for d in np.linspace(0.5, 2.8, count)]
     return frames, processor
 
 
-def bench_depth(width: int, height: int, frames: int) -> tuple[float, float]:
-    """Return (median, p99) [ms] of decode + corridor range per frame."""
-    data, processor = _depth_frames(width, height, min(frames, 50))
+#: The range statistic before issue 11, for the side-by-side figure: the 5th percentile of
+#: every corridor pixel on the 2-px grid (what bench measured as 0.38 ms at a4e1868).
+PERCENTILE_STATISTIC = DepthParams(range_statistic='percentile')
+
+
+def bench_depth(width: int, height: int, frames: int,
+                params: DepthParams | None = None) -> tuple[float, float]:
+    """Return (median, p99) [ms] of decode + hazard range per frame (default parameters)."""
+    data, processor = _depth_frames(width, height, min(frames, 50), params)
     times = []
     for k in range(frames):
         start = time.perf_counter()
@@ -105,30 +112,43 @@ def bench_depth(width: int, height: int, frames: int) -> tuple[float, float]:
 
 def python_reference_range(raw: bytes, width: int, height: int, params: DepthParams,
                            fx: float, fy: float, cx: float, cy: float) -> float:
-    """Return the corridor range the straightforward way: a Python loop over every pixel."""
-    forward = []
-    cos_p, sin_p = math.cos(params.camera_pitch), math.sin(params.camera_pitch)
-    for v in range(0, height, params.stride):
-        b = (v - cy) / fy
+    """Return the nearest object's forward distance the straightforward way: Python loops.
+
+    Every grid pixel is taken to the floor frame (roll, then pitch: core/floor.py), kept when
+    inside the corridor; a column holds an object at d when object_min_rows consecutive grid
+    pixels are all within d, the object needs object_min_columns adjacent columns.
+    """
+    cr, sr = math.cos(params.camera_roll), math.sin(params.camera_roll)
+    cp, sp = math.cos(params.camera_pitch), math.sin(params.camera_pitch)
+    grid: list[list[float]] = []
+    for v in range(0, height, params.row_stride):
+        row = []
         for u in range(0, width, params.stride):
             offset = 2 * (v * width + u)
             mm = raw[offset] | (raw[offset + 1] << 8)
-            if mm == 0:
-                continue
-            z = mm * 0.001
-            a = (u - cx) / fx
-            height_above = params.camera_height - z * (b * cos_p + sin_p)
-            if (abs(a) * z <= params.corridor_half_width and
-                    params.corridor_min_height <= height_above <= params.corridor_max_height):
-                forward.append(z * (cos_p - b * sin_p))
-    if len(forward) < params.min_points:
-        return math.nan
-    return float(np.percentile(forward, params.percentile))
+            forward = math.inf
+            if 0 < mm < 0xFFFF:
+                z = mm * 0.001
+                a, b = (u - cx) / fx, (v - cy) / fy
+                b_rolled, a_rolled = a * sr + b * cr, a * cr - b * sr
+                height_above = params.camera_height - z * (b_rolled * cp + sp)
+                along = z * (cp - b_rolled * sp)
+                if (abs(a_rolled) * z <= params.corridor_half_width and along > 0 and
+                        params.corridor_min_height <= height_above <=
+                        params.corridor_max_height):
+                    forward = along
+            row.append(forward)
+        grid.append(row)
+    k, m = params.object_min_rows, params.object_min_columns
+    columns = [min(max(grid[r + i][c] for i in range(k)) for r in range(len(grid) - k + 1))
+               for c in range(len(grid[0]))]
+    return min(max(columns[c + j] for j in range(m)) for c in range(len(columns) - m + 1))
 
 
-def bench_depth_reference(width: int, height: int) -> tuple[float, float, float]:
+def bench_depth_reference(width: int, height: int, params: DepthParams | None = None
+                          ) -> tuple[float, float, float]:
     """Return (python ms, vectorised ms, |range difference| m) on one frame."""
-    data, processor = _depth_frames(width, height, 1)
+    data, processor = _depth_frames(width, height, 1, params)
     intr = processor.intrinsics
     assert intr is not None
     start = time.perf_counter()
@@ -139,7 +159,7 @@ def bench_depth_reference(width: int, height: int) -> tuple[float, float, float]
     reading = processor.process_raw(decode_depth_raw('16UC1', width, height, 2 * width, 0,
                                                      data[0]), 0.0)
     fast_ms = (time.perf_counter() - start) * 1e3
-    return python_ms, fast_ms, abs(reading.value - reference)
+    return python_ms, fast_ms, abs(reading.solid - reference)
 
 
 def bench_observer(steps: int) -> float:
@@ -366,6 +386,9 @@ def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, A
     results.update(bench_filter(n))
     results['depth_848x480_median_ms'], results['depth_848x480_p99_ms'] = bench_depth(
         848, 480, frames)
+    (results['depth_848x480_percentile_median_ms'],
+     results['depth_848x480_percentile_p99_ms']) = bench_depth(848, 480, frames,
+                                                               PERCENTILE_STATISTIC)
     results['depth_1280x720_median_ms'], results['depth_1280x720_p99_ms'] = bench_depth(
         1280, 720, frames)
     python_ms, fast_ms, difference = bench_depth_reference(848, 480)

@@ -110,7 +110,8 @@ class DepthNode(Node):
         now = time.monotonic()
         if now >= self._next_marker:                 # 10 Hz is plenty for a person
             self._next_marker = now + MARKER_PERIOD_S
-            self.marker_pub.publish(depth_markers(msg.header.stamp, p, float(reading.value)))
+            self.marker_pub.publish(depth_markers(msg.header.stamp, p, float(reading.value),
+                                                  self.processor.mounting))
         self.frames += 1
         key = (reading.reason.split(':')[0], self.processor.floor.status)
         changed = key != self._last_reason

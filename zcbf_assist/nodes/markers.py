@@ -18,6 +18,7 @@ from geometry_msgs.msg import Point
 from visualization_msgs.msg import Marker, MarkerArray
 
 from zcbf_assist.core.depth import DepthParams
+from zcbf_assist.core.floor import Mounting
 from zcbf_assist.core.logic import AssistCommand
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 
@@ -39,30 +40,43 @@ def _marker(stamp: Time, frame: str, namespace: str, kind: int, rgba: tuple[floa
     return marker
 
 
-def depth_markers(stamp: Time, params: DepthParams, range_m: float) -> MarkerArray:
+def depth_markers(stamp: Time, params: DepthParams, range_m: float,
+                  mounting: Mounting | None = None) -> MarkerArray:
     """Return the corridor box and (for a finite range) the hazard plate, in params.frame_id.
 
-    The corridor is cut in the floor frame: in the camera frame (x forward, z up) it is the box
-    x in [0, max_range], |y| <= corridor_half_width, z in [min, max height] - camera_height,
-    turned by the camera pitch about y.
+    The corridor is cut in the floor frame: the box x in [0, max_range], |y| <=
+    corridor_half_width, z in [min, max height] - camera_height, turned into the camera's
+    frame (x forward, y left, z up) by the mounting in use (default: the configured one):
+    the camera is rotated by R = R_y(pitch) R_x(roll) from the floor frame (core/floor.py), so
+    the box is placed by R^T.
     """
+    m = mounting or params.mounting
     corridor = _marker(stamp, params.frame_id, 'corridor', Marker.CUBE, (0.2, 0.6, 1.0, 0.15))
-    low = params.corridor_min_height - params.camera_height
-    high = params.corridor_max_height - params.camera_height
+    low = params.corridor_min_height - m.height
+    high = params.corridor_max_height - m.height
     corridor.scale.x = params.max_range
     corridor.scale.y = 2.0 * params.corridor_half_width
     corridor.scale.z = high - low
-    pitch = params.camera_pitch          # down positive: the floor frame is pitched up
-    cx, cz = 0.5 * params.max_range, 0.5 * (low + high)
-    corridor.pose.position.x = cx * math.cos(pitch) - cz * math.sin(pitch)
-    corridor.pose.position.z = cx * math.sin(pitch) + cz * math.cos(pitch)
-    corridor.pose.orientation.y = math.sin(-pitch / 2.0)
-    corridor.pose.orientation.w = math.cos(-pitch / 2.0)
+    cp, sp, cr, sr = math.cos(m.pitch), math.sin(m.pitch), math.cos(m.roll), math.sin(m.roll)
+
+    def to_camera(x: float, z: float) -> tuple[float, float, float]:
+        # R_x(-roll) R_y(-pitch) (x, 0, z)
+        x1, z1 = x * cp - z * sp, x * sp + z * cp
+        return x1, z1 * sr, z1 * cr
+    centre = to_camera(0.5 * params.max_range, 0.5 * (low + high))
+    corridor.pose.position.x, corridor.pose.position.y, corridor.pose.position.z = centre
+    # quaternion of R^T = q_x(-roll) q_y(-pitch)
+    hp, hr = -m.pitch / 2.0, -m.roll / 2.0
+    corridor.pose.orientation.w = math.cos(hr) * math.cos(hp)
+    corridor.pose.orientation.x = math.sin(hr) * math.cos(hp)
+    corridor.pose.orientation.y = math.cos(hr) * math.sin(hp)
+    corridor.pose.orientation.z = math.sin(hr) * math.sin(hp)
     markers = [corridor]
     hazard = _marker(stamp, params.frame_id, 'hazard', Marker.CUBE, (1.0, 0.1, 0.1, 0.6))
     if math.isfinite(range_m):
-        hazard.pose.position.x = range_m + params.camera_to_front
-        hazard.pose.position.z = corridor.pose.position.z
+        plate = to_camera(range_m + params.camera_to_front, 0.5 * (low + high))
+        hazard.pose.position.x, hazard.pose.position.y, hazard.pose.position.z = plate
+        hazard.pose.orientation = corridor.pose.orientation
         hazard.scale.x, hazard.scale.y, hazard.scale.z = 0.02, corridor.scale.y, corridor.scale.z
     else:
         hazard.action = Marker.DELETE
