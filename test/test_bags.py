@@ -310,3 +310,35 @@ def test_a_signal_at_any_moment_of_a_bag_write_still_leaves_a_complete_bag(
         signal.signal(signal.SIGTERM, previous)
     assert not broken, f'{len(broken)} of {2 * records} moments: {broken[:4]}'
 
+
+
+def test_replay_and_sim_take_a_params_file_over_the_recorded_parameters(
+        recorded: Path, tmp_path: Path, capsys) -> None:
+    calibration = tmp_path / 'mounting.yaml'
+    calibration.write_text('depth_node:\n  ros__parameters:\n    camera_height: 0.9\n'
+                           '    camera_pitch: 0.2\n    camera_roll: 0.05\n')
+    # the recorded parameters replay bit-identically; the calibration changes what depth sees
+    assert main(['replay', str(recorded), '--out', str(tmp_path / 'same')]) == 0
+    assert main(['replay', str(recorded), '--out', str(tmp_path / 'calibrated'), '--params',
+                 str(calibration)]) == 1
+    summary = yaml.safe_load((tmp_path / 'calibrated' / 'summary.json').read_text())
+    assert not summary['deviation']['/zcbf/obstacle_range']['pass']
+    from zcbf_assist.bag.replay import bag_config
+    from zcbf_assist.params import load_params_file
+    depth, _, _ = bag_config(recorded, load_params_file(calibration))
+    assert (depth.camera_height, depth.camera_pitch, depth.camera_roll) == (0.9, 0.2, 0.05)
+    # a bad file names the file, node and key
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('depth_node:\n  ros__parameters:\n    camera_roll: 2.0\n')
+    capsys.readouterr()
+    assert main(['replay', str(recorded), '--out', str(tmp_path / 'bad'), '--params',
+                 str(bad)]) == 2
+    assert 'bad.yaml:depth_node.camera_roll' in capsys.readouterr().err
+    assert main(['sim', '--scenario', 'stationary-stop', '--mode', 'offline', '--out',
+                 str(tmp_path / 'sim'), '--params', str(bad)]) == 2
+    assert 'camera_roll' in capsys.readouterr().err
+    unknown = tmp_path / 'unknown.yaml'
+    unknown.write_text('lidar_node:\n  ros__parameters: {x: 1}\n')
+    assert main(['sim', '--scenario', 'stationary-stop', '--mode', 'offline', '--out',
+                 str(tmp_path / 'sim2'), '--params', str(unknown)]) == 2
+    assert 'unknown node' in capsys.readouterr().err

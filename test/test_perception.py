@@ -342,3 +342,17 @@ def test_the_corridor_marker_lies_in_the_floor_frame_of_the_mounting(mounting) -
     f = ray_factors(np.array([[-c.y / c.x]]), np.array([[-c.z / c.x]]), mounting)
     assert f.forward_per_z[0, 0] * c.x == pytest.approx(1.5, abs=1e-6)
     assert mounting.height - f.drop_per_z[0, 0] * c.x == pytest.approx(0.825, abs=1e-6)
+
+
+def test_floor_tracking_follows_the_real_camera_within_its_bounds(aims_calibration) -> None:
+    mounting, _ = aims_calibration
+    processor = _processor(mounting, floor_fit='track', floor_fit_frames=3, floor_fit_every=1)
+    for k, raw in enumerate(_aims_frames()):
+        reading = processor.process_raw(RawDepth(raw, 0.001), 0.1 * k)
+        if k >= 3:
+            tracked = processor.mounting
+            assert tracked is not None
+            tilt, height = mounting_difference(tracked, mounting)
+            assert tilt <= math.radians(3.0) and height <= 0.02
+            assert reading.dropoff == math.inf
+    assert processor.floor.refused == 0 and processor.floor.fits == 48
