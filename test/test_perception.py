@@ -8,24 +8,19 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-from scipy import ndimage
 import yaml
 
 from zcbf_assist.bag.calibrate import calibrate_frames
 from zcbf_assist.cli import main
 from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
 from zcbf_assist.core.floor import Mounting, fit_plane, mounting_difference, ray_factors
+from zcbf_assist.eval.perception import floor_only, nearest_group, processor_for
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i, pole_box
 
 #: 50 frames of a robot-mounted D4xx over a floor (MIT; README and LICENSE alongside).
 AIMS = Path(__file__).parent / 'data' / 'aims_slam_d4xx_floor'
 #: Its intrinsics as the issue gives them (none were recorded for the 640x480 profile).
 AIMS_INTRINSICS = (383.0, 383.0, 320.0, 240.0)
-#: Smallest group of pixels the reference counts as an object [px at full resolution]: the
-#: node's own support, 5 grid rows x 2 grid columns of its 2-px grid.
-GROUP_PX = 40
-
-
 def _aims_frames() -> list[np.ndarray]:
     return [cv2.imread(str(p), cv2.IMREAD_UNCHANGED) for p in sorted((AIMS / 'depth').glob(
         '*.png'))]
@@ -41,40 +36,7 @@ def aims_calibration(tmp_path_factory) -> tuple[Mounting, Path]:
 
 
 def _processor(mounting: Mounting, intrinsics=AIMS_INTRINSICS, **params) -> DepthProcessor:
-    fx, fy, cx, cy = intrinsics
-    processor = DepthProcessor(DepthParams(camera_height=mounting.height,
-                                           camera_pitch=mounting.pitch,
-                                           camera_roll=mounting.roll, **params))
-    processor.set_intrinsics(Intrinsics(fx, fy, cx, cy, 640, 480))
-    return processor
-
-
-def _floor_frame(raw: np.ndarray, mounting: Mounting, intrinsics=AIMS_INTRINSICS):
-    """Return height above the floor, forward and lateral [m] of every pixel (NaN: no data)."""
-    fx, fy, cx, cy = intrinsics
-    a = (np.arange(raw.shape[1]) - cx) / fx
-    b = (np.arange(raw.shape[0]) - cy) / fy
-    f = ray_factors(a[None, :], b[:, None], mounting)
-    z = np.where((raw > 0) & (raw < 65535), raw * 0.001, np.nan)
-    return mounting.height - z * f.drop_per_z, z * f.forward_per_z, z * f.right_per_z
-
-
-def _nearest_group(raw: np.ndarray, mounting: Mounting, params: DepthParams) -> float:
-    """Return the reference: the nearest group of pixels standing in the corridor.
-
-    Groups are 8-connected, >= GROUP_PX px, 0.05-1.6 m above the floor inside the corridor; a
-    group's distance is the 5th percentile of its forward distances.
-    """
-    height, forward, lateral = _floor_frame(raw, mounting)
-    with np.errstate(invalid='ignore'):
-        inside = ((np.abs(lateral) <= params.corridor_half_width) & (height >= 0.05)
-                  & (height <= 1.6) & (forward <= params.max_range))
-    labels, count = ndimage.label(inside, structure=np.ones((3, 3)))
-    if not count:
-        return math.inf
-    sizes = ndimage.sum(inside, labels, range(1, count + 1))
-    return min((float(np.percentile(forward[labels == k + 1], 5))
-                for k in np.nonzero(sizes >= GROUP_PX)[0]), default=math.inf)
+    return processor_for(mounting, intrinsics, 640, 480, **params)
 
 
 def test_calibrate_finds_one_mounting_for_all_the_shared_d4xx_frames(aims_calibration) -> None:
@@ -98,14 +60,12 @@ def test_with_the_calibration_the_floor_is_never_the_range(aims_calibration) -> 
     params = _processor(mounting).params
     compared = 0
     for raw in _aims_frames():
-        height, _, _ = _floor_frame(raw, mounting)
-        with np.errstate(invalid='ignore'):
-            floor_only = np.where(np.abs(height) <= 0.03, raw, 0).astype(np.uint16)
-        reading = _processor(mounting).process_raw(RawDepth(floor_only, 0.001), 0.0)
+        floor = floor_only(raw, mounting, AIMS_INTRINSICS)
+        reading = _processor(mounting).process_raw(RawDepth(floor, 0.001), 0.0)
         assert not math.isfinite(reading.value), reading          # nothing in view / no data
         full = _processor(mounting).process_raw(RawDepth(raw, 0.001), 0.0)
         assert full.dropoff == math.inf, full        # the floor does not fall away either
-        nearest = _nearest_group(raw, mounting, params)
+        nearest = nearest_group(raw, mounting, AIMS_INTRINSICS, params)
         if nearest < params.min_range:
             assert full.value == -math.inf, (nearest, full)
         elif math.isfinite(nearest):
@@ -124,10 +84,8 @@ def test_the_calibration_does_not_need_exact_intrinsics(intrinsics) -> None:
         f[f == 0] = np.nan
     mounting = calibrate_frames(frames, *intrinsics).mounting
     for raw in _aims_frames()[::5]:
-        height, _, _ = _floor_frame(raw, mounting, intrinsics)
-        with np.errstate(invalid='ignore'):
-            floor_only = np.where(np.abs(height) <= 0.03, raw, 0).astype(np.uint16)
-        reading = _processor(mounting, intrinsics).process_raw(RawDepth(floor_only, 0.001), 0.0)
+        floor = floor_only(raw, mounting, intrinsics)
+        reading = _processor(mounting, intrinsics).process_raw(RawDepth(floor, 0.001), 0.0)
         assert not math.isfinite(reading.value), reading
         assert _processor(mounting, intrinsics).process_raw(
             RawDepth(raw, 0.001), 0.0).dropoff == math.inf
@@ -356,3 +314,18 @@ def test_floor_tracking_follows_the_real_camera_within_its_bounds(aims_calibrati
             assert tilt <= math.radians(3.0) and height <= 0.02
             assert reading.dropoff == math.inf
     assert processor.floor.refused == 0 and processor.floor.fits == 48
+
+
+def test_the_perception_command_writes_the_measured_tables(tmp_path) -> None:
+    import json
+
+    assert main(['perception', '--data', str(AIMS / 'depth'), '--out', str(tmp_path)]) == 0
+    result = json.loads((tmp_path / 'perception.json').read_text())
+    for key in ('real_floor', 'real_floor_fx_360', 'real_floor_fx_410_shifted'):
+        floor = result[key]
+        assert floor['frames'] == 50 and floor['floor_only_finite'] == 0
+        assert floor['false_dropoffs'] == 0
+        assert floor['full_within_0_1_m'] == floor['full_compared'] >= 30
+    objects = [r for r in result['thin_poles'] if r['statistic'] == 'objects']
+    assert all(r['worst_error_m']['1.0'] <= 0.1 for r in objects)
+    assert max(result['speckle_3x'].values()) <= 0.1

@@ -264,6 +264,28 @@ def _calibrate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _perception(args: argparse.Namespace) -> int:
+    from zcbf_assist.bag.calibrate import parse_intrinsics
+    from zcbf_assist.core.errors import ZcbfError
+    from zcbf_assist.eval.perception import run
+
+    try:
+        result = run(Path(args.data), parse_intrinsics(args.intrinsics), Path(args.out))
+    except ZcbfError as error:
+        print(f'zcbf-assist perception: {error}', file=sys.stderr)
+        return 2
+    print(result['calibration'])
+    for key in ('real_floor', 'real_floor_fx_360', 'real_floor_fx_410_shifted'):
+        print(key, result[key])
+    for row in result['thin_poles']:
+        print('pole', row)
+    print('speckle 3x (m nearer than the wall):', result['speckle_3x'])
+    for row in result['dropoffs']:
+        print('drop-off', row)
+    print(f'perception.json: {(Path(args.out) / "perception.json").resolve()}')
+    return 0
+
+
 def _params(args: argparse.Namespace) -> int:
     from zcbf_assist.params import parameter_table
 
@@ -356,6 +378,15 @@ def build_parser() -> argparse.ArgumentParser:
     cal.add_argument('--topic', help='depth image topic of the bag (default: the only one, or '
                      '/camera/camera/depth/image_rect_raw)')
     cal.set_defaults(func=_calibrate)
+    per = sub.add_parser('perception', help='measure the depth front end: real D4xx floor '
+                         'frames, thin poles, speckle, drop-offs (docs/RESULTS.md)')
+    per.add_argument('--data', default='test/data/aims_slam_d4xx_floor/depth',
+                     help='16-bit depth PNGs of a camera over a floor (default: %(default)s)')
+    per.add_argument('--intrinsics', default='383,383,320,240', metavar='FX,FY,CX,CY',
+                     help='their intrinsics [px] (default: %(default)s)')
+    per.add_argument('--out', default='out/perception', help='output folder (default: '
+                     '%(default)s)')
+    per.set_defaults(func=_perception)
     par = sub.add_parser('params', help="print every node's parameters, defaults and bounds "
                          '(the README table, markdown)')
     par.set_defaults(func=_params)

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import math
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from zcbf_assist.core.errors import ZcbfError
 
@@ -70,7 +70,7 @@ class RayFactors:
     drop_per_z: NDArray[np.float32]
 
 
-def ray_factors(a: FloatArray, b: FloatArray, mounting: Mounting) -> RayFactors:
+def ray_factors(a: ArrayLike, b: ArrayLike, mounting: Mounting) -> RayFactors:
     """Return the floor-frame factors of rays a (1 x W or H x W), b (H x 1 or H x W)."""
     a64 = np.asarray(a, dtype=np.float64)
     b64 = np.asarray(b, dtype=np.float64)
