@@ -136,6 +136,36 @@ def test_depth_node_frame_front_offset_and_markers(ros) -> None:
     assert hazard.pose.position.x == pytest.approx(1.2, abs=0.05)   # in the camera frame
 
 
+def test_depth_node_publishes_each_hazard_kind_and_names_it(ros) -> None:
+    # issue 11: a kerb 1.5 m ahead and a pole 2.2 m ahead; obstacle_range is the nearer
+    from zcbf_assist.sim.camera import pole_box
+
+    executor, probe = ros
+    executor.add_node(DepthNode())
+    ranges = _collect(probe, Range, 'obstacle_range')
+    solid = _collect(probe, Range, 'obstacle_range/solid')
+    dropoff = _collect(probe, Range, 'obstacle_range/dropoff')
+    diags = _collect(probe, DiagnosticArray, '/diagnostics')
+    images = probe.create_publisher(Image, 'depth', qos_profile_sensor_data)
+    infos = probe.create_publisher(CameraInfo, 'depth_camera_info', qos_profile_sensor_data)
+    camera = SimulatedD435i(SimCameraParams(seed=11))
+    fx, fy, cx, cy = camera.params.intrinsics
+    info = CameraInfo(width=848, height=480, k=[fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0])
+    assert spin_until(executor, lambda: images.get_subscription_count() > 0)
+    for _ in range(3):
+        infos.publish(info)
+        spin_for(executor, 0.05)
+    frame = camera.render_boxes([pole_box(2.2, 0.05)], dropoff_forward=1.5)
+    images.publish(_image(frame, probe.get_clock().now().to_msg()))
+    assert spin_until(executor, lambda: ranges and solid and dropoff)
+    assert dropoff[-1].range == pytest.approx(1.5, abs=0.1)
+    assert solid[-1].range == pytest.approx(2.2, abs=0.1)
+    assert ranges[-1].range == dropoff[-1].range
+    assert spin_until(executor, lambda: any(
+        kv.key == 'kind' and kv.value == 'dropoff' for d in diags for s in d.status
+        for kv in s.values))
+
+
 def test_depth_node_on_the_real_d435_recording(ros) -> None:
     executor, probe = ros
     node = DepthNode()
