@@ -329,3 +329,10 @@ def test_the_perception_command_writes_the_measured_tables(tmp_path) -> None:
     objects = [r for r in result['thin_poles'] if r['statistic'] == 'objects']
     assert all(r['worst_error_m']['1.0'] <= 0.1 for r in objects)
     assert max(result['speckle_3x'].values()) <= 0.1
+
+
+def test_a_floor_fit_without_camera_info_says_what_it_waits_for() -> None:
+    processor = DepthProcessor(DepthParams(floor_fit='startup'))
+    camera = SimulatedD435i(SimCameraParams(seed=1))
+    reading = processor.process_raw(RawDepth(camera.render_boxes([]), 0.001), 0.0)
+    assert math.isnan(reading.value) and 'camera_info' in reading.reason

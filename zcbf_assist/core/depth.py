@@ -657,7 +657,9 @@ class DepthProcessor:
             if not geometry.window:
                 self.floor.add(geometry, geometry.grid(values))
         if self.floor.mounting is None:
-            return RangeReading(math.nan, 0, self.floor.status, kind='none')
+            why = self.floor.status if self.intrinsics is not None else \
+                'the floor fit waits for camera_info (it needs the intrinsics)'
+            return RangeReading(math.nan, 0, why, kind='none')
         geometry = self._geometry_for(values.shape[1], values.shape[0])
         grid = geometry.grid(values)
         inside = (grid >= geometry.lo_mm) & (grid <= geometry.hi_mm)
