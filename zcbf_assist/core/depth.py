@@ -202,6 +202,10 @@ class DepthParams:
         reason='lower reads floor noise as a drop-off; higher misses kerbs')
     dropoff_min_points: int = spec(30, low=1, high=100_000,
                                    description='below-floor grid pixels a drop-off needs')
+    dropoff_min_columns: int = spec(
+        3, low=1, high=100,
+        description='grid columns a drop-off needs; it is read at the k-th nearest column',
+        reason='fewer lets a reflection in a few columns read as a drop-off')
     dropoff_max_range: float = spec(
         2.0, unit='m', low=0.5, high=5.0,
         description='drop-offs are looked for up to this forward distance',
@@ -314,7 +318,8 @@ class CorridorGeometry:
     Z, so the corridor is an interval of Z per pixel (_integer_bounds). Where the pixel's ray
     meets the floor inside the corridor (drop > 0), the floor is expected at Z_f = H / drop;
     a depth beyond (H + dropoff_threshold) / drop lies below the floor: the floor ended
-    before forward_f = Z_f forward, the distance the drop-off is reported at.
+    before forward_f = Z_f forward, and after the floor point of the grid row nearer to the
+    chair, the distance the drop-off is reported at (no farther than the edge).
     """
 
     def __init__(self, intrinsics: Intrinsics | None, width: int, height: int,
@@ -344,6 +349,7 @@ class CorridorGeometry:
         self.below_mm = np.full(shape, 0xFFFF, dtype=np.uint16)
         self.floor_expected = np.zeros(shape, dtype=bool)
         self.floor_forward = np.full(shape, np.inf, dtype=np.float32)
+        self.floor_near_forward = self.floor_forward
         self.floor_view_near = math.inf
         self.floor_expected_count = 0
         self.a: NDArray[np.float64] = np.zeros(cols.size)
@@ -424,9 +430,13 @@ class CorridorGeometry:
         self.floor_expected_count = int(np.count_nonzero(expected))
         self.below_mm = np.clip(below, 1, 65535).astype(np.uint16)
         self.floor_forward = np.where(expected, forward, np.inf).astype(np.float32)
-        if np.count_nonzero(expected) >= params.dropoff_min_points:
-            self.floor_view_near = _kth_smallest(self.floor_forward[expected],
-                                                 params.dropoff_min_points)
+        # the floor point of the next nearer grid row (one row down the image): the floor
+        # ends between it and the first below-floor pixel, so the edge is read no farther
+        nearer = np.full_like(self.floor_forward, np.inf)
+        nearer[:-1] = self.floor_forward[1:]
+        self.floor_near_forward = np.minimum(self.floor_forward, nearer)
+        if self.floor_expected_count:
+            self.floor_view_near = float(np.min(self.floor_forward[expected]))
 
     def optical_points(self, grid: NDArray[np.uint16], mask: NDArray[np.bool_]
                        ) -> NDArray[np.float64]:
@@ -697,7 +707,10 @@ class DepthProcessor:
         count = int(np.count_nonzero(below))
         dropoff, why = math.inf, ''
         if count >= p.dropoff_min_points:
-            edge = _kth_smallest(geometry.floor_forward[below], p.dropoff_min_points)
+            # each column's nearest below-floor pixel, at the floor point of the row before it
+            column = np.where(below, geometry.floor_near_forward, np.float32(np.inf)).min(axis=0)
+            edge = _kth_smallest(column, p.dropoff_min_columns)
+        if count >= p.dropoff_min_points and math.isfinite(edge):
             if edge <= geometry.floor_view_near + 0.05:
                 dropoff, why = -math.inf, 'drop-off at the near edge of the visible floor: ' \
                                           'closer than can be seen'

@@ -40,7 +40,8 @@ SCENE_DRAWS = (('board', 0.55), ('person', 0.15), ('pole', 0.15), ('dropoff', 0.
 #: Pole diameters [m]: at the campaign's 212x120 an object needs about 4 px (thin poles are
 #: tested at 848x480 in test/test_perception.py).
 POLE_DIAMETER_RANGE = (0.06, 0.12)
-#: Drop-offs: edge distance [m] and depth [m].
+#: Drop-offs: edge distance [m] (at least 0.5 m beyond the obstacle's farthest position: things
+#: stand on the floor before the edge) and depth [m].
 DROPOFF_RANGE = (2.0, 6.0)
 DROPOFF_DEPTH_RANGE = (0.1, 0.5)
 #: Fraction of cases with a hand-mounting error, and its bounds (pitch, roll [deg], height
@@ -98,6 +99,15 @@ def _farthest(joystick: list[dict[str, Any]]) -> Any:
     forward = np.maximum(signal(t), 0.0) * WHILL_GAIN_MPS_PER_PCT
     bound = np.concatenate([[0.0], np.cumsum(forward[:-1]) * CLASSIFY_DT])
     return lambda at: float(np.interp(at, t, bound))
+
+
+def _farthest_obstacle(obstacle: list[dict[str, Any]]) -> float:
+    """Return the obstacle's farthest finite position [m] over the duration (0: never in view)."""
+    signal = parse_scenario({'name': 'bound', 'duration': DURATION_S, 'obstacle': obstacle,
+                             'joystick': [{'from': 0.0, 'u': '0'}]}).obstacle
+    x = signal(np.arange(0.0, DURATION_S + CLASSIFY_DT, 10 * CLASSIFY_DT))
+    finite = x[np.isfinite(x)]
+    return float(np.max(finite)) if finite.size else 0.0
 
 
 def _move(start: float, speed: float, accel: float, t0: float, duration: float) -> str:
@@ -221,7 +231,9 @@ def generate_case(case_id: int, seed: int) -> dict[str, Any]:
         scene.append(item)
         obstacle = [{'from': 0.0, 'x': 'inf'}]
     elif scene_kind == 'dropoff':
-        scene.append({'kind': 'dropoff', 'x': _fmt(rng.uniform(*DROPOFF_RANGE)),
+        # things stand on the floor: the edge lies beyond the obstacle's farthest position
+        edge = max(float(rng.uniform(*DROPOFF_RANGE)), _farthest_obstacle(obstacle) + 0.5)
+        scene.append({'kind': 'dropoff', 'x': _fmt(edge),
                       'depth': round(rng.uniform(*DROPOFF_DEPTH_RANGE), 3)})
     mounting = 'exact'
     if rng.random() < MOUNTING_ERROR_FRACTION:
