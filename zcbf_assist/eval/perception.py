@@ -161,19 +161,23 @@ def speckle(noise_scale: float = 3.0) -> dict[float, float]:
 
 
 def dropoffs() -> list[dict[str, Any]]:
-    """Return the drop-off reading at 848x480 for edges 1.2-2.0 m ahead, 0.1-1 m deep."""
+    """Return the drop-off reading for edges 1.2-2.0 m ahead, 0.1-1 m deep, at 848x480, and
+    0.15 m deep at the D435i's 424x240 and the campaign's 212x120.
+    """
     from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 
     rows = []
-    camera = SimulatedD435i(SimCameraParams(seed=3))
-    for edge in (1.2, 1.5, 1.8, 2.0):
-        for depth in (0.1, 0.15, 0.3, 1.0):
-            processor = processor_for(Mounting(0.6, 0.0, 0.0), camera.params.intrinsics, 848,
-                                      480)
-            frame = camera.render_boxes([], dropoff_forward=edge, dropoff_depth=depth)
-            reading = processor.process_raw(RawDepth(frame, 0.001), 0.0)
-            rows.append({'edge_m': edge, 'depth_m': depth, 'dropoff_m': reading.dropoff,
-                         'kind': reading.kind})
+    for width, height, depths in ((848, 480, (0.1, 0.15, 0.3, 1.0)), (424, 240, (0.15,)),
+                                  (212, 120, (0.15,))):
+        camera = SimulatedD435i(SimCameraParams(width=width, height=height, seed=3))
+        for edge in (1.2, 1.5, 1.8, 2.0):
+            for depth in depths:
+                processor = processor_for(Mounting(0.6, 0.0, 0.0), camera.params.intrinsics,
+                                          width, height)
+                frame = camera.render_boxes([], dropoff_forward=edge, dropoff_depth=depth)
+                reading = processor.process_raw(RawDepth(frame, 0.001), 0.0)
+                rows.append({'size': f'{width}x{height}', 'edge_m': edge, 'depth_m': depth,
+                             'dropoff_m': reading.dropoff, 'kind': reading.kind})
     return rows
 
 
