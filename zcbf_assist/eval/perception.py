@@ -161,8 +161,9 @@ def speckle(noise_scale: float = 3.0) -> dict[float, float]:
 
 
 def dropoffs() -> list[dict[str, Any]]:
-    """Return the drop-off reading for edges 1.2-2.0 m ahead, 0.1-1 m deep, at 848x480, and
-    0.15 m deep at the D435i's 424x240 and the campaign's 212x120.
+    """Return the drop-off readings for edges 1.2-2.0 m ahead.
+
+    0.1-1 m deep at 848x480, and 0.15 m deep at the D435i's 424x240 and the campaign's 212x120.
     """
     from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 
