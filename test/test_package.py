@@ -183,3 +183,17 @@ def test_bring_ups_honour_the_users_domain_id(monkeypatch) -> None:
     assert ros_environment(5)['ROS_DOMAIN_ID'] == '5'        # --domain-id
     monkeypatch.delenv('ROS_DOMAIN_ID')
     assert ros_environment()['ROS_DOMAIN_ID'] == '0'
+
+
+@pytest.mark.parametrize('value', ['off', 'on', 'yes', 'no', 'null', '1.5', 'track',
+                                   'camera_depth_frame', "it's", 0.0001, 3, True, 1e-05])
+def test_node_overrides_keep_their_type_through_the_command_line(value) -> None:
+    # `-p floor_fit:=off` reached depth_node as the bool False and it refused to start
+    import yaml
+
+    from zcbf_assist.bringup.processes import node_arguments
+
+    args = node_arguments('depth_node', 'depth.yaml', [], {'key': value})
+    text = args[args.index('-p') + 1].split(':=', 1)[1]
+    parsed = yaml.safe_load(text)
+    assert parsed == value and type(parsed) is type(value)

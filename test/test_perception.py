@@ -336,3 +336,13 @@ def test_a_floor_fit_without_camera_info_says_what_it_waits_for() -> None:
     camera = SimulatedD435i(SimCameraParams(seed=1))
     reading = processor.process_raw(RawDepth(camera.render_boxes([]), 0.001), 0.0)
     assert math.isnan(reading.value) and 'camera_info' in reading.reason
+
+
+def test_an_unquoted_off_in_a_params_file_is_refused_with_the_fix(tmp_path) -> None:
+    from zcbf_assist.core.errors import ParameterError
+    from zcbf_assist.params import load_params_file
+
+    path = tmp_path / 'p.yaml'
+    path.write_text('depth_node:\n  ros__parameters:\n    floor_fit: off\n')
+    with pytest.raises(ParameterError, match="floor_fit.*quote it"):
+        load_params_file(path)

@@ -116,6 +116,9 @@ def build(cls: type[T], values: dict[str, Any], base: T | None = None) -> T:
             if isinstance(value, bool) or not isinstance(value, int):
                 raise ParameterError(ros_name, f'must be an integer, got {value!r}')
         elif isinstance(default, str):
+            if isinstance(value, bool):
+                raise ParameterError(ros_name, f'must be a string, got {value!r} (YAML reads a '
+                                     "bare off / on / yes / no as a bool: quote it, 'off')")
             if not isinstance(value, str):
                 raise ParameterError(ros_name, f'must be a string, got {value!r}')
         elif isinstance(default, float):

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+import json
 import os
 from pathlib import Path
 import signal
@@ -155,6 +156,9 @@ def _yaml_scalar(value: Any) -> str:
             mantissa, exponent = text.split('e')
             text = f'{mantissa}.0e{exponent}'
         return text
+    if isinstance(value, str):
+        # quoted: YAML would read off / on / yes / null / 1.5 as another type
+        return json.dumps(value)
     return str(value)
 
 
