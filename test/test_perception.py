@@ -344,5 +344,5 @@ def test_an_unquoted_off_in_a_params_file_is_refused_with_the_fix(tmp_path) -> N
 
     path = tmp_path / 'p.yaml'
     path.write_text('depth_node:\n  ros__parameters:\n    floor_fit: off\n')
-    with pytest.raises(ParameterError, match="floor_fit.*quote it"):
+    with pytest.raises(ParameterError, match='floor_fit.*quote it'):
         load_params_file(path)
