@@ -5,12 +5,12 @@ depth_node:
     min_range: 0.28
     max_range: 3.0
     range_statistic: 'objects'   # the nearest object with support of its own; 'percentile'
-    object_min_rows: 5
+    object_min_rows: 4            # 12 px at row_stride 3
     object_min_columns: 2
     percentile: 5.0              # range_statistic 'percentile' only
     min_points: 50
     stride: 2
-    row_stride: 2
+    row_stride: 3
     corridor_half_width: 0.4
     corridor_min_height: 0.05
     corridor_max_height: 1.6

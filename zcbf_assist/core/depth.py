@@ -163,7 +163,7 @@ class DepthParams:
                     'consecutive grid pixels in each of object_min_columns adjacent columns); '
                     'percentile: the percentile of all corridor pixels (before issue 11)')
     object_min_rows: int = spec(
-        5, low=2, high=40,
+        4, low=2, high=40,
         description='vertically consecutive grid pixels an object needs in a column',
         reason='fewer lets stereo speckle read as an obstacle')
     object_min_columns: int = spec(
@@ -177,7 +177,7 @@ class DepthParams:
                            description='supporting pixels needed for a reading')
     stride: int = spec(2, low=1, high=8, description='pixel subsampling (columns)',
                        reason='a coarser grid steps over thin obstacles')
-    row_stride: int = spec(2, low=1, high=8, description='pixel subsampling (rows)',
+    row_stride: int = spec(3, low=1, high=8, description='pixel subsampling (rows)',
                            reason='a coarser grid misses low kerbs at the far end')
     corridor_half_width: float = spec(
         0.40, unit='m', low=0.25, high=2.0, description='corridor lateral half width',
@@ -342,6 +342,7 @@ class CorridorGeometry:
         #: grid pixels that see the corridor at min_range and never the floor (at or above
         #: the horizon): where an obstacle under the minimum depth is dark, a dark floor never
         self.near: NDArray[np.bool_] = np.ones(shape, dtype=bool)
+        self.near_index: NDArray[np.intp] = np.flatnonzero(self.near)
         # window: every valid pixel counts, at its depth; no floor is known
         self.lo_mm = np.ones(shape, dtype=np.uint16)
         self.hi_mm = np.full(shape, 65534, dtype=np.uint16)
@@ -352,6 +353,8 @@ class CorridorGeometry:
         self.floor_near_forward = self.floor_forward
         self.floor_view_near = math.inf
         self.floor_expected_count = 0
+        #: the grid rows where the floor is expected somewhere (the drop-off test runs there)
+        self.floor_rows = slice(0, 0)
         self.a: NDArray[np.float64] = np.zeros(cols.size)
         self.b: NDArray[np.float64] = np.zeros(rows.size)
         if intrinsics is None:
@@ -367,6 +370,8 @@ class CorridorGeometry:
         self.near = ((z * self.lateral <= params.corridor_half_width)
                      & (height_at >= params.corridor_min_height)
                      & (height_at <= params.corridor_max_height) & (self.drop <= 0.0))
+        # flat indices: taking them is faster than a boolean mask over the whole grid
+        self.near_index = np.flatnonzero(self.near)
         self._integer_bounds(params)
         self._floor_bounds(params)
 
@@ -428,6 +433,8 @@ class CorridorGeometry:
                                                * 1000.0), 65535.0)
         self.floor_expected = expected
         self.floor_expected_count = int(np.count_nonzero(expected))
+        rows = np.flatnonzero(expected.any(axis=1))
+        self.floor_rows = slice(int(rows[0]), int(rows[-1]) + 1) if rows.size else slice(0, 0)
         self.below_mm = np.clip(below, 1, 65535).astype(np.uint16)
         self.floor_forward = np.where(expected, forward, np.inf).astype(np.float32)
         # the floor point of the next nearer grid row (one row down the image): the floor
@@ -683,7 +690,7 @@ class DepthProcessor:
             value = nearest_object(forward, p.object_min_rows, p.object_min_columns)
 
         def dark() -> float:
-            near = grid[geometry.near]
+            near = np.take(grid, geometry.near_index)
             if not near.size:
                 return 0.0
             return float(np.count_nonzero((near == 0) | (near == 0xFFFF))) / near.size
@@ -698,17 +705,20 @@ class DepthProcessor:
         it is -Inf. The solid reading's -Inf and NaN stand (too close / tells nothing).
         """
         p = self.params
-        expected = geometry.floor_expected
         n_expected = geometry.floor_expected_count
         if not n_expected:
             return replace(solid, solid=solid.value, dropoff=math.nan, kind='solid')
-        floor_no_data = float(np.count_nonzero((grid == 0) & expected)) / n_expected
-        below = (grid > geometry.below_mm) & (grid != 0xFFFF)
+        rows = geometry.floor_rows
+        floor = grid[rows]
+        floor_no_data = float(np.count_nonzero(
+            (floor == 0) & geometry.floor_expected[rows])) / n_expected
+        below = (floor > geometry.below_mm[rows]) & (floor != 0xFFFF)
         count = int(np.count_nonzero(below))
         dropoff, why = math.inf, ''
         if count >= p.dropoff_min_points:
             # each column's nearest below-floor pixel, at the floor point of the row before it
-            column = np.where(below, geometry.floor_near_forward, np.float32(np.inf)).min(axis=0)
+            column = np.where(below, geometry.floor_near_forward[rows],
+                              np.float32(np.inf)).min(axis=0)
             edge = _kth_smallest(column, p.dropoff_min_columns)
         if count >= p.dropoff_min_points and math.isfinite(edge):
             if edge <= geometry.floor_view_near + 0.05:

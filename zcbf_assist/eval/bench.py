@@ -93,8 +93,9 @@ def _depth_frames(width: int, height: int, count: int,
 
 
 #: The range statistic before issue 11, for the side-by-side figure: the 5th percentile of
-#: every corridor pixel on the 2-px grid (what bench measured as 0.38 ms at a4e1868).
-PERCENTILE_STATISTIC = DepthParams(range_statistic='percentile')
+#: every corridor pixel on the 2-px grid (what bench measured as 0.38 ms at a4e1868), with
+#: issue 11's floor frame and drop-off test around it.
+PERCENTILE_STATISTIC = DepthParams(range_statistic='percentile', row_stride=2)
 
 
 def bench_depth(width: int, height: int, frames: int,

@@ -25,8 +25,8 @@ from zcbf_assist.core.floor import Mounting, mounting_difference, ray_factors
 from zcbf_assist.output import write_json
 
 #: Smallest group of pixels the reference counts as an object [px at full resolution]: the
-#: node's own support, 5 grid rows x 2 grid columns of its 2-px grid.
-GROUP_PX = 40
+#: node's own support, 4 grid rows of 3 px x 2 grid columns of 2 px.
+GROUP_PX = 48
 #: Pixels within this of the floor plane are floor [m] (the issue's "floor only" frames).
 FLOOR_BAND_M = 0.03
 
