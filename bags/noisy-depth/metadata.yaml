@@ -3,23 +3,23 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data:
     zcbf_assist.config: '{"depth": {"min_range": 0.28, "max_range": 3.0, "range_statistic":
-      "objects", "object_min_rows": 5, "object_min_columns": 2, "percentile": 5.0,
-      "min_points": 50, "stride": 2, "row_stride": 2, "corridor_half_width": 0.4,
+      "objects", "object_min_rows": 4, "object_min_columns": 2, "percentile": 5.0,
+      "min_points": 50, "stride": 2, "row_stride": 3, "corridor_half_width": 0.4,
       "corridor_min_height": 0.05, "corridor_max_height": 1.6, "camera_height": 0.6,
       "camera_pitch": 0.0, "camera_roll": 0.0, "dropoff_threshold": 0.08, "dropoff_min_points":
-      30, "dropoff_max_range": 2.0, "floor_fit": "off", "floor_fit_frames": 30, "floor_fit_every":
-      15, "floor_fit_max_tilt": 0.15, "floor_fit_max_height": 0.1, "window_fraction":
-      0.4, "close_hold_time": 1.0, "close_threshold": 0.6, "max_range_rate": 3.0,
-      "dark_hold_fraction": 0.2, "camera_to_front": 0.0, "frame_id": "camera_depth_frame",
-      "max_pixels": 921600}, "observer": {"alpha1": 3.0, "alpha2": 2.0, "epsilon":
-      0.5, "jump_threshold": 0.5, "gap_timeout": 0.5, "settle_time": 1.5, "odom_timeout":
-      0.2, "odom_jump_threshold": 0.1, "odom_frame": "odom", "obstacle_frame": "obstacle",
-      "initial_state": [2.0, 0.0]}, "assist": {"eta1": 0.5, "eta2": 0.0, "gamma":
-      0.0001, "margin": 0.3, "curvature": 0.01, "simplified_barrier": false, "input_limit":
-      100.0, "rate": 100.0, "joy_timeout": 0.5, "sensor_timeout": 0.2, "failsafe_deceleration":
-      1.33, "camera_min_depth": 0.28, "axis_linear": 1, "scale_linear": 1.0, "axis_angular":
-      0, "scale_angular": 1.0, "enable_button": -1, "require_enable_button": false,
-      "base_frame": "base_link", "output": "both"}}'
+      30, "dropoff_min_columns": 3, "dropoff_max_range": 2.0, "floor_fit": "off",
+      "floor_fit_frames": 30, "floor_fit_every": 15, "floor_fit_max_tilt": 0.15, "floor_fit_max_height":
+      0.1, "window_fraction": 0.4, "close_hold_time": 1.0, "close_threshold": 0.6,
+      "max_range_rate": 3.0, "dark_hold_fraction": 0.2, "camera_to_front": 0.0, "frame_id":
+      "camera_depth_frame", "max_pixels": 921600}, "observer": {"alpha1": 3.0, "alpha2":
+      2.0, "epsilon": 0.5, "jump_threshold": 0.5, "gap_timeout": 0.5, "settle_time":
+      1.5, "odom_timeout": 0.2, "odom_jump_threshold": 0.1, "odom_frame": "odom",
+      "obstacle_frame": "obstacle", "initial_state": [2.0, 0.0]}, "assist": {"eta1":
+      0.5, "eta2": 0.0, "gamma": 0.0001, "margin": 0.3, "curvature": 0.01, "simplified_barrier":
+      false, "input_limit": 100.0, "rate": 100.0, "joy_timeout": 0.5, "sensor_timeout":
+      0.2, "failsafe_deceleration": 1.33, "camera_min_depth": 0.28, "axis_linear":
+      1, "scale_linear": 1.0, "axis_angular": 0, "scale_angular": 1.0, "enable_button":
+      -1, "require_enable_button": false, "base_frame": "base_link", "output": "both"}}'
     zcbf_assist.scenario: noisy-depth
   duration:
     nanoseconds: 12000000000
