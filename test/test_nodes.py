@@ -68,21 +68,27 @@ def _image(mm: np.ndarray, stamp, encoding: str = '16UC1') -> Image:
     return msg
 
 
-def test_depth_node_on_synthetic_frames_and_bad_images(ros) -> None:
-    executor, probe = ros
-    executor.add_node(DepthNode())
-    ranges = _collect(probe, Range, 'obstacle_range')
-    diags = _collect(probe, DiagnosticArray, '/diagnostics')
+def _camera_into_depth_node(executor, probe):
+    """Connect a depth publisher, send the simulated camera's camera_info; return both."""
     images = probe.create_publisher(Image, 'depth', qos_profile_sensor_data)
     infos = probe.create_publisher(CameraInfo, 'depth_camera_info', qos_profile_sensor_data)
     camera = SimulatedD435i(SimCameraParams(seed=11))
     fx, fy, cx, cy = camera.params.intrinsics
     info = CameraInfo(width=848, height=480, k=[fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0])
     assert spin_until(executor, lambda: images.get_subscription_count() > 0)
-    stamp = probe.get_clock().now().to_msg()
     for _ in range(3):
         infos.publish(info)
         spin_for(executor, 0.05)
+    return images, camera
+
+
+def test_depth_node_on_synthetic_frames_and_bad_images(ros) -> None:
+    executor, probe = ros
+    executor.add_node(DepthNode())
+    ranges = _collect(probe, Range, 'obstacle_range')
+    diags = _collect(probe, DiagnosticArray, '/diagnostics')
+    images, camera = _camera_into_depth_node(executor, probe)
+    stamp = probe.get_clock().now().to_msg()
     images.publish(_image(camera.render(1.2), stamp))
     assert spin_until(executor, lambda: ranges)
     assert ranges[-1].range == pytest.approx(1.2, abs=0.05)
@@ -114,16 +120,8 @@ def test_depth_node_frame_front_offset_and_markers(ros) -> None:
     executor.add_node(node)
     ranges = _collect(probe, Range, 'obstacle_range')
     markers = _collect(probe, MarkerArray, 'depth/markers', 1)
-    images = probe.create_publisher(Image, 'depth', qos_profile_sensor_data)
-    infos = probe.create_publisher(CameraInfo, 'depth_camera_info', qos_profile_sensor_data)
-    camera = SimulatedD435i(SimCameraParams(seed=11))
-    fx, fy, cx, cy = camera.params.intrinsics
-    info = CameraInfo(width=848, height=480, k=[fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0])
-    assert spin_until(executor, lambda: images.get_subscription_count() > 0 and
-                      probe.count_publishers('/depth/markers') > 0)
-    for _ in range(3):
-        infos.publish(info)
-        spin_for(executor, 0.05)
+    assert spin_until(executor, lambda: probe.count_publishers('/depth/markers') > 0)
+    images, camera = _camera_into_depth_node(executor, probe)
     images.publish(_image(camera.render(1.2), probe.get_clock().now().to_msg()))
     assert spin_until(executor, lambda: ranges and markers)
     assert ranges[-1].range == pytest.approx(1.1, abs=0.05)      # from the chair's front
@@ -146,15 +144,7 @@ def test_depth_node_publishes_each_hazard_kind_and_names_it(ros) -> None:
     solid = _collect(probe, Range, 'obstacle_range/solid')
     dropoff = _collect(probe, Range, 'obstacle_range/dropoff')
     diags = _collect(probe, DiagnosticArray, '/diagnostics')
-    images = probe.create_publisher(Image, 'depth', qos_profile_sensor_data)
-    infos = probe.create_publisher(CameraInfo, 'depth_camera_info', qos_profile_sensor_data)
-    camera = SimulatedD435i(SimCameraParams(seed=11))
-    fx, fy, cx, cy = camera.params.intrinsics
-    info = CameraInfo(width=848, height=480, k=[fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0])
-    assert spin_until(executor, lambda: images.get_subscription_count() > 0)
-    for _ in range(3):
-        infos.publish(info)
-        spin_for(executor, 0.05)
+    images, camera = _camera_into_depth_node(executor, probe)
     frame = camera.render_boxes([pole_box(2.2, 0.05)], dropoff_forward=1.5)
     images.publish(_image(frame, probe.get_clock().now().to_msg()))
     assert spin_until(executor, lambda: ranges and solid and dropoff)
