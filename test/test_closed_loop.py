@@ -2,23 +2,31 @@
 # SPDX-License-Identifier: Apache-2.0
 """Offline closed loop of every shipped scenario: expected outcome and Nav2-style timings."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
+from zcbf_assist.core.logic import WATCHDOG_HOLD
+from zcbf_assist.params import dissertation
 from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize, verdict
 from zcbf_assist.sim.scenario import load_scenario, shipped_scenarios
 
 _CACHE: dict = {}
 
 
-def _run(name: str):
-    if name not in _CACHE:
+def _run(name: str, design: str = 'defaults'):
+    """Run a shipped scenario offline with the defaults or the dissertation's design."""
+    if (name, design) not in _CACHE:
         scenario = load_scenario(name)
         config = LoopConfig.from_config(scenario)
+        if design == 'dissertation':
+            config = replace(config, assist=dissertation('assist_node', config.assist),
+                             whill=dissertation('whill_sim_node', config.whill))
         record = run_offline(scenario, config)
-        _CACHE[name] = (scenario, record, summarize(scenario, record, config.assist,
-                                                    'offline'))
-    return _CACHE[name]
+        _CACHE[name, design] = (scenario, record, summarize(scenario, record, config.assist,
+                                                            'offline'))
+    return _CACHE[name, design]
 
 
 @pytest.mark.parametrize('name', shipped_scenarios())
@@ -40,12 +48,14 @@ def test_scenario_meets_its_expected_outcome(name: str) -> None:
     assert summary['max_abs_total_input_pct'] <= 100.0
     ok, line = verdict(scenario, summary)
     assert ok and line.startswith('PASS'), line
-    assert summary['samples'] == int(scenario.duration * 100) + 1
+    # event-driven steps, the watchdog at 100 Hz: never a longer silence than it allows
+    assert summary['max_command_gap_s'] <= WATCHDOG_HOLD / 100.0 + 1e-6
 
 
 def test_paper_43_matches_the_dissertation_reproduction() -> None:
     """The node logic with simulated depth reproduces sec4.3 (exact barrier, noisy camera)."""
-    _scenario, record, summary = _run('paper-4.3')
+    _scenario, record, summary = _run('paper-4.3', 'dissertation')
+    assert summary['samples'] == 20 * 100 + 1                  # timer-driven at 100 Hz
     assert summary['violations'] == 0
     assert 0.4 < summary['min_clearance_m'] < 0.6      # reproduce sec4.3: 0.50 m (p = 1)
     assert record['cmd_u'].min() == pytest.approx(-45.0, abs=5.0)
@@ -63,11 +73,16 @@ def test_no_false_intervention_while_the_path_is_clear() -> None:
 
 
 def test_time_from_appearance_to_reaction() -> None:
-    """An obstacle appearing 2.2 m ahead: the command reacts within two camera frames."""
-    _s, record, _sum = _run('appear-from-out-of-range')
+    """An obstacle appearing 2.2 m ahead: the filter has it within two camera frames, and the
+    command is not stopped for the observer to settle (issue 13: no stall on appearance).
+    """
+    _s, record, summary = _run('appear-from-out-of-range')
     t = record['cmd_t']
-    reacted = t[(t >= 2.0) & ((record['cmd_u'] < 0.0) | (record['cmd_failsafe'] > 0))]
-    assert reacted.size and reacted[0] - 2.0 <= 2.0 / 90.0 + 0.01
+    seen = t[(t >= 2.0) & np.isfinite(record['cmd_h'])]
+    assert seen.size and seen[0] - 2.0 <= 2.0 / 90.0 + 0.01
+    assert summary['failsafe_events'] == 0 and summary['over_braking_s'] <= 0.2
+    _s, record, old = _run('appear-from-out-of-range', 'dissertation')
+    assert old['failsafe_events'] == 1 and old['over_braking_s'] > 1.0     # the old stall
 
 
 def test_time_to_resume_after_the_user_reverses() -> None:
@@ -87,8 +102,11 @@ def test_stationary_obstacle_stops_the_chair_without_oscillation() -> None:
     # the ISCSf equilibrium (I = J at u + u_h = 0) is approached exponentially (rate ~eta1)
     late = record['truth_t'] > 11.0
     assert np.max(np.abs(record['truth_v'][late])) < 0.01
-    assert summary['min_clearance_m'] >= 0.2
     assert np.all(np.diff(record['truth_x'][record['truth_t'] > 2.0]) >= -1e-3)  # no backing
+    # it docks: at rest within 0.15 m of the margin (the dissertation's design: 0.5 m)
+    assert summary['standoff_m'] is not None and 0.05 <= summary['standoff_m'] <= 0.15
+    _s, _r, old = _run('stationary-stop', 'dissertation')
+    assert old['standoff_m'] > 0.45
 
 
 def test_offline_mode_is_deterministic() -> None:

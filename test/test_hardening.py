@@ -295,15 +295,29 @@ def test_public_api_is_exported_from_the_core() -> None:
 # --------------------------------------- findings 1, 2 and 5 in closed loop (faults --offline)
 @pytest.mark.parametrize('name', FINDING_CASES)
 def test_closed_loop_cases_of_the_findings_keep_the_margin(name: str) -> None:
-    # joystick +100 % against a still obstacle that approaches at 0.8 m/s from 4 s (the chair
-    # reverses at 1.25 m/s), or a person who steps up to 0.25 m: the chair never gets closer
+    # joystick +100 % against a still obstacle that approaches at 0.35 m/s from 4 s (the
+    # assist reverses at up to 0.4 m/s), or a person who steps up to 0.25 m: the chair never
+    # gets closer, and never backs off faster than max_assist_reverse
     harness = run_finding_case(name)
+    reverse = AssistParams().max_assist_reverse / 0.0125
+    assert min(total for _, _, _, total in harness.log) >= -reverse - 1e-9
     if name.startswith('person'):
         # under the margin from the step on: the fail-safe ramp from the last command
         # (1.33 m/s^2) is all the chair still moves, and nothing forward after it
         assert harness.min_gap >= 0.25 - 0.01, harness.min_gap
-        assert max(total for t, _, _, total in harness.log if t > 6.3) <= 0.0
+        # it backs off at the reverse limit (issue 13: not at -100 %, 1.25 m/s, blind)
+        assert min(total for t, _, _, total in harness.log if t > 6.0) == \
+            pytest.approx(-reverse)
     else:
         assert harness.min_gap > AssistParams().margin, harness.min_gap
     if name.startswith('clock'):
         assert harness.assist.clock_jumps >= 1 and harness.observer.clock_jumps >= 1
+
+
+def test_a_stop_only_assist_stops_for_a_person_stepping_up_and_never_reverses() -> None:
+    harness = run_finding_case('person steps up to 0.25 m at 6 s',
+                               AssistParams(allow_assist_reverse=False))
+    after = [total for t, _, _, total in harness.log if t > 6.0]
+    assert min(total for _, _, _, total in harness.log) >= 0.0
+    assert max(after[10:]) <= 0.0 + 1e-9          # stopped within 10 steps of the step-up
+    assert harness.min_gap >= 0.25 - 0.05

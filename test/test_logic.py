@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Node logic: assist timeouts, ramp, saturation, bad input; observer re-initialisation."""
 
+from dataclasses import replace
 import math
 
 import pytest
@@ -16,10 +17,12 @@ from zcbf_assist.core.logic import (
     WhillSimLogic,
     WhillSimParams,
 )
-from zcbf_assist.params import build
+from zcbf_assist.params import build, dissertation
 
 RATE = 100.0
 DECEL_PCT = 1.33 * 80.0     # %/s
+#: The dissertation's design (config/dissertation.yaml): the tests of its rules use it.
+DISSERTATION = dissertation('assist_node', AssistParams())
 
 
 def _ready(logic: AssistLogic, now: float, u_h: float, distance: float = 2.5,
@@ -54,7 +57,7 @@ def test_joystick_silence_gives_u_h_zero_after_joy_timeout() -> None:
 ])
 def test_failsafe_ramps_forward_command_down_at_the_deceleration(event: str,
                                                                   reason: str) -> None:
-    logic = AssistLogic()
+    logic = AssistLogic(DISSERTATION)
     now = 0.0
     _ready(logic, now, 60.0)
     assert logic.step(now).total == 60.0
@@ -93,7 +96,7 @@ def test_too_close_to_measure_uses_min_range_as_the_range(min_range, camera_min_
     # m margin that is inside the margin: full retreat at once; above it the ramp, filtered on
     # that bound, applies. A Range message's own min_range never widens the bound (finding 8
     # of issue 10: min_range 0.9 or 5.0 gave a slow ramp).
-    logic = AssistLogic(AssistParams(camera_min_depth=camera_min_depth))
+    logic = AssistLogic(replace(DISSERTATION, camera_min_depth=camera_min_depth))
     _ready(logic, 0.0, 60.0)
     assert logic.step(0.0).total == 60.0
     logic.on_range(0.01, -math.inf, min_range)
@@ -112,7 +115,7 @@ def test_too_close_to_measure_uses_min_range_as_the_range(min_range, camera_min_
 def test_settling_observer_may_back_off_but_never_adds_forward() -> None:
     # an obstacle 0.6 m ahead closing at 0.8 m/s while the observer settles (4.69): the
     # fail-safe ramp alone would only stop the chair; the filter on the rough estimate backs
-    logic = AssistLogic()
+    logic = AssistLogic(DISSERTATION)
     _ready(logic, 0.0, 40.0, distance=2.5)
     logic.step(0.0)
     totals = []
@@ -139,7 +142,7 @@ def test_negative_range_is_rejected_as_nan() -> None:
 def test_range_is_predicted_from_its_capture_time() -> None:
     # the same 1.0 m reading, captured 0.1 s before now while the chair drives at 40 %
     # (0.5 m/s) toward a still obstacle, is treated as 0.95 m: the filter acts harder
-    fresh, late = AssistLogic(), AssistLogic()
+    fresh, late = AssistLogic(DISSERTATION), AssistLogic(DISSERTATION)
     for logic, stamp in ((fresh, 1.0), (late, 0.9)):
         logic.on_joy(1.0, [0.0, 0.4], [])
         logic.on_estimate(1.0, 0.0, True)
@@ -160,7 +163,7 @@ def test_reversing_stays_allowed_in_failsafe() -> None:
 
 
 def test_total_is_saturated_to_the_input_limit() -> None:
-    logic = AssistLogic()
+    logic = AssistLogic(DISSERTATION)
     _ready(logic, 0.0, 100.0, distance=0.32, velocity=-1.5)
     cmd = logic.step(0.0)
     assert cmd.total == -100.0 and cmd.intervening

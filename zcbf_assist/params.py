@@ -179,6 +179,16 @@ def load_params_file(path: Path) -> dict[str, dict[str, Any]]:
     return out
 
 
+#: The dissertation's design (sec. 4.3) as a params file in config/.
+DISSERTATION_FILE = 'dissertation.yaml'
+
+
+def dissertation(node: str, base: T | None = None) -> T:
+    """Return node's parameters (base or config/<node>.yaml) with config/dissertation.yaml."""
+    start = base if base is not None else load_node_params(node)
+    return apply_overrides(node, start, load_params_file(config_dir() / DISSERTATION_FILE))
+
+
 def apply_overrides(node: str, base: T, overrides: dict[str, dict[str, Any]]) -> T:
     """Return base with the overrides of node (load_params_file) applied."""
     values = overrides.get(node)

@@ -8,4 +8,4 @@ obstacle:
 joystick:
   - {from: 0.0, u: "25"}
 camera: {rate_hz: 90, width: 848, height: 480, noise: true, seed: 3}
-expect: {safe: true, intervenes: true, failsafe: true}
+expect: {safe: true, intervenes: true, failsafe: false}

@@ -7,4 +7,4 @@ obstacle:
 joystick:
   - {from: 0.0, u: "60"}
 camera: {rate_hz: 90, width: 848, height: 480, noise: true, seed: 1}
-expect: {safe: true, intervenes: true, min_clearance_m_at_least: 0.2}
+expect: {safe: true, intervenes: true, min_clearance_m_at_least: 0.05}

@@ -191,7 +191,7 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
                 graph.odom(from_ns(stamp_ns(msg.header)), float(msg.pose.pose.position.x),
                            float(msg.twist.twist.linear.x))
             else:
-                graph.tick(now)
+                graph.watchdog(now)
         outputs = dict(writer.counts)
     elapsed = time.perf_counter() - start
     replayed = read_outputs(out_bag)

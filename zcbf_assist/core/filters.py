@@ -238,19 +238,25 @@ def iscsf_filter(h: ArrayLike, lfh: ArrayLike, lgh: ArrayLike, u_h: ArrayLike,
 
 def iscsf_tv_filter(h: ArrayLike, lfh: ArrayLike, lgh: ArrayLike, dh_dxo: ArrayLike,
                     xo_dot_hat: ArrayLike, u_h: ArrayLike, alpha: ClassK | float,
-                    beta: ClassK, *, on_invalid: str = 'raise') -> FilterResult:
+                    beta: ClassK, *, on_invalid: str = 'raise',
+                    error_weight: ArrayLike = 0.25) -> FilterResult:
     """ISCSf-ZCBF controller for a moving obstacle with estimated velocity, eqs. (4.74)-(4.75).
 
     I = L_f h + L_g h u_h + dh/dx_o xo_dot_hat,
-    J = -alpha(h) + beta(h) + ||dh/dx_o||^2 / 4.
+    J = -alpha(h) + beta(h) + kappa ||dh/dx_o||^2, kappa = error_weight (1/4 in (4.75)).
     The estimation error d = xo_dot_hat - xo_dot enters through dh/dx_o (Definition 4.5), so the
-    margin term uses ||dh/dx_o||^2. lgh, u_h: last axis m; dh_dxo, xo_dot_hat: last axis l.
+    margin term uses ||dh/dx_o||^2; with kappa > 0, dh/dt >= -alpha(h) + beta(h) - |d|^2/(4 kappa)
+    (completing the square as in the proof of Theorem 4.4). lgh, u_h: last axis m; dh_dxo,
+    xo_dot_hat: last axis l.
     """
+    if not np.all(np.asarray(error_weight) > 0.0):
+        raise ParameterError('error_weight', f'must be > 0, got {error_weight!r}')
     alpha_fn = _as_class_k(alpha)
     dh_dxo_arr = np.asarray(dh_dxo, float)
     constraint_value = (np.asarray(lfh, float) + _dot(lgh, u_h)
                         + _dot(dh_dxo_arr, xo_dot_hat))
-    bound = -alpha_fn(h) + beta(h) + 0.25 * _dot(dh_dxo_arr, dh_dxo_arr)
+    bound = -alpha_fn(h) + beta(h) + np.asarray(error_weight, float) * _dot(dh_dxo_arr,
+                                                                             dh_dxo_arr)
     return min_norm_filter(constraint_value, bound, lgh, on_invalid=on_invalid)
 
 

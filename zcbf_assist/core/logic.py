@@ -13,10 +13,14 @@ from enum import IntEnum
 import math
 from typing import Sequence
 
+import numpy as np
+from numpy.typing import NDArray
+
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.observer import HighGainObserver, ObserverGains
 from zcbf_assist.core.parameters import spec, validate
+from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse, range_lower_bound
 from zcbf_assist.core.wheelchair import (
     WHILL_GAIN_MPS_PER_PCT,
     AssistOutput,
@@ -24,6 +28,8 @@ from zcbf_assist.core.wheelchair import (
     WheelchairAssist,
     WheelchairBarrier,
 )
+
+FloatArray = NDArray[np.float64]
 
 
 class Level(IntEnum):
@@ -305,6 +311,9 @@ class ObserverLogic:
 
 
 # ------------------------------------------------------------------------------- assist
+#: Obstacle speed [m/s] from which the ISSf weight is estimate_error_weight (AssistParams).
+MOVING_OBSTACLE_SPEED = 0.1
+
 @dataclass(frozen=True)
 class AssistParams:
     """assist_node parameters (dissertation section 4.3 values as defaults)."""
@@ -366,16 +375,99 @@ class AssistParams:
     output: str = spec('both', choices=('joy', 'twist', 'both'),
                        description='command outputs: joy (/whill/controller/joy), twist '
                                    '(cmd_vel) or both')
+    estimate_error_weight: float = spec(
+        0.25, low=0.01, high=1.0,
+        description='kappa of kappa (dh/dx_o)^2 in J, the 1/4 of (4.75)/(4.85): robustness to '
+                    'the velocity estimate error, for a moving obstacle',
+        reason='kappa -> 0 makes the ISSf margin |d|^2/(4 kappa) unbounded')
+    docking_error_weight: float = spec(
+        0.05, low=0.01, high=1.0,
+        description='kappa for a still obstacle (|z2| -> 0; estimate_error_weight from |z2| >= '
+                    'MOVING_OBSTACLE_SPEED on): the chair rests near h = kappa/eta1 '
+                    '(robust_range_bound only)',
+        reason='kappa -> 0 makes the ISSf margin |d|^2/(4 kappa) unbounded')
+    robust_range_bound: bool = spec(
+        True, description='filter on the guaranteed range lower bound r_lb and limit the '
+                          'command so r_lb stays above the margin (docs/BOUND.md); false: the '
+                          'dissertation design on the newest range')
+    closing_speed_bound: float | None = spec(
+        None, unit='m/s', low=0.0, high=1.25,
+        description='cbar, the fastest an obstacle closes in on the chair; empty = '
+                    'max_assist_reverse (0 with allow_assist_reverse false)',
+        reason='above the reverse limit no command keeps the margin (the bound is refused)')
+    range_error_bound: float = spec(
+        0.03, unit='m', low=0.0, high=0.5,
+        description='delta, the most a range reads beyond the truth (docs/RESULTS.md)')
+    actuation_delay: float = spec(
+        0.02, unit='s', low=0.0, high=1.0,
+        description='command -> chair response delay assumed by the bound (transport and '
+                    'WHILL driver)')
+    chair_acceleration_limit: float = spec(
+        0.0, unit='m/s^2', low=0.0, high=20.0,
+        description='smallest acceleration the chair reaches toward a lower command '
+                    '(braking and into reverse) assumed by the bound; 0 = at once (4.76)')
+    max_assist_reverse: float = spec(
+        0.4, unit='m/s', low=0.05, high=1.25,
+        description='the assist never drives the chair backwards faster than this (a rider '
+                    'reversing with the joystick is not limited)')
+    allow_assist_reverse: bool = spec(
+        True, description='false: a stop-only assist (it never reverses the chair itself)')
+    step_on_input: bool = spec(
+        True, description='compute a command on every range and joystick message (the timer '
+                          'at rate stays as a watchdog); false: timer only')
 
     def __post_init__(self) -> None:
         """Validate every field; ParameterError names it."""
         validate(self)
+        if self.closing_speed_bound is not None and self.allow_assist_reverse and \
+                self.closing_speed_bound > self.max_assist_reverse:
+            raise ParameterError('closing_speed_bound', f'must be <= max_assist_reverse '
+                                 f'{self.max_assist_reverse:g} m/s, got '
+                                 f'{self.closing_speed_bound!r} (no command keeps the margin '
+                                 'against an obstacle closing faster than the chair reverses)')
+
+    def error_weight(self, velocity: float) -> float:
+        """Return kappa for the obstacle velocity estimate z2 [m/s] (robust_range_bound).
+
+        Linear from docking_error_weight at z2 = 0 to estimate_error_weight at |z2| >=
+        MOVING_OBSTACLE_SPEED; without the bound, estimate_error_weight (eq. 4.85).
+        """
+        moving = self.estimate_error_weight
+        if not self.robust_range_bound or not math.isfinite(velocity):
+            return moving
+        share = min(abs(velocity) / MOVING_OBSTACLE_SPEED, 1.0)
+        return self.docking_error_weight + (moving - self.docking_error_weight) * share
+
+    def error_weights(self, velocity: FloatArray) -> FloatArray:
+        """Return error_weight for each velocity [m/s] of an array."""
+        if not self.robust_range_bound:
+            return np.full(np.shape(velocity), self.estimate_error_weight)
+        share = np.minimum(np.abs(np.where(np.isfinite(velocity), velocity, 0.0))
+                           / MOVING_OBSTACLE_SPEED, 1.0)
+        out: FloatArray = self.docking_error_weight + (
+            self.estimate_error_weight - self.docking_error_weight) * share
+        return out
+
+    @property
+    def reverse_limit_pct(self) -> float:
+        """Return how fast the assist may reverse the chair [%, >= 0] (eq. 4.76)."""
+        if not self.allow_assist_reverse:
+            return 0.0
+        return min(self.max_assist_reverse / WHILL_GAIN_MPS_PER_PCT, self.input_limit)
+
+    @property
+    def closing_speed(self) -> float:
+        """Return cbar [m/s]: closing_speed_bound, else the reverse limit."""
+        if self.closing_speed_bound is not None:
+            return self.closing_speed_bound
+        return self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT
 
     def controller(self) -> WheelchairAssist:
         """Return the ISCSf-ZCBF controller (4.83)-(4.85) with these parameters."""
         return WheelchairAssist(
             WheelchairBarrier(self.margin, self.curvature, self.simplified_barrier),
-            QuadraticClassK(self.eta1, self.eta2), ReciprocalBeta(self.gamma), self.input_limit)
+            QuadraticClassK(self.eta1, self.eta2), ReciprocalBeta(self.gamma), self.input_limit,
+            self.estimate_error_weight)
 
 
 #: Labels of the assist/state vector (std_msgs/Float64MultiArray), see AssistCommand.vector().
@@ -390,6 +482,11 @@ STATE_INDEX = {label: index for index, label in enumerate(STATE_LABELS)}
 INPUT_SOURCES = ('joy', 'cmd_vel_in')
 #: How long the assist reports a clock jump after it happened [s].
 CLOCK_JUMP_REPORT_S = 1.0
+#: Longest time between two commands, in timer periods (the watchdog steps once the last step
+#: is half a period old): the hold the command limit plans with.
+WATCHDOG_HOLD = 1.5
+#: A range older than this [s] no longer drives the chair back (the fail-safe stops it).
+BOUND_MAX_AGE_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -459,7 +556,12 @@ class AssistLogic:
         self._last_total = 0.0
         self._last_step = -math.inf
         self._min_range = self.params.camera_min_depth
+        self._max_range = math.inf
         self._range_capture = -math.inf
+        self._bound_reading = (-math.inf, math.nan)     # capture time, newest non-NaN range
+        self.motion = ChairMotionBound(self._response(self.params))
+        self.range_lower_bound = math.nan
+        self.command_limit_pct = math.inf
         self._jump_time = -math.inf
         self._jump_note = ''
         self.clock_jumps = 0
@@ -488,6 +590,11 @@ class AssistLogic:
         self.params = params
         self.controller = params.controller()
         self._min_range = min(self._min_range, params.camera_min_depth)
+        self.motion.set_response(self._response(params))
+
+    @staticmethod
+    def _response(params: AssistParams) -> ChairResponse:
+        return ChairResponse(params.actuation_delay, params.chair_acceleration_limit)
 
     # -- inputs
     def on_joy(self, now: float, axes: Sequence[float], buttons: Sequence[int]) -> str:
@@ -541,14 +648,16 @@ class AssistLogic:
         return ''
 
     def on_range(self, now: float, value: float, min_range: float = math.nan,
-                 capture_age: float = math.nan) -> None:
+                 capture_age: float = math.nan, max_range: float = math.nan) -> None:
         """Take the depth node's range [m] (REP 117 values) received at now.
 
         min_range [m] is the Range message's field: with -Inf (obstacle too close to measure)
         the obstacle is at most min(min_range, camera_min_depth) away, and the guard of step()
-        uses that bound. capture_age [s] is the receiving clock minus header.stamp; step()
-        predicts the range forward from the capture (see _predicted_range). A range stamped in
-        the future or older than sensor_timeout tells nothing now (taken as NaN).
+        uses that bound. With +Inf nothing is nearer than max_range [m] (the bound's r_m then).
+        capture_age [s] is the receiving clock minus header.stamp: the range lower bound ages
+        from the capture (robust_range_bound), else step() predicts the range forward (see
+        _predicted_range). A range stamped in the future or older than sensor_timeout tells
+        nothing now (taken as NaN).
         """
         value = float(value)
         self.sensor_warning = ''
@@ -568,6 +677,10 @@ class AssistLogic:
         if math.isfinite(min_range) and min_range >= 0.0:
             bound = min(bound, float(min_range))
         self._min_range = bound
+        if math.isfinite(max_range) and max_range > 0.0:
+            self._max_range = float(max_range)
+        if not math.isnan(value):
+            self._bound_reading = (now - age, value)
 
     def on_estimate(self, now: float, velocity: float, converged: bool,
                     capture_age: float = math.nan) -> None:
@@ -589,6 +702,10 @@ class AssistLogic:
         self._range = _Stamped()
         self._estimate = _EstimateState()
         self._range_capture = -math.inf
+        self._bound_reading = (-math.inf, math.nan)
+        self.motion = ChairMotionBound(self._response(self.params))
+        self.motion.restart(now, max(self.motion.velocity,
+                                     self._last_total * WHILL_GAIN_MPS_PER_PCT))
         self._last_step = now
         self._jump_time = now
         self._jump_note = f'clock jumped {jump:+.3f} s: every input taken as stale'
@@ -650,10 +767,64 @@ class AssistLogic:
             return value
         return max(value - closing * age, 0.0)
 
+    def _lower_bound(self, now: float) -> float:
+        """Return r_lb [m] from the newest non-NaN range (-inf: none, or -Inf read).
+
+        r_lb = r_m - delta - [x(now) - x(t_c)] - cbar (now - t_c) (docs/BOUND.md); +Inf
+        stands for max_range (nothing nearer), -Inf for 'anywhere closer than min_range'.
+        """
+        p = self.params
+        capture, value = self._bound_reading
+        if value == math.inf:
+            value = self._max_range
+        if value == -math.inf:
+            return -math.inf
+        if not (math.isfinite(value) and math.isfinite(capture)):
+            return math.inf                   # nothing read yet: the silence fail-safe acts
+        return range_lower_bound(value, p.range_error_bound,
+                                 self.motion.displacement(capture, now), now - capture,
+                                 p.closing_speed)
+
+    def _limit(self, now: float, total: float) -> float:
+        """Return total [%] limited so the fall-back keeps r_lb above the margin.
+
+        The fall-back: hold the command until the next step (at most 1/rate), then go back at
+        cbar (ChairMotionBound.fallback_need). Where nothing was read yet the limit is off.
+        """
+        p = self.params
+        bound = self._lower_bound(now)
+        self.range_lower_bound = bound
+        if bound == math.inf:
+            self.command_limit_pct = math.inf
+            return total
+        reverse = p.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT
+        closing = min(p.closing_speed, reverse)
+        limit = self.motion.command_limit(
+            now, bound - p.margin, WATCHDOG_HOLD / p.rate, closing, -reverse,
+            total * WHILL_GAIN_MPS_PER_PCT) / WHILL_GAIN_MPS_PER_PCT
+        if now - self._bound_reading[0] > BOUND_MAX_AGE_S:
+            limit = max(limit, 0.0)           # a dead camera stops the chair, never backs it
+        self.command_limit_pct = limit
+        return min(total, limit)
+
+    def due(self, now: float) -> bool:
+        """Return whether the watchdog timer should step at now.
+
+        Timer-only (step_on_input false): always. Otherwise when the last step is at least
+        half a period old, so commands are never more than WATCHDOG_HOLD / rate apart.
+        """
+        p = self.params
+        return not p.step_on_input or now - self._last_step >= 0.5 / p.rate - 1e-9
+
     def step(self, now: float) -> AssistCommand:
-        """Return the command for time now [s] (called at params.rate)."""
+        """Return the command for time now [s].
+
+        Called by the watchdog timer and, with step_on_input, on every range and joystick
+        message.
+        """
         p = self.params
         self._check_clock(now)
+        self.motion.advance(now)
         dt = now - self._last_step if math.isfinite(self._last_step) else 1.0 / p.rate
         dt = min(max(dt, 0.0), 0.5)
         self._last_step = now
@@ -674,7 +845,7 @@ class AssistLogic:
                 failsafe = 'obstacle estimate silent longer than sensor_timeout'
             elif not math.isfinite(self._estimate.velocity):
                 failsafe = 'obstacle estimate not finite'
-            elif not self._estimate.converged:
+            elif not self._estimate.converged and not p.robust_range_bound:
                 failsafe = 'observer not yet converged'
         h = i_val = j_val = math.nan
         intervening = False
@@ -692,8 +863,11 @@ class AssistLogic:
             total = max(-p.input_limit, min(p.input_limit, u_h))
             h = math.inf
         else:
-            out = self.controller.evaluate_one(self._predicted_range(now, value),
-                                               self._estimate.velocity, u_h)
+            distance = self._lower_bound(now) if p.robust_range_bound else \
+                self._predicted_range(now, value)
+            velocity = self._estimate.velocity
+            out = self.controller.evaluate_one(distance, velocity, u_h,
+                                               p.error_weight(velocity))
             total = float(out.total)
             h, i_val, j_val = float(out.h), float(out.I), float(out.J)
             intervening = bool(out.intervening)
@@ -702,7 +876,12 @@ class AssistLogic:
             elif int(out.status) == int(AssistStatus.INVALID_INPUT):
                 failsafe = 'filter input invalid'
         total = max(-p.input_limit, min(p.input_limit, total))
+        if p.robust_range_bound:
+            total = self._limit(now, total)
+        # the assist never reverses faster than its limit; the rider's own reverse stays
+        total = max(total, min(u_h, -p.reverse_limit_pct))
         self._last_total = total
+        self.motion.record(now, total * WHILL_GAIN_MPS_PER_PCT)
         level = Level.OK
         if self.input_warning or self.sensor_warning or notes:
             level = Level.WARN
@@ -737,6 +916,8 @@ class WhillSimParams:
     command_timeout: float = spec(0.0, unit='s', low=0.0, high=100.0,
                                   description='stop after this silence, 0 = hold like the '
                                               'real driver')
+    actuation_delay: float = spec(0.0, unit='s', low=0.0, high=1.0,
+                                  description='a command acts this long after it arrives')
     x0: float = spec(0.0, unit='m', description='initial chair position')
 
     def __post_init__(self) -> None:
@@ -745,7 +926,11 @@ class WhillSimParams:
 
 
 class WhillSimLogic:
-    """WHILL Model CR: eq. (4.76) with |input| <= 100 %, optional acceleration limit."""
+    """WHILL Model CR: eq. (4.76) with |input| <= 100 %, optional acceleration limit and delay.
+
+    A command arriving at t acts from t + actuation_delay; the velocity then moves toward it at
+    most at acceleration_limit (0: at once, as eq. 4.76).
+    """
 
     def __init__(self, params: WhillSimParams | None = None) -> None:
         """Start at rest at x0."""
@@ -755,39 +940,59 @@ class WhillSimLogic:
         self.command_pct = 0.0
         self.turn = 0.0
         self._command_time = -math.inf
+        self._pending: list[tuple[float, float, float]] = []   # acts at, %, turn
+
+    def _take(self, now: float, pct: float, turn: float) -> None:
+        if self.params.actuation_delay > 0.0:
+            self._pending.append((now + self.params.actuation_delay, pct, turn))
+        else:
+            self.command_pct, self.turn = pct, turn
+        self._command_time = now
 
     def on_joy(self, now: float, axes: Sequence[float]) -> bool:
         """Take /whill/controller/joy: axes[1] * 100 % is front, axes[0] the turn."""
         if len(axes) < 2 or not all(math.isfinite(a) for a in axes[:2]):
             return False
-        self.command_pct = max(-100.0, min(100.0, 100.0 * float(axes[1])))
-        self.turn = float(axes[0])
-        self._command_time = now
+        self._take(now, max(-100.0, min(100.0, 100.0 * float(axes[1]))), float(axes[0]))
         return True
 
     def on_cmd_vel(self, now: float, linear_x: float, angular_z: float) -> bool:
         """Take /whill/controller/cmd_vel: v [m/s] -> % through eq. (4.76)."""
         if not (math.isfinite(linear_x) and math.isfinite(angular_z)):
             return False
-        self.command_pct = max(-100.0, min(100.0, linear_x / WHILL_GAIN_MPS_PER_PCT))
-        self.turn = angular_z
-        self._command_time = now
+        self._take(now, max(-100.0, min(100.0, linear_x / WHILL_GAIN_MPS_PER_PCT)), angular_z)
         return True
 
     def step(self, now: float, dt: float) -> None:
-        """Advance the chair by dt [s] with the held command."""
+        """Advance the chair by dt [s] (to now), exactly, with the commands acting over it."""
+        t = now - dt
+        while self._pending and self._pending[0][0] < now:
+            acts = max(self._pending[0][0], t)
+            self._advance(acts, acts - t)
+            t = acts
+            _, self.command_pct, self.turn = self._pending.pop(0)
+        self._advance(now, now - t)
+
+    def _advance(self, now: float, dt: float) -> None:
         p = self.params
+        if dt <= 0.0:
+            return
         command = self.command_pct
         if p.command_timeout > 0 and now - self._command_time > p.command_timeout:
             command = 0.0
         target = command * WHILL_GAIN_MPS_PER_PCT
-        if p.acceleration_limit > 0:
-            change = p.acceleration_limit * dt
-            new_velocity = min(max(target, self.velocity - change), self.velocity + change)
+        accel = p.acceleration_limit
+        if accel <= 0.0:
+            self.position += target * dt
+            self.velocity = target
+            return
+        reach = abs(target - self.velocity) / accel
+        if reach >= dt:
+            new_velocity = self.velocity + math.copysign(accel * dt, target - self.velocity)
+            self.position += 0.5 * (self.velocity + new_velocity) * dt
         else:
+            self.position += 0.5 * (self.velocity + target) * reach + target * (dt - reach)
             new_velocity = target
-        self.position += 0.5 * (self.velocity + new_velocity) * dt if p.acceleration_limit \
-            > 0 else new_velocity * dt
         self.velocity = new_velocity
 
 

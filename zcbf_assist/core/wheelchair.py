@@ -145,8 +145,9 @@ class WheelchairAssist:
     """ISCSf-ZCBF assist controller of eqs. (4.83)-(4.85) built on iscsf_tv_filter (4.74)-(4.75).
 
     With the barrier (4.79): L_f h = 0, L_g h = -(dh/dr)/80, dh/dx_o = dh/dr, so
-    I = -(dh/dr) u_h/80 + (dh/dr) xo_dot_hat, J = -alpha(h) + gamma/h + (dh/dr)^2/4,
-    u = 80 (I - J)/(dh/dr) when I < J; with p = 1 this is exactly (4.83)-(4.85).
+    I = -(dh/dr) u_h/80 + (dh/dr) xo_dot_hat, J = -alpha(h) + gamma/h + kappa (dh/dr)^2,
+    u = 80 (I - J)/(dh/dr) when I < J; with p = 1 and kappa = 1/4 (estimate_error_weight) this
+    is exactly (4.83)-(4.85).
     The total u + u_h is then saturated to +-input_limit (eq. 4.76) and the clip reported.
     """
 
@@ -154,23 +155,28 @@ class WheelchairAssist:
     alpha: QuadraticClassK = field(default_factory=lambda: QuadraticClassK(0.5, 0.0))
     beta: ReciprocalBeta = field(default_factory=lambda: ReciprocalBeta(1e-4))
     input_limit: float = WHILL_INPUT_LIMIT_PCT
-    _scalars: tuple[float, float, bool, float, float, float, float, float] = field(
-        init=False, repr=False, compare=False, default=(0.0, 0.0, False, 0.0, 0.0, 0.0, 0.0, 0.0))
+    estimate_error_weight: float = 0.25
+    _scalars: tuple[float, float, bool, float, float, float, float, float, float] = field(
+        init=False, repr=False, compare=False,
+        default=(0.0, 0.0, False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.25))
 
     def __post_init__(self) -> None:
         """Validate the input limit; keep the scalars of the hot path in one tuple."""
         object.__setattr__(self, 'input_limit',
                            require_finite_positive('input_limit', self.input_limit))
+        object.__setattr__(self, 'estimate_error_weight', require_finite_positive(
+            'estimate_error_weight', self.estimate_error_weight))
         b = self.barrier
         object.__setattr__(self, '_scalars', (
             b.margin, b.curvature, b.simplified, b.peak_range, self.alpha.eta1,
-            self.alpha.eta2, self.beta.gamma, self.input_limit))
+            self.alpha.eta2, self.beta.gamma, self.input_limit, self.estimate_error_weight))
 
     def evaluate(self, obstacle_range: ArrayLike, obstacle_velocity: ArrayLike,
-                 u_h: ArrayLike) -> AssistOutput:
+                 u_h: ArrayLike, error_weight: ArrayLike | None = None) -> AssistOutput:
         """Return the command for range r = x_o - x [m], estimate dx_o/dt [m/s] and u_h [%].
 
-        r = +inf means nothing in view. Non-finite velocity or u_h, or NaN range, give status
+        error_weight: kappa for this call (default estimate_error_weight). r = +inf means
+        nothing in view. Non-finite velocity or u_h, or NaN range, give status
         INVALID_INPUT with total = min(u_h, 0) clipped: never forward on bad data.
         """
         r_in, v_in, uh_in = np.broadcast_arrays(np.asarray(obstacle_range, float),
@@ -187,7 +193,10 @@ class WheelchairAssist:
         slope = self.barrier.range_gradient(r)
         lgh = -slope * WHILL_GAIN_MPS_PER_PCT
         result = iscsf_tv_filter(h_safe, 0.0, lgh[..., None], slope[..., None], v[..., None],
-                                 uh[..., None], self.alpha, self.beta, on_invalid='flag')
+                                 uh[..., None], self.alpha, self.beta, on_invalid='flag',
+                                 error_weight=self.estimate_error_weight if error_weight is None
+                                 else np.broadcast_to(np.asarray(error_weight, float),
+                                                      r.shape))
         computed = ~invalid & ~no_obstacle & ~outside & result.valid
         u_filter = np.where(computed, np.asarray(result.u)[..., 0], 0.0)
         desired = uh + u_filter
@@ -209,14 +218,16 @@ class WheelchairAssist:
             intervening=computed & result.intervening, saturated=saturated, status=status)
 
     def evaluate_one(self, obstacle_range: float, obstacle_velocity: float,
-                     u_h: float) -> AssistOutput:
+                     u_h: float, error_weight: float | None = None) -> AssistOutput:
         """Return evaluate() for one state with plain float arithmetic (the node's hot path).
 
         Same equations (4.79), (4.83)-(4.85) and the same special cases as evaluate(); a test
         checks both agree on random and hostile states.
         """
         r_in, v_in, uh_in = float(obstacle_range), float(obstacle_velocity), float(u_h)
-        margin, curvature, simplified, peak, eta1, eta2, gamma, limit = self._scalars
+        margin, curvature, simplified, peak, eta1, eta2, gamma, limit, kappa = self._scalars
+        if error_weight is not None:
+            kappa = error_weight
         uh = uh_in if math.isfinite(uh_in) else 0.0
         nan = math.nan
         if math.isnan(r_in) or not math.isfinite(v_in) or not math.isfinite(uh_in):
@@ -238,7 +249,7 @@ class WheelchairAssist:
         lgh = -slope * WHILL_GAIN_MPS_PER_PCT
         i_val = lgh * uh + slope * v_in                                       # (4.84)
         alpha = eta1 * h + eta2 * h * abs(h)
-        j_val = -alpha + gamma / h + 0.25 * slope * slope                     # (4.85)
+        j_val = -alpha + gamma / h + kappa * slope * slope                    # (4.85)
         deficit = j_val - i_val
         u_filter = 0.0
         if deficit > 0.0:

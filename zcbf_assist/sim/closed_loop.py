@@ -28,7 +28,7 @@ from zcbf_assist.core.logic import (
     WhillSimLogic,
     WhillSimParams,
 )
-from zcbf_assist.core.wheelchair import WheelchairBarrier
+from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairBarrier
 from zcbf_assist.output import write_json
 from zcbf_assist.params import NODES, build, load_node_params
 from zcbf_assist.sim.camera import (
@@ -179,7 +179,10 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None,
         if recorder:
             recorder.estimate(stamp, estimate)
 
+    chair = WhillSimLogic(config.whill)
+
     def on_command(now: float, cmd: AssistCommand) -> None:
+        chair.on_joy(now, [cmd.turn, cmd.total / 100.0])
         commands.add(t=now, total=cmd.total, u_h=cmd.u_h, u=cmd.u, h=cmd.h,
                      intervening=cmd.intervening, failsafe=cmd.failsafe)
         if recorder:
@@ -192,7 +195,6 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None,
     graph.camera_info([fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0], width, height)
     if recorder:
         recorder.camera_info(0.0, width, height, fx, fy, cx, cy)
-    chair = WhillSimLogic(config.whill)
     dropout = np.random.default_rng(scenario.camera.seed + 1)
     latency = scenario.camera.latency
     periods = {'camera': 1.0 / scenario.camera.rate_hz, 'joy': 1.0 / JOYSTICK_RATE_HZ,
@@ -254,12 +256,79 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None,
                 recorder.odom(now, chair.position, chair.velocity)
             graph.odom(now, chair.position, chair.velocity)
         else:
-            cmd = graph.tick(now)
-            chair.on_joy(now, [cmd.turn, cmd.total / 100.0])
+            graph.watchdog(now)
     result = {f'truth_{k}': v for k, v in truth.arrays().items()}
     result.update({f'sensing_{k}': v for k, v in sensing.arrays().items()})
     result.update({f'cmd_{k}': v for k, v in commands.arrays().items()})
     return result
+
+
+#: A command this many percentage points below a reference is below it (interventions,
+#: over-braking).
+BELOW_PCT = 2.0
+#: The chair rests below this speed [m/s]; an obstacle is still below it.
+REST_SPEED = 0.01
+#: How long the chair must rest to count as resting [s].
+REST_TIME_S = 1.0
+
+
+def ideal_command(scenario: Scenario, record: dict[str, FloatArray], assist: AssistParams,
+                  half_width: float | None = None) -> tuple[FloatArray, FloatArray]:
+    """Return (true velocity dx_o/dt [m/s], the filter's total [%]) at the command times.
+
+    The filter (4.83)-(4.85) with the run's parameters, given the true range and the true
+    obstacle velocity: what the assist would command with perfect sensing.
+    """
+    t = record['cmd_t']
+    x = np.interp(t, record['truth_t'], record['truth_x'])
+    with np.errstate(invalid='ignore'):
+        x_o = scenario.nearest_hazard(t, half_width)
+        velocity = (scenario.nearest_hazard(t + 1e-4, half_width) -
+                    scenario.nearest_hazard(t - 1e-4, half_width)) / 2e-4
+    velocity = np.where(np.isfinite(velocity), velocity, 0.0)
+    ideal = assist.controller().evaluate(x_o - x, velocity, record['cmd_u_h'],
+                                         assist.error_weights(velocity))
+    return velocity, np.maximum(np.asarray(ideal.total, float),
+                                np.minimum(record['cmd_u_h'], -assist.reverse_limit_pct))
+
+
+def comfort_figures(scenario: Scenario, record: dict[str, FloatArray],
+                    assist: AssistParams) -> dict[str, float | None]:
+    """Return first_intervention_s, standoff_m and over_braking_s of a run.
+
+    first_intervention_s: first command more than BELOW_PCT below u_h (null: never).
+    standoff_m: gap - margin at the end of the last rest (chair and obstacle slower than
+    REST_SPEED for REST_TIME_S, u_h > 0, obstacle in view); null if the chair never rests so.
+    over_braking_s: time the command is more than BELOW_PCT below ideal_command.
+    """
+    t, u_h, total = record['cmd_t'], record['cmd_u_h'], record['cmd_total']
+    if not t.size:
+        return {'first_intervention_s': None, 'standoff_m': None, 'over_braking_s': 0.0}
+    below = np.flatnonzero(total < u_h - BELOW_PCT)
+    velocity, ideal = ideal_command(scenario, record, assist)
+    hold = np.diff(np.append(t, t[-1]))
+    over = float(np.sum(hold[total < ideal - BELOW_PCT]))
+    tt = record['truth_t']
+    gap = record['truth_x_o'] - record['truth_x']
+    with np.errstate(invalid='ignore'):
+        still = (np.abs(np.interp(tt, t, velocity)) < REST_SPEED) & np.isfinite(gap)
+    resting = (np.abs(record['truth_v']) < REST_SPEED) & still & (np.interp(tt, t, u_h) > 0.0)
+    standoff = None
+    end = len(tt)
+    while end > 0:
+        idx = np.flatnonzero(resting[:end])
+        if not idx.size:
+            break
+        last = int(idx[-1])
+        first = last
+        while first > 0 and resting[first - 1]:
+            first -= 1
+        if tt[last] - tt[first] >= REST_TIME_S:
+            standoff = float(gap[last] - assist.margin)
+            break
+        end = first
+    return {'first_intervention_s': float(t[below[0]]) if below.size else None,
+            'standoff_m': standoff, 'over_braking_s': over}
 
 
 def summarize(scenario: Scenario, record: dict[str, FloatArray], assist: AssistParams,
@@ -298,6 +367,8 @@ def summarize(scenario: Scenario, record: dict[str, FloatArray], assist: AssistP
         'failsafe_events': events,
         'failsafe_fraction': float(np.mean(failsafe)),
         'final_position_m': float(record['truth_x'][-1]),
+        'max_reverse_mps': float(max(-np.min(total), 0.0)) * WHILL_GAIN_MPS_PER_PCT,
+        **comfort_figures(scenario, record, assist),
     }
 
 

@@ -101,25 +101,40 @@ class GraphLogic:
         self.range(stamp if now is None else now, stamp, reading.value)
         return reading
 
-    def range(self, now: float, stamp: float, value: float) -> None:
-        """Deliver a range [m] to the observer and the assist (as obstacle_range)."""
-        self.assist.on_range(now, value, self.depth.params.min_range, now - stamp)
+    def range(self, now: float, stamp: float, value: float) -> AssistCommand | None:
+        """Deliver a range [m] to the assist (as obstacle_range) and the observer.
+
+        With step_on_input the assist steps once both have arrived (messages pass at once
+        here; assist_node steps on its obstacle_range callback); the command is returned.
+        """
+        p = self.depth.params
+        self.assist.on_range(now, value, p.min_range, now - stamp, p.max_range - p.camera_to_front)
         estimate = self.observer.on_range(stamp, value, now)
         if estimate is not None:
             if self.outputs.on_estimate:
                 self.outputs.on_estimate(stamp, estimate)
             self.assist.on_estimate(now, estimate.velocity, estimate.converged, now - stamp)
+        return self._event_step(now)
 
-    def joy(self, now: float, axes: Sequence[float], buttons: Sequence[int]) -> None:
-        """Deliver a sensor_msgs/Joy to the assist."""
+    def joy(self, now: float, axes: Sequence[float], buttons: Sequence[int]) -> \
+            AssistCommand | None:
+        """Deliver a sensor_msgs/Joy to the assist (a step with step_on_input)."""
         self.assist.on_joy(now, list(axes), list(buttons))
+        return self._event_step(now)
+
+    def _event_step(self, now: float) -> AssistCommand | None:
+        return self.tick(now) if self.assist.params.step_on_input else None
+
+    def watchdog(self, now: float) -> AssistCommand | None:
+        """Run the assist timer: a step when it is due (AssistLogic.due)."""
+        return self.tick(now) if self.assist.due(now) else None
 
     def odom(self, stamp: float, position: float, velocity: float) -> None:
         """Deliver /whill/odom to the observer."""
         self.observer.on_odom(stamp, position, velocity)
 
     def tick(self, now: float) -> AssistCommand:
-        """Run one assist timer step and return its command."""
+        """Run one assist step and return its command."""
         command = self.assist.step(now)
         # the observer dead-reckons on the command while odometry is silent (both outputs)
         self.observer.on_command(now, command.total * WHILL_GAIN_MPS_PER_PCT)

@@ -197,24 +197,31 @@ class Harness:
 
 
 # ------------------------------------------------------------ issue 10's closed-loop cases
+#: How fast the obstacle of the cases approaches [m/s] (within the assist's reverse limit).
+APPROACH_SPEED = 0.35
+
+
 def _approach(t: float) -> float:
-    """Still obstacle 3 m ahead of the start, approaching at 0.8 m/s from 4 s [m]."""
-    return 3.0 if t < 4.0 else 3.0 - 0.8 * (t - 4.0)
+    """Still obstacle 3 m ahead of the start, approaching at 0.35 m/s from 4 s [m].
+
+    (0.8 m/s before issue 13: the assist reverses at most at max_assist_reverse, 0.4 m/s, now.)
+    """
+    return 3.0 if t < 4.0 else 3.0 - APPROACH_SPEED * (t - 4.0)
 
 
 def _full_forward(_t: float) -> float:
     return 100.0
 
 
-def run_finding_case(name: str) -> Harness:
-    """Run one of FINDING_CASES and return its harness (min_gap, log)."""
+def run_finding_case(name: str, assist: AssistParams | None = None) -> Harness:
+    """Run one of FINDING_CASES (assist: other parameters) and return its harness."""
     if name == 'reference (no fault)':
         harness = Harness(_approach, _full_forward)
         harness.run(7.0)
     elif name == 'person steps up to 0.25 m at 6 s':
         stepped: list[float] = []
         harness = Harness(lambda t: stepped[0] if stepped else 1.6, _full_forward,
-                          HarnessConfig(person=True))
+                          HarnessConfig(person=True, assist=assist or AssistParams()))
 
         def step_up(h: Harness) -> None:
             if h.t >= 6.0 - 1e-9 and not stepped:

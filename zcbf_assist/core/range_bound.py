@@ -1,0 +1,239 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""A guaranteed lower bound on the range and the command limit that keeps it above the margin.
+
+The dissertation's guarantee (Corollary 4.2) needs the obstacle position now; a camera delivers
+a range captured some time ago, with an error. Following the dissertation's own suggestion
+(sec. 5.2.1) and the measurement-robust CBFs of Dean et al. (2020) and Cosner et al. (2021),
+with the delay compensation of Molnar et al. (2022), the assist works on
+
+    r_lb(t) = r_m - delta - [x(t) - x(t_c)] - cbar a                           (docs/BOUND.md)
+
+with r_m the newest range captured at t_c, a = t - t_c its age, delta the bound on
+over-reading, x the chair position (bounded above from the commands issued, through the chair
+response below) and cbar the bound on the obstacle's closing speed.
+
+The command is then limited so that the fall-back "reverse at cbar from the next tick on"
+keeps r_lb above the margin; that makes r > margin an invariant (docs/BOUND.md, with the
+assumptions named). Units: m, s, m/s, m/s^2.
+"""
+
+from __future__ import annotations
+
+from bisect import bisect_right
+from collections import deque
+from dataclasses import dataclass
+import math
+
+from zcbf_assist.core.errors import ParameterError
+
+#: History of the chair-velocity bound kept for ranges captured in the past [s] (more than
+#: any sensor_timeout allows).
+HISTORY_S = 2.0
+#: Resolution of the command-limit search [m/s] (the result is on the safe side of it).
+LIMIT_TOLERANCE = 1e-6
+
+
+@dataclass(frozen=True)
+class ChairResponse:
+    """How the chair follows a velocity command: delay [s], then acceleration limit [m/s^2].
+
+    The bound assumes the chair's velocity never exceeds W(t), the response of the command
+    delayed by `delay` that rises at once and falls at `acceleration` (0: at once, eq. 4.76).
+    """
+
+    delay: float = 0.0
+    acceleration: float = 0.0
+
+    def __post_init__(self) -> None:
+        """Validate."""
+        if not (math.isfinite(self.delay) and self.delay >= 0.0):
+            raise ParameterError('actuation_delay', f'must be >= 0 s, got {self.delay!r}')
+        if not (math.isfinite(self.acceleration) and self.acceleration >= 0.0):
+            raise ParameterError('chair_acceleration_limit',
+                                 f'must be >= 0 m/s^2, got {self.acceleration!r}')
+
+
+def _pieces(w0: float, command: float, dt: float, accel: float) -> tuple[float, list[tuple[
+        float, float, float]]]:
+    """Return W after dt and its linear pieces (w_start, w_end, duration) toward command."""
+    if dt <= 0.0:
+        return w0, []
+    if accel <= 0.0 or w0 <= command:
+        return command, [(command, command, dt)]
+    reach = (w0 - command) / accel
+    if dt <= reach:
+        w1 = w0 - accel * dt
+        return w1, [(w0, w1, dt)]
+    return command, [(w0, command, reach), (command, command, dt - reach)]
+
+
+def _integral(pieces: list[tuple[float, float, float]]) -> float:
+    return sum(0.5 * (a + b) * d for a, b, d in pieces)
+
+
+def _positive_integral(pieces: list[tuple[float, float, float]], offset: float) -> float:
+    """Return the integral of max(W + offset, 0) over the pieces."""
+    total = 0.0
+    for a, b, d in pieces:
+        w0, w1 = a + offset, b + offset
+        if w0 >= 0.0 and w1 >= 0.0:
+            total += 0.5 * (w0 + w1) * d
+        elif w0 > 0.0 > w1:
+            total += 0.5 * w0 * w0 / (w0 - w1) * d
+        elif w1 > 0.0 > w0:
+            total += 0.5 * w1 * w1 / (w1 - w0) * d
+    return total
+
+
+class ChairMotionBound:
+    """An upper bound W(t) [m/s] on the chair's velocity and X(t) = integral of W [m].
+
+    Built from the commands the assist issued (record) and the ChairResponse; X(t) - X(t_c)
+    bounds the distance the chair went forward since a range was captured. The chair is taken
+    at rest when the assist starts (the WHILL driver holds the last command: start the assist
+    before driving).
+    """
+
+    def __init__(self, response: ChairResponse) -> None:
+        """Start at rest at t = -inf."""
+        self.response = response
+        self._commands: deque[tuple[float, float]] = deque()   # (issue time, velocity)
+        self._applied = 0.0            # command acting at the frontier
+        self._frontier = -math.inf
+        self._w = 0.0
+        self._x = 0.0
+        self._samples: deque[tuple[float, float, float, float]] = deque()  # s, W, X, command
+
+    def set_response(self, response: ChairResponse) -> None:
+        """Change the response; the history stays (it only makes later bounds different)."""
+        self.response = response
+
+    def restart(self, now: float, velocity: float) -> None:
+        """Start afresh at now with the chair at most at velocity [m/s] (a new time base)."""
+        self._commands.clear()
+        self._samples.clear()
+        self._frontier = now
+        self._w = self._applied = velocity
+        self._x = 0.0
+        self._samples.append((now, velocity, 0.0, velocity))
+
+    @property
+    def velocity(self) -> float:
+        """Return W at the frontier [m/s]."""
+        return self._w
+
+    def record(self, now: float, velocity: float) -> None:
+        """Take the velocity command [m/s] issued at now (held until the next)."""
+        if self._commands and self._commands[-1][0] >= now:
+            self._commands.pop()
+        self._commands.append((now, velocity))
+
+    def advance(self, now: float) -> None:
+        """Move the frontier to now with the delayed commands."""
+        if not math.isfinite(self._frontier):
+            self._frontier = now
+            self._samples.append((now, self._w, self._x, self._applied))
+            return
+        if now <= self._frontier:
+            return
+        accel = self.response.acceleration
+        while True:
+            start = self._next_change()
+            end = min(now, start) if start is not None else now
+            if end > self._frontier:
+                w1, pieces = _pieces(self._w, self._applied, end - self._frontier, accel)
+                self._x += _integral(pieces)
+                self._w = w1
+                self._frontier = end
+            if start is None or start > now:
+                break
+            _, self._applied = self._commands.popleft()
+            self._samples.append((self._frontier, self._w, self._x, self._applied))
+        self._samples.append((self._frontier, self._w, self._x, self._applied))
+        while len(self._samples) > 2 and self._samples[1][0] < now - HISTORY_S:
+            self._samples.popleft()
+
+    def _next_change(self) -> float | None:
+        """Return when the oldest pending command starts acting (issue time + delay)."""
+        if not self._commands:
+            return None
+        return self._commands[0][0] + self.response.delay
+
+    def position(self, at: float) -> float:
+        """Return X(at) [m] for at between the oldest kept sample and the frontier."""
+        times = [s[0] for s in self._samples]
+        k = bisect_right(times, at) - 1
+        if k < 0:
+            s0, _, x0, _ = self._samples[0]
+            return x0 - _max_speed(self) * (s0 - at)
+        s, w, x, command = self._samples[k]
+        _, pieces = _pieces(w, command, min(at, self._frontier) - s, self.response.acceleration)
+        return x + _integral(pieces)
+
+    def displacement(self, since: float, now: float) -> float:
+        """Return the bound on x(now) - x(since) [m] (advance(now) first)."""
+        since = min(since, now)
+        return self.position(min(now, self._frontier)) - self.position(since)
+
+    def fallback_need(self, now: float, command: float, hold: float, closing: float) -> float:
+        """Return how far the gap can shrink [m] if command is held for hold, then -closing.
+
+        The worst case: the obstacle closes at `closing` [m/s] all the while, the commands
+        already issued act until their delay has passed, the candidate acts from now + delay
+        for hold, and from then on the chair goes back at `closing` (reached at the
+        acceleration limit): the integral of max(W + closing, 0).
+        """
+        accel = self.response.acceleration
+        w, applied, t = self._w, self._applied, self._frontier
+        need = 0.0
+        for issued, velocity in self._commands:
+            if issued >= now:
+                break                          # superseded by the candidate
+            start = issued + self.response.delay
+            w, pieces = _pieces(w, applied, max(start - t, 0.0), accel)
+            need += _positive_integral(pieces, closing)
+            t, applied = max(start, t), velocity
+        start = now + self.response.delay
+        w, pieces = _pieces(w, applied, max(start - t, 0.0), accel)
+        need += _positive_integral(pieces, closing)
+        w, pieces = _pieces(w, command, hold, accel)
+        need += _positive_integral(pieces, closing)
+        if accel > 0.0 and w + closing > 0.0:
+            need += 0.5 * (w + closing) ** 2 / accel
+        return need
+
+    def command_limit(self, now: float, available: float, hold: float, closing: float,
+                      low: float, high: float) -> float:
+        """Return the largest command in [low, high] [m/s] whose fall-back need <= available.
+
+        low is returned when even it needs more (the fall-back of an earlier, valid bound is
+        then under way: go back as fast as allowed).
+        """
+        if self.fallback_need(now, high, hold, closing) <= available:
+            return high
+        if self.fallback_need(now, low, hold, closing) > available:
+            return low
+        lo, hi = low, high
+        while hi - lo > LIMIT_TOLERANCE:
+            mid = 0.5 * (lo + hi)
+            if self.fallback_need(now, mid, hold, closing) <= available:
+                lo = mid
+            else:
+                hi = mid
+        return lo
+
+
+def _max_speed(bound: ChairMotionBound) -> float:
+    """Return the largest velocity the kept history knows of [m/s] (for times before it)."""
+    return max([abs(s[1]) for s in bound._samples] + [abs(c) for _, c in bound._commands])
+
+
+def range_lower_bound(measured: float, error_bound: float, displacement: float, age: float,
+                      closing_speed: float) -> float:
+    """Return r_lb = r_m - delta - [x(t) - x(t_c)] - cbar a [m] (docs/BOUND.md).
+
+    measured: r_m [m] captured age [s] ago; displacement: the bound on the chair's forward
+    travel since [m]; closing_speed: cbar [m/s].
+    """
+    return measured - error_bound - displacement - closing_speed * max(age, 0.0)
