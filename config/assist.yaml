@@ -23,3 +23,15 @@ assist_node:
     enable_button: -1
     require_enable_button: false
     output: both               # joy, twist or both
+    # issue 13: the guaranteed range lower bound (docs/BOUND.md); config/dissertation.yaml
+    # turns it off and restores the sec. 4.3 design
+    robust_range_bound: true
+    estimate_error_weight: 0.25   # kappa of (4.85) for a moving obstacle (the dissertation's 1/4)
+    docking_error_weight: 0.05    # kappa for a still obstacle: rests ~0.1 m beyond the margin
+    closing_speed_bound: 0.4      # m/s, at most max_assist_reverse
+    range_error_bound: 0.03       # m
+    actuation_delay: 0.02         # s; a real WHILL: config/whill_model_cr.yaml
+    chair_acceleration_limit: 0.0 # m/s^2, 0 = eq. (4.76); a real WHILL: whill_model_cr.yaml
+    max_assist_reverse: 0.4       # m/s
+    allow_assist_reverse: true
+    step_on_input: true

@@ -8,6 +8,7 @@ assist_node:
     robust_range_bound: false
     estimate_error_weight: 0.25
     max_assist_reverse: 1.25     # m/s: 100 %, the full retreat of (4.83) at h -> 0+
+    closing_speed_bound: 1.25
     step_on_input: false
 whill_sim_node:
   ros__parameters:

@@ -56,7 +56,8 @@ def test_recorded_bag_reads_with_rosbags_and_mcap(recorded: Path) -> None:
             reader.deserialize(raw, connection.msgtype)
             counts[connection.topic] = counts.get(connection.topic, 0) + 1
     assert counts['/camera/camera/depth/image_rect_raw'] == 91      # 30 Hz over 3 s
-    assert counts['/whill/controller/joy'] == 301                    # 100 Hz over 3 s
+    # a command on every frame and joystick message, the watchdog at 100 Hz in between
+    assert 301 <= counts['/whill/controller/joy'] <= 91 + 151 + 301
     mcap_file = next(recorded.glob('*.mcap'))
     with open(mcap_file, 'rb') as stream:
         reader = make_reader(stream, decoder_factories=[DecoderFactory()])

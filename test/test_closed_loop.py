@@ -73,8 +73,9 @@ def test_no_false_intervention_while_the_path_is_clear() -> None:
 
 
 def test_time_from_appearance_to_reaction() -> None:
-    """An obstacle appearing 2.2 m ahead: the filter has it within two camera frames, and the
-    command is not stopped for the observer to settle (issue 13: no stall on appearance).
+    """An obstacle appearing 2.2 m ahead: the filter has it within two camera frames.
+
+    The command is not stopped for the observer to settle (issue 13: no stall on appearance).
     """
     _s, record, summary = _run('appear-from-out-of-range')
     t = record['cmd_t']

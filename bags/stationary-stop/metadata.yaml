@@ -19,18 +19,22 @@ rosbag2_bagfile_information:
       false, "input_limit": 100.0, "rate": 100.0, "joy_timeout": 0.5, "sensor_timeout":
       0.2, "failsafe_deceleration": 1.33, "camera_min_depth": 0.28, "axis_linear":
       1, "scale_linear": 1.0, "axis_angular": 0, "scale_angular": 1.0, "enable_button":
-      -1, "require_enable_button": false, "base_frame": "base_link", "output": "both"}}'
+      -1, "require_enable_button": false, "base_frame": "base_link", "output": "both",
+      "estimate_error_weight": 0.25, "docking_error_weight": 0.05, "robust_range_bound":
+      true, "closing_speed_bound": 0.4, "range_error_bound": 0.03, "actuation_delay":
+      0.02, "chair_acceleration_limit": 0.0, "max_assist_reverse": 0.4, "allow_assist_reverse":
+      true, "step_on_input": true}}'
     zcbf_assist.scenario: stationary-stop
   duration:
     nanoseconds: 12000000000
   files:
   - duration:
       nanoseconds: 12000000000
-    message_count: 7572
+    message_count: 8295
     path: bag.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 7572
+  message_count: 8295
   relative_file_paths:
   - bag.mcap
   ros_distro: rosbags
@@ -199,6 +203,75 @@ rosbag2_bagfile_information:
       type: nav_msgs/msg/Odometry
       type_description_hash: 
         RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
+  - message_count: 1442
+    topic_metadata:
+      name: /whill/controller/joy
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 0
+          sec: 0
+        depth: 10
+        durability: volatile
+        history: keep_last
+        lifespan:
+          nsec: 0
+          sec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 0
+          sec: 0
+        reliability: reliable
+      serialization_format: cdr
+      type: sensor_msgs/msg/Joy
+      type_description_hash: 
+        RIHS01_0d356c79cad3401e35ffeb75a96a96e08be3ef896b8b83841d73e890989372c5
+  - message_count: 1442
+    topic_metadata:
+      name: /whill/controller/cmd_vel
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 0
+          sec: 0
+        depth: 10
+        durability: volatile
+        history: keep_last
+        lifespan:
+          nsec: 0
+          sec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 0
+          sec: 0
+        reliability: reliable
+      serialization_format: cdr
+      type: geometry_msgs/msg/Twist
+      type_description_hash: 
+        RIHS01_9c45bf16fe0983d80e3cfe750d6835843d265a9a6c46bd2e609fcddde6fb8d2a
+  - message_count: 1442
+    topic_metadata:
+      name: /zcbf/assist/state
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 0
+          sec: 0
+        depth: 10
+        durability: volatile
+        history: keep_last
+        lifespan:
+          nsec: 0
+          sec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 0
+          sec: 0
+        reliability: reliable
+      serialization_format: cdr
+      type: std_msgs/msg/Float64MultiArray
+      type_description_hash: 
+        RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f
   - message_count: 601
     topic_metadata:
       name: /joy
@@ -245,73 +318,4 @@ rosbag2_bagfile_information:
       type: nav_msgs/msg/Odometry
       type_description_hash: 
         RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-  - message_count: 1201
-    topic_metadata:
-      name: /whill/controller/joy
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 0
-          sec: 0
-        depth: 10
-        durability: volatile
-        history: keep_last
-        lifespan:
-          nsec: 0
-          sec: 0
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 0
-          sec: 0
-        reliability: reliable
-      serialization_format: cdr
-      type: sensor_msgs/msg/Joy
-      type_description_hash: 
-        RIHS01_0d356c79cad3401e35ffeb75a96a96e08be3ef896b8b83841d73e890989372c5
-  - message_count: 1201
-    topic_metadata:
-      name: /whill/controller/cmd_vel
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 0
-          sec: 0
-        depth: 10
-        durability: volatile
-        history: keep_last
-        lifespan:
-          nsec: 0
-          sec: 0
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 0
-          sec: 0
-        reliability: reliable
-      serialization_format: cdr
-      type: geometry_msgs/msg/Twist
-      type_description_hash: 
-        RIHS01_9c45bf16fe0983d80e3cfe750d6835843d265a9a6c46bd2e609fcddde6fb8d2a
-  - message_count: 1201
-    topic_metadata:
-      name: /zcbf/assist/state
-      offered_qos_profiles:
-      - avoid_ros_namespace_conventions: false
-        deadline:
-          nsec: 0
-          sec: 0
-        depth: 10
-        durability: volatile
-        history: keep_last
-        lifespan:
-          nsec: 0
-          sec: 0
-        liveliness: automatic
-        liveliness_lease_duration:
-          nsec: 0
-          sec: 0
-        reliability: reliable
-      serialization_format: cdr
-      type: std_msgs/msg/Float64MultiArray
-      type_description_hash: 
-        RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f
   version: 9

@@ -390,10 +390,10 @@ class AssistParams:
         True, description='filter on the guaranteed range lower bound r_lb and limit the '
                           'command so r_lb stays above the margin (docs/BOUND.md); false: the '
                           'dissertation design on the newest range')
-    closing_speed_bound: float | None = spec(
-        None, unit='m/s', low=0.0, high=1.25,
-        description='cbar, the fastest an obstacle closes in on the chair; empty = '
-                    'max_assist_reverse (0 with allow_assist_reverse false)',
+    closing_speed_bound: float = spec(
+        0.4, unit='m/s', low=0.0, high=1.25,
+        description='cbar, the fastest an obstacle closes in on the chair (at most '
+                    'max_assist_reverse; a faster one is infeasible)',
         reason='above the reverse limit no command keeps the margin (the bound is refused)')
     range_error_bound: float = spec(
         0.03, unit='m', low=0.0, high=0.5,
@@ -419,8 +419,7 @@ class AssistParams:
     def __post_init__(self) -> None:
         """Validate every field; ParameterError names it."""
         validate(self)
-        if self.closing_speed_bound is not None and self.allow_assist_reverse and \
-                self.closing_speed_bound > self.max_assist_reverse:
+        if self.allow_assist_reverse and self.closing_speed_bound > self.max_assist_reverse:
             raise ParameterError('closing_speed_bound', f'must be <= max_assist_reverse '
                                  f'{self.max_assist_reverse:g} m/s, got '
                                  f'{self.closing_speed_bound!r} (no command keeps the margin '
@@ -457,10 +456,8 @@ class AssistParams:
 
     @property
     def closing_speed(self) -> float:
-        """Return cbar [m/s]: closing_speed_bound, else the reverse limit."""
-        if self.closing_speed_bound is not None:
-            return self.closing_speed_bound
-        return self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT
+        """Return cbar [m/s] (closing_speed_bound)."""
+        return self.closing_speed_bound
 
     def controller(self) -> WheelchairAssist:
         """Return the ISCSf-ZCBF controller (4.83)-(4.85) with these parameters."""

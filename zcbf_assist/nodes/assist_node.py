@@ -2,7 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 """assist_node: the ISCSf-ZCBF filter (4.83)-(4.85) between the joystick and the WHILL.
 
-Timer-driven: it publishes at `rate` whatever arrives. Ages of inputs are measured on the
+Event-driven (step_on_input): a command on every range and joystick message, with the timer at
+`rate` as a watchdog that steps whenever the last step is half a period old, so no reaction
+waits for a tick and the WHILL is never left without a command; timer-only otherwise. Ages of inputs are measured on the
 monotonic clock (ROS time under use_sim_time), so a step of the system clock changes none;
 the step itself is detected and makes every input stale (AssistLogic.on_clock_jump).
 assist/state is a std_msgs/Float64MultiArray with layout labels STATE_LABELS.
@@ -61,7 +63,7 @@ class AssistNode(Node):
         self.create_subscription(Twist, 'cmd_vel_in', self._on_twist, 10)
         self.create_subscription(Range, 'obstacle_range', self._on_range, 10)
         self.create_subscription(Odometry, 'obstacle_estimate', self._on_estimate, 10)
-        self.timer = self.create_timer(1.0 / self.params.value.rate, self._step)
+        self.timer = self.create_timer(1.0 / self.params.value.rate, self._watchdog)
         self.create_timer(1.0, self._check_bypass)
         self._last_level = -1
         self._last_diag = 0.0
@@ -82,12 +84,14 @@ class AssistNode(Node):
         self.logic.set_params(params)
         if rate_changed:
             self.timer.cancel()
-            self.timer = self.create_timer(1.0 / params.rate, self._step)
+            self.timer = self.create_timer(1.0 / params.rate, self._watchdog)
 
     def _on_joy(self, msg: Joy) -> None:
         reason = self.logic.on_joy(self._now(), list(msg.axes), list(msg.buttons))
         if reason:
             self.diagnostics.publish(1, f'joy rejected: {reason}')
+        if self.logic.params.step_on_input:
+            self._step()
 
     def _on_twist(self, msg: Twist) -> None:
         reason = self.logic.on_twist(self._now(), float(msg.linear.x), float(msg.angular.z))
@@ -96,7 +100,9 @@ class AssistNode(Node):
 
     def _on_range(self, msg: Range) -> None:
         self.logic.on_range(self._now(), float(msg.range), float(msg.min_range),
-                            self._capture_age(msg.header.stamp))
+                            self._capture_age(msg.header.stamp), float(msg.max_range))
+        if self.logic.params.step_on_input:
+            self._step()
 
     def _on_estimate(self, msg: Odometry) -> None:
         self.logic.on_estimate(self._now(), float(msg.twist.twist.linear.x),
@@ -108,6 +114,10 @@ class AssistNode(Node):
         for publisher in (self.joy_pub, self.twist_pub):
             others += max(self.count_publishers(publisher.topic_name) - 1, 0)
         self.logic.bypass_publishers = others
+
+    def _watchdog(self) -> None:
+        if self.logic.due(self._now()):
+            self._step()
 
     def _step(self) -> None:
         now = self._now()

@@ -1,0 +1,179 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The guaranteed range lower bound and command limit (docs/BOUND.md), against analytic cases
+and as a property of the 1-D closed loop (issue 13 item 1)."""
+
+from dataclasses import replace
+import math
+import os
+
+from hypothesis import given, settings, strategies as st
+import numpy as np
+import pytest
+
+from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.logic import AssistLogic, AssistParams, WhillSimLogic, WhillSimParams
+from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse, range_lower_bound
+
+pytestmark = pytest.mark.unit
+GAIN = 1.0 / 80.0
+
+
+def test_ideal_chair_travel_is_the_integral_of_the_commands() -> None:
+    bound = ChairMotionBound(ChairResponse())
+    bound.advance(0.0)
+    bound.record(0.0, 1.0)
+    bound.advance(0.5)
+    bound.record(0.5, -0.4)
+    bound.advance(1.0)
+    assert bound.displacement(0.0, 1.0) == pytest.approx(0.5 - 0.2)
+    assert bound.displacement(0.25, 1.0) == pytest.approx(0.25 - 0.2)
+
+
+def test_delay_and_acceleration_limit_give_the_braking_travel() -> None:
+    # 1 m/s, then 0 at t = 1 s: after a 0.1 s delay the chair brakes at 1 m/s^2: the travel
+    # after the command changed is 0.1 + 1/2 = 0.6 m
+    bound = ChairMotionBound(ChairResponse(delay=0.1, acceleration=1.0))
+    bound.advance(0.0)
+    bound.record(0.0, 1.0)
+    bound.advance(1.0)
+    bound.record(1.0, 0.0)
+    bound.advance(3.0)
+    assert bound.displacement(1.0, 3.0) == pytest.approx(0.6)
+    # and the fall-back need, planned at t = 1 s, is the same travel for an obstacle at rest
+    plan = ChairMotionBound(ChairResponse(delay=0.1, acceleration=1.0))
+    plan.advance(0.0)
+    plan.record(0.0, 1.0)
+    plan.advance(1.0)
+    assert plan.fallback_need(1.0, 0.0, 0.0, 0.0) == pytest.approx(0.6)
+    # with an obstacle closing at 0.5 m/s the chair must reach -0.5 m/s: (1.5)(0.1) + 1.5^2/2
+    assert plan.fallback_need(1.0, -0.5, 0.0, 0.5) == pytest.approx(0.15 + 1.125)
+
+
+def test_command_limit_is_the_largest_command_whose_fall_back_fits() -> None:
+    bound = ChairMotionBound(ChairResponse())
+    bound.advance(0.0)
+    # ideal chair: need = (c + cbar) hold; 0.1 m available, hold 0.015 s, cbar 0.4 m/s
+    limit = bound.command_limit(0.0, 0.1, 0.015, 0.4, -0.4, 1.25)
+    assert limit == pytest.approx(0.1 / 0.015 - 0.4) or limit == 1.25
+    assert bound.command_limit(0.0, 0.003, 0.015, 0.4, -0.4, 1.25) == \
+        pytest.approx(0.003 / 0.015 - 0.4, abs=1e-5)
+    assert bound.command_limit(0.0, -0.01, 0.015, 0.4, -0.4, 1.25) == -0.4
+
+
+def test_range_lower_bound_is_the_formula() -> None:
+    assert range_lower_bound(2.0, 0.03, 0.1, 0.05, 0.4) == pytest.approx(2.0 - 0.03 - 0.1 - 0.02)
+
+
+def test_a_closing_speed_bound_above_the_reverse_limit_is_refused() -> None:
+    with pytest.raises(ParameterError, match='closing_speed_bound'):
+        AssistParams(closing_speed_bound=0.6, max_assist_reverse=0.4)
+    assert AssistParams(closing_speed_bound=0.3).closing_speed == 0.3
+    assert AssistParams().closing_speed == AssistParams().max_assist_reverse == 0.4
+
+
+def _ready(logic: AssistLogic, now: float, u_h: float, distance: float) -> None:
+    logic.on_joy(now, [0.0, u_h / 100.0], [])
+    logic.on_range(now, distance, 0.28, 0.0, 2.95)
+    logic.on_estimate(now, 0.0, True)
+
+
+@pytest.mark.parametrize('allow', [True, False])
+def test_too_close_to_measure_backs_off_at_most_at_max_assist_reverse(allow: bool) -> None:
+    logic = AssistLogic(AssistParams(allow_assist_reverse=allow))
+    _ready(logic, 0.0, 60.0, 2.0)
+    logic.step(0.0)
+    logic.on_range(0.01, -math.inf, 0.28, 0.0)
+    cmd = logic.step(0.01)
+    assert cmd.total == pytest.approx(-0.4 / GAIN if allow else 0.0)
+    # the rider's own reverse is never limited
+    logic.on_joy(0.02, [0.0, -1.0], [])
+    assert logic.step(0.02).total == -100.0
+
+
+def test_an_unconverged_observer_no_longer_stops_the_chair() -> None:
+    # an obstacle appears 2 m ahead: the settling observer's fail-safe took 60 % to 0; with
+    # the bound the filter on r_lb decides (here: no intervention needed at all)
+    logic = AssistLogic()
+    logic.on_joy(0.0, [0.0, 0.6], [])
+    logic.on_range(0.0, 2.0, 0.28, 0.0)
+    logic.on_estimate(0.0, 0.0, False)
+    cmd = logic.step(0.0)
+    assert not cmd.failsafe and cmd.total == pytest.approx(60.0)
+    old = AssistLogic(replace(AssistParams(), robust_range_bound=False))
+    old.on_joy(0.0, [0.0, 0.6], [])
+    old.on_range(0.0, 2.0, 0.28, 0.0)
+    old.on_estimate(0.0, 0.0, False)
+    assert old.step(0.0).failsafe
+
+
+def test_a_range_that_ages_shrinks_the_bound_and_the_command() -> None:
+    logic = AssistLogic()
+    _ready(logic, 0.0, 100.0, 0.6)
+    fresh = logic.step(0.0)
+    logic.on_joy(0.15, [0.0, 1.0], [])
+    late = logic.step(0.15)                        # the same range, 0.15 s old
+    assert late.total < fresh.total
+    assert logic.range_lower_bound < 0.6 - 0.03 - 0.4 * 0.15 + 1e-9
+
+
+def test_a_dead_camera_stops_the_chair_and_never_backs_it_blind() -> None:
+    logic = AssistLogic()
+    _ready(logic, 0.0, 60.0, 0.5)
+    totals = [logic.step(k / 100.0).total for k in range(1, 400)
+              if not logic.on_joy(k / 100.0, [0.0, 0.6], [])]
+    assert min(totals[150:]) >= 0.0 and totals[-1] == 0.0
+
+
+# ---------------------------------------------------------------- the invariant, as a property
+#: Runs of the property (ZCBF_PROPERTY_RUNS=10000 for the figure of docs/BOUND.md).
+PROPERTY_RUNS = int(os.environ.get('ZCBF_PROPERTY_RUNS', '200'))
+
+
+@settings(max_examples=PROPERTY_RUNS, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), closing=st.floats(0.0, 0.4),
+       latency=st.floats(0.0, 0.05), error=st.floats(0.0, 0.03),
+       rate=st.sampled_from([30.0, 60.0, 90.0]), u_h=st.floats(20.0, 100.0),
+       delay=st.sampled_from([0.0, 0.02]), accel=st.sampled_from([0.0, 1.25]))
+def test_the_bound_holds_and_the_margin_is_never_entered(seed, closing, latency, error, rate,
+                                                          u_h, delay, accel) -> None:
+    """1-D model: an obstacle closing at up to cbar, readings 0.1 m under to delta over the
+    truth, latency up to 0.05 s, dropout bursts up to 0.5 s: r_lb <= r at every step, and
+    r > margin throughout (docs/BOUND.md). The chair may lag the command by the delay and
+    brake at the acceleration limit the assist is told."""
+    rng = np.random.default_rng(seed)
+    params = AssistParams(range_error_bound=0.03, actuation_delay=delay,
+                          chair_acceleration_limit=accel)
+    logic = AssistLogic(params)
+    chair = WhillSimLogic(WhillSimParams(acceleration_limit=accel, actuation_delay=delay))
+    obstacle, dt = float(rng.uniform(0.9, 3.0)), 0.001
+    speed = closing * rng.uniform(0.0, 1.0, 8)       # piecewise-constant closing speed
+    frame, next_frame, pending = 1.0 / rate, 0.0, []
+    dropout_until, next_step, t = -1.0, 0.0, 0.0
+    while t < 6.0:
+        obstacle -= speed[int(t)] * dt
+        chair.step(t, dt)
+        gap = obstacle - chair.position
+        assert gap > params.margin, (t, gap)
+        if t >= next_frame - 1e-12:
+            next_frame += frame
+            if rng.random() < 0.03:
+                dropout_until = t + rng.uniform(0.0, 0.5)
+            if t >= dropout_until:
+                reading = gap + rng.uniform(-0.1, error)
+                pending.append((t + latency * rng.uniform(0.0, 1.0), t, reading))
+        while pending and pending[0][0] <= t:
+            _, capture, reading = pending.pop(0)
+            logic.on_range(t, reading, 0.28, t - capture, 2.95)
+            logic.on_estimate(t, -closing, True, t - capture)
+            cmd = logic.step(t)
+            chair.on_joy(t, [0.0, cmd.total / 100.0])
+        if t >= next_step - 1e-12:
+            logic.on_joy(t, [0.0, u_h / 100.0], [])
+            if logic.due(t):
+                cmd = logic.step(t)
+                chair.on_joy(t, [0.0, cmd.total / 100.0])
+                assert logic.range_lower_bound <= gap + 1e-9 or \
+                    not math.isfinite(logic.range_lower_bound)
+            next_step += 0.01
+        t += dt
