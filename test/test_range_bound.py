@@ -1,13 +1,16 @@
 # Copyright 2026 The zcbf_assist Authors
 # SPDX-License-Identifier: Apache-2.0
-"""The guaranteed range lower bound and command limit (docs/BOUND.md), against analytic cases
-and as a property of the 1-D closed loop (issue 13 item 1)."""
+"""The guaranteed range lower bound and command limit (docs/BOUND.md).
+
+Against analytic cases and as a property of the 1-D closed loop (issue 13 item 1).
+"""
 
 from dataclasses import replace
 import math
 import os
 
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import numpy as np
 import pytest
 
@@ -137,10 +140,12 @@ PROPERTY_RUNS = int(os.environ.get('ZCBF_PROPERTY_RUNS', '200'))
        delay=st.sampled_from([0.0, 0.02]), accel=st.sampled_from([0.0, 1.25]))
 def test_the_bound_holds_and_the_margin_is_never_entered(seed, closing, latency, error, rate,
                                                           u_h, delay, accel) -> None:
-    """1-D model: an obstacle closing at up to cbar, readings 0.1 m under to delta over the
-    truth, latency up to 0.05 s, dropout bursts up to 0.5 s: r_lb <= r at every step, and
-    r > margin throughout (docs/BOUND.md). The chair may lag the command by the delay and
-    brake at the acceleration limit the assist is told."""
+    """1-D model: r_lb <= r at every step, and r > margin throughout (docs/BOUND.md).
+
+    An obstacle closing at up to cbar, readings 0.1 m under to delta over the truth, latency
+    up to 0.05 s, dropout bursts up to 0.5 s; the chair may lag the command by the delay and
+    brake at the acceleration limit the assist is told.
+    """
     rng = np.random.default_rng(seed)
     params = AssistParams(range_error_bound=0.03, actuation_delay=delay,
                           chair_acceleration_limit=accel)

@@ -4,9 +4,10 @@
 
 Event-driven (step_on_input): a command on every range and joystick message, with the timer at
 `rate` as a watchdog that steps whenever the last step is half a period old, so no reaction
-waits for a tick and the WHILL is never left without a command; timer-only otherwise. Ages of inputs are measured on the
-monotonic clock (ROS time under use_sim_time), so a step of the system clock changes none;
-the step itself is detected and makes every input stale (AssistLogic.on_clock_jump).
+waits for a tick and the WHILL is never left without a command; timer-only otherwise. Ages of
+inputs are measured on the monotonic clock (ROS time under use_sim_time), so a step of the
+system clock changes none; the step itself is detected and makes every input stale
+(AssistLogic.on_clock_jump).
 assist/state is a std_msgs/Float64MultiArray with layout labels STATE_LABELS.
 """
 
