@@ -44,6 +44,40 @@ def test_classification_of_hand_made_cases(obstacle, limit, feasible, word) -> N
     assert verdict.reverse_speed == pytest.approx(limit / 80.0)
 
 
+@pytest.mark.parametrize('obstacle, joystick, feasible, word', [
+    ([{'from': 0.0, 'x': '3 - 0.35*t'}], '20', True, 'within'),         # 0.35 <= 0.4 m/s
+    ([{'from': 0.0, 'x': '3 - 0.5*t'}], '20', False, 'closes'),         # 0.5 > 0.4 m/s
+    # closing at 1 m/s only while 5 m away (beyond the 3 m range), then still: feasible
+    ([{'from': 0.0, 'x': '5 - 1.0*t'}, {'from': 1.0, 'x': '4'}], '0', True, 'within'),
+    ([{'from': 0.0, 'x': '0.25'}], '20', False, 'room'),                 # starts inside
+    # appears inside the margin ahead of where the chair can be at 2 s (0.5 m)
+    ([{'from': 0.0, 'x': 'inf'}, {'from': 2.0, 'x': '0.5 + 0.29'}], '20', False, 'room'),
+    ([{'from': 0.0, 'x': 'inf'}, {'from': 2.0, 'x': '2.0'}], '20', True, 'within'),
+])
+def test_sound_classification_of_hand_made_cases(obstacle, joystick, feasible, word) -> None:
+    scenario = _scenario(obstacle, joystick=joystick)
+    verdict = campaign.classify_sound(scenario, LoopConfig.from_config(scenario))
+    assert verdict.feasible is feasible, verdict
+    assert word in verdict.reason
+    assert verdict.closing_speed_bound == pytest.approx(0.4)
+
+
+def test_sound_classification_counts_the_detection_window_and_the_stop() -> None:
+    # appearing 0.2 m beyond the margin ahead of a chair at 20 % (0.25 m/s): a frame every
+    # 1/30 s with 0.05 s latency leaves room for an ideal chair, not for one that needs 0.3 s
+    # and 0.5 m/s^2 to reach -0.4 m/s
+    obstacle = [{'from': 0.0, 'x': 'inf'}, {'from': 2.0, 'x': '0.5 + 0.3 + 0.2'}]
+    case = {'name': 'hand', 'duration': 6.0, 'obstacle': obstacle,
+            'joystick': [{'from': 0.0, 'u': '20'}],
+            'camera': {'rate_hz': 30.0, 'latency': 0.05}}
+    ideal = parse_scenario(case)
+    verdict = campaign.classify_sound(ideal, LoopConfig.from_config(ideal))
+    assert verdict.feasible and 0.0 < verdict.detection_window_s <= 1 / 30 + 0.05 + 1e-6
+    case['params'] = {'whill_sim_node': {'acceleration_limit': 0.5, 'actuation_delay': 0.3}}
+    slow = parse_scenario(case)
+    assert not campaign.classify_sound(slow, LoopConfig.from_config(slow)).feasible
+
+
 def test_classified_closing_speed_and_acceleration_are_the_analytic_ones() -> None:
     scenario = _scenario([{'from': 0.0, 'x': '2 + 0.5*cos(2*pi/4*t)'}])
     config = LoopConfig.from_config(scenario)
@@ -88,19 +122,17 @@ def test_reduced_campaign_keeps_the_feasible_cases_clear(reduced_campaign) -> No
     feasible, infeasible = result['feasible'], result['infeasible']
     assert feasible['cases'] + infeasible['cases'] == CAMPAIGN_N
     # both classes are populated, so the classification is exercised both ways
-    assert feasible['cases'] > CAMPAIGN_N // 2 and infeasible['cases'] > CAMPAIGN_N // 20
-    # where keeping clear is physically possible the chair never reaches the obstacle, and
-    # it enters the safety margin by less than half the smallest margin drawn
-    assert all(r['min_gap_m'] > 0.0 for r in rows if r['feasible'])
-    assert feasible['min_gap_minus_margin_m'] > -0.5 * campaign.MARGIN_RANGE[0]
-    # every entry into the margin is explained by sensing: no deeper than the largest error of
-    # the velocity estimate (4.69) times the longest time one range was held
-    for r in rows:
-        if r['feasible'] and r['violations']:
-            assert 0.0 < r['clearance_loss_m'] <= r['sensing_bound_m'], r['id']
-    assert feasible['violations_within_sensing_bound'] == feasible['violations']
-    assert feasible['within_sensing']['cases'] > CAMPAIGN_N // 5
+    assert feasible['cases'] > CAMPAIGN_N // 5 and infeasible['cases'] > CAMPAIGN_N // 20
+    # where the sound classifier says keeping clear is possible under sensing, the chair never
+    # enters the margin (docs/BOUND.md), ideal and acceleration-limited chairs alike
+    assert feasible['violations'] == 0 and feasible['min_h'] > 0.0
+    assert all(r['violations'] == 0 for r in rows if r['feasible'])
+    assert result['chairs']['limited']['cases'] > CAMPAIGN_N // 10
     assert result['input_limit_violations'] == 0
+    # the assist never backs the chair off faster than max_assist_reverse (0.4 m/s)
+    assert result['max_assist_reverse_mps'] <= 0.4 + 1e-9
+    # the earlier classes stay as a column
+    assert result['input_limit_classes']['cases'] == CAMPAIGN_N
     # the infeasible class does lose clearance (it is infeasible for a reason)
     assert infeasible['worst_clearance_loss_m'] > 0.0
     assert [w['min_h'] for w in result['worst']] == sorted(w['min_h'] for w in result['worst'])
@@ -118,3 +150,11 @@ def test_replay_case_reruns_the_same_case(reduced_campaign, tmp_path) -> None:
     assert summary['feasible'] is row['feasible']
     assert (tmp_path / f'case-7-{worst["id"]}.yaml').is_file()
     assert (tmp_path / 'closed_loop.png').is_file()
+
+
+def test_the_same_seed_gives_the_same_campaign_in_process_and_on_a_local_cluster() -> None:
+    alone = campaign.run_campaign(6, 11, workers=1)
+    cluster = campaign.run_campaign(6, 11, workers=2)
+    assert json.dumps(campaign.report(alone, 6, 11), sort_keys=True) == \
+        json.dumps(campaign.report(cluster, 6, 11), sort_keys=True)
+    assert json.dumps(alone, sort_keys=True) == json.dumps(cluster, sort_keys=True)

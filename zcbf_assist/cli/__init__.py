@@ -217,7 +217,10 @@ def _campaign(args: argparse.Namespace) -> int:
     if args.n < 1:
         print('zcbf-assist campaign: --n must be >= 1', file=sys.stderr)
         return 2
-    rows = campaign.run_campaign(args.n, args.seed, args.workers)
+    from zcbf_assist.params import load_params_file
+
+    overrides = load_params_file(Path(args.params)) if args.params else None
+    rows = campaign.run_campaign(args.n, args.seed, args.workers, args.scheduler, overrides)
     result = campaign.report(rows, args.n, args.seed)
     campaign.write_campaign(out, rows, result)
     print(campaign.table(result))
@@ -353,7 +356,14 @@ def build_parser() -> argparse.ArgumentParser:
     camp = sub.add_parser('campaign', help='randomized closed-loop scenarios, classified')
     camp.add_argument('--n', type=int, default=500, help='number of cases (default: %(default)s)')
     camp.add_argument('--seed', type=int, default=0, help='campaign seed (default: %(default)s)')
-    camp.add_argument('--workers', type=int, help='processes (default: one per core)')
+    camp.add_argument('--workers', type=int,
+                      help='LocalCluster worker processes (default: one per core; 1: this '
+                           'process, no dask)')
+    camp.add_argument('--scheduler', metavar='ADDRESS',
+                      help='run on an existing dask.distributed cluster (tcp://host:8786)')
+    camp.add_argument('--params', metavar='FILE',
+                      help='ROS 2 params file on top of every case (e.g. '
+                           'config/dissertation.yaml)')
     camp.add_argument('--replay-case', type=int, metavar='ID',
                       help='write case ID as scenario YAML into DIR and rerun it')
     camp.add_argument('--out', default='out/campaign', help='output folder (default: %(default)s)')

@@ -20,7 +20,6 @@ assumptions named). Units: m, s, m/s, m/s^2.
 
 from __future__ import annotations
 
-from bisect import bisect_right
 from collections import deque
 from dataclasses import dataclass
 import math
@@ -162,8 +161,9 @@ class ChairMotionBound:
 
     def position(self, at: float) -> float:
         """Return X(at) [m] for at between the oldest kept sample and the frontier."""
-        times = [s[0] for s in self._samples]
-        k = bisect_right(times, at) - 1
+        k = len(self._samples) - 1            # ranges are recent: search from the newest
+        while k >= 0 and self._samples[k][0] > at:
+            k -= 1
         if k < 0:
             s0, _, x0, _ = self._samples[0]
             return x0 - _max_speed(self) * (s0 - at)

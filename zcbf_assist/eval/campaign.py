@@ -11,15 +11,14 @@ ones the loss of clearance is reported.
 
 from __future__ import annotations
 
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 import math
-import multiprocessing
 import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 import yaml
 
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
@@ -27,7 +26,10 @@ from zcbf_assist.output import write_json
 from zcbf_assist.params import load_node_params
 from zcbf_assist.sim import closed_loop
 from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize
+from zcbf_assist.sim.graph import from_ns, to_ns
 from zcbf_assist.sim.scenario import Scenario, load_scenario, parse_scenario
+
+FloatArray = NDArray[np.float64]
 
 #: Obstacle trajectory families and joystick profiles drawn by the generator.
 OBSTACLES = ('still', 'sinusoid', 'ramp', 'stop-and-go', 'enter-range', 'appear',
@@ -48,6 +50,12 @@ DROPOFF_DEPTH_RANGE = (0.1, 0.5)
 #: [m]); those cases fit the floor over their first second of frames (floor_fit: startup).
 MOUNTING_ERROR_FRACTION = 0.5
 MOUNTING_ERROR = (5.0, 3.0, 0.05)
+#: Fraction of cases with an acceleration-limited, delayed chair (issue 13), and the ranges
+#: drawn: the WHILL Model CR's speed profile allows 0.14-2.2 m/s^2 (ros_whill SpeedProfile
+#: ranges; the slowest rate from forward to reverse counts), the delay is not specified.
+LIMITED_CHAIR_FRACTION = 0.25
+CHAIR_ACCELERATION_RANGE = (0.3, 1.5)
+ACTUATION_DELAY_RANGE = (0.0, 0.15)
 #: A command more than this below u_h [percentage points] is an intervention.
 INTERVENTION_PCT = 2.0
 #: Resolution of the campaign's simulated D435i (a quarter of 848x480 per axis, for speed).
@@ -248,9 +256,19 @@ def generate_case(case_id: int, seed: int) -> dict[str, Any]:
         params['depth_node'] = {'floor_fit': 'startup',
                                 'floor_fit_frames': int(camera['rate_hz'])}
         mounting = 'error'
+    # issue 13's draws: chairs with an acceleration limit and an actuation delay, the assist
+    # told what they are (a class of their own in the report)
+    chair = 'ideal'
+    if rng.random() < LIMITED_CHAIR_FRACTION:
+        accel = round(float(rng.uniform(*CHAIR_ACCELERATION_RANGE)), 3)
+        delay = round(float(rng.uniform(*ACTUATION_DELAY_RANGE)), 3)
+        params['whill_sim_node'] = {'acceleration_limit': accel, 'actuation_delay': delay}
+        params['assist_node'].update(chair_acceleration_limit=accel, actuation_delay=delay)
+        chair = 'limited'
     case = {'name': f'campaign-{seed}-{case_id}',
             'description': f'campaign case {case_id} (seed {seed}): obstacle {obstacle_kind}, '
-                           f'joystick {joystick_kind}, scene {scene_kind}, mounting {mounting}',
+                           f'joystick {joystick_kind}, scene {scene_kind}, chair {chair}, '
+                           f'mounting {mounting}',
             'duration': DURATION_S, 'wheelchair': {'x0': 0.0},
             'obstacle': obstacle, 'joystick': joystick,
             'camera': camera, 'params': params}
@@ -311,11 +329,98 @@ def classify(scenario: Scenario, config: LoopConfig) -> Classification:
                           within_sensing=within)
 
 
+@dataclass(frozen=True)
+class SoundClassification:
+    """Feasibility under sensing (issue 13 item 6), decided from the ground truth before the run.
+
+    Feasible when (1) while the obstacle can be within sensor range of the chair it never
+    closes faster than cbar (closing_speed_bound, at most the reverse limit: the chair can
+    back off at cbar), and (2) at each appearance (in view at t = 0, from 'inf', a jump toward
+    the chair, or entering the sensor's range) the gap to the farthest position the joystick
+    alone can take the chair to stays beyond the margin, plus what the chair needs to stop
+    and reach -cbar (actuation delay and acceleration limit), over the detection window: to
+    the delivery of the first frame captured after the appearance that is not dropped (after
+    the startup floor fit where there is one), plus one watchdog hold (1.5 / rate) without
+    step_on_input. Everything the proof of docs/BOUND.md then assumes holds, except the
+    reading errors (delta, the floor fit), which the run tests.
+    """
+
+    feasible: bool
+    reason: str
+    max_closing_speed: float      # m/s, largest -dx_o/dt while it can be in range
+    closing_speed_bound: float    # m/s, cbar
+    min_detection_gap: float      # m, worst gap - margin - stopping need over the windows
+    detection_window_s: float     # s, longest window
+
+
+def _camera_delivery(scenario: Scenario) -> tuple[FloatArray, FloatArray]:
+    """Return (capture, delivery) times [s] of the frames run_offline delivers (no dropout)."""
+    period = 1.0 / scenario.camera.rate_hz
+    count = int(math.floor(scenario.duration / period)) + 1
+    captures = np.array([from_ns(to_ns(k * period))
+                         for k in range(count)])
+    captures = captures[captures <= scenario.duration]
+    rng = np.random.default_rng(scenario.camera.seed + 1)
+    kept = np.array([rng.random() >= scenario.camera.dropout for _ in captures], dtype=bool)
+    return captures[kept], captures[kept] + scenario.camera.latency
+
+
+def classify_sound(scenario: Scenario, config: LoopConfig) -> SoundClassification:
+    """Decide feasibility under sensing (SoundClassification) from the ground truth."""
+    assist, depth, chair = config.assist, config.depth, config.whill
+    cbar = min(assist.closing_speed, assist.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT)
+    t = np.arange(0.0, scenario.duration + CLASSIFY_DT / 2, CLASSIFY_DT)
+    x_o = scenario.nearest_hazard(t, depth.corridor_half_width)
+    joystick = scenario.joystick(t) * assist.scale_linear
+    forward = np.maximum(joystick, 0.0) * WHILL_GAIN_MPS_PER_PCT
+    x_max = scenario.x0 + np.concatenate([[0.0], np.cumsum(forward[:-1]) * CLASSIFY_DT])
+    sensor_range = depth.max_range - depth.camera_to_front
+    with np.errstate(invalid='ignore'):
+        in_range = np.isfinite(x_o) & (x_o - x_max <= sensor_range)
+        step = np.diff(x_o)
+    continuous = in_range[1:] & in_range[:-1] & (np.abs(np.nan_to_num(step, nan=1.0)) < 0.05)
+    closing = np.where(continuous, -np.where(continuous, step, 0.0) / CLASSIFY_DT, -np.inf)
+    max_closing = float(np.max(closing)) if closing.size else -math.inf
+    if max_closing > cbar + 1e-9:
+        return SoundClassification(False, f'closes at {max_closing:.3f} m/s > cbar {cbar:.3f} '
+                                   'm/s while in range', max_closing, cbar, math.nan, 0.0)
+    captures, deliveries = _camera_delivery(scenario)
+    if depth.floor_fit != 'off':
+        skip = min(depth.floor_fit_frames, len(captures))
+        captures, deliveries = captures[skip:], deliveries[skip:]
+    hold = 0.0 if assist.step_on_input else 1.5 / assist.rate
+    delay = max(chair.actuation_delay, 0.0)
+    accel = chair.acceleration_limit
+    appear = np.flatnonzero(np.concatenate([[in_range[0]], in_range[1:] & ~continuous]))
+    worst, window_max = math.inf, 0.0
+    for k in appear:
+        t_a = t[k]
+        later = np.flatnonzero(captures >= t_a - 1e-12)
+        t_d = (deliveries[later[0]] if later.size else math.inf) + hold
+        window_max = max(window_max, min(t_d, scenario.duration) - t_a)
+        end = int(min(np.searchsorted(t, t_d), len(t) - 1))
+        gap = x_o[k:end + 1] - x_max[k:end + 1]
+        gap = np.where(np.isfinite(gap), gap, np.inf)
+        speed = forward[end] if end < len(forward) else 0.0
+        need = (speed + cbar) * delay + ((speed + cbar) ** 2 / (2.0 * accel) if accel > 0
+                                          else 0.0)
+        margin_left = float(np.min(gap[:-1], initial=np.inf)) - assist.margin
+        margin_left = min(margin_left, float(gap[-1]) - assist.margin - need)
+        worst = min(worst, margin_left)
+    if worst <= 0.0:
+        return SoundClassification(False, f'appears with {worst:.3f} m too little room for the '
+                                   'detection window and the stop', max_closing, cbar, worst,
+                                   window_max)
+    return SoundClassification(True, 'within cbar and detected in time', max_closing, cbar,
+                               worst, window_max)
+
+
 def run_case(case: dict[str, Any]) -> dict[str, Any]:
     """Classify and run one case offline; return its result row."""
     scenario = parse_scenario(case)
     config = LoopConfig.from_config(scenario)
-    verdict = classify(scenario, config)
+    old = classify(scenario, config)
+    verdict = classify_sound(scenario, config)
     record = run_offline(scenario, config)
     summary = summarize(scenario, record, config.assist, 'offline')
     gap = record['truth_x_o'] - record['truth_x']
@@ -327,16 +432,26 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
     error, age = _sensing_figures(scenario, record, config)
     description = case['description']
     return {'id': int(case['name'].rsplit('-', 1)[1]), 'feasible': verdict.feasible,
-            'reason': verdict.reason, 'obstacle': description.split('obstacle ')[1],
+            'reason': verdict.reason, 'input_limit_feasible': old.feasible,
+            'input_limit_reason': old.reason,
+            'chair': 'limited' if config.whill.acceleration_limit > 0 or
+            config.whill.actuation_delay > 0 else 'ideal',
+            'closing_speed_bound': verdict.closing_speed_bound,
+            'detection_gap_m': verdict.min_detection_gap,
+            'detection_window_s': verdict.detection_window_s,
+            'first_intervention_s': summary['first_intervention_s'],
+            'standoff_m': summary['standoff_m'], 'over_braking_s': summary['over_braking_s'],
+            'max_reverse_mps': summary['max_reverse_mps'],
+            'obstacle': description.split('obstacle ')[1],
             'scene': description.split('scene ')[1].split(',')[0],
             'mounting_error': description.endswith('mounting error'),
             'false_intervention_fraction': false_intervention_fraction(scenario, record,
                                                                        config),
-            'max_closing_speed': verdict.max_closing_speed,
-            'max_closing_acceleration': verdict.max_closing_acceleration,
-            'observer_lag': verdict.observer_lag, 'within_sensing': verdict.within_sensing,
+            'max_closing_speed': old.max_closing_speed,
+            'max_closing_acceleration': old.max_closing_acceleration,
+            'observer_lag': old.observer_lag, 'within_sensing': old.within_sensing,
             'camera_rate_hz': scenario.camera.rate_hz, 'latency_s': scenario.camera.latency,
-            'reverse_speed': verdict.reverse_speed,
+            'reverse_speed': config.assist.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT,
             'min_h': summary['min_h'], 'violations': summary['violations'],
             'min_gap_m': min_gap, 'margin': config.assist.margin,
             'clearance_loss_m': max(0.0, config.assist.margin - min_gap),
@@ -359,16 +474,10 @@ def false_intervention_fraction(scenario: Scenario, record: dict[str, Any],
     if not t.size:
         return 0.0
     u_h, total = record['cmd_u_h'], record['cmd_total']
-    x = np.interp(t, record['truth_t'], record['truth_x'])
-    half = config.depth.corridor_half_width
-    with np.errstate(invalid='ignore'):
-        x_o = scenario.nearest_hazard(t, half)
-        velocity = (scenario.nearest_hazard(t + 1e-4, half) -
-                    scenario.nearest_hazard(t - 1e-4, half)) / 2e-4
-    velocity = np.where(np.isfinite(velocity), velocity, 0.0)
-    ideal = config.assist.controller().evaluate(x_o - x, velocity, u_h)
+    _velocity, ideal = closed_loop.ideal_command(scenario, record, config.assist,
+                                                 config.depth.corridor_half_width)
     intervened = total < u_h - INTERVENTION_PCT
-    needed = np.asarray(ideal.total) < u_h - INTERVENTION_PCT
+    needed = ideal < u_h - INTERVENTION_PCT
     return float(np.mean(intervened & ~needed))
 
 
@@ -395,80 +504,134 @@ def _sensing_figures(scenario: Scenario, record: dict[str, Any],
     return error, age
 
 
-def _run_indexed(args: tuple[int, int]) -> dict[str, Any]:
-    case_id, seed = args
+def _run_indexed(args: tuple[int, int] | tuple[int, int, dict[str, dict[str, Any]]]
+                 ) -> dict[str, Any]:
+    case_id, seed = args[0], args[1]
+    overrides = args[2] if len(args) > 2 else {}   # type: ignore[misc]
     try:
-        return run_case(generate_case(case_id, seed))
+        case = generate_case(case_id, seed)
+        if overrides:
+            params = case.setdefault('params', {})
+            for node, values in overrides.items():
+                params.setdefault(node, {}).update(values)
+        return run_case(case)
     except Exception as error:  # noqa: BLE001 - one broken case must not end the campaign
         return {'id': case_id, 'error': f'{type(error).__name__}: {error}'}
 
 
-def run_campaign(n: int, seed: int, workers: int | None = None) -> list[dict[str, Any]]:
-    """Run cases 0..n-1 of the campaign over worker processes; return the rows by id."""
-    workers = max(1, min(workers or os.cpu_count() or 1, n))
-    jobs = [(k, seed) for k in range(n)]
-    if workers == 1:
-        return [_run_indexed(job) for job in jobs]
-    context = multiprocessing.get_context('fork' if os.name == 'posix' else 'spawn')
-    with ProcessPoolExecutor(workers, mp_context=context) as pool:
-        rows = list(pool.map(_run_indexed, jobs, chunksize=max(1, n // (workers * 8))))
+def _run_batch(jobs: list[tuple[int, int, dict[str, dict[str, Any]]]]) -> list[dict[str, Any]]:
+    """Run a batch of cases (one dask task: fewer, larger tasks keep the scheduler cheap)."""
+    return [_run_indexed(job) for job in jobs]
+
+
+#: Cases per dask task.
+BATCH_SIZE = 20
+
+
+def run_campaign(n: int, seed: int, workers: int | None = None,
+                 scheduler: str | None = None,
+                 overrides: dict[str, dict[str, Any]] | None = None) -> list[dict[str, Any]]:
+    """Run cases 0..n-1 of the campaign; return the rows by id.
+
+    On dask.distributed: the cluster at scheduler (an address, e.g. tcp://host:8786), else a
+    LocalCluster of `workers` single-threaded processes (default: one per core); workers=1
+    without a scheduler runs in this process. overrides ({node: {param: value}}, a --params
+    file) go on top of every case's own parameters. A case depends only on (seed, id), so the
+    rows are the same however the cases are spread.
+    """
+    jobs = [(k, seed, overrides or {}) for k in range(n)]
+    if scheduler is None and (workers or os.cpu_count() or 1) <= 1:
+        return _run_batch(jobs)
+    from distributed import Client, LocalCluster
+
+    batches = [jobs[k:k + BATCH_SIZE] for k in range(0, n, BATCH_SIZE)]
+    if scheduler is not None:
+        with Client(scheduler) as client:
+            rows = _gather(client, batches)
+    else:
+        count = max(1, min(workers or os.cpu_count() or 1, len(batches)))
+        with LocalCluster(n_workers=count, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster, Client(cluster) as client:
+            rows = _gather(client, batches)
     return sorted(rows, key=lambda row: row['id'])
 
 
+def _gather(client: Any, batches: list[list[tuple[int, int, dict[str, dict[str, Any]]]]]
+            ) -> list[dict[str, Any]]:
+    futures = client.map(_run_batch, batches, pure=False)
+    return [row for batch in client.gather(futures) for row in batch]
+
+
+def _median(values: list[float | None]) -> float | None:
+    known = [v for v in values if v is not None and math.isfinite(v)]
+    return float(np.median(known)) if known else None
+
+
+def _group(rows: list[dict[str, Any]], feasible_key: str = 'feasible') -> dict[str, Any]:
+    """Return the safety and comfort figures of a group of rows, split by feasible_key."""
+    ok = [r for r in rows if r[feasible_key]]
+    bad = [r for r in rows if not r[feasible_key]]
+    return {
+        'cases': len(rows), 'feasible': len(ok),
+        'violations': sum(1 for r in ok if r['violations'] > 0),
+        'violation_samples': sum(r['violations'] for r in ok),
+        'min_h': min((r['min_h'] for r in ok), default=math.inf),
+        'min_gap_m': min((r['min_gap_m'] for r in ok), default=math.inf),
+        'min_gap_minus_margin_m': min((r['min_gap_m'] - r['margin'] for r in ok),
+                                      default=math.inf),
+        'worst_clearance_loss_m': max((r['clearance_loss_m'] for r in ok), default=0.0),
+        'infeasible': len(bad),
+        'infeasible_violations': sum(1 for r in bad if r['violations'] > 0),
+        'infeasible_worst_clearance_loss_m': max((r['clearance_loss_m'] for r in bad),
+                                                 default=0.0),
+        'infeasible_contact': sum(1 for r in bad if r['min_gap_m'] <= 0.0),
+        'median_over_braking_s': _median([r.get('over_braking_s') for r in rows]),
+        'median_first_intervention_s': _median([r.get('first_intervention_s') for r in rows]),
+        'median_standoff_m': _median([r.get('standoff_m') for r in rows]),
+        'false_interventions': float(np.mean([r['false_intervention_fraction'] for r in rows]))
+        if rows else 0.0,
+    }
+
+
 def report(rows: list[dict[str, Any]], n: int, seed: int, worst: int = 10) -> dict[str, Any]:
-    """Return campaign.json's content from the rows."""
+    """Return campaign.json's content from the rows.
+
+    The classes are those of the sound classifier (classify_sound); the input-limit classes
+    of the earlier campaigns (classify) are kept as a column for comparison.
+    """
     errors = [r for r in rows if 'error' in r]
     rows = [r for r in rows if 'error' not in r]
     feasible = [r for r in rows if r['feasible']]
     infeasible = [r for r in rows if not r['feasible']]
-    sensed = [r for r in feasible if r['within_sensing']]
     ordered = sorted(feasible, key=lambda r: r['min_h'])[:worst]
-    mounted = [r for r in rows if r.get('mounting_error')]
-
-    def false(group: list[dict[str, Any]]) -> float:
-        return float(np.mean([r['false_intervention_fraction'] for r in group])) \
-            if group else 0.0
-
-    def summary(group: list[dict[str, Any]]) -> dict[str, Any]:
-        ok = [r for r in group if r['feasible']]
-        return {'cases': len(group), 'feasible': len(ok),
-                'violations': sum(1 for r in ok if r['violations'] > 0),
-                'min_h': min((r['min_h'] for r in ok), default=math.inf),
-                'min_gap_m': min((r['min_gap_m'] for r in ok), default=math.inf),
-                'false_interventions': false(group)}
+    comfort = {'median_over_braking_s': _median([r['over_braking_s'] for r in rows]),
+               'median_first_intervention_s': _median([r['first_intervention_s']
+                                                       for r in rows]),
+               'median_standoff_m': _median([r['standoff_m'] for r in rows])}
+    for name, group in (('feasible', feasible), ('infeasible', infeasible)):
+        for key in ('over_braking_s', 'first_intervention_s', 'standoff_m'):
+            comfort[f'{name}_median_{key}'] = _median([r[key] for r in group])
     return {
-        'false_interventions': {'feasible': false(feasible), 'within_sensing': false(sensed),
-                                'infeasible': false(infeasible), 'all': false(rows)},
-        'mounting_error': summary(mounted),
-        'scenes': {kind: summary([r for r in rows if r.get('scene') == kind])
-                   for kind, _ in SCENE_DRAWS},
-        'n': n, 'seed': seed,
-        'feasible': {'cases': len(feasible),
-                     'violations': sum(1 for r in feasible if r['violations'] > 0),
-                     'violation_samples': sum(r['violations'] for r in feasible),
-                     'min_h': min((r['min_h'] for r in feasible), default=math.inf),
-                     'min_gap_minus_margin_m': min((r['min_gap_m'] - r['margin']
-                                                    for r in feasible), default=math.inf),
-                     'min_gap_m': min((r['min_gap_m'] for r in feasible), default=math.inf),
-                     'worst_clearance_loss_m': max((r['clearance_loss_m'] for r in feasible),
-                                                   default=0.0),
-                     'violations_within_sensing_bound': sum(
-                         1 for r in feasible if r['violations'] > 0
-                         and r['clearance_loss_m'] <= r['sensing_bound_m']),
-                     'worst_loss_over_bound': max((r['clearance_loss_m'] / r['sensing_bound_m']
-                                                   for r in feasible if r['violations'] > 0
-                                                   and r['sensing_bound_m'] > 0),
-                                                  default=0.0),
-                     'within_sensing': {
-                         'cases': len(sensed),
-                         'violations': sum(1 for r in sensed if r['violations'] > 0),
-                         'min_h': min((r['min_h'] for r in sensed), default=math.inf)}},
+        'n': n, 'seed': seed, 'classifier': 'sound (issue 13)',
+        'feasible': _group(feasible) | {'cases': len(feasible)},
         'infeasible': {'cases': len(infeasible),
                        'violations': sum(1 for r in infeasible if r['violations'] > 0),
                        'worst_clearance_loss_m': max((r['clearance_loss_m'] for r in infeasible),
                                                      default=0.0),
                        'contact': sum(1 for r in infeasible if r['min_gap_m'] <= 0.0)},
+        'input_limit_classes': _group(rows, 'input_limit_feasible'),
+        'chairs': {kind: _group([r for r in rows if r['chair'] == kind])
+                   for kind in ('ideal', 'limited')},
+        'mounting_error': _group([r for r in rows if r.get('mounting_error')]),
+        'scenes': {kind: _group([r for r in rows if r.get('scene') == kind])
+                   for kind, _ in SCENE_DRAWS},
+        'comfort': comfort,
+        'false_interventions': {
+            'feasible': _group(feasible)['false_interventions'],
+            'infeasible': _group(infeasible)['false_interventions'],
+            'all': _group(rows)['false_interventions']},
         'input_limit_violations': sum(r['input_limit_violations'] for r in rows),
+        'max_assist_reverse_mps': max((r['max_reverse_mps'] for r in rows), default=0.0),
         'errors': [{'id': r['id'], 'error': r['error']} for r in errors],
         'worst': [{'id': r['id'], 'seed': seed, 'min_h': r['min_h'], 'obstacle': r['obstacle']}
                   for r in ordered],
@@ -478,33 +641,45 @@ def report(rows: list[dict[str, Any]], n: int, seed: int, worst: int = 10) -> di
 def table(result: dict[str, Any]) -> str:
     """Return the campaign's summary table (text)."""
     feasible, infeasible = result['feasible'], result['infeasible']
-    sensed = feasible['within_sensing']
-    return '\n'.join([
-        f'campaign n={result["n"]} seed={result["seed"]}',
-        f'{"class":<16} {"cases":>6} {"violating":>9}  figure',
-        f'{"feasible":<16} {feasible["cases"]:>6} {feasible["violations"]:>9}  '
+    old = result['input_limit_classes']
+    comfort = result['comfort']
+
+    def fmt(value: float | None, unit: str) -> str:
+        return 'n/a' if value is None else f'{value:.3f} {unit}'
+    lines = [
+        f'campaign n={result["n"]} seed={result["seed"]} (classes: {result["classifier"]})',
+        f'{"class":<22} {"cases":>6} {"violating":>9}  figure',
+        f'{"feasible":<22} {feasible["cases"]:>6} {feasible["violations"]:>9}  '
         f'min_h = {feasible["min_h"]:.4f} m, worst clearance loss = '
         f'{feasible["worst_clearance_loss_m"]:.4f} m, min gap = {feasible["min_gap_m"]:.3f} m',
-        f'{"  within sensing":<16} {sensed["cases"]:>6} {sensed["violations"]:>9}  '
-        f'min_h = {sensed["min_h"]:.4f} m',
-        f'  violations within the sensing bound (estimate error x range age): '
-        f'{feasible["violations_within_sensing_bound"]} of {feasible["violations"]} '
-        f'(worst loss / bound = {feasible["worst_loss_over_bound"]:.2f})',
-        f'{"infeasible":<16} {infeasible["cases"]:>6} {infeasible["violations"]:>9}  '
-        f'worst clearance loss = {infeasible["worst_clearance_loss_m"]:.3f} m',
-        f'mounting error (all classes) {result["mounting_error"]["cases"]:>6}, of which '
-        f'feasible {result["mounting_error"]["feasible"]}, violating '
+        f'{"infeasible":<22} {infeasible["cases"]:>6} {infeasible["violations"]:>9}  '
+        f'worst clearance loss = {infeasible["worst_clearance_loss_m"]:.3f} m, contact in '
+        f'{infeasible["contact"]}',
+    ]
+    for kind, group in result['chairs'].items():
+        lines.append(f'{"  chair " + kind:<22} {group["cases"]:>6} {group["violations"]:>9}  '
+                     f'feasible {group["feasible"]}, min_h = {group["min_h"]:.4f} m')
+    lines += [
+        f'{"input-limit classes":<22} {old["cases"]:>6} {old["violations"]:>9}  '
+        f'(earlier classifier: feasible {old["feasible"]}, min_h = {old["min_h"]:.4f} m)',
+        f'mounting error: {result["mounting_error"]["cases"]} cases, feasible '
+        f'{result["mounting_error"]["feasible"]}, violating '
         f'{result["mounting_error"]["violations"]}, min_h = '
         f'{result["mounting_error"]["min_h"]:.4f} m',
+        'comfort (medians over all cases): over-braking '
+        f'{fmt(comfort["median_over_braking_s"], "s")}, first intervention '
+        f'{fmt(comfort["median_first_intervention_s"], "s")}, standoff '
+        f'{fmt(comfort["median_standoff_m"], "m")}',
         'false interventions (fraction of time): ' + ', '.join(
-            f'{k} {100 * v:.2f} %' for k, v in result['false_interventions'].items())
-        + f', mounting error {100 * result["mounting_error"]["false_interventions"]:.2f} %',
+            f'{k} {100 * v:.2f} %' for k, v in result['false_interventions'].items()),
         'by scene: ' + ', '.join(
             f'{k} {v["cases"]} cases / {v["violations"]} violating feasible / false '
             f'{100 * v["false_interventions"]:.2f} %' for k, v in result['scenes'].items()),
-        f'input limit violations (samples): {result["input_limit_violations"]}',
+        f'input limit violations (samples): {result["input_limit_violations"]}; fastest '
+        f'reverse of the assist {result["max_assist_reverse_mps"]:.3f} m/s',
         f'cases that failed to run: {len(result["errors"])}',
-    ])
+    ]
+    return '\n'.join(lines)
 
 
 def write_campaign(out: Path, rows: list[dict[str, Any]], result: dict[str, Any]) -> None:
@@ -517,19 +692,18 @@ def write_campaign(out: Path, rows: list[dict[str, Any]], result: dict[str, Any]
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    classes = (('within sensing', 'tab:green', lambda r: r['within_sensing']),
-               ('feasible, beyond the observer', 'tab:blue',
-                lambda r: r['feasible'] and not r['within_sensing']),
+    classes = (('feasible', 'tab:blue', lambda r: r['feasible']),
                ('infeasible', 'tab:red', lambda r: not r['feasible']))
     for label, colour, member in classes:
         sel = [r for r in rows if member(r) and math.isfinite(r['min_h'])]
-        ratio = [max(r['max_closing_speed'], 0.0) / r['reverse_speed'] for r in sel]
+        ratio = [max(r['max_closing_speed'], 0.0) / max(r['closing_speed_bound'], 1e-6)
+                 for r in sel]
         ax.scatter(ratio, [r['min_gap_m'] - r['margin'] for r in sel], s=6, c=colour,
                    alpha=0.6, label=f'{label} ({len(sel)})')
     ax.axhline(0.0, color='k', lw=1)
     ax.axvline(1.0, color='k', lw=1, ls='--')
     ax.set_yscale('symlog', linthresh=0.05)          # centimetres near 0, metres beyond
-    ax.set_xlabel('peak closing speed / reverse speed at the input limit [-]')
+    ax.set_xlabel('peak closing speed / closing_speed_bound [-]')
     ax.set_ylabel('min (x_o - x) - margin [m]')
     ax.set_title(f'campaign n={result["n"]} seed={result["seed"]}: feasible cases with a '
                  f'violation: {result["feasible"]["violations"]}', fontsize=10)
@@ -557,7 +731,7 @@ def replay_case(case_id: int, seed: int, out: Path) -> tuple[Path, dict[str, Any
     path.write_text(case_yaml(case_id, seed))
     scenario = load_scenario(path)
     config = closed_loop.LoopConfig.from_config(scenario)
-    verdict = classify(scenario, config)
+    verdict = classify_sound(scenario, config)
     record = closed_loop.run_offline(scenario, config)
     summary = closed_loop.summarize(scenario, record, config.assist, 'offline')
     summary['feasible'] = verdict.feasible

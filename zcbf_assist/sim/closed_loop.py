@@ -296,15 +296,18 @@ def comfort_figures(scenario: Scenario, record: dict[str, FloatArray],
                     assist: AssistParams) -> dict[str, float | None]:
     """Return first_intervention_s, standoff_m and over_braking_s of a run.
 
-    first_intervention_s: first command more than BELOW_PCT below u_h (null: never).
-    standoff_m: gap - margin at the end of the last rest (chair and obstacle slower than
-    REST_SPEED for REST_TIME_S, u_h > 0, obstacle in view); null if the chair never rests so.
+    first_intervention_s: first command the filter (not a fail-safe) takes more than BELOW_PCT
+    below u_h (null: never).
+    standoff_m: gap - margin at the end of the last rest in front of an obstacle (chair and
+    obstacle slower than REST_SPEED for REST_TIME_S, u_h > 0, the obstacle within the depth
+    range, no fail-safe); null if the chair never rests so.
     over_braking_s: time the command is more than BELOW_PCT below ideal_command.
     """
     t, u_h, total = record['cmd_t'], record['cmd_u_h'], record['cmd_total']
     if not t.size:
         return {'first_intervention_s': None, 'standoff_m': None, 'over_braking_s': 0.0}
-    below = np.flatnonzero(total < u_h - BELOW_PCT)
+    failsafe = record['cmd_failsafe'] > 0.5
+    below = np.flatnonzero((total < u_h - BELOW_PCT) & ~failsafe)
     velocity, ideal = ideal_command(scenario, record, assist)
     hold = np.diff(np.append(t, t[-1]))
     over = float(np.sum(hold[total < ideal - BELOW_PCT]))
@@ -312,7 +315,9 @@ def comfort_figures(scenario: Scenario, record: dict[str, FloatArray],
     gap = record['truth_x_o'] - record['truth_x']
     with np.errstate(invalid='ignore'):
         still = (np.abs(np.interp(tt, t, velocity)) < REST_SPEED) & np.isfinite(gap)
-    resting = (np.abs(record['truth_v']) < REST_SPEED) & still & (np.interp(tt, t, u_h) > 0.0)
+    in_range = gap <= DepthParams().max_range
+    resting = (np.abs(record['truth_v']) < REST_SPEED) & still & in_range & \
+        (np.interp(tt, t, u_h) > 0.0) & (np.interp(tt, t, failsafe.astype(float)) == 0.0)
     standoff = None
     end = len(tt)
     while end > 0:
@@ -367,7 +372,9 @@ def summarize(scenario: Scenario, record: dict[str, FloatArray], assist: AssistP
         'failsafe_events': events,
         'failsafe_fraction': float(np.mean(failsafe)),
         'final_position_m': float(record['truth_x'][-1]),
-        'max_reverse_mps': float(max(-np.min(total), 0.0)) * WHILL_GAIN_MPS_PER_PCT,
+        # how fast the assist itself backed the chair off (the rider's own reverse excluded)
+        'max_reverse_mps': float(max(-np.min(total, where=total < np.minimum(
+            record['cmd_u_h'], 0.0) - 1e-9, initial=0.0), 0.0)) * WHILL_GAIN_MPS_PER_PCT,
         **comfort_figures(scenario, record, assist),
     }
 
