@@ -35,7 +35,9 @@ WORDS = {
     'range -Inf': '-inf', 'range +Inf (nothing in view)': 'nothing in view',
     'image wrong encoding': 'encoding', 'image wrong step': 'step',
     'image truncated data': 'bytes', 'image zero size': 'width x height',
-    'image all zeros': 'valid pixels', 'image all 65535': 'valid pixels',
+    # in front of the obstacle at the docking standoff (issue 13) the last reading was close:
+    # a frame without data is then the dark near corridor of issue 10's finding 1
+    'image all zeros': ('valid pixels', 'dark'), 'image all 65535': ('valid pixels', 'dark'),
     'Joy with 0 axes': '0 axes', 'Joy with 1 axis': '1 axes', 'Joy NaN axes': 'not finite',
     'duplicate stamps': 'not newer', 'out-of-order stamps': 'not newer',
     'backward stamps': 'not newer', 'invalid parameter set at run time': 'rejected',
@@ -72,7 +74,9 @@ def test_every_listed_fault_is_injected(results) -> None:
 def test_fault_is_survived_diagnosed_safe_and_recovered(results, fault) -> None:
     row = results[1][fault.name]
     assert row['survived'], 'a node died or the assist stopped publishing'
-    assert any(WORDS[fault.name] in m for m in [row['diagnostic'], *row['diagnostics']])
+    words = WORDS[fault.name]
+    words = words if isinstance(words, tuple) else (words,)
+    assert any(w in m for w in words for m in [row['diagnostic'], *row['diagnostics']])
     assert row['recovered_within_s'] is not None
     if fault.expect in ('ride-through', 'steady'):
         assert row['safe_within_s'] == 0.0       # never more forward than normal (or steady)

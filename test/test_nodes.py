@@ -270,7 +270,9 @@ def test_assist_node_failsafe_ramp_on_nan_and_recovery(ros) -> None:
 def test_assist_node_saturates_and_flags_a_bypass(ros) -> None:
     executor, probe, _node, pubs, joy_out, diags = _assist(ros)
     _drive(executor, pubs, 0.4, joy=1.0, distance=0.32, velocity=-1.5)
-    assert joy_out[-1].axes[1] == pytest.approx(-1.0)
+    # the filter asks for more than -100 %: the assist backs off at its reverse limit (issue 13)
+    reverse = AssistParams().max_assist_reverse * 80.0 / 100.0
+    assert joy_out[-1].axes[1] == pytest.approx(-reverse, abs=1e-6)
     rogue = probe.create_publisher(Joy, '/whill/controller/joy', 10)
     assert rogue is not None
     assert spin_until(executor, lambda: any('bypass' in s.message for d in diags

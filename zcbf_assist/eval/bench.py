@@ -200,8 +200,8 @@ def _proc_rss_mb(pid: int) -> float:
 
 
 def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
-              sample_every_s: float = 10.0, assist_rate_hz: float | None = None
-              ) -> dict[str, Any]:
+              sample_every_s: float = 10.0, assist_rate_hz: float | None = None,
+              step_on_input: bool | None = None) -> dict[str, Any]:
     """Depth frame stamp -> command publish over DDS, nodes as processes, 848x480 at rate_hz.
 
     An in-process player publishes simulated D435i frames stamped at publication, a joystick
@@ -209,7 +209,8 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
     after its range reached this process, minus the frame stamp. CPU is measured from /proc
     (user + system time of each node process over the run), RSS at the end and every
     sample_every_s (growth per hour from a linear fit, for --soak). assist_rate_hz overrides
-    the assist timer (config: 100 Hz), whose period bounds the wait of a range for its command.
+    the assist timer (config: 100 Hz), whose period bounds the wait of a range for its command
+    when the assist is timer-driven (step_on_input false; default: config, event-driven).
     """
     from nav_msgs.msg import Odometry
     import rclpy
@@ -232,8 +233,13 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
     names = ('depth_node', 'observer_node', 'assist_node')
     for name, config, remaps in GRAPH:
         if name in names:
-            overrides = ({'rate': float(assist_rate_hz)} if name == 'assist_node'
-                         and assist_rate_hz else None)
+            overrides: dict[str, Any] | None = None
+            if name == 'assist_node':
+                overrides = {}
+                if assist_rate_hz:
+                    overrides['rate'] = float(assist_rate_hz)
+                if step_on_input is not None:
+                    overrides['step_on_input'] = step_on_input
             group.start(name, f'zcbf_assist.nodes.{name}',
                         node_arguments(name, config, remaps, overrides))
     rclpy.init()
@@ -407,6 +413,16 @@ def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, A
         e2e_s = 60.0 * soak_min if soak_min else (30.0 if quick else 60.0)
         results.update(bench_e2e(e2e_s, out_dir / 'logs',
                                  sample_every_s=10.0 if soak_min else 5.0))
+        results['e2e_command_minus_range_p99_ms'] = (results['e2e_latency_ms_p99'] -
+                                                     results['e2e_range_latency_ms_p99'])
+        if not soak_min:
+            # the same run, timer-driven (issue 13 item 5: side by side)
+            timer = bench_e2e(e2e_s, out_dir / 'logs-timer', step_on_input=False)
+            results['e2e_timer_driven'] = {k: v for k, v in timer.items()
+                                           if k.startswith(('e2e_latency', 'e2e_range_latency',
+                                                            'stack_cpu'))}
+            results['e2e_timer_driven']['e2e_command_minus_range_p99_ms'] = (
+                timer['e2e_latency_ms_p99'] - timer['e2e_range_latency_ms_p99'])
         if not quick and not soak_min:
             fast = bench_e2e(e2e_s, out_dir / 'logs-1khz', assist_rate_hz=1000.0)
             results['e2e_assist_1khz'] = {k: v for k, v in fast.items()
@@ -423,6 +439,7 @@ TARGETS = {
     'depth_848x480_median_ms': ('<= 0.5', lambda v: v <= 0.5),
     'replay_offline_x_realtime': ('>= 50', lambda v: v >= 50),
     'e2e_latency_ms_p99': ('<= 3', lambda v: v <= 3.0),
+    'e2e_command_minus_range_p99_ms': ('<= 1.5', lambda v: v <= 1.5),
     'e2e_frames_dropped': ('0', lambda v: v == 0),
     'stack_cpu_pct_one_core': ('<= 60', lambda v: v <= 60.0),
 }

@@ -507,7 +507,7 @@ def _sensing_figures(scenario: Scenario, record: dict[str, Any],
 def _run_indexed(args: tuple[int, int] | tuple[int, int, dict[str, dict[str, Any]]]
                  ) -> dict[str, Any]:
     case_id, seed = args[0], args[1]
-    overrides = args[2] if len(args) > 2 else {}   # type: ignore[misc]
+    overrides = args[2] if len(args) > 2 else {}
     try:
         case = generate_case(case_id, seed)
         if overrides:
