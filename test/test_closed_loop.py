@@ -139,3 +139,12 @@ def test_summary_and_plot_use_the_runs_margin_limit_and_filter_interventions(tmp
     assert summary['intervention_fraction'] == float(filter_only.mean())
     write_outputs(tmp_path, scenario, record, summary)
     assert (tmp_path / 'closed_loop.png').stat().st_size > 10_000
+
+
+def test_a_dropoff_is_approached_without_docking_into_its_blind_zone() -> None:
+    # a kerb: closer than the near edge of the visible floor it cannot be seen (-Inf); the
+    # chair rests short of it instead of docking, hunting in and out and backing off blind
+    _s, record, summary = _run('dropoff-ahead')
+    assert summary['violations'] == 0 and summary['failsafe_events'] == 0
+    assert summary['max_reverse_mps'] < 0.01
+    assert not np.any(np.isneginf(record['sensing_range']))

@@ -182,3 +182,17 @@ def test_the_bound_holds_and_the_margin_is_never_entered(seed, closing, latency,
                     not math.isfinite(logic.range_lower_bound)
             next_step += 0.01
         t += dt
+
+
+def test_a_hazard_that_cannot_be_followed_closer_is_not_docked_at() -> None:
+    # 0.2 m beyond the margin in front of a still hazard: docking (kappa 0.05) still creeps
+    # forward; a drop-off seen only down to 0.6 m (its Range min_range) keeps the
+    # dissertation's 1/4 and holds the chair back
+    totals = {}
+    for min_range in (0.28, 0.6):
+        logic = AssistLogic()
+        logic.on_joy(0.0, [0.0, 0.6], [])
+        logic.on_range(0.0, 0.3 + 0.2 + 0.03, min_range, 0.0, 2.95)
+        logic.on_estimate(0.0, 0.0, True)
+        totals[min_range] = logic.step(0.0).total
+    assert totals[0.28] > 0.0 >= totals[0.6]

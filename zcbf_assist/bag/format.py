@@ -278,8 +278,10 @@ class BagRecorder:
         """Record obstacle_range and its two kinds (obstacle_range/solid, /dropoff)."""
         for role, value in (('range', reading.value), ('range_solid', reading.solid),
                             ('range_dropoff', reading.dropoff)):
+            # REP 117 limits from the chair's front, as depth_node publishes them
             self.writer.write(role, to_ns(t), range_msg(
-                to_ns(t), value, self.depth.min_range, self.depth.max_range))
+                to_ns(t), value, reading.min_range(self.depth),
+                self.depth.max_range - self.depth.camera_to_front))
 
     def estimate(self, t: float, estimate: Estimate) -> None:
         """Record obstacle_estimate."""

@@ -282,6 +282,11 @@ class DepthParams:
         return Mounting(self.camera_height, self.camera_pitch, self.camera_roll)
 
 
+#: A drop-off edge within this of the near edge of the visible floor [m] is taken as at it
+#: (or nearer): -Inf.
+DROPOFF_NEAR_EDGE_M = 0.05
+
+
 @dataclass(frozen=True)
 class RangeReading:
     """A REP 117 range [m] with its supporting pixel count and a reason.
@@ -291,6 +296,8 @@ class RangeReading:
     solid (an object standing in the corridor) and dropoff (where the floor ends; +inf: the
     floor goes on, NaN: no floor seen). kind names the nearer; floor_no_data is the no-data
     fraction where the floor is expected (black carpet, sunlight: not a drop-off).
+    dropoff_near: the nearest drop-off range that can be seen [m from the chair front] (the
+    near edge of the visible floor); a drop-off inside it reads -Inf.
     """
 
     value: float
@@ -300,6 +307,16 @@ class RangeReading:
     dropoff: float = math.inf
     kind: str = 'solid'
     floor_no_data: float = 0.0
+    dropoff_near: float = 0.0
+
+    def min_range(self, params: DepthParams) -> float:
+        """Return the REP 117 min_range of this reading [m from the chair front].
+
+        The camera's (min_range - camera_to_front), or for a drop-off the near edge of the
+        visible floor: closer than that a drop-off cannot be followed (it reads -Inf).
+        """
+        camera = max(params.min_range - params.camera_to_front, 0.0)
+        return max(camera, self.dropoff_near) if self.kind == 'dropoff' else camera
 
 
 def _kth_smallest(values: NDArray[np.float32], k: int) -> float:
@@ -720,15 +737,18 @@ class DepthProcessor:
             column = np.where(below, geometry.floor_near_forward[rows],
                               np.float32(np.inf)).min(axis=0)
             edge = _kth_smallest(column, p.dropoff_min_columns)
+        near_edge = geometry.floor_view_near + DROPOFF_NEAR_EDGE_M
         if count >= p.dropoff_min_points and math.isfinite(edge):
-            if edge <= geometry.floor_view_near + 0.05:
+            if edge <= near_edge:
                 dropoff, why = -math.inf, 'drop-off at the near edge of the visible floor: ' \
                                           'closer than can be seen'
             else:
                 dropoff = max(edge - p.camera_to_front, 0.0)
                 why = f'drop-off {dropoff:.2f} m ahead ({count} px below the floor)'
         out = replace(solid, solid=solid.value, dropoff=dropoff, kind='solid',
-                      floor_no_data=floor_no_data)
+                      floor_no_data=floor_no_data,
+                      dropoff_near=max(near_edge - p.camera_to_front, 0.0)
+                      if math.isfinite(near_edge) else 0.0)
         if math.isnan(solid.value) or solid.value == -math.inf or not dropoff < solid.value:
             return out
         return replace(out, value=dropoff, reason=why, kind='dropoff')

@@ -554,6 +554,7 @@ class AssistLogic:
         self._last_step = -math.inf
         self._min_range = self.params.camera_min_depth
         self._max_range = math.inf
+        self._dockable = True
         self._range_capture = -math.inf
         self._bound_reading = (-math.inf, math.nan)     # capture time, newest non-NaN range
         self.motion = ChairMotionBound(self._response(self.params))
@@ -676,6 +677,10 @@ class AssistLogic:
         self._min_range = bound
         if math.isfinite(max_range) and max_range > 0.0:
             self._max_range = float(max_range)
+        # a hazard the depth node cannot follow down to the camera's minimum depth (a drop-off:
+        # inside the near edge of the visible floor it reads -Inf) is not docked at
+        self._dockable = not (math.isfinite(min_range) and
+                              min_range > self.params.camera_min_depth + 1e-9)
         if not math.isnan(value):
             self._bound_reading = (now - age, value)
 
@@ -863,8 +868,8 @@ class AssistLogic:
             distance = self._lower_bound(now) if p.robust_range_bound else \
                 self._predicted_range(now, value)
             velocity = self._estimate.velocity
-            out = self.controller.evaluate_one(distance, velocity, u_h,
-                                               p.error_weight(velocity))
+            weight = p.error_weight(velocity) if self._dockable else p.estimate_error_weight
+            out = self.controller.evaluate_one(distance, velocity, u_h, weight)
             total = float(out.total)
             h, i_val, j_val = float(out.h), float(out.I), float(out.J)
             intervening = bool(out.intervening)

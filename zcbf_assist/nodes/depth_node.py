@@ -100,7 +100,7 @@ class DepthNode(Node):
         out.radiation_type = Range.INFRARED
         out.field_of_view = math.radians(87.0)
         # REP 117 limits from the chair's front, as the range
-        out.min_range = float(max(p.min_range - p.camera_to_front, 0.0))
+        out.min_range = float(reading.min_range(p))
         out.max_range = float(p.max_range - p.camera_to_front)
         out.range = float(reading.value)
         self.publisher.publish(out)

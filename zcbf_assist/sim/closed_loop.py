@@ -286,8 +286,14 @@ def ideal_command(scenario: Scenario, record: dict[str, FloatArray], assist: Ass
         velocity = (scenario.nearest_hazard(t + 1e-4, half_width) -
                     scenario.nearest_hazard(t - 1e-4, half_width)) / 2e-4
     velocity = np.where(np.isfinite(velocity), velocity, 0.0)
-    ideal = assist.controller().evaluate(x_o - x, velocity, record['cmd_u_h'],
-                                         assist.error_weights(velocity))
+    weights = assist.error_weights(velocity)
+    # a drop-off is not docked at (AssistLogic: it cannot be followed to the camera's minimum)
+    edges = [item.x(t) for item in scenario.scene if item.kind == 'dropoff']
+    if edges:
+        with np.errstate(invalid='ignore'):
+            at_edge = np.min(np.asarray(edges, float), axis=0) <= x_o
+        weights = np.where(at_edge, assist.estimate_error_weight, weights)
+    ideal = assist.controller().evaluate(x_o - x, velocity, record['cmd_u_h'], weights)
     return velocity, np.maximum(np.asarray(ideal.total, float),
                                 np.minimum(record['cmd_u_h'], -assist.reverse_limit_pct))
 

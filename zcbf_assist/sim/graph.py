@@ -98,17 +98,21 @@ class GraphLogic:
         reading = self.depth.process_raw(depth, stamp, now)
         if self.outputs.on_range:
             self.outputs.on_range(stamp, reading)
-        self.range(stamp if now is None else now, stamp, reading.value)
+        self.range(stamp if now is None else now, stamp, reading.value,
+                   reading.min_range(self.depth.params))
         return reading
 
-    def range(self, now: float, stamp: float, value: float) -> AssistCommand | None:
+    def range(self, now: float, stamp: float, value: float,
+              min_range: float | None = None) -> AssistCommand | None:
         """Deliver a range [m] to the assist (as obstacle_range) and the observer.
 
         With step_on_input the assist steps once both have arrived (messages pass at once
         here; assist_node steps on its obstacle_range callback); the command is returned.
         """
         p = self.depth.params
-        self.assist.on_range(now, value, p.min_range, now - stamp, p.max_range - p.camera_to_front)
+        if min_range is None:
+            min_range = max(p.min_range - p.camera_to_front, 0.0)
+        self.assist.on_range(now, value, min_range, now - stamp, p.max_range - p.camera_to_front)
         estimate = self.observer.on_range(stamp, value, now)
         if estimate is not None:
             if self.outputs.on_estimate:
