@@ -62,7 +62,8 @@ def _load_inputs(bag: Path, remaps: dict[str, str]) -> list[tuple[int, str, str,
 
 
 def _nearest_deviation(replayed: list[tuple[int, list[float]]],
-                       recorded: list[tuple[int, list[float]]], by_order: bool) -> float:
+                       recorded: list[tuple[int, list[float]]], by_order: bool,
+                       forward_only: bool = False) -> float:
     if not replayed or not recorded:
         return math.inf
     if by_order:
@@ -83,7 +84,13 @@ def _nearest_deviation(replayed: list[tuple[int, list[float]]],
             high = bisect.bisect_right(times, t + WINDOW_NS)
             if low == high:
                 continue
-            worst = max(worst, min(_max_abs(values, recorded[k][1]) for k in range(low, high)))
+            if forward_only:
+                # how much more forward than every recorded command nearby (the forward axis)
+                excess = values[1] - max(recorded[k][1][1] for k in range(low, high))
+                worst = max(worst, excess)
+            else:
+                worst = max(worst, min(_max_abs(values, recorded[k][1])
+                                       for k in range(low, high)))
         return worst
     return max(_max_abs(a, b) for (_ta, a), (_tb, b) in pairs)
 
@@ -205,6 +212,14 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
                                        by_order=topic in RANGE_TOPICS)
             deviation[topic] = {'max_abs': worst, 'tolerance': tolerance,
                                 'pass': bool(worst <= tolerance)}
+            if topic == TOPICS['command_joy'].name:
+                # the range bound ages with the live latency (docs/BOUND.md): a replay under
+                # load may command more carefully than its recording, never more forward
+                forward = _nearest_deviation(candidates, recorded[topic], by_order=False,
+                                             forward_only=True)
+                deviation[topic].update(max_forward_excess=forward,
+                                        pass_=bool(forward <= tolerance))
+                deviation[topic]['pass'] = deviation[topic].pop('pass_')
     range_topic = TOPICS['range'].name
     dropped = len(recorded.get(range_topic, [])) - len(replayed.get(range_topic, []))
     summary = {'bag': str(bag), 'mode': 'ros', 'rate': rate, 'frames_dropped': dropped,
