@@ -46,8 +46,10 @@ def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> 
                 'observer_step_us', 'assist_step_us', 'replay_offline_x_realtime', 'machine',
                 'e2e_latency_ms_p50', 'e2e_latency_ms_p99', 'e2e_latency_ms_max',
                 'e2e_frames_sent', 'e2e_frames_dropped', 'stack_cpu_pct_one_core',
-                'node_rss_mb'):
+                'node_rss_mb', 'e2e_command_minus_range_p99_ms', 'e2e_timer_driven'):
         assert key in data, key
+    # event- and timer-driven side by side (issue 13 item 5)
+    assert data['e2e_timer_driven']['e2e_latency_ms_p99'] > 0.0
     # the DDS run really ran: frames went through the depth node to commands
     assert data['e2e_frames_sent'] > 100
     assert 0 <= data['e2e_frames_dropped'] < data['e2e_frames_sent']
