@@ -397,7 +397,8 @@ class AssistParams:
         reason='above the reverse limit no command keeps the margin (the bound is refused)')
     range_error_bound: float = spec(
         0.03, unit='m', low=0.0, high=0.5,
-        description='delta, the most a range reads beyond the truth (docs/RESULTS.md)')
+        description='delta, the most a range reads beyond the truth (docs/BOUND.md: 0.013 m '
+                    'measured in the campaign)')
     actuation_delay: float = spec(
         0.02, unit='s', low=0.0, high=1.0,
         description='command -> chair response delay assumed by the bound (transport and '
