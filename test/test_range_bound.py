@@ -196,3 +196,19 @@ def test_a_hazard_that_cannot_be_followed_closer_is_not_docked_at() -> None:
         logic.on_estimate(0.0, 0.0, True)
         totals[min_range] = logic.step(0.0).total
     assert totals[0.28] > 0.0 >= totals[0.6]
+
+
+def test_a_burst_of_commands_stays_bounded_and_still_bounds_the_travel() -> None:
+    # 500 commands within 0.5 ms (a backlog delivered at once) with a 20 ms delay: the list
+    # the fall-back walks stays short and the travel bound stays an upper bound
+    from zcbf_assist.core.range_bound import MAX_PENDING
+    bound = ChairMotionBound(ChairResponse(delay=0.02))
+    bound.advance(0.0)
+    velocities = [0.5 + 0.5 * math.sin(k) for k in range(500)]
+    for k, v in enumerate(velocities):
+        bound.advance(k * 1e-6)
+        bound.record(k * 1e-6, v)
+    assert len(bound._commands) <= MAX_PENDING
+    bound.advance(0.1)
+    exact = 0.1 - 0.02 - 499e-6                   # the last command acts from 20.5 ms on
+    assert bound.displacement(0.0, 0.1) >= velocities[-1] * exact - 1e-9

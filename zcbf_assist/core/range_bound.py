@@ -29,6 +29,8 @@ from zcbf_assist.core.errors import ParameterError
 #: History of the chair-velocity bound kept for ranges captured in the past [s] (more than
 #: any sensor_timeout allows).
 HISTORY_S = 2.0
+#: Pending commands (issued, not yet acting) kept apart; more are merged (record).
+MAX_PENDING = 64
 #: Resolution of the command-limit search [m/s] (the result is on the safe side of it).
 LIMIT_TOLERANCE = 1e-6
 
@@ -103,6 +105,7 @@ class ChairMotionBound:
         self._w = 0.0
         self._x = 0.0
         self._samples: deque[tuple[float, float, float, float]] = deque()  # s, W, X, command
+        self._cached = (math.nan, 0.0)         # (time, X(time)) of the last capture asked for
 
     def set_response(self, response: ChairResponse) -> None:
         """Change the response; the history stays (it only makes later bounds different)."""
@@ -115,6 +118,7 @@ class ChairMotionBound:
         self._frontier = now
         self._w = self._applied = velocity
         self._x = 0.0
+        self._cached = (math.nan, 0.0)
         self._samples.append((now, velocity, 0.0, velocity))
 
     @property
@@ -123,9 +127,18 @@ class ChairMotionBound:
         return self._w
 
     def record(self, now: float, velocity: float) -> None:
-        """Take the velocity command [m/s] issued at now (held until the next)."""
+        """Take the velocity command [m/s] issued at now (held until the next).
+
+        Once MAX_PENDING commands wait for their delay (a burst of messages after a stall),
+        a new one is merged into the last at the larger velocity (an upper bound still), so the
+        list the fall-back walks stays short.
+        """
         if self._commands and self._commands[-1][0] >= now:
             self._commands.pop()
+        if len(self._commands) >= MAX_PENDING:
+            issued, previous = self._commands.pop()
+            self._commands.append((issued, max(previous, velocity)))
+            return
         self._commands.append((now, velocity))
 
     def advance(self, now: float) -> None:
@@ -160,7 +173,19 @@ class ChairMotionBound:
         return self._commands[0][0] + self.response.delay
 
     def position(self, at: float) -> float:
-        """Return X(at) [m] for at between the oldest kept sample and the frontier."""
+        """Return X(at) [m] for at between the oldest kept sample and the frontier.
+
+        X before the frontier never changes: the last capture time asked for is remembered, so
+        a range held over many steps costs one search.
+        """
+        if at == self._cached[0] and at <= self._frontier:
+            return self._cached[1]
+        x = self._position(at)
+        if at <= self._frontier:
+            self._cached = (at, x)
+        return x
+
+    def _position(self, at: float) -> float:
         k = len(self._samples) - 1            # ranges are recent: search from the newest
         while k >= 0 and self._samples[k][0] > at:
             k -= 1
@@ -174,7 +199,8 @@ class ChairMotionBound:
     def displacement(self, since: float, now: float) -> float:
         """Return the bound on x(now) - x(since) [m] (advance(now) first)."""
         since = min(since, now)
-        return self.position(min(now, self._frontier)) - self.position(since)
+        here = self._x if now >= self._frontier else self._position(now)
+        return here - self.position(since)
 
     def fallback_need(self, now: float, command: float, hold: float, closing: float) -> float:
         """Return how far the gap can shrink [m] if command is held for hold, then -closing.

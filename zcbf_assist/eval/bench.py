@@ -174,15 +174,26 @@ def bench_observer(steps: int) -> float:
 
 
 def bench_assist(steps: int) -> float:
-    """Return the full assist step time [us] (inputs fresh, obstacle in view, intervening)."""
+    """Return the full assist step time [us] (inputs fresh, obstacle in view, intervening).
+
+    Steps 5 ms apart with a range every 11 ms (a 90 Hz camera), as the event-driven assist
+    sees them; the range bound's history stays what it is in a run.
+    """
     logic = AssistLogic()
     logic.on_joy(0.0, [0.0, 0.6], [])
     logic.on_range(0.0, 0.9)
     logic.on_estimate(0.0, -0.3, True)
-    start = time.perf_counter()
+    elapsed = 0.0
     for k in range(steps):
-        logic.step(0.001 + k * 1e-6)
-    return (time.perf_counter() - start) / steps * 1e6
+        now = 0.001 + k * 0.005
+        if k % 2 == 0:
+            logic.on_range(now, 0.9, 0.28, 0.011)
+            logic.on_estimate(now, -0.3, True, 0.011)
+            logic.on_joy(now, [0.0, 0.6], [])
+        start = time.perf_counter()
+        logic.step(now)
+        elapsed += time.perf_counter() - start
+    return elapsed / steps * 1e6
 
 
 def _proc_cpu_seconds(pid: int) -> float:
