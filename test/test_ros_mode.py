@@ -35,7 +35,9 @@ def test_paper_43_over_dds_is_safe_and_matches_offline(tmp_path: Path, capsys) -
     scenario = load_scenario('paper-4.3')
     config = LoopConfig.from_config(scenario)
     offline = summarize(scenario, run_offline(scenario, config), config.assist, 'offline')
-    assert summary['min_h'] == pytest.approx(offline['min_h'], abs=MIN_H_TOLERANCE_M)
+    # never closer than offline (beyond the tolerance); more careful by up to 0.1 m: the range
+    # bound ages with the live latency, which offline has not (docs/BOUND.md)
+    assert offline['min_h'] - MIN_H_TOLERANCE_M <= summary['min_h'] <= offline['min_h'] + 0.1
     assert summary['max_abs_total_input_pct'] <= 100.0
     assert (tmp_path / 'closed_loop.png').stat().st_size > 10_000
     assert not _leftover_node_processes()
