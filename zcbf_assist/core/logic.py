@@ -311,6 +311,8 @@ class ObserverLogic:
 
 
 # ------------------------------------------------------------------------------- assist
+#: Why the ISSf weights kappa of (4.75) are bounded below.
+KAPPA_REASON = 'kappa -> 0 makes the ISSf margin |d|^2/(4 kappa) unbounded'
 #: Obstacle speed [m/s] from which the ISSf weight is estimate_error_weight (AssistParams).
 MOVING_OBSTACLE_SPEED = 0.1
 
@@ -379,13 +381,13 @@ class AssistParams:
         0.25, low=0.01, high=1.0,
         description='kappa of kappa (dh/dx_o)^2 in J, the 1/4 of (4.75)/(4.85): robustness to '
                     'the velocity estimate error, for a moving obstacle',
-        reason='kappa -> 0 makes the ISSf margin |d|^2/(4 kappa) unbounded')
+        reason=KAPPA_REASON)
     docking_error_weight: float = spec(
         0.05, low=0.01, high=1.0,
         description='kappa for a still obstacle (|z2| -> 0; estimate_error_weight from |z2| >= '
                     'MOVING_OBSTACLE_SPEED on): the chair rests near h = kappa/eta1 '
                     '(robust_range_bound only)',
-        reason='kappa -> 0 makes the ISSf margin |d|^2/(4 kappa) unbounded')
+        reason=KAPPA_REASON)
     robust_range_bound: bool = spec(
         True, description='filter on the guaranteed range lower bound r_lb and limit the '
                           'command so r_lb stays above the margin (docs/BOUND.md); false: the '

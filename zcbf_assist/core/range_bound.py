@@ -191,10 +191,14 @@ class ChairMotionBound:
             k -= 1
         if k < 0:
             s0, _, x0, _ = self._samples[0]
-            return x0 - _max_speed(self) * (s0 - at)
+            return x0 - self._max_speed() * (s0 - at)
         s, w, x, command = self._samples[k]
         _, pieces = _pieces(w, command, min(at, self._frontier) - s, self.response.acceleration)
         return x + _integral(pieces)
+
+    def _max_speed(self) -> float:
+        """Return the largest velocity the kept history knows of [m/s] (for times before it)."""
+        return max([abs(s[1]) for s in self._samples] + [abs(c) for _, c in self._commands])
 
     def displacement(self, since: float, now: float) -> float:
         """Return the bound on x(now) - x(since) [m] (advance(now) first)."""
@@ -248,11 +252,6 @@ class ChairMotionBound:
             else:
                 hi = mid
         return lo
-
-
-def _max_speed(bound: ChairMotionBound) -> float:
-    """Return the largest velocity the kept history knows of [m/s] (for times before it)."""
-    return max([abs(s[1]) for s in bound._samples] + [abs(c) for _, c in bound._commands])
 
 
 def range_lower_bound(measured: float, error_bound: float, displacement: float, age: float,
