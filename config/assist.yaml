@@ -26,8 +26,10 @@ assist_node:
     # issue 13: the guaranteed range lower bound (docs/BOUND.md); config/dissertation.yaml
     # turns it off and restores the sec. 4.3 design
     robust_range_bound: true
+    filter_on_lower_bound: false  # the filter on the predicted range, r_lb in the limit only
     estimate_error_weight: 0.25   # kappa of (4.85) for a moving obstacle (the dissertation's 1/4)
     docking_error_weight: 0.05    # kappa for a still obstacle: rests ~0.1 m beyond the margin
+    docking_still_time: 2.0       # s an obstacle must be still (|z2| < 0.05 m/s) to dock at it
     closing_speed_bound: 0.4      # m/s, at most max_assist_reverse
     range_error_bound: 0.03       # m
     actuation_delay: 0.02         # s; a real WHILL: config/whill_model_cr.yaml

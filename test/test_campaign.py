@@ -133,8 +133,13 @@ def test_reduced_campaign_keeps_the_feasible_cases_clear(reduced_campaign) -> No
     assert result['max_assist_reverse_mps'] <= 0.4 + 1e-9
     # the earlier classes stay as a column
     assert result['input_limit_classes']['cases'] == CAMPAIGN_N
-    # the infeasible class does lose clearance (it is infeasible for a reason)
+    # the infeasible class does lose clearance (it is infeasible for a reason); a contact is a
+    # gap of 0, never more loss than the margin, and tells its closing speed
     assert infeasible['worst_clearance_loss_m'] > 0.0
+    assert all(r['clearance_loss_m'] <= r['margin'] + 1e-12 for r in rows)
+    touched = [r for r in rows if r['min_gap_m'] <= 0.0]
+    assert all(r['contact_speed_mps'] > 0.0 for r in touched)
+    assert all(r['contact_speed_mps'] is None for r in rows if r['min_gap_m'] > 0.0)
     assert [w['min_h'] for w in result['worst']] == sorted(w['min_h'] for w in result['worst'])
     assert (out / 'campaign.png').stat().st_size > 10_000
 
@@ -158,3 +163,17 @@ def test_the_same_seed_gives_the_same_campaign_in_process_and_on_a_local_cluster
     assert json.dumps(campaign.report(alone, 6, 11), sort_keys=True) == \
         json.dumps(campaign.report(cluster, 6, 11), sort_keys=True)
     assert json.dumps(alone, sort_keys=True) == json.dumps(cluster, sort_keys=True)
+
+
+def test_a_contact_is_a_gap_of_zero_with_its_closing_speed() -> None:
+    # the hazard closes at 1.5 m/s on a chair backing off at 0.4 m/s; 10 ms samples: the
+    # sample after the contact lies 11 mm beyond it (the 1-D sim lets it pass through)
+    t = np.array([0.0, 0.01, 0.02, 0.03])
+    x = -0.4 * t
+    x_o = 0.0265 - 1.5 * t
+    record = {'truth_t': t, 'truth_x': x, 'truth_x_o': x_o, 'truth_v': np.full(4, -0.4)}
+    gap, speed = campaign.contact_figures(record)
+    assert gap == 0.0 and speed == pytest.approx(1.1)
+    record['truth_x_o'] = x_o + 1.0
+    gap, speed = campaign.contact_figures(record)
+    assert gap == pytest.approx(1.0265 - 1.1 * 0.03) and speed is None

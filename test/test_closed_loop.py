@@ -10,7 +10,7 @@ import pytest
 from zcbf_assist.core.logic import WATCHDOG_HOLD
 from zcbf_assist.params import dissertation
 from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize, verdict
-from zcbf_assist.sim.scenario import load_scenario, shipped_scenarios
+from zcbf_assist.sim.scenario import load_scenario, parse_scenario, shipped_scenarios
 
 _CACHE: dict = {}
 
@@ -60,6 +60,45 @@ def test_paper_43_matches_the_dissertation_reproduction() -> None:
     assert 0.4 < summary['min_clearance_m'] < 0.6      # reproduce sec4.3: 0.50 m (p = 1)
     assert record['cmd_u'].min() == pytest.approx(-45.0, abs=5.0)
     assert record['cmd_total'].max() <= record['cmd_u_h'].max() + 1e-12   # never adds forward
+
+
+def test_paper_43_with_the_defaults_keeps_the_dissertations_clearance() -> None:
+    """Issue 13: the bound and docking cost the sec. 4.3 run no clearance and no early brake."""
+    _s, _r, summary = _run('paper-4.3')
+    assert summary['violations'] == 0
+    assert summary['min_clearance_m'] >= 0.49
+    assert summary['first_intervention_s'] >= 3.75
+    # docking on the newest z2 alone would dock at the oscillation's turning points
+    scenario = load_scenario('paper-4.3').with_params(
+        {'assist_node': {'docking_still_time': 0.0}})
+    config = LoopConfig.from_config(scenario)
+    instant = summarize(scenario, run_offline(scenario, config), config.assist, 'offline')
+    assert instant['min_clearance_m'] < summary['min_clearance_m'] - 0.005
+
+
+def _still_wall(**assist) -> dict:
+    """Run a rider holding 40 % toward a wall 2 m ahead (30 Hz noisy camera, 30 ms latency)."""
+    scenario = parse_scenario({
+        'name': 'still-wall', 'duration': 12.0, 'wheelchair': {'x0': 0.0},
+        'obstacle': [{'from': 0.0, 'x': '2.0'}], 'joystick': [{'from': 0.0, 'u': '40'}],
+        'camera': {'rate_hz': 30.0, 'width': 212, 'height': 120, 'noise': True,
+                   'dropout': 0.0, 'latency': 0.03, 'seed': 3},
+        'params': {'assist_node': {'eta1': 1.5, **assist}}})
+    config = LoopConfig.from_config(scenario)
+    return summarize(scenario, run_offline(scenario, config), config.assist, 'offline')
+
+
+def test_approaching_a_still_wall_is_not_braked_for_the_bound() -> None:
+    """The bound's delta + cbar * age (~0.05 m) does not show in the ride (over_braking_s).
+
+    At eta1 = 1.5 1/s, filtering on r_lb brakes 0.075 m/s (6 %) harder than the filter on
+    the true range all the way in; on the predicted range, with the bound as the limit, it
+    brakes only at start-up (no range before the first frame) and at the docking point.
+    """
+    summary = _still_wall()
+    assert summary['violations'] == 0 and summary['min_clearance_m'] > 0.03
+    assert summary['over_braking_s'] <= 2.5
+    assert _still_wall(filter_on_lower_bound=True)['over_braking_s'] > 6.0
 
 
 def test_no_false_intervention_while_the_path_is_clear() -> None:

@@ -212,3 +212,60 @@ def test_a_burst_of_commands_stays_bounded_and_still_bounds_the_travel() -> None
     bound.advance(0.1)
     exact = 0.1 - 0.02 - 499e-6                   # the last command acts from 20.5 ms on
     assert bound.displacement(0.0, 0.1) >= velocities[-1] * exact - 1e-9
+
+
+def test_recent_max_is_the_largest_value_of_the_window() -> None:
+    from zcbf_assist.core.logic import RecentMax, recent_max
+    keeper = RecentMax(2.0)
+    assert math.isnan(keeper.value(0.0))
+    for t, value in [(0.0, 0.3), (0.5, 0.1), (1.0, 0.2), (2.1, 0.0)]:
+        keeper.add(t, value)
+    assert keeper.value(2.1) == 0.2          # 0.3 (t = 0) left the window at t = 2
+    assert keeper.value(3.1) == 0.0          # only the newest is left
+    assert keeper.value(10.0) == 0.0         # the newest value is always kept
+    t = np.array([0.0, 1.0, 2.0, 3.0, 4.0])
+    assert recent_max(t, np.array([1.0, 0.0, 0.0, 0.5, 0.0]), 1.5).tolist() == \
+        [1.0, 1.0, 0.0, 0.5, 0.5]
+
+
+def _command(params: AssistParams, estimates: list[tuple[float, float]], now: float,
+             distance: float, u_h: float = 60.0) -> float:
+    """One step at now with a fresh range and the given (time, z2) estimates before it."""
+    logic = AssistLogic(params)
+    for t, velocity in estimates:
+        logic.on_estimate(t, velocity, True)
+    logic.on_joy(now, [0.0, u_h / 100.0], [])
+    logic.on_range(now, distance, 0.28, 0.0, 2.95)
+    return logic.step(now).total
+
+
+def test_an_obstacle_that_just_stopped_is_not_docked_at_until_it_has_been_still() -> None:
+    # z2 0.3 m/s until t = 1 s, then 0: kappa stays the moving obstacle's 1/4 for
+    # docking_still_time (2 s), then docks (0.05); the filter on the range itself
+    p = AssistParams()
+    moving = [(k * 0.05, 0.3 if k * 0.05 < 1.0 else 0.0) for k in range(80)]
+    controller = p.controller()
+
+    def filtered(weight: float) -> float:
+        return float(controller.evaluate_one(0.8, 0.0, 60.0, weight).total)
+
+    assert filtered(0.25) < filtered(0.05) - 1.0          # the two are told apart
+    early = [e for e in moving if e[0] <= 2.5]
+    assert _command(p, early, 2.5, 0.8) == pytest.approx(filtered(0.25))
+    assert _command(p, moving, 3.95, 0.8) == pytest.approx(filtered(0.05))
+    # docking_still_time 0: the newest z2 alone
+    assert _command(replace(p, docking_still_time=0.0), early, 2.5, 0.8) == \
+        pytest.approx(filtered(0.05))
+
+
+def test_the_filter_acts_on_the_range_and_the_bound_only_limits_it() -> None:
+    # far from the margin the bound's limit does not bind: by default the command is the
+    # filter on the range itself; filter_on_lower_bound evaluates it at r_lb = r - delta
+    p = AssistParams()
+    controller = p.controller()
+    still = [(3.0, 0.0)]
+    assert _command(p, still, 3.0, 0.9) == pytest.approx(
+        float(controller.evaluate_one(0.9, 0.0, 60.0, 0.05).total))
+    on_bound = replace(p, filter_on_lower_bound=True)
+    assert _command(on_bound, still, 3.0, 0.9) == pytest.approx(
+        float(controller.evaluate_one(0.9 - p.range_error_bound, 0.0, 60.0, 0.05).total))

@@ -20,10 +20,11 @@ rosbag2_bagfile_information:
       0.2, "failsafe_deceleration": 1.33, "camera_min_depth": 0.28, "axis_linear":
       1, "scale_linear": 1.0, "axis_angular": 0, "scale_angular": 1.0, "enable_button":
       -1, "require_enable_button": false, "base_frame": "base_link", "output": "both",
-      "estimate_error_weight": 0.25, "docking_error_weight": 0.05, "robust_range_bound":
-      true, "closing_speed_bound": 0.4, "range_error_bound": 0.03, "actuation_delay":
-      0.02, "chair_acceleration_limit": 0.0, "max_assist_reverse": 0.4, "allow_assist_reverse":
-      true, "step_on_input": true}}'
+      "estimate_error_weight": 0.25, "docking_error_weight": 0.05, "docking_still_time":
+      2.0, "robust_range_bound": true, "filter_on_lower_bound": false, "closing_speed_bound":
+      0.4, "range_error_bound": 0.03, "actuation_delay": 0.02, "chair_acceleration_limit":
+      0.0, "max_assist_reverse": 0.4, "allow_assist_reverse": true, "step_on_input":
+      true}}'
     zcbf_assist.scenario: appear-from-out-of-range
   duration:
     nanoseconds: 10000000000

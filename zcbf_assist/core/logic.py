@@ -8,6 +8,7 @@ The live nodes and the offline mode call exactly these classes; times are second
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field
 from enum import IntEnum
 import math
@@ -313,8 +314,53 @@ class ObserverLogic:
 # ------------------------------------------------------------------------------- assist
 #: Why the ISSf weights kappa of (4.75) are bounded below.
 KAPPA_REASON = 'kappa -> 0 makes the ISSf margin |d|^2/(4 kappa) unbounded'
-#: Obstacle speed [m/s] from which the ISSf weight is estimate_error_weight (AssistParams).
-MOVING_OBSTACLE_SPEED = 0.1
+#: Obstacle speed [m/s] from which the ISSf weight is estimate_error_weight (AssistParams):
+#: paper-4.3's min clearance 0.4905 m at 0.05, 0.4898 m at 0.1 (docs/RESULTS.md, issue 13).
+MOVING_OBSTACLE_SPEED = 0.05
+
+
+class RecentMax:
+    """The largest value added over the last `window` seconds (monotonic deque).
+
+    add() and value() are O(1) amortised; times must not go back (clear() after a clock
+    jump). Empty: NaN.
+    """
+
+    def __init__(self, window: float) -> None:
+        self.window = float(window)
+        self._items: deque[tuple[float, float]] = deque()
+
+    def clear(self) -> None:
+        """Forget every value."""
+        self._items.clear()
+
+    def add(self, t: float, value: float) -> None:
+        """Add value at time t [s]."""
+        while self._items and self._items[-1][1] <= value:
+            self._items.pop()
+        self._items.append((t, value))
+        self._expire(t)
+
+    def value(self, now: float) -> float:
+        """Return the largest value added in [now - window, now] (the newest one always)."""
+        self._expire(now)
+        return self._items[0][1] if self._items else math.nan
+
+    def _expire(self, now: float) -> None:
+        while len(self._items) > 1 and self._items[0][0] < now - self.window:
+            self._items.popleft()
+
+
+def recent_max(t: FloatArray, values: FloatArray, window: float) -> FloatArray:
+    """Return RecentMax(window).value at each t of values added at t (t increasing)."""
+    keeper = RecentMax(window)
+    out = np.empty(len(t))
+    for k, (time, value) in enumerate(zip(np.asarray(t, float).tolist(),
+                                          np.asarray(values, float).tolist())):
+        keeper.add(time, value)
+        out[k] = keeper.value(time)
+    return out
+
 
 @dataclass(frozen=True)
 class AssistParams:
@@ -388,10 +434,18 @@ class AssistParams:
                     'MOVING_OBSTACLE_SPEED on): the chair rests near h = kappa/eta1 '
                     '(robust_range_bound only)',
         reason=KAPPA_REASON)
+    docking_still_time: float = spec(
+        2.0, unit='s', low=0.0, high=10.0,
+        description='kappa follows the largest |z2| of this window: an obstacle is docked at '
+                    'once it has been still this long (0: the newest z2)')
     robust_range_bound: bool = spec(
-        True, description='filter on the guaranteed range lower bound r_lb and limit the '
-                          'command so r_lb stays above the margin (docs/BOUND.md); false: the '
-                          'dissertation design on the newest range')
+        True, description='limit the command so the guaranteed range lower bound r_lb stays '
+                          'above the margin (docs/BOUND.md); false: the dissertation design '
+                          'on the newest range')
+    filter_on_lower_bound: bool = spec(
+        False, description='robust_range_bound: evaluate the filter (4.83)-(4.85) at r_lb; '
+                           'false: at the newest range predicted over its age, the bound '
+                           'acting through the command limit only (docs/BOUND.md)')
     closing_speed_bound: float = spec(
         0.4, unit='m/s', low=0.0, high=1.25,
         description='cbar, the fastest an obstacle closes in on the chair (at most '
@@ -429,10 +483,11 @@ class AssistParams:
                                  'against an obstacle closing faster than the chair reverses)')
 
     def error_weight(self, velocity: float) -> float:
-        """Return kappa for the obstacle velocity estimate z2 [m/s] (robust_range_bound).
+        """Return kappa for an obstacle speed |z2| [m/s] (robust_range_bound).
 
         Linear from docking_error_weight at z2 = 0 to estimate_error_weight at |z2| >=
-        MOVING_OBSTACLE_SPEED; without the bound, estimate_error_weight (eq. 4.85).
+        MOVING_OBSTACLE_SPEED; without the bound, estimate_error_weight (eq. 4.85). The
+        assist passes the largest |z2| of the last docking_still_time.
         """
         moving = self.estimate_error_weight
         if not self.robust_range_bound or not math.isfinite(velocity):
@@ -558,6 +613,7 @@ class AssistLogic:
         self._min_range = self.params.camera_min_depth
         self._max_range = math.inf
         self._dockable = True
+        self._recent_speed = RecentMax(self.params.docking_still_time)   # |z2| [m/s]
         self._range_capture = -math.inf
         self._bound_reading = (-math.inf, math.nan)     # capture time, newest non-NaN range
         self.motion = ChairMotionBound(self._response(self.params))
@@ -590,6 +646,7 @@ class AssistLogic:
                     self._estimate = _EstimateState()
         self.params = params
         self.controller = params.controller()
+        self._recent_speed.window = params.docking_still_time
         self._min_range = min(self._min_range, params.camera_min_depth)
         self.motion.set_response(self._response(params))
 
@@ -698,6 +755,8 @@ class AssistLogic:
             self.sensor_warning = problem + ': ignored'
             return
         self._estimate = _EstimateState(now, float(velocity), bool(converged))
+        if math.isfinite(velocity):
+            self._recent_speed.add(now, abs(float(velocity)))
 
     def on_clock_jump(self, now: float, jump: float) -> None:
         """Take a clock jump of jump [s] (negative: back): every input is stale from now on."""
@@ -708,6 +767,7 @@ class AssistLogic:
         self._estimate = _EstimateState()
         self._range_capture = -math.inf
         self._bound_reading = (-math.inf, math.nan)
+        self._recent_speed.clear()
         self.motion = ChairMotionBound(self._response(self.params))
         self.motion.restart(now, max(self.motion.velocity,
                                      self._last_total * WHILL_GAIN_MPS_PER_PCT))
@@ -868,10 +928,13 @@ class AssistLogic:
             total = max(-p.input_limit, min(p.input_limit, u_h))
             h = math.inf
         else:
-            distance = self._lower_bound(now) if p.robust_range_bound else \
-                self._predicted_range(now, value)
+            distance = self._lower_bound(now) if p.robust_range_bound and \
+                p.filter_on_lower_bound else self._predicted_range(now, value)
             velocity = self._estimate.velocity
-            weight = p.error_weight(velocity) if self._dockable else p.estimate_error_weight
+            # still = slower than MOVING_OBSTACLE_SPEED over the whole docking_still_time
+            speed = self._recent_speed.value(now)
+            weight = p.error_weight(abs(velocity) if math.isnan(speed) else speed) \
+                if self._dockable else p.estimate_error_weight
             out = self.controller.evaluate_one(distance, velocity, u_h, weight)
             total = float(out.total)
             h, i_val, j_val = float(out.h), float(out.I), float(out.J)

@@ -423,12 +423,7 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
     verdict = classify_sound(scenario, config)
     record = run_offline(scenario, config)
     summary = summarize(scenario, record, config.assist, 'offline')
-    gap = record['truth_x_o'] - record['truth_x']
-    # up to the first contact: after it, a hazard that went through the chair lies behind it
-    contact = np.flatnonzero(gap <= 0.0)
-    if contact.size:
-        gap = gap[:contact[0] + 1]
-    min_gap = float(np.min(gap[np.isfinite(gap)])) if np.isfinite(gap).any() else math.inf
+    min_gap, contact_speed = contact_figures(record)
     error, age = _sensing_figures(scenario, record, config)
     description = case['description']
     return {'id': int(case['name'].rsplit('-', 1)[1]), 'feasible': verdict.feasible,
@@ -453,12 +448,36 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
             'camera_rate_hz': scenario.camera.rate_hz, 'latency_s': scenario.camera.latency,
             'reverse_speed': config.assist.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT,
             'min_h': summary['min_h'], 'violations': summary['violations'],
-            'min_gap_m': min_gap, 'margin': config.assist.margin,
+            'min_gap_m': min_gap, 'contact_speed_mps': contact_speed,
+            'margin': config.assist.margin,
             'clearance_loss_m': max(0.0, config.assist.margin - min_gap),
             'failsafe_fraction': summary['failsafe_fraction'],
             'estimate_error_max': error, 'range_age_max_s': age,
             'sensing_bound_m': error * age,
             'input_limit_violations': summary['input_limit_violations']}
+
+
+def contact_figures(record: dict[str, FloatArray]) -> tuple[float, float | None]:
+    """Return (the smallest gap [m], the closing speed at contact [m/s] or None).
+
+    The gap is taken up to the first contact and not below 0: the 1-D simulation lets a
+    hazard pass through the chair, and the first sample after the contact lies up to one
+    sample interval (<= 11 ms) times the closing speed beyond it (0-10 mm in the campaign),
+    a figure of the sampling, not of the run. The closing speed at that sample (chair
+    velocity minus obstacle velocity) tells how hard the contact was.
+    """
+    t, gap = record['truth_t'], record['truth_x_o'] - record['truth_x']
+    finite = np.isfinite(gap)
+    contact = np.flatnonzero(finite & (gap <= 0.0))
+    if not contact.size:
+        return (float(np.min(gap[finite])) if finite.any() else math.inf), None
+    k = int(contact[0])
+    before = max(k - 1, 0)
+    obstacle_speed = (record['truth_x_o'][k] - record['truth_x_o'][before]) / \
+        max(t[k] - t[before], 1e-9)
+    closing = float(record['truth_v'][k] - obstacle_speed) if np.isfinite(obstacle_speed) \
+        else float(record['truth_v'][k])
+    return 0.0, closing
 
 
 def false_intervention_fraction(scenario: Scenario, record: dict[str, Any],
@@ -618,7 +637,12 @@ def report(rows: list[dict[str, Any]], n: int, seed: int, worst: int = 10) -> di
                        'violations': sum(1 for r in infeasible if r['violations'] > 0),
                        'worst_clearance_loss_m': max((r['clearance_loss_m'] for r in infeasible),
                                                      default=0.0),
-                       'contact': sum(1 for r in infeasible if r['min_gap_m'] <= 0.0)},
+                       'contact': sum(1 for r in infeasible if r['min_gap_m'] <= 0.0),
+                       'max_contact_speed_mps': max(
+                           (r['contact_speed_mps'] for r in infeasible
+                            if r.get('contact_speed_mps') is not None), default=None),
+                       'median_contact_speed_mps': _median(
+                           [r.get('contact_speed_mps') for r in infeasible])},
         'input_limit_classes': _group(rows, 'input_limit_feasible'),
         'chairs': {kind: _group([r for r in rows if r['chair'] == kind])
                    for kind in ('ideal', 'limited')},
@@ -654,7 +678,9 @@ def table(result: dict[str, Any]) -> str:
         f'{feasible["worst_clearance_loss_m"]:.4f} m, min gap = {feasible["min_gap_m"]:.3f} m',
         f'{"infeasible":<22} {infeasible["cases"]:>6} {infeasible["violations"]:>9}  '
         f'worst clearance loss = {infeasible["worst_clearance_loss_m"]:.3f} m, contact in '
-        f'{infeasible["contact"]}',
+        f'{infeasible["contact"]} (closing speed at contact: median '
+        f'{fmt(infeasible["median_contact_speed_mps"], "m/s")}, max '
+        f'{fmt(infeasible["max_contact_speed_mps"], "m/s")})',
     ]
     for kind, group in result['chairs'].items():
         lines.append(f'{"  chair " + kind:<22} {group["cases"]:>6} {group["violations"]:>9}  '

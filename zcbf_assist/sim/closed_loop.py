@@ -27,6 +27,7 @@ from zcbf_assist.core.logic import (
     ObserverParams,
     WhillSimLogic,
     WhillSimParams,
+    recent_max,
 )
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairBarrier
 from zcbf_assist.output import write_json
@@ -286,7 +287,7 @@ def ideal_command(scenario: Scenario, record: dict[str, FloatArray], assist: Ass
         velocity = (scenario.nearest_hazard(t + 1e-4, half_width) -
                     scenario.nearest_hazard(t - 1e-4, half_width)) / 2e-4
     velocity = np.where(np.isfinite(velocity), velocity, 0.0)
-    weights = assist.error_weights(velocity)
+    weights = assist.error_weights(recent_max(t, np.abs(velocity), assist.docking_still_time))
     # a drop-off is not docked at (AssistLogic: it cannot be followed to the camera's minimum)
     edges = [item.x(t) for item in scenario.scene if item.kind == 'dropoff']
     if edges:
