@@ -82,6 +82,71 @@ def bench_filter(n: int, seed: int = 0) -> dict[str, float]:
             'filter_batch_states_per_s': batch_rate}
 
 
+#: Sectors of the two-input benchmark (issue 14: up to 32 active sectors per tick).
+BENCH_SECTORS = 32
+
+
+def multi_barrier_problems(n: int, sectors: int = BENCH_SECTORS, seed: int = 0
+                           ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Return n random (u_h, a, c) of a unicycle chair among `sectors` hazards.
+
+    A look-ahead point l = 0.3 m ahead, hazards at bearings across the D435i's 87 deg at
+    0.35-3 m; each row is the ISCSf condition (4.74) of h_i = d_i - margin (margin 0.3 m,
+    alpha = 0.5 h, kappa 1/4): a_i = -(cos phi_i, l sin phi_i), c_i = -0.5 h_i + 0.25; u_h in
+    (v [m/s], omega [rad/s]).
+    """
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        bearing = rng.uniform(-0.76, 0.76, sectors)
+        distance = rng.uniform(0.35, 3.0, sectors)
+        a = -np.column_stack([np.cos(bearing), 0.3 * np.sin(bearing)])
+        c = -0.5 * (distance - 0.3) + 0.25
+        out.append((np.array([rng.uniform(-0.5, 1.25), rng.uniform(-1.0, 1.0)]), a, c))
+    return out
+
+
+def bench_multi_barrier(n: int) -> dict[str, float]:
+    """Time the two-input filter with BENCH_SECTORS constraints and OSQP on the same QPs."""
+    import osqp
+    import scipy.sparse as sp
+
+    from zcbf_assist.core.multi_barrier import multi_barrier_filter
+    problems = multi_barrier_problems(n)
+    lower, upper = np.array([-1.25, -1.0]), np.array([1.25, 1.0])
+    weights = np.array([1.0, 0.25])
+    ours, ours_us = [], []
+    for u_h, a, c in problems:
+        start = time.perf_counter()
+        ours.append(multi_barrier_filter(u_h, a, c, weights=weights, lower=lower, upper=upper))
+        ours_us.append((time.perf_counter() - start) * 1e6)
+    rows = np.vstack([problems[0][1], np.eye(2)])
+    # a dense pattern (no entry dropped), so each problem updates the values column by column
+    matrix = sp.csc_matrix(np.where(rows == 0.0, 1e-300, rows))
+    solver = osqp.OSQP()
+    solver.setup(sp.csc_matrix(np.diag(2.0 * weights)), -2.0 * weights * problems[0][0],
+                 matrix, np.concatenate([problems[0][2], lower]),
+                 np.concatenate([np.full(BENCH_SECTORS, np.inf), upper]), verbose=False,
+                 eps_abs=1e-9, eps_rel=1e-9, polishing=True, warm_starting=True,
+                 max_iter=100000)
+    qp_us, differences = [], []
+    for (u_h, a, c), mine in zip(problems, ours):
+        values = np.vstack([a, np.eye(2)]).T.reshape(-1)       # CSC order of the pattern
+        start = time.perf_counter()
+        solver.update(q=-2.0 * weights * u_h, Ax=values, l=np.concatenate([c, lower]))
+        result = solver.solve(raise_error=False)
+        qp_us.append((time.perf_counter() - start) * 1e6)
+        if result.info.status == 'solved' and mine.feasible:
+            differences.append(float(np.max(np.abs(result.x - mine.total))))
+    return {'multi_barrier_sectors': BENCH_SECTORS, 'multi_barrier_problems': n,
+            'multi_barrier_median_us': float(np.median(ours_us)),
+            'multi_barrier_p99_us': float(np.percentile(ours_us, 99)),
+            'multi_barrier_osqp_median_us': float(np.median(qp_us)),
+            'multi_barrier_osqp_p99_us': float(np.percentile(qp_us, 99)),
+            'multi_barrier_feasible_compared': len(differences),
+            'multi_barrier_max_abs_difference': max(differences, default=math.nan)}
+
+
 def _depth_frames(width: int, height: int, count: int,
                   params: DepthParams | None = None) -> tuple[list[bytes], DepthProcessor]:
     camera = SimulatedD435i(SimCameraParams(width=width, height=height, seed=1))
@@ -402,6 +467,7 @@ def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, A
     frames = 200 if quick else 2000
     results: dict[str, Any] = {'quick': quick}
     results.update(bench_filter(n))
+    results.update(bench_multi_barrier(2000 if quick else 10_000))
     results['depth_848x480_median_ms'], results['depth_848x480_p99_ms'] = bench_depth(
         848, 480, frames)
     (results['depth_848x480_percentile_median_ms'],
@@ -447,6 +513,7 @@ def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, A
 TARGETS = {
     'filter_speedup': ('>= 100', lambda v: v >= 100), 'filter_max_abs_du': ('<= 1e-6',
                                                                           lambda v: v <= 1e-6),
+    'multi_barrier_max_abs_difference': ('<= 1e-6', lambda v: v <= 1e-6),
     'depth_848x480_median_ms': ('<= 0.5', lambda v: v <= 0.5),
     'replay_offline_x_realtime': ('>= 50', lambda v: v >= 50),
     'e2e_latency_ms_p99': ('<= 3', lambda v: v <= 3.0),
