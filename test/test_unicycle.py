@@ -1,0 +1,73 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The unicycle chair's per-hazard barriers and the two-input assist (issue 14 item 2)."""
+
+import numpy as np
+import pytest
+
+from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.unicycle import TwoInputAssist
+from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist
+
+pytestmark = pytest.mark.unit
+
+
+@pytest.mark.parametrize('distance, obstacle_velocity, u_h_pct', [
+    (1.2, 0.0, 40.0), (0.7, -0.2, 60.0), (0.45, 0.0, 20.0), (2.5, -0.5, 100.0),
+    (0.9, 0.1, -30.0)])
+def test_a_hazard_dead_ahead_is_the_1d_filter(distance, obstacle_velocity, u_h_pct) -> None:
+    # the hazard on the forward axis, the rider not turning: v is (4.83)-(4.85) of the range
+    # from the look-ahead point, and the turn rate is left alone
+    chair = TwoInputAssist(max_reverse=1.25)
+    one_d = WheelchairAssist(barrier=chair.barrier, alpha=chair.alpha, beta=chair.beta,
+                             estimate_error_weight=chair.error_weight)
+    result, found = chair.filter([[chair.lookahead + distance, 0.0]],
+                                 [u_h_pct * WHILL_GAIN_MPS_PER_PCT, 0.0],
+                                 [[obstacle_velocity, 0.0]])
+    expected = one_d.evaluate_one(distance, obstacle_velocity, u_h_pct)
+    assert result.feasible and found.h[0] == pytest.approx(float(expected.h))
+    assert result.total[0] == pytest.approx(float(expected.total) * WHILL_GAIN_MPS_PER_PCT,
+                                            abs=1e-12)
+    assert result.total[1] == 0.0
+
+
+def test_a_post_ahead_left_is_steered_away_from() -> None:
+    # full forward at a post 0.55 m ahead of the look-ahead point, 0.25 m to its left, with
+    # the docking weight: the minimal correction in joystick units also turns away (omega < 0)
+    # and so keeps more speed than braking alone would
+    chair = TwoInputAssist(error_weight=0.05)
+    post = [[chair.lookahead + 0.55, 0.25]]
+    result, _found = chair.filter(post, [1.25, 0.0])
+    assert result.feasible and result.intervening
+    assert result.total[1] < -0.03
+    braked_only = TwoInputAssist(error_weight=0.05, max_turn_rate=1e-9).filter(post,
+                                                                                [1.25, 0.0])[0]
+    assert result.total[0] > braked_only.total[0] + 0.005
+
+
+def test_turning_in_front_of_a_wall_is_left_to_the_rider() -> None:
+    # a wall across the view 0.9 m and 0.5 m ahead of the look-ahead point: driving into it
+    # is braked, turning on the spot is not (the point moves along the wall), and turning
+    # while driving keeps the turn
+    chair = TwoInputAssist(error_weight=0.05)
+    y = np.linspace(-0.75, 0.75, 31)
+    for distance in (0.9, 0.5):
+        wall = np.column_stack([np.full_like(y, chair.lookahead + distance), y])
+        assert chair.filter(wall, [0.8, 0.0])[0].total[0] < 0.8 - 0.5
+        on_the_spot = chair.filter(wall, [0.0, 0.6])[0]
+        assert on_the_spot.total[1] == pytest.approx(0.6, abs=1e-3)
+        assert abs(on_the_spot.total[0]) < 2e-3
+        assert chair.filter(wall, [0.3, 0.6])[0].total[1] > 0.55
+
+
+def test_limits_and_the_margin_are_reported() -> None:
+    chair = TwoInputAssist()
+    result, found = chair.filter([[chair.lookahead + 0.2, 0.0]], [0.5, 2.0])   # inside 0.3 m
+    assert found.inside.tolist() == [0] and found.a.shape == (0, 2)
+    assert abs(result.total[1]) <= chair.max_turn_rate
+    far = chair.filter([[30.0, 0.0]], [0.5, 0.0])[0]            # beyond the barrier's peak
+    assert not far.intervening
+    with pytest.raises(ParameterError, match='lookahead'):
+        TwoInputAssist(lookahead=0.0)
+    with pytest.raises(ParameterError, match='u_h'):
+        chair.filter([[1.0, 0.0]], [np.nan, 0.0])

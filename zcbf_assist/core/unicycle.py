@@ -1,0 +1,136 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The chair as a unicycle, one barrier per hazard point, two inputs (issue 14 item 2).
+
+State (x, y, theta), inputs t = (v [m/s], omega [rad/s]); v = (u + u_h)/80 of eq. (4.76) on the
+forward axis, omega from the turn axis. A look-ahead point P, `lookahead` [m] ahead of the axle
+on the forward axis, moves at (v, lookahead omega) in the chair frame, so both inputs reach a
+barrier on P with relative degree one. For a hazard point q_i (chair frame, from the hazard
+scan) with estimated velocity qdot_i, r_i = |q_i - P|, n_i = (q_i - P)/r_i and the range
+barrier of eq. (4.79), h_i = h(r_i):
+
+    dh_i/dt = h'(r_i) [n_i . qdot_i - n_i . (v, lookahead omega)]
+
+so the ISCSf condition (4.74)-(4.75) of each hazard is a_i . t >= c_i with
+
+    a_i = -h'(r_i) (n_ix, lookahead n_iy),
+    c_i = -alpha(h_i) + beta(h_i) + kappa h'(r_i)^2 - h'(r_i) n_i . qdot_i,
+
+kappa the weight of (4.85) (||dh_i/dq_i|| = h'(r_i)). A hazard dead ahead of P gives
+a_i = (-h', 0): the 1-D condition (4.83)-(4.85) with r the range from P. The filter is
+multi_barrier_filter over every hazard, minimal in the rider's joystick (the two axes in
+fractions of full scale: weights 1/v_max^2 and 1/omega_max^2) within the speed and turn-rate
+limits.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
+from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.multi_barrier import MultiBarrierResult, multi_barrier_filter
+from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairBarrier
+
+FloatArray = NDArray[np.float64]
+
+#: Full forward speed [m/s]: 100 % through eq. (4.76).
+FULL_SPEED_MPS = 100.0 * WHILL_GAIN_MPS_PER_PCT
+#: The WHILL Model CR's factory turn speed [rad/s] (WHILL's ros_whill driver,
+#: params/initial_speedprofile.yaml: turn speed 0.8 rad/s, acceleration 0.79 rad/s^2).
+WHILL_TURN_RATE_LIMIT = 0.8
+
+
+@dataclass(frozen=True)
+class SectorConstraints:
+    """The affine ISCSf conditions a . t >= c of the hazards in reach, and their barriers.
+
+    Attributes:
+        a: (K, 2) rows [h/s per (m/s, rad/s)]; c: (K,) [h/s]; h: (K,) barrier values [m];
+        index: which input hazard each row is; inside: indices of hazards with h <= 0.
+    """
+
+    a: FloatArray
+    c: FloatArray
+    h: FloatArray
+    index: NDArray[np.int64]
+    inside: NDArray[np.int64]
+
+
+@dataclass(frozen=True)
+class TwoInputAssist:
+    """The ISCSf-ZCBF assist (4.74)-(4.75) on a unicycle chair with one barrier per hazard."""
+
+    barrier: WheelchairBarrier = WheelchairBarrier()
+    alpha: QuadraticClassK = QuadraticClassK(0.5, 0.0)
+    beta: ReciprocalBeta = ReciprocalBeta(1e-4)
+    error_weight: float = 0.25
+    lookahead: float = 0.3
+    max_speed: float = FULL_SPEED_MPS
+    max_reverse: float = 0.4
+    max_turn_rate: float = WHILL_TURN_RATE_LIMIT
+
+    def __post_init__(self) -> None:
+        """Validate the geometry and the limits; ParameterError names the field."""
+        for name in ('error_weight', 'lookahead', 'max_speed', 'max_reverse', 'max_turn_rate'):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0.0):
+                raise ParameterError(name, f'must be finite and > 0, got {value!r}')
+
+    def constraints(self, points: ArrayLike, velocities: ArrayLike | None = None
+                    ) -> SectorConstraints:
+        """Return the conditions of hazard points (K, 2) [m, chair frame: x ahead, y left].
+
+        velocities: (K, 2) [m/s] estimated hazard velocities in the chair frame (None: still).
+        Hazards at or beyond the barrier's peak range give no row (as the 1-D filter's 'no
+        obstacle'); hazards with h <= 0 are listed in `inside` and give no row either.
+        """
+        q = np.asarray(points, float).reshape(-1, 2)
+        qdot = np.zeros_like(q) if velocities is None else \
+            np.asarray(velocities, float).reshape(-1, 2)
+        if qdot.shape != q.shape:
+            raise ParameterError('velocities', f'shape {qdot.shape} differs from the points '
+                                 f'{q.shape}')
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qdot))):
+            raise ParameterError('points', 'hazard points and velocities must be finite')
+        offset = q - np.array([self.lookahead, 0.0])
+        r = np.hypot(offset[:, 0], offset[:, 1])
+        h_all = self.barrier.value(r)
+        inside = np.flatnonzero(h_all <= 0.0)
+        keep = np.flatnonzero((h_all > 0.0) & (r < self.barrier.peak_range))
+        r, h = r[keep], h_all[keep]
+        n = offset[keep] / r[:, None]
+        slope = self.barrier.range_gradient(r)
+        a = -slope[:, None] * np.column_stack([n[:, 0], self.lookahead * n[:, 1]])
+        moving = slope * np.einsum('ij,ij->i', n, qdot[keep])
+        c = (-np.asarray(self.alpha(h), float) + np.asarray(self.beta(h), float)
+             + self.error_weight * slope * slope - moving)
+        return SectorConstraints(a=a, c=c, h=h, index=keep.astype(np.int64),
+                                 inside=inside.astype(np.int64))
+
+    def filter(self, points: ArrayLike, u_h: ArrayLike, velocities: ArrayLike | None = None
+               ) -> tuple[MultiBarrierResult, SectorConstraints]:
+        """Return the filtered (v [m/s], omega [rad/s]) for the rider's u_h and the hazards.
+
+        Limits: -max(max_reverse, the rider's own reverse) <= v <= max_speed, |omega| <=
+        max_turn_rate. Where a hazard is inside the margin or nothing is feasible the result
+        says so (inside, feasible) and the caller falls back.
+        """
+        rider = np.asarray(u_h, float).reshape(-1)
+        if rider.shape != (2,) or not np.all(np.isfinite(rider)):
+            raise ParameterError('u_h', f'must be 2 finite values (v, omega), got {u_h!r}')
+        rider = np.clip(rider, [-self.max_speed, -self.max_turn_rate],
+                        [self.max_speed, self.max_turn_rate])
+        found = self.constraints(points, velocities)
+        lower = [min(-self.max_reverse, float(rider[0])), -self.max_turn_rate]
+        upper = [self.max_speed, self.max_turn_rate]
+        weights = [1.0 / self.max_speed**2, 1.0 / self.max_turn_rate**2]
+        result = multi_barrier_filter(rider, found.a, found.c, weights=weights, lower=lower,
+                                      upper=upper)
+        return result, found
+
+
+__all__ = ['FULL_SPEED_MPS', 'SectorConstraints', 'TwoInputAssist', 'WHILL_TURN_RATE_LIMIT']
