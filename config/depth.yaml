@@ -22,6 +22,8 @@ depth_node:
     dropoff_min_points: 30
     dropoff_min_columns: 3
     dropoff_max_range: 2.0
+    scan_bins: 64                # hazard_scan: bearings across the field of view
+    scan_frame_id: 'camera_floor_frame'
     floor_fit: 'off'             # quoted: YAML reads a bare off as false
     floor_fit_frames: 30
     floor_fit_every: 15

@@ -48,7 +48,8 @@ def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> 
                 'e2e_frames_sent', 'e2e_frames_dropped', 'stack_cpu_pct_one_core',
                 'node_rss_mb', 'e2e_command_minus_range_p99_ms', 'e2e_timer_driven',
                 'multi_barrier_median_us', 'multi_barrier_p99_us',
-                'multi_barrier_osqp_median_us', 'multi_barrier_max_abs_difference'):
+                'multi_barrier_osqp_median_us', 'multi_barrier_max_abs_difference',
+                'scan_848x480_median_ms'):
         assert key in data, key
     # event- and timer-driven side by side (issue 13 item 5)
     assert data['e2e_timer_driven']['e2e_latency_ms_p99'] > 0.0

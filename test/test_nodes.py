@@ -156,6 +156,31 @@ def test_depth_node_publishes_each_hazard_kind_and_names_it(ros) -> None:
         for kv in s.values))
 
 
+def test_depth_node_publishes_the_hazard_scan(ros) -> None:
+    # issue 14 item 1: a board 1.5 m ahead and 0.6 m to the left is in the scan at its
+    # bearing, on the floor frame below the camera; the corridor ahead does not see it
+    from sensor_msgs.msg import LaserScan
+
+    from zcbf_assist.sim.camera import board_box
+
+    executor, probe = ros
+    executor.add_node(DepthNode())
+    scans = _collect(probe, LaserScan, 'hazard_scan')
+    ranges = _collect(probe, Range, 'obstacle_range')
+    images, camera = _camera_into_depth_node(executor, probe)
+    stamp = probe.get_clock().now().to_msg()
+    images.publish(_image(camera.render_boxes([board_box(1.5, 0.3, 1.0, lateral=-0.6)], 6.0),
+                          stamp))
+    assert spin_until(executor, lambda: scans and ranges)
+    scan = scans[-1]
+    assert scan.header.stamp == stamp and scan.header.frame_id == 'camera_floor_frame'
+    assert scan.angle_min < -0.7 and scan.angle_max > 0.7 and len(scan.ranges) == 64
+    bearing = scan.angle_min + scan.angle_increment * np.arange(len(scan.ranges))
+    hit = np.asarray(scan.ranges)[np.abs(bearing - math.atan2(0.6, 1.5)) < 0.05]
+    assert hit.size and np.all(np.abs(hit - math.hypot(1.5, 0.6)) < 0.06)
+    assert ranges[-1].range == math.inf                  # beside the corridor
+
+
 def test_depth_node_on_the_real_d435_recording(ros) -> None:
     executor, probe = ros
     node = DepthNode()

@@ -45,6 +45,7 @@ TOPICS: dict[str, Topic] = {
     'range_solid': Topic('/zcbf/obstacle_range/solid', 'sensor_msgs/msg/Range', False, True),
     'range_dropoff': Topic('/zcbf/obstacle_range/dropoff', 'sensor_msgs/msg/Range', False,
                            True),
+    'hazard_scan': Topic('/zcbf/hazard_scan', 'sensor_msgs/msg/LaserScan', False, True),
     'estimate': Topic('/zcbf/obstacle_estimate', 'nav_msgs/msg/Odometry', False, True),
     'command_joy': Topic('/whill/controller/joy', 'sensor_msgs/msg/Joy', False, True),
     'command_twist': Topic('/whill/controller/cmd_vel', 'geometry_msgs/msg/Twist', False, True),
@@ -61,7 +62,7 @@ DIAGNOSTICS_TOPIC = '/diagnostics'
 NODE_TOPICS: dict[str, dict[str, str]] = {
     'depth_node': {'depth': 'depth', 'depth_camera_info': 'camera_info',
                    'obstacle_range': 'range', 'obstacle_range/solid': 'range_solid',
-                   'obstacle_range/dropoff': 'range_dropoff'},
+                   'obstacle_range/dropoff': 'range_dropoff', 'hazard_scan': 'hazard_scan'},
     'observer_node': {'obstacle_range': 'range', 'obstacle_estimate': 'estimate',
                       'odom': 'odom', 'cmd_vel': 'command_twist',
                       'command_joy': 'command_joy'},

@@ -33,6 +33,7 @@ from rosbags.typesys import Stores, get_typestore
 from zcbf_assist.core.depth import DepthParams, RangeReading
 from zcbf_assist.core.errors import ZcbfError
 from zcbf_assist.core.logic import STATE_LABELS, AssistCommand, Estimate
+from zcbf_assist.core.scan import HazardScan
 from zcbf_assist.interfaces import TOPICS, Topic  # noqa: F401 - re-exported
 from zcbf_assist.sim.graph import to_ns
 
@@ -126,6 +127,16 @@ def range_msg(t_ns: int, value: float, min_range: float, max_range: float) -> An
     return cls(header=_header(t_ns, 'camera_depth_frame'), radiation_type=cls.INFRARED,  # type: ignore[attr-defined]
                field_of_view=math.radians(87.0), min_range=float(min_range),
                max_range=float(max_range), range=float(value), variance=0.0)
+
+
+def laser_scan(t_ns: int, scan: HazardScan, frame_id: str) -> Any:
+    """Return the hazard scan as a sensor_msgs/LaserScan (core/scan.py)."""
+    return _T['sensor_msgs/msg/LaserScan'](
+        header=_header(t_ns, frame_id), angle_min=float(scan.angle_min),
+        angle_max=float(scan.angle_max), angle_increment=float(scan.angle_increment),
+        time_increment=0.0, scan_time=0.0, range_min=float(scan.range_min),
+        range_max=float(scan.range_max), ranges=np.asarray(scan.ranges, dtype=np.float32),
+        intensities=np.zeros(0, dtype=np.float32))
 
 
 def state(values: Sequence[float]) -> Any:
@@ -282,6 +293,11 @@ class BagRecorder:
             self.writer.write(role, to_ns(t), range_msg(
                 to_ns(t), value, reading.min_range(self.depth),
                 self.depth.max_range - self.depth.camera_to_front))
+
+    def scan(self, t: float, scan: HazardScan) -> None:
+        """Record hazard_scan."""
+        self.writer.write('hazard_scan', to_ns(t), laser_scan(to_ns(t), scan,
+                                                              self.depth.scan_frame_id))
 
     def estimate(self, t: float, estimate: Estimate) -> None:
         """Record obstacle_estimate."""

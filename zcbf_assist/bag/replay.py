@@ -75,6 +75,8 @@ def _values(role: str, msg: Any) -> list[float]:
     """Return the compared values of an output message."""
     if role in ('range', 'range_solid', 'range_dropoff'):
         return [float(msg.range)]
+    if role == 'hazard_scan':
+        return [float(v) for v in msg.ranges]
     if role == 'estimate':
         return [float(msg.pose.pose.position.x), float(msg.twist.twist.linear.x),
                 float(msg.twist.covariance[0])]
@@ -175,7 +177,7 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
         writer.writer.set_custom_data(CONFIG_KEY, config_json(depth, observer, assist))
         recorder = BagRecorder(writer, depth)
         graph = GraphLogic(depth, observer, assist, GraphOutputs(
-            on_range=recorder.range, on_estimate=recorder.estimate,
+            on_range=recorder.range, on_scan=recorder.scan, on_estimate=recorder.estimate,
             on_command=recorder.command))
         for t_ns, _order, _seq, role, msg in events:
             now = from_ns(t_ns)

@@ -254,6 +254,12 @@ class DepthParams:
         0.0, unit='m', low=-0.5, high=1.5,
         description="forward distance from the camera to the chair's front (positive: the "
                     'camera sits behind it); obstacle_range is measured from the front')
+    scan_bins: int = spec(
+        64, low=8, high=1024,
+        description='bearings of hazard_scan across the field of view (sensor_msgs/LaserScan)')
+    scan_frame_id: str = spec(
+        'camera_floor_frame',
+        description='frame of hazard_scan: on the floor below the camera, x forward, y left')
     frame_id: str = spec('camera_depth_frame',
                          description='frame of obstacle_range and the corridor markers '
                                      '(x forward, z up, at the camera)')

@@ -22,11 +22,13 @@ from zcbf_assist.core.depth import (
     DepthParams,
     DepthProcessor,
     Intrinsics,
+    RawDepth,
     decode_depth_raw,
 )
 from zcbf_assist.core.errors import BringupError
 from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.observer import HighGainObserver
+from zcbf_assist.core.scan import HazardScanner
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist
 from zcbf_assist.interfaces import TOPICS
 from zcbf_assist.output import write_json
@@ -209,6 +211,21 @@ def python_reference_range(raw: bytes, width: int, height: int, params: DepthPar
     columns = [min(max(grid[r + i][c] for i in range(k)) for r in range(len(grid) - k + 1))
                for c in range(len(grid[0]))]
     return min(max(columns[c + j] for j in range(m)) for c in range(len(columns) - m + 1))
+
+
+def bench_scan(width: int, height: int, frames: int) -> tuple[float, float]:
+    """Return (median, p99) [ms] of the hazard scan per decoded frame (core/scan.py)."""
+    data, processor = _depth_frames(width, height, min(frames, 50))
+    scanner = HazardScanner()
+    times = []
+    for k in range(frames):
+        raw = RawDepth(np.frombuffer(data[k % len(data)], dtype=np.uint16).reshape(height,
+                                                                                     width),
+                       0.001)
+        start = time.perf_counter()
+        scanner.scan(processor, raw)
+        times.append((time.perf_counter() - start) * 1e3)
+    return float(np.median(times)), float(np.percentile(times, 99))
 
 
 def bench_depth_reference(width: int, height: int, params: DepthParams | None = None
@@ -475,6 +492,8 @@ def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, A
                                                                PERCENTILE_STATISTIC)
     results['depth_1280x720_median_ms'], results['depth_1280x720_p99_ms'] = bench_depth(
         1280, 720, frames)
+    results['scan_848x480_median_ms'], results['scan_848x480_p99_ms'] = bench_scan(
+        848, 480, frames)
     python_ms, fast_ms, difference = bench_depth_reference(848, 480)
     results['depth_python_reference_848x480_ms'] = python_ms
     results['depth_speedup_vs_python'] = python_ms / results['depth_848x480_median_ms']

@@ -14,7 +14,7 @@ import time
 
 from rclpy.node import Node
 import rclpy.qos
-from sensor_msgs.msg import CameraInfo, Image, Range
+from sensor_msgs.msg import CameraInfo, Image, LaserScan, Range
 from visualization_msgs.msg import MarkerArray
 
 from zcbf_assist.core.depth import (
@@ -25,6 +25,7 @@ from zcbf_assist.core.depth import (
     decode_depth_raw,
 )
 from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.scan import HazardScanner
 from zcbf_assist.nodes.common import (
     Diagnostics,
     NodeClock,
@@ -56,6 +57,8 @@ class DepthNode(Node):
         self.publisher = self.create_publisher(Range, 'obstacle_range', 10)
         self.kind_publishers = {kind: self.create_publisher(Range, f'obstacle_range/{kind}', 10)
                                 for kind in ('solid', 'dropoff')}
+        self.scan_pub = self.create_publisher(LaserScan, 'hazard_scan', 10)
+        self.scanner = HazardScanner()
         self.marker_pub = self.create_publisher(MarkerArray, 'depth/markers', 1)
         self._next_marker = 0.0
         qos = rclpy.qos.qos_profile_sensor_data
@@ -107,6 +110,16 @@ class DepthNode(Node):
         for kind, value in (('solid', reading.solid), ('dropoff', reading.dropoff)):
             out.range = float(value)
             self.kind_publishers[kind].publish(out)
+        scan = self.scanner.scan(self.processor, depth)
+        if scan is not None:
+            message = LaserScan()
+            message.header.stamp = msg.header.stamp
+            message.header.frame_id = p.scan_frame_id
+            message.angle_min, message.angle_max = scan.angle_min, scan.angle_max
+            message.angle_increment = scan.angle_increment
+            message.range_min, message.range_max = scan.range_min, scan.range_max
+            message.ranges = scan.ranges.tolist()
+            self.scan_pub.publish(message)
         now = time.monotonic()
         if now >= self._next_marker:                 # 10 Hz is plenty for a person
             self._next_marker = now + MARKER_PERIOD_S

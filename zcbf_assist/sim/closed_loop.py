@@ -191,7 +191,8 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None,
 
     graph = GraphLogic(config.depth, config.observer, config.assist,
                        GraphOutputs(on_range=on_range, on_estimate=on_estimate,
-                                    on_command=on_command))
+                                    on_command=on_command,
+                                    on_scan=recorder.scan if recorder else None))
     fx, fy, cx, cy = camera.params.intrinsics
     graph.camera_info([fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0], width, height)
     if recorder:

@@ -33,6 +33,7 @@ from zcbf_assist.core.logic import (
     ObserverLogic,
     ObserverParams,
 )
+from zcbf_assist.core.scan import HazardScan, HazardScanner
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 
 
@@ -46,6 +47,7 @@ class GraphRecorder(Protocol):
     def odom(self, t: float, position: float, velocity: float) -> None: ...  # noqa: D102
     def truth(self, t: float, x_o: float) -> None: ...  # noqa: D102
     def range(self, t: float, reading: RangeReading) -> None: ...  # noqa: D102
+    def scan(self, t: float, scan: HazardScan) -> None: ...  # noqa: D102
     def estimate(self, t: float, estimate: Estimate) -> None: ...  # noqa: D102
     def command(self, t: float, cmd: AssistCommand) -> None: ...  # noqa: D102
 
@@ -55,6 +57,8 @@ class GraphOutputs:
     """Callbacks for what the nodes publish (all optional)."""
 
     on_range: Callable[[float, RangeReading], None] | None = None
+    #: hazard_scan (core/scan.py); computed only when this is given
+    on_scan: Callable[[float, HazardScan], None] | None = None
     on_estimate: Callable[[float, Estimate], None] | None = None
     on_command: Callable[[float, AssistCommand], None] | None = None
     on_rejected_image: Callable[[float, str], None] | None = None
@@ -67,6 +71,7 @@ class GraphLogic:
                  outputs: GraphOutputs | None = None) -> None:
         """Create the three nodes' logic."""
         self.depth = DepthProcessor(depth)
+        self.scanner = HazardScanner()
         self.observer = ObserverLogic(observer)
         self.assist = AssistLogic(assist)
         self.outputs = outputs or GraphOutputs()
@@ -98,6 +103,10 @@ class GraphLogic:
         reading = self.depth.process_raw(depth, stamp, now)
         if self.outputs.on_range:
             self.outputs.on_range(stamp, reading)
+        if self.outputs.on_scan:
+            scan = self.scanner.scan(self.depth, depth)
+            if scan is not None:
+                self.outputs.on_scan(stamp, scan)
         self.range(stamp if now is None else now, stamp, reading.value,
                    reading.min_range(self.depth.params))
         return reading

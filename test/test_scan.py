@@ -1,0 +1,117 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The hazard scan (issue 14 item 1): known geometry in simulation, the shared D4xx floor."""
+
+import math
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+import yaml
+
+from zcbf_assist.cli import main
+from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
+from zcbf_assist.core.floor import Mounting
+from zcbf_assist.core.scan import HazardScanner
+from zcbf_assist.eval.perception import floor_only, processor_for
+from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i, board_box
+
+AIMS = Path(__file__).parent / 'data' / 'aims_slam_d4xx_floor'
+AIMS_INTRINSICS = (383.0, 383.0, 320.0, 240.0)
+
+
+def _camera(noise: bool = False) -> tuple[SimulatedD435i, DepthProcessor]:
+    camera = SimulatedD435i(SimCameraParams(width=424, height=240, seed=1, noise=noise))
+    fx, fy, cx, cy = camera.params.intrinsics
+    processor = DepthProcessor(DepthParams())
+    processor.set_intrinsics(Intrinsics(fx, fy, cx, cy, 424, 240))
+    return camera, processor
+
+
+def _bearings(scan) -> np.ndarray:
+    return scan.angle_min + scan.angle_increment * np.arange(scan.ranges.size)
+
+
+def test_the_scan_spans_the_field_of_view_as_a_laserscan() -> None:
+    camera, processor = _camera()
+    scan = HazardScanner().scan(processor, RawDepth(camera.render_boxes([], 6.0), 0.001))
+    fx = camera.params.intrinsics[0]
+    half = math.atan2(424 / 2.0, fx)                     # the D435i's horizontal half FOV
+    assert scan.angle_min == pytest.approx(-half, abs=0.03)
+    assert scan.angle_max == pytest.approx(half, abs=0.03)
+    assert scan.angle_min + scan.angle_increment * (scan.ranges.size - 1) == \
+        pytest.approx(scan.angle_max)
+    assert scan.ranges.size == DepthParams().scan_bins
+    # the floor is clear out to max_range (the wall 6 m away is beyond it): +Inf everywhere
+    assert np.all(scan.ranges == np.inf)
+
+
+@pytest.mark.parametrize('forward, lateral', [(1.5, -0.6), (1.0, 0.45), (2.2, 0.0)])
+def test_a_board_beside_the_path_is_read_at_its_bearing_and_distance(forward, lateral) -> None:
+    # a 0.3 m wide board, lateral > 0 to the camera's right (Box), i.e. negative bearings
+    camera, processor = _camera(noise=True)
+    frame = camera.render_boxes([board_box(forward, 0.3, 1.0, lateral=lateral)], 6.0)
+    scan = HazardScanner().scan(processor, RawDepth(frame, 0.001))
+    bearing = _bearings(scan)
+    edges = (math.atan2(-(lateral + 0.15), forward), math.atan2(-(lateral - 0.15), forward))
+    within = (bearing > edges[0] + scan.angle_increment) & \
+        (bearing < edges[1] - scan.angle_increment)
+    assert within.any()
+    expected = forward / np.cos(bearing[within])         # the face, along each bearing
+    np.testing.assert_allclose(scan.ranges[within], expected, atol=0.05)
+    away = (bearing < edges[0] - 2 * scan.angle_increment) | \
+        (bearing > edges[1] + 2 * scan.angle_increment)
+    assert np.all(scan.ranges[away] == np.inf)
+    assert scan.solid_bins >= int(np.count_nonzero(within)) and scan.dropoff_bins == 0
+
+
+def test_a_dropoff_ahead_is_read_at_the_edge_along_every_bearing() -> None:
+    camera, processor = _camera()
+    frame = camera.render_boxes([], 6.0, dropoff_forward=1.4, dropoff_depth=0.2)
+    scan = HazardScanner().scan(processor, RawDepth(frame, 0.001))
+    edge = 1.4 / np.cos(_bearings(scan))
+    reach = edge <= DepthParams().dropoff_max_range
+    assert reach.sum() > 20 and scan.dropoff_bins >= reach.sum() - 2
+    # never farther than the edge, at most a grid row (0.1 m of floor here) nearer
+    assert np.all(scan.ranges[reach] <= edge[reach] + 0.01)
+    assert np.all(scan.ranges[reach] >= edge[reach] - 0.12)
+
+
+def test_no_data_is_nan_and_a_float_image_or_missing_intrinsics_give_no_scan() -> None:
+    camera, processor = _camera()
+    dark = np.zeros((240, 424), dtype=np.uint16)
+    assert np.all(np.isnan(HazardScanner().scan(processor, RawDepth(dark, 0.001)).ranges))
+    assert HazardScanner().scan(processor, RawDepth(dark.astype(np.float32), 1.0)) is None
+    assert HazardScanner().scan(DepthProcessor(), RawDepth(dark, 0.001)) is None
+
+
+@pytest.fixture(scope='module')
+def aims(tmp_path_factory) -> tuple[Mounting, list[np.ndarray]]:
+    out = tmp_path_factory.mktemp('scan') / 'mounting.yaml'
+    assert main(['calibrate', str(AIMS / 'depth'), '--intrinsics',
+                 ','.join(f'{v:g}' for v in AIMS_INTRINSICS), '--out', str(out)]) == 0
+    p = yaml.safe_load(out.read_text())['depth_node']['ros__parameters']
+    frames = [cv2.imread(str(f), cv2.IMREAD_UNCHANGED)
+              for f in sorted((AIMS / 'depth').glob('*.png'))]
+    return Mounting(p['camera_height'], p['camera_pitch'], p['camera_roll']), frames
+
+
+def test_on_the_shared_d4xx_floor_the_floor_is_no_hazard(aims) -> None:
+    # real stereo over a real floor, at the calibrated mounting: the floor alone never reads
+    # as a hazard or a drop-off in any bearing, and the scan sees at least what the corridor
+    # sees (its nearest object, within the corridor's half width of the forward axis)
+    mounting, frames = aims
+    compared = 0
+    for raw in frames:
+        processor = processor_for(mounting, AIMS_INTRINSICS, 640, 480)
+        floor = HazardScanner().scan(processor, RawDepth(floor_only(raw, mounting,
+                                                                    AIMS_INTRINSICS), 0.001))
+        assert not np.any(np.isfinite(floor.ranges)), floor.ranges
+        scan = HazardScanner().scan(processor, RawDepth(raw, 0.001))
+        reading = processor.process_raw(RawDepth(raw, 0.001), 0.0)
+        if math.isfinite(reading.value) and reading.kind == 'solid':
+            reach = math.hypot(reading.value, processor.params.corridor_half_width)
+            assert np.nanmin(scan.ranges) <= reach + 0.05, (reading, scan.ranges)
+            compared += 1
+    assert compared >= 20

@@ -1,0 +1,213 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The nearest hazard per bearing, as a LaserScan (issue 14 item 1).
+
+The corridor range (core/depth.py) looks straight ahead; a turning chair needs the hazards
+across the camera's whole field of view. Every grid pixel's ray is taken to the floor frame
+(core/floor.py: forward, right, up, origin on the floor below the camera); its bearing in the
+floor plane, atan2(left, forward), does not depend on the depth, so each pixel belongs to one
+bearing bin for good. Per frame, per bin:
+
+* a **solid hazard**: a point between corridor_min_height and corridor_max_height above the
+  floor, within max_range, with support of its own (object_min_rows consecutive grid pixels in
+  its column, object_min_columns adjacent columns: the rule of nearest_object), at its
+  planar distance hypot(forward, right) from the frame origin;
+* a **drop-off**: a pixel where the floor is expected (within dropoff_max_range) but the depth
+  lies dropoff_threshold or more below it, across dropoff_min_columns adjacent columns, at the
+  floor point of the grid row nearer to the chair (the floor ends no farther);
+* the nearer of the two; +Inf where the bin has valid depth and no hazard (the floor is clear
+  out to max_range); NaN where the bin has no valid depth at all (REP 117 and the convention of
+  depthimage_to_laserscan, which Nav2's consumers read).
+
+Angles follow sensor_msgs/LaserScan: counter-clockwise from forward, from angle_min to
+angle_max in angle_increment steps; ranges are from the floor frame's origin below the camera.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
+from zcbf_assist.core.floor import Mounting, ray_factors
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class HazardScan:
+    """A hazard scan: LaserScan fields [rad, m] and how many bins each kind set."""
+
+    angle_min: float
+    angle_max: float
+    angle_increment: float
+    range_min: float
+    range_max: float
+    ranges: NDArray[np.float32]
+    solid_bins: int
+    dropoff_bins: int
+
+
+def _sliding_max(values: NDArray[np.float32], width: int, axis: int) -> NDArray[np.float32]:
+    """Return the max over `width` consecutive entries along axis (shorter by width - 1)."""
+    n = values.shape[axis]
+    if n < width:
+        shape = list(values.shape)
+        shape[axis] = 0
+        return np.empty(shape, dtype=values.dtype)
+    take = [slice(None)] * values.ndim
+    take[axis] = slice(0, n - width + 1)
+    out = values[tuple(take)].copy()
+    for k in range(1, width):
+        take[axis] = slice(k, n - width + 1 + k)
+        np.maximum(out, values[tuple(take)], out=out)
+    return out
+
+
+class ScanGeometry:
+    """Per grid pixel: bin, planar distance per mm, obstacle and floor depth bounds."""
+
+    def __init__(self, intrinsics: Intrinsics, params: DepthParams, mounting: Mounting,
+                 bins: int) -> None:
+        """Precompute the pixel factors of this image size, mounting and bin count."""
+        self.width, self.height = intrinsics.width, intrinsics.height
+        self.intrinsics = intrinsics
+        self.mounting = mounting
+        self.params = params
+        rows = np.arange(0, intrinsics.height, params.row_stride)
+        cols = np.arange(0, intrinsics.width, params.stride)
+        a = (cols - intrinsics.cx) / intrinsics.fx
+        b = (rows - intrinsics.cy) / intrinsics.fy
+        factors = ray_factors(a[None, :], b[:, None], mounting)
+        forward = factors.forward_per_z.astype(np.float64)
+        right = factors.right_per_z.astype(np.float64)
+        drop = factors.drop_per_z.astype(np.float64)
+        ahead = forward > 1e-6
+        bearing = np.where(ahead, np.arctan2(-right, np.where(ahead, forward, 1.0)), np.nan)
+        self.angle_min = float(np.nanmin(bearing))
+        self.angle_max = float(np.nanmax(bearing))
+        self.bins = int(bins)
+        self.increment = (self.angle_max - self.angle_min) / max(self.bins - 1, 1)
+        index = np.rint((bearing - self.angle_min) / self.increment) if self.increment > 0 \
+            else np.zeros_like(bearing)
+        self.bin = np.where(ahead, np.clip(index, 0, self.bins - 1), -1).astype(np.int64)
+        planar = np.hypot(forward, right)                     # per metre of depth
+        self.planar_per_mm = (planar * 0.001).astype(np.float32)
+        height = mounting.height
+        rise_low = height - params.corridor_max_height       # Z drop >= rise_low
+        rise_high = height - params.corridor_min_height      # Z drop <= rise_high
+        with np.errstate(divide='ignore', invalid='ignore'):
+            high = np.where(ahead, params.max_range / planar, 0.0)
+            low = np.zeros_like(high)
+            down, up = drop > 0, drop < 0
+            high = np.where(down, np.minimum(high, rise_high / drop), high)
+            low = np.where(down, np.maximum(low, rise_low / drop), low)
+            high = np.where(up, np.minimum(high, rise_low / drop), high)
+            low = np.where(up, np.maximum(low, rise_high / drop), low)
+            if not rise_low <= 0.0 <= rise_high:
+                high = np.where(drop == 0, 0.0, high)
+        self.lo_mm = np.clip(np.ceil(low * 1000.0), 1, 65535).astype(np.uint16)
+        self.hi_mm = np.clip(np.floor(np.where(np.isfinite(high), high * 1000.0, 65534.0)), 0,
+                             65534).astype(np.uint16)
+        with np.errstate(divide='ignore', invalid='ignore'):
+            z_floor = np.where(down, height / drop, np.inf)
+            floor_planar = planar * z_floor
+            expected = down & ahead & (floor_planar <= min(params.max_range,
+                                                           params.dropoff_max_range))
+            below = np.where(expected, np.ceil((height + params.dropoff_threshold) / drop
+                                               * 1000.0), 65535.0)
+        self.floor_expected = expected
+        self.below_mm = np.clip(below, 1, 65535).astype(np.uint16)
+        floor_at = np.where(expected, floor_planar, np.inf).astype(np.float32)
+        nearer = np.full_like(floor_at, np.inf)
+        nearer[:-1] = floor_at[1:]                            # one grid row down the image
+        self.floor_near = np.minimum(floor_at, nearer)
+        # pixels by bin, for one reduceat per frame
+        flat_bin = self.bin.ravel()
+        order = np.argsort(flat_bin, kind='stable')
+        order = order[flat_bin[order] >= 0]
+        self.order = order
+        sorted_bins = flat_bin[order]
+        self.present = np.unique(sorted_bins)
+        self.starts = np.searchsorted(sorted_bins, self.present)
+
+    def grid(self, values: NDArray[np.uint16]) -> NDArray[np.uint16]:
+        """Return the grid pixels of a 16-bit image [mm], contiguous."""
+        p = self.params
+        return np.ascontiguousarray(values[::p.row_stride, ::p.stride])
+
+    def _per_bin(self, values: NDArray[np.float32]) -> NDArray[np.float32]:
+        out = np.full(self.bins, np.inf, dtype=np.float32)
+        if self.order.size:
+            out[self.present] = np.minimum.reduceat(values.ravel()[self.order], self.starts)
+        return out
+
+    def scan(self, values: NDArray[np.uint16]) -> HazardScan:
+        """Return the hazard scan of a 16-bit depth image [mm] of this geometry's size."""
+        p = self.params
+        grid = self.grid(values)
+        inside = (grid >= self.lo_mm) & (grid <= self.hi_mm)
+        distance = np.full(grid.shape, np.inf, dtype=np.float32)
+        np.multiply(grid, self.planar_per_mm, out=distance, where=inside)
+        # support: min_rows consecutive rows (each pixel stands for the run it starts), then
+        # min_columns adjacent columns; the supported value sits at the run's first pixel
+        supported = np.full(grid.shape, np.inf, dtype=np.float32)
+        runs = _sliding_max(distance, p.object_min_rows, axis=0)
+        wide = _sliding_max(runs, p.object_min_columns, axis=1)
+        supported[:wide.shape[0], :wide.shape[1]] = wide
+        solid = self._per_bin(supported)
+        below = self.floor_expected & (grid > self.below_mm) & (grid != 0xFFFF)
+        edge = np.where(below, self.floor_near, np.float32(np.inf)).astype(np.float32)
+        edge_wide = np.full(grid.shape, np.inf, dtype=np.float32)
+        edge_columns = _sliding_max(edge.min(axis=0, keepdims=True),
+                                    p.dropoff_min_columns, axis=1)
+        # a column's nearest edge, required across dropoff_min_columns adjacent columns
+        edge_wide[np.argmin(edge, axis=0)[:edge_columns.shape[1]],
+                  np.arange(edge_columns.shape[1])] = edge_columns[0]
+        dropoff = self._per_bin(edge_wide)
+        valid = ((grid != 0) & (grid != 0xFFFF)).astype(np.float32)
+        seen = -self._per_bin(-valid) > 0.0            # a bin with any valid pixel
+        ranges = np.minimum(solid, dropoff)
+        ranges = np.where(ranges <= p.max_range, ranges, np.float32(np.inf))
+        ranges = np.where(seen | np.isfinite(ranges), ranges, np.float32(np.nan))
+        ranges = np.where(np.isfinite(ranges) & (ranges < p.min_range), np.float32(-np.inf),
+                          ranges).astype(np.float32)
+        return HazardScan(self.angle_min, self.angle_max, self.increment, p.min_range,
+                          p.max_range, ranges,
+                          solid_bins=int(np.count_nonzero(np.isfinite(solid)
+                                                          & (solid <= dropoff))),
+                          dropoff_bins=int(np.count_nonzero(np.isfinite(dropoff)
+                                                            & (dropoff < solid))))
+
+
+class HazardScanner:
+    """The hazard scan of a depth processor's frames (depth_node and the offline mode)."""
+
+    def __init__(self) -> None:
+        """Start without a geometry (built for the first frame)."""
+        self._geometry: ScanGeometry | None = None
+
+    def scan(self, processor: DepthProcessor, raw: RawDepth) -> HazardScan | None:
+        """Return the scan of a decoded frame with the processor's intrinsics and mounting.
+
+        None for a float image, without intrinsics of this image size, or while the startup
+        floor fit runs (the scan needs the floor frame). The mounting is the range's own
+        (configured or fitted), so both read the same floor.
+        """
+        values = raw.values
+        intrinsics, mounting, params = processor.intrinsics, processor.mounting, \
+            processor.params
+        if not raw.integer or intrinsics is None or mounting is None or \
+                (intrinsics.width, intrinsics.height) != (values.shape[1], values.shape[0]):
+            return None
+        geometry = self._geometry
+        if geometry is None or geometry.mounting != mounting or geometry.params != params or \
+                geometry.intrinsics != intrinsics:
+            geometry = ScanGeometry(intrinsics, params, mounting, params.scan_bins)
+            self._geometry = geometry
+        return geometry.scan(values)          # type: ignore[arg-type]
+
+
+__all__ = ['HazardScan', 'HazardScanner', 'ScanGeometry']
