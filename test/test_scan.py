@@ -115,3 +115,17 @@ def test_on_the_shared_d4xx_floor_the_floor_is_no_hazard(aims) -> None:
             assert np.nanmin(scan.ranges) <= reach + 0.05, (reading, scan.ranges)
             compared += 1
     assert compared >= 20
+
+
+def test_a_dropoff_at_the_near_edge_of_the_visible_floor_is_too_close() -> None:
+    # a level camera 0.6 m high sees the floor from about 1.1 m on (212x120): a drop-off there
+    # may be nearer than any pixel shows, so it reads -Inf as obstacle_range does
+    camera = SimulatedD435i(SimCameraParams(width=212, height=120, seed=1, noise=False))
+    fx, fy, cx, cy = camera.params.intrinsics
+    processor = DepthProcessor(DepthParams())
+    processor.set_intrinsics(Intrinsics(fx, fy, cx, cy, 212, 120))
+    raw = RawDepth(camera.render_boxes([], 8.0, dropoff_forward=1.1), 0.001)
+    scan = HazardScanner().scan(processor, raw)
+    central = np.abs(_bearings(scan)) < 0.6
+    assert np.all(scan.ranges[central] == -np.inf)
+    assert processor.process_raw(raw, 0.0).dropoff == -math.inf

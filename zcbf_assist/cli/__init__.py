@@ -59,6 +59,31 @@ def _camera_override(scenario: Scenario, args: argparse.Namespace) -> Scenario:
     return replace(scenario, camera=camera)
 
 
+def _sim2d(args: argparse.Namespace) -> int:
+    from zcbf_assist.sim.closed_loop_2d import MODES, run_2d, write_2d
+    from zcbf_assist.sim.scenarios2d import SCENARIOS_2D
+
+    if args.scenario not in SCENARIOS_2D:
+        print(f'zcbf-assist sim2d: unknown scenario {args.scenario!r} (one of '
+              f'{", ".join(sorted(SCENARIOS_2D))})', file=sys.stderr)
+        return 2
+    scenario = SCENARIOS_2D[args.scenario]()
+    modes = MODES if args.mode == 'all' else (args.mode,)
+    runs = {mode: run_2d(scenario, mode) for mode in modes}
+    out = Path(args.out)
+    write_2d(out, scenario, runs)
+    print(f'{"mode":<10} {"violations":>10} {"min clearance":>14} {"full stops":>10} '
+          f'{"changed":>8} {"pass [s]":>9}')
+    for mode, run in runs.items():
+        s = run['summary']
+        passed = 'n/a' if s['pass_time_s'] is None else f'{s["pass_time_s"]:.2f}'
+        print(f'{mode:<10} {s["violations"]:>10} {s["min_clearance_m"]:>12.3f} m '
+              f'{s["full_stops"]:>10} {100 * s["changed_fraction"]:>7.1f}% {passed:>9}')
+    print(f'\nsummary: {(out / "summary.json").resolve()}\nfigure:  '
+          f'{(out / "world.png").resolve()}')
+    return 0 if all(r['summary']['violations'] == 0 for r in runs.values()) else 1
+
+
 def _sim(args: argparse.Namespace) -> int:
     from zcbf_assist.core.errors import ZcbfError
     from zcbf_assist.sim import closed_loop
@@ -309,6 +334,14 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument('--out', default='out/reproduce', help='output folder (default: %(default)s)')
     rep.add_argument('--list', action='store_true', help='print the IDs and exit')
     rep.set_defaults(func=_reproduce)
+    sim2d = sub.add_parser('sim2d', help='run a 2-D scenario (issue 14: turning) offline in '
+                           'the scan, corridor and zone-stop modes')
+    sim2d.add_argument('--scenario', default='doorway',
+                       help='doorway, corridor-turn, turn-toward-wall or person-crossing')
+    sim2d.add_argument('--mode', choices=('all', 'scan', 'corridor', 'zone-stop'),
+                       default='all')
+    sim2d.add_argument('--out', default='out/sim2d', help='output folder (default: %(default)s)')
+    sim2d.set_defaults(func=_sim2d)
     sim = sub.add_parser('sim', parents=[dds], help='run a scenario through the node graph')
     sim.add_argument('--scenario', default='paper-4.3', help='shipped name or YAML file')
     sim.add_argument('--out', default='out/sim', help='output folder (default: %(default)s)')

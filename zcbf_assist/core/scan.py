@@ -14,7 +14,8 @@ bearing bin for good. Per frame, per bin:
   planar distance hypot(forward, right) from the frame origin;
 * a **drop-off**: a pixel where the floor is expected (within dropoff_max_range) but the depth
   lies dropoff_threshold or more below it, across dropoff_min_columns adjacent columns, at the
-  floor point of the grid row nearer to the chair (the floor ends no farther);
+  floor point of the grid row nearer to the chair (the floor ends no farther); at the near edge
+  of the bin's visible floor, -Inf (nearer than can be seen, as obstacle_range);
 * the nearer of the two; +Inf where the bin has valid depth and no hazard (the floor is clear
   out to max_range); NaN where the bin has no valid depth at all (REP 117 and the convention of
   depthimage_to_laserscan, which Nav2's consumers read).
@@ -30,7 +31,13 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
+from zcbf_assist.core.depth import (
+    DROPOFF_NEAR_EDGE_M,
+    DepthParams,
+    DepthProcessor,
+    Intrinsics,
+    RawDepth,
+)
 from zcbf_assist.core.floor import Mounting, ray_factors
 
 FloatArray = NDArray[np.float64]
@@ -124,6 +131,7 @@ class ScanGeometry:
         nearer = np.full_like(floor_at, np.inf)
         nearer[:-1] = floor_at[1:]                            # one grid row down the image
         self.floor_near = np.minimum(floor_at, nearer)
+        self._floor_at = floor_at
         # pixels by bin, for one reduceat per frame
         flat_bin = self.bin.ravel()
         order = np.argsort(flat_bin, kind='stable')
@@ -132,6 +140,8 @@ class ScanGeometry:
         sorted_bins = flat_bin[order]
         self.present = np.unique(sorted_bins)
         self.starts = np.searchsorted(sorted_bins, self.present)
+        #: per bin, the nearest floor in view [m]: a drop-off there may be nearer still
+        self.view_near = self._per_bin(floor_at)
 
     def grid(self, values: NDArray[np.uint16]) -> NDArray[np.uint16]:
         """Return the grid pixels of a 16-bit image [mm], contiguous."""
@@ -167,6 +177,9 @@ class ScanGeometry:
         edge_wide[np.argmin(edge, axis=0)[:edge_columns.shape[1]],
                   np.arange(edge_columns.shape[1])] = edge_columns[0]
         dropoff = self._per_bin(edge_wide)
+        # at the near edge of the visible floor the drop-off may be nearer than can be seen
+        dropoff = np.where(dropoff <= self.view_near + DROPOFF_NEAR_EDGE_M,
+                           np.float32(-np.inf), dropoff)
         valid = ((grid != 0) & (grid != 0xFFFF)).astype(np.float32)
         seen = -self._per_bin(-valid) > 0.0            # a bin with any valid pixel
         ranges = np.minimum(solid, dropoff)
@@ -178,8 +191,7 @@ class ScanGeometry:
                           p.max_range, ranges,
                           solid_bins=int(np.count_nonzero(np.isfinite(solid)
                                                           & (solid <= dropoff))),
-                          dropoff_bins=int(np.count_nonzero(np.isfinite(dropoff)
-                                                            & (dropoff < solid))))
+                          dropoff_bins=int(np.count_nonzero(dropoff < solid)))
 
 
 class HazardScanner:

@@ -133,4 +133,57 @@ class TwoInputAssist:
         return result, found
 
 
-__all__ = ['FULL_SPEED_MPS', 'SectorConstraints', 'TwoInputAssist', 'WHILL_TURN_RATE_LIMIT']
+class HazardMemory:
+    """Hazard points in the odometry frame: the newest scan, and what it cannot see.
+
+    A scan sees only the camera's field of view; a chair that turns or passes a door frame
+    brings hazards beside it that it saw a moment ago. Points of earlier scans are kept for
+    `keep_s` [s] while they lie outside the newest scan's field of view or beyond its
+    max_range; inside it, the newest scan is the truth (a hazard that moved away is gone).
+    Still hazards only: a moving one leaves a trail of old points behind it.
+    """
+
+    def __init__(self, keep_s: float = 2.0) -> None:
+        """Start empty."""
+        if not (np.isfinite(keep_s) and keep_s >= 0.0):
+            raise ParameterError('keep_s', f'must be finite and >= 0, got {keep_s!r}')
+        self.keep_s = float(keep_s)
+        self._points = np.zeros((0, 2))
+        self._times = np.zeros(0)
+
+    def add_scan(self, t: float, camera: tuple[float, float, float], bearings: ArrayLike,
+                 ranges: ArrayLike, range_min: float, range_max: float) -> None:
+        """Take a scan [rad, m] taken at t [s] from the camera pose (x, y, heading) [m, rad].
+
+        -Inf (closer than range_min) is a hazard at range_min; +Inf and NaN add no point.
+        """
+        x, y, heading = camera
+        angle = np.asarray(bearings, float)
+        r = np.asarray(ranges, float)
+        r = np.where(r == -np.inf, range_min, r)
+        seen = np.isfinite(r)
+        fresh = np.column_stack([x + r[seen] * np.cos(heading + angle[seen]),
+                                 y + r[seen] * np.sin(heading + angle[seen])])
+        if self._points.size and angle.size:
+            rel = self._points - np.array([x, y])
+            bearing = np.arctan2(rel[:, 1], rel[:, 0]) - heading
+            bearing = (bearing + np.pi) % (2.0 * np.pi) - np.pi
+            inside = (bearing >= angle.min()) & (bearing <= angle.max()) & \
+                (np.hypot(rel[:, 0], rel[:, 1]) <= range_max)
+            keep = ~inside & (t - self._times <= self.keep_s)
+            self._points, self._times = self._points[keep], self._times[keep]
+        self._points = np.vstack([self._points, fresh])
+        self._times = np.concatenate([self._times, np.full(len(fresh), float(t))])
+
+    def points(self, pose: tuple[float, float, float]) -> FloatArray:
+        """Return the points [m] in the chair frame of pose (x, y, heading)."""
+        x, y, heading = pose
+        c, s = np.cos(heading), np.sin(heading)
+        rel = self._points - np.array([x, y])
+        out: FloatArray = np.column_stack([c * rel[:, 0] + s * rel[:, 1],
+                                           -s * rel[:, 0] + c * rel[:, 1]])
+        return out
+
+
+__all__ = ['FULL_SPEED_MPS', 'HazardMemory', 'SectorConstraints', 'TwoInputAssist',
+           'WHILL_TURN_RATE_LIMIT']

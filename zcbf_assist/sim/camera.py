@@ -172,6 +172,15 @@ class SimulatedD435i:
             depth = np.where(covered, z_box, depth)
         return depth
 
+    @property
+    def rays(self) -> tuple[NDArray[np.float32], NDArray[np.float32], NDArray[np.float32]]:
+        """Return per pixel (forward, right, drop) per metre of depth in the floor frame."""
+        return self._forward, self._right, self._drop
+
+    def sense(self, depth: NDArray[np.float32]) -> NDArray[np.uint16]:
+        """Return a true depth image [m] as the D435i reports it (noise, holes; 16UC1 mm)."""
+        return self._sense(depth)
+
     def _sense(self, depth: NDArray[np.float32]) -> NDArray[np.uint16]:
         """Add the D435i's noise and holes to a true depth image [m]; return 16UC1 [mm]."""
         p = self.params

@@ -1,0 +1,87 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The 2-D world, its rendering and the 2-D loop in three modes (issue 14 items 3-5)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
+from zcbf_assist.core.scan import HazardScanner
+from zcbf_assist.core.unicycle import HazardMemory
+from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
+from zcbf_assist.sim.closed_loop_2d import MODES, run_2d
+from zcbf_assist.sim.scenarios2d import SCENARIOS_2D, doorway
+from zcbf_assist.sim.world2d import Dropoff, Face, Mover, World, WorldCamera, true_clearance
+
+pytestmark = pytest.mark.slow
+
+
+def _eye(width: int = 212, height: int = 120) -> tuple[WorldCamera, DepthProcessor]:
+    camera = SimulatedD435i(SimCameraParams(width=width, height=height, seed=1, noise=False))
+    fx, fy, cx, cy = camera.params.intrinsics
+    processor = DepthProcessor(DepthParams())
+    processor.set_intrinsics(Intrinsics(fx, fy, cx, cy, width, height))
+    return WorldCamera(camera, 0.5), processor
+
+
+@pytest.mark.parametrize('pose', [(0.0, 0.0, 0.0), (1.0, 0.3, 0.5), (0.5, -0.2, -0.4)])
+def test_a_wall_is_rendered_and_scanned_where_it_is(pose) -> None:
+    # the wall x = 3 across the world: each bearing reads the camera's distance to it along
+    # that bearing, whatever the chair's pose
+    eye, processor = _eye()
+    world = World(faces=(Face(3.0, -6.0, 3.0, 6.0, 0.0, 4.0),))
+    scan = HazardScanner().scan(processor, RawDepth(eye.render(world, pose, 0.0), 0.001))
+    bearing = scan.angle_min + scan.angle_increment * np.arange(scan.ranges.size)
+    camera_x = pose[0] + 0.5 * math.cos(pose[2])
+    expected = (3.0 - camera_x) / np.cos(pose[2] + bearing)
+    within = (expected > 0) & (expected < 2.9)
+    assert within.sum() > 10
+    np.testing.assert_allclose(scan.ranges[within], expected[within], atol=0.05)
+
+
+def test_true_clearance_of_faces_movers_and_dropoffs() -> None:
+    world = World(faces=(Face(2.0, -1.0, 2.0, 1.0),), movers=(Mover(0.0, 3.0, vy=-1.0, t0=1.0),),
+                  dropoffs=(Dropoff(-1.0, -5.0, -1.0, 5.0),))
+    assert true_clearance(world, (0.0, 0.0), 0.0) == pytest.approx(1.0)   # the drop-off line
+    assert true_clearance(World(faces=world.faces), (0.0, 1.5), 0.0) == \
+        pytest.approx(math.hypot(2.0, 0.5))                               # the face's end
+    # the person's box (0.3 deep along x, 0.45 wide along y) walks at -1 m/s in y from t = 1
+    assert true_clearance(World(movers=world.movers), (0.0, 0.0), 2.0) == pytest.approx(
+        2.0 - 0.225)
+    assert true_clearance(world, (-1.5, 0.0), 0.0) == 0.0                 # beyond the edge
+    # a face above the hazard band (a table top at 1.8-2 m) is no hazard
+    assert true_clearance(World(faces=(Face(1.0, -1.0, 1.0, 1.0, 1.8, 2.0),)), (0.0, 0.0),
+                          0.0) == math.inf
+
+
+def test_the_memory_keeps_what_the_camera_no_longer_sees() -> None:
+    memory = HazardMemory(keep_s=2.0)
+    # a hazard 1 m ahead, then the chair turns 90 deg left: it is beside the chair, kept
+    memory.add_scan(0.0, (0.0, 0.0, 0.0), [0.0], [1.0], 0.28, 3.0)
+    memory.add_scan(0.5, (0.0, 0.0, math.pi / 2), [0.0], [np.inf], 0.28, 3.0)
+    np.testing.assert_allclose(memory.points((0.0, 0.0, math.pi / 2)), [[0.0, -1.0]],
+                               atol=1e-12)
+    # back in view and clear: gone; out of view for longer than keep_s: gone
+    memory.add_scan(1.0, (0.0, 0.0, 0.0), [-0.5, 0.0, 0.5], [np.inf] * 3, 0.28, 3.0)
+    assert memory.points((0.0, 0.0, 0.0)).shape == (0, 2)
+    memory.add_scan(1.0, (0.0, 0.0, 0.0), [0.0], [1.0], 0.28, 3.0)
+    memory.add_scan(3.5, (0.0, 0.0, math.pi), [0.0], [np.inf], 0.28, 3.0)
+    assert memory.points((0.0, 0.0, 0.0)).shape == (0, 2)
+
+
+def test_doorway_in_every_mode() -> None:
+    """The 0.9 m door at 20 deg: no mode enters the margin; the scan assist never stops."""
+    summaries = {mode: run_2d(doorway(), mode)['summary'] for mode in MODES}
+    for mode, summary in summaries.items():
+        assert summary['violations'] == 0, (mode, summary)
+    scan = summaries['scan']
+    assert scan['pass_time_s'] is not None and scan['full_stops'] == 0
+    assert scan['infeasible_steps'] == 0
+
+
+@pytest.mark.parametrize('name', sorted(set(SCENARIOS_2D) - {'doorway'}))
+def test_the_scan_assist_keeps_every_2d_scenario_clear(name) -> None:
+    summary = run_2d(SCENARIOS_2D[name](), 'scan')['summary']
+    assert summary['violations'] == 0 and summary['min_clearance_m'] > 0.0, summary

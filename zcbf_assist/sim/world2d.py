@@ -1,0 +1,210 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""A 2-D world of vertical faces and drop-offs, its depth image and its true clearance.
+
+Issue 14 item 4. The world frame: x, y on the floor (y left), theta counter-clockwise. Walls,
+box sides and door frames are vertical faces (a floor segment and a height band); a person is
+a small box that moves on a straight line; a drop-off is a line on the floor beyond which the
+ground lies lower. The simulated D435i (sim/camera.py) looks along the chair's heading from
+its mounting above the look-ahead point; each pixel's ray is intersected with every face
+(its planar direction does not depend on the depth, so the hit is a 2-D line intersection,
+then the height band is checked at that depth), with the floor and the lower ground beyond a
+drop-off behind them; the camera's noise and holes are added as for the 1-D scenes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from zcbf_assist.sim.camera import SimulatedD435i
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Face:
+    """A vertical face over the floor segment (x0, y0)-(x1, y1) [m], from bottom to top [m]."""
+
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+    bottom: float = 0.0
+    top: float = 1.8
+
+
+@dataclass(frozen=True)
+class Mover:
+    """A box (width x depth [m], height [m]) centred at p0 + velocity (t - t0), t0 <= t <= t1.
+
+    Before t0 it stands at p0, after t1 where it got to.
+    """
+
+    x0: float
+    y0: float
+    vx: float = 0.0
+    vy: float = 0.0
+    t0: float = 0.0
+    t1: float = math.inf
+    width: float = 0.45
+    depth: float = 0.3
+    height: float = 1.7
+
+    def centre(self, t: float) -> tuple[float, float]:
+        """Return the centre [m] at time t [s]."""
+        s = min(max(t, self.t0), self.t1) - self.t0
+        return self.x0 + self.vx * s, self.y0 + self.vy * s
+
+    def velocity(self, t: float) -> tuple[float, float]:
+        """Return the velocity [m/s] at time t [s]."""
+        moving = self.t0 <= t < self.t1
+        return (self.vx, self.vy) if moving else (0.0, 0.0)
+
+    def faces(self, t: float) -> list[Face]:
+        """Return the four sides at time t (axis-aligned)."""
+        cx, cy = self.centre(t)
+        return box_faces(cx, cy, self.depth, self.width, 0.0, self.height)
+
+
+@dataclass(frozen=True)
+class Dropoff:
+    """A drop-off: the floor ends on the line (x0, y0)-(x1, y1) [m].
+
+    On the line's left side (seen from the first point towards the second) the ground lies
+    `depth` [m] lower.
+    """
+
+    x0: float
+    y0: float
+    x1: float
+    y1: float
+    depth: float = 0.2
+
+    def beyond(self, x: FloatArray, y: FloatArray) -> NDArray[np.bool_]:
+        """Return where the floor points (x, y) lie on the lower side."""
+        ex, ey = self.x1 - self.x0, self.y1 - self.y0
+        return np.asarray(ex * (y - self.y0) - ey * (x - self.x0) > 0.0)
+
+
+def box_faces(cx: float, cy: float, length: float, width: float, yaw: float = 0.0,
+              height: float = 1.0) -> list[Face]:
+    """Return the four sides of a box centred (cx, cy), length along yaw [rad], width across."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    half = [(length / 2, width / 2), (-length / 2, width / 2), (-length / 2, -width / 2),
+            (length / 2, -width / 2)]
+    corners = [(cx + c * u - s * v, cy + s * u + c * v) for u, v in half]
+    return [Face(*corners[k], *corners[(k + 1) % 4], 0.0, height) for k in range(4)]
+
+
+@dataclass(frozen=True)
+class World:
+    """Faces, movers and drop-offs."""
+
+    faces: tuple[Face, ...] = ()
+    movers: tuple[Mover, ...] = ()
+    dropoffs: tuple[Dropoff, ...] = ()
+
+    def faces_at(self, t: float) -> list[Face]:
+        """Return every face at time t [s]."""
+        out = list(self.faces)
+        for mover in self.movers:
+            out += mover.faces(t)
+        return out
+
+
+def _segments(faces: list[Face]) -> FloatArray:
+    return np.array([[f.x0, f.y0, f.x1, f.y1, f.bottom, f.top] for f in faces],
+                    dtype=float).reshape(-1, 6)
+
+
+class WorldCamera:
+    """The simulated D435i `offset` [m] ahead of the chair's axle, looking along its heading."""
+
+    def __init__(self, camera: SimulatedD435i, offset: float) -> None:
+        """Precompute each pixel's planar direction (forward, left) and length per metre."""
+        self.camera = camera
+        self.offset = float(offset)
+        forward, right, drop = (np.asarray(a, float) for a in camera.rays)
+        self._planar = np.hypot(forward, right)                  # planar metres per Z
+        safe = np.where(self._planar > 0.0, self._planar, 1.0)
+        self._dirs = np.stack([forward / safe, -right / safe], axis=-1)
+        self._drop = drop
+
+    def true_depth(self, world: World, pose: tuple[float, float, float], t: float
+                   ) -> NDArray[np.float32]:
+        """Return the true depth Z [m] of every pixel (inf: nothing within reach)."""
+        p = self.camera.params
+        x, y, theta = pose
+        cx, cy = x + self.offset * math.cos(theta), y + self.offset * math.sin(theta)
+        c, s = math.cos(theta), math.sin(theta)
+        ux = c * self._dirs[..., 0] - s * self._dirs[..., 1]
+        uy = s * self._dirs[..., 0] + c * self._dirs[..., 1]
+        height = p.camera_height
+        with np.errstate(divide='ignore', invalid='ignore'):
+            z = np.where(self._drop > 0, height / self._drop, np.inf)
+            for drop in world.dropoffs:
+                reach = z * self._planar
+                beyond = drop.beyond(cx + reach * ux, cy + reach * uy)
+                lower = np.where(self._drop > 0, (height + drop.depth) / self._drop, np.inf)
+                z = np.where(beyond & (self._drop > 0), lower, z)
+            for x0, y0, x1, y1, bottom, top in _segments(world.faces_at(t)):
+                ex, ey = x1 - x0, y1 - y0
+                denom = ux * ey - uy * ex
+                ax, ay = x0 - cx, y0 - cy
+                along = (ax * ey - ay * ex) / denom             # planar distance on the ray
+                w = (ax * uy - ay * ux) / denom                 # where on the segment
+                hit_z = along / self._planar
+                seen = height - hit_z * self._drop
+                hit = (np.abs(denom) > 1e-12) & (along > 0.0) & (w >= 0.0) & (w <= 1.0) & \
+                    (seen >= bottom) & (seen <= top) & (hit_z < z)
+                z = np.where(hit, hit_z, z)
+        return z.astype(np.float32)
+
+    def render(self, world: World, pose: tuple[float, float, float], t: float
+               ) -> NDArray[np.uint16]:
+        """Return the D435i frame (16UC1 mm, noise and holes) of the world at pose, time t."""
+        with np.errstate(invalid='ignore'):          # inf (no return) + noise: no data
+            return self.camera.sense(self.true_depth(world, pose, t))
+
+
+def point_segment_distance(px: float, py: float, segments: FloatArray) -> FloatArray:
+    """Return the distance [m] from (px, py) to each floor segment (rows x0, y0, x1, y1, ...)."""
+    a = segments[:, 0:2]
+    e = segments[:, 2:4] - a
+    length2 = np.einsum('ij,ij->i', e, e)
+    w = np.clip(np.einsum('ij,ij->i', np.array([px, py]) - a, e) /
+                np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
+    nearest = a + w[:, None] * e
+    return np.asarray(np.hypot(nearest[:, 0] - px, nearest[:, 1] - py))
+
+
+def true_clearance(world: World, point: tuple[float, float], t: float,
+                   band: tuple[float, float] = (0.05, 1.6)) -> float:
+    """Return the distance [m] from a floor point to the nearest hazard at time t.
+
+    Hazards: faces whose height band meets `band` (the depth node's corridor_min/max_height)
+    and drop-off edges (0 beyond the edge).
+    """
+    px, py = point
+    best = math.inf
+    segments = _segments(world.faces_at(t))
+    if segments.size:
+        meets = (segments[:, 5] >= band[0]) & (segments[:, 4] <= band[1])
+        if meets.any():
+            best = float(np.min(point_segment_distance(px, py, segments[meets])))
+    for drop in world.dropoffs:
+        if bool(drop.beyond(np.array(px), np.array(py))):
+            return 0.0
+        # the edge as a line, not only its drawn segment
+        ex, ey = drop.x1 - drop.x0, drop.y1 - drop.y0
+        distance = abs(ex * (py - drop.y0) - ey * (px - drop.x0)) / math.hypot(ex, ey)
+        best = min(best, distance)
+    return best
+
+
+__all__ = ['Dropoff', 'Face', 'Mover', 'World', 'WorldCamera', 'box_faces',
+           'point_segment_distance', 'true_clearance']
