@@ -85,3 +85,16 @@ def test_doorway_in_every_mode() -> None:
 def test_the_scan_assist_keeps_every_2d_scenario_clear(name) -> None:
     summary = run_2d(SCENARIOS_2D[name](), 'scan')['summary']
     assert summary['violations'] == 0 and summary['min_clearance_m'] > 0.0, summary
+
+
+def test_sim2d_command_writes_its_summary_and_figure(tmp_path, capsys) -> None:
+    import json
+
+    from zcbf_assist.cli import main
+    assert main(['sim2d', '--scenario', 'turn-toward-wall', '--mode', 'scan', '--out',
+                 str(tmp_path)]) == 0
+    summary = json.loads((tmp_path / 'summary.json').read_text())
+    assert summary['scan']['violations'] == 0
+    assert (tmp_path / 'world.png').stat().st_size > 10_000
+    assert 'scan' in capsys.readouterr().out
+    assert main(['sim2d', '--scenario', 'nowhere', '--out', str(tmp_path)]) == 2

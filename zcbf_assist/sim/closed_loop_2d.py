@@ -65,7 +65,7 @@ class Scenario2D:
     """A 2-D scenario: world, start pose, the rider's (v, omega)(t), and the pass line.
 
     joystick(t) -> (v [m/s], omega [rad/s]); passed when the look-ahead point's x exceeds
-    pass_x [m] (None: no pass line).
+    pass_x [m] or its y exceeds pass_y [m] (None: no such line).
     """
 
     name: str
@@ -74,6 +74,7 @@ class Scenario2D:
     joystick: Callable[[float], tuple[float, float]]
     start: tuple[float, float, float] = (0.0, 0.0, 0.0)
     pass_x: float | None = None
+    pass_y: float | None = None
     margin: float = 0.3
     camera_rate_hz: float = 30.0
     description: str = ''
@@ -206,10 +207,12 @@ def summarize_2d(scenario: Scenario2D, mode: str, record: dict[str, FloatArray],
     changed = (np.abs(record['v'] - record['v_h']) > CHANGED_V) | \
         (np.abs(record['omega'] - record['omega_h']) > CHANGED_OMEGA)
     passed = None
-    if scenario.pass_x is not None:
-        eye_x = record['x'] + config.lookahead * np.cos(record['theta'])
-        beyond = np.flatnonzero(eye_x >= scenario.pass_x)
-        passed = float(record['t'][beyond[0]]) if beyond.size else None
+    eye_x = record['x'] + config.lookahead * np.cos(record['theta'])
+    eye_y = record['y'] + config.lookahead * np.sin(record['theta'])
+    for line, coordinate in ((scenario.pass_x, eye_x), (scenario.pass_y, eye_y)):
+        if line is not None:
+            beyond = np.flatnonzero(coordinate >= line)
+            passed = float(record['t'][beyond[0]]) if beyond.size else None
     return {'scenario': scenario.name, 'mode': mode, 'margin_m': scenario.margin,
             'min_clearance_m': float(np.min(clearance)),
             'violations': int(np.count_nonzero(clearance <= 0.0)),

@@ -40,13 +40,15 @@ def doorway() -> Scenario2D:
 
 
 def corridor_turn() -> Scenario2D:
-    """Return a 1.6 m corridor turning left 4 m ahead; the rider turns at 0.45 rad/s (3.2 s on)."""
+    """Return a 1.6 m corridor turning left at x = 3.2-4.8 m; the rider turns there."""
     faces = (Face(-1.0, -0.8, 4.8, -0.8), Face(4.8, -0.8, 4.8, 5.0),      # right, far wall
              Face(-1.0, 0.8, 3.2, 0.8), Face(3.2, 0.8, 3.2, 5.0))          # left, inner side
 
     def joystick(t: float) -> tuple[float, float]:
-        return (0.5, 0.45 if 3.2 <= t < 6.7 else 0.0)
-    return Scenario2D('corridor-turn', World(faces=ROOM + faces), 12.0, joystick,
+        # 0.5 m/s; a quarter turn at 0.45 rad/s (radius 1.1 m) once the look-ahead point is
+        # in the opening
+        return (0.5, 0.45 if 5.6 <= t < 5.6 + math.pi / 2 / 0.45 else 0.0)
+    return Scenario2D('corridor-turn', World(faces=ROOM + faces), 14.0, joystick, pass_y=2.5,
                       description='1.6 m corridor with a left turn, rider turning at 0.45 rad/s')
 
 
