@@ -12,7 +12,8 @@ from zcbf_assist.core.scan import HazardScanner
 from zcbf_assist.core.unicycle import HazardMemory
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 from zcbf_assist.sim.closed_loop_2d import MODES, run_2d
-from zcbf_assist.sim.scenarios2d import SCENARIOS_2D, doorway
+from zcbf_assist.sim.scenario import ScenarioError
+from zcbf_assist.sim.scenarios2d import load_scenario_2d, parse_scenario_2d, shipped_scenarios_2d
 from zcbf_assist.sim.world2d import Dropoff, Face, Mover, World, WorldCamera, true_clearance
 
 pytestmark = pytest.mark.slow
@@ -73,7 +74,7 @@ def test_the_memory_keeps_what_the_camera_no_longer_sees() -> None:
 
 def test_doorway_in_every_mode() -> None:
     """The 0.9 m door at 20 deg: no mode enters the margin; the scan assist never stops."""
-    summaries = {mode: run_2d(doorway(), mode)['summary'] for mode in MODES}
+    summaries = {mode: run_2d(load_scenario_2d('doorway'), mode)['summary'] for mode in MODES}
     for mode, summary in summaries.items():
         assert summary['violations'] == 0, (mode, summary)
     scan = summaries['scan']
@@ -81,9 +82,9 @@ def test_doorway_in_every_mode() -> None:
     assert scan['infeasible_steps'] == 0
 
 
-@pytest.mark.parametrize('name', sorted(set(SCENARIOS_2D) - {'doorway'}))
+@pytest.mark.parametrize('name', sorted(set(shipped_scenarios_2d()) - {'doorway'}))
 def test_the_scan_assist_keeps_every_2d_scenario_clear(name) -> None:
-    summary = run_2d(SCENARIOS_2D[name](), 'scan')['summary']
+    summary = run_2d(load_scenario_2d(name), 'scan')['summary']
     assert summary['violations'] == 0 and summary['min_clearance_m'] > 0.0, summary
 
 
@@ -98,3 +99,20 @@ def test_sim2d_command_writes_its_summary_and_figure(tmp_path, capsys) -> None:
     assert (tmp_path / 'world.png').stat().st_size > 10_000
     assert 'scan' in capsys.readouterr().out
     assert main(['sim2d', '--scenario', 'nowhere', '--out', str(tmp_path)]) == 2
+
+
+def test_the_four_shipped_2d_scenarios_and_bad_files_are_named() -> None:
+    assert shipped_scenarios_2d() == ['corridor-turn', 'doorway', 'person-crossing',
+                                      'turn-toward-wall']
+    turn = load_scenario_2d('corridor-turn')
+    assert turn.joystick(6.0) == (0.5, 0.45) and turn.joystick(10.0) == (0.5, 0.0)
+    assert turn.pass_y == 2.5 and len(turn.world.faces) == 4 + 4
+    base = {'name': 'x', 'duration': 5.0, 'joystick': [{'from': 0.0, 'v': 0.5}]}
+    for bad, key in [({'world': {'walls': [{'from': [0, 0]}]}}, 'world.walls[0].to'),
+                     ({'world': {'doors': [{'centre': [3, 0], 'width': 0.05}]}},
+                      'world.doors[0].width'),
+                     ({'world': {'tables': []}}, 'world: unknown key'),
+                     ({'joystick': [{'from': 0.0, 'v': 'sin('}]}, 'joystick[0].v'),
+                     ({'pass': {'z': 1.0}}, 'pass: unknown key')]:
+        with pytest.raises(ScenarioError, match=key.replace('[', r'\[').replace(']', r'\]')):
+            parse_scenario_2d({**base, **bad})

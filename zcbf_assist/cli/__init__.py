@@ -60,14 +60,15 @@ def _camera_override(scenario: Scenario, args: argparse.Namespace) -> Scenario:
 
 
 def _sim2d(args: argparse.Namespace) -> int:
+    from zcbf_assist.core.errors import ZcbfError
     from zcbf_assist.sim.closed_loop_2d import MODES, run_2d, write_2d
-    from zcbf_assist.sim.scenarios2d import SCENARIOS_2D
+    from zcbf_assist.sim.scenarios2d import load_scenario_2d
 
-    if args.scenario not in SCENARIOS_2D:
-        print(f'zcbf-assist sim2d: unknown scenario {args.scenario!r} (one of '
-              f'{", ".join(sorted(SCENARIOS_2D))})', file=sys.stderr)
+    try:
+        scenario = load_scenario_2d(args.scenario)
+    except (ZcbfError, ValueError) as error:
+        print(f'zcbf-assist sim2d: {error}', file=sys.stderr)
         return 2
-    scenario = SCENARIOS_2D[args.scenario]()
     modes = MODES if args.mode == 'all' else (args.mode,)
     runs = {mode: run_2d(scenario, mode) for mode in modes}
     out = Path(args.out)
@@ -337,7 +338,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim2d = sub.add_parser('sim2d', help='run a 2-D scenario (issue 14: turning) offline in '
                            'the scan, corridor and zone-stop modes')
     sim2d.add_argument('--scenario', default='doorway',
-                       help='doorway, corridor-turn, turn-toward-wall or person-crossing')
+                       help='shipped name (config/scenarios2d: doorway, corridor-turn, '
+                            'turn-toward-wall, person-crossing) or YAML file')
     sim2d.add_argument('--mode', choices=('all', 'scan', 'corridor', 'zone-stop'),
                        default='all')
     sim2d.add_argument('--out', default='out/sim2d', help='output folder (default: %(default)s)')

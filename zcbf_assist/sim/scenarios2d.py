@@ -1,73 +1,207 @@
 # Copyright 2026 The zcbf_assist Authors
 # SPDX-License-Identifier: Apache-2.0
-"""The shipped 2-D scenarios of issue 14 (sim/closed_loop_2d.py).
+"""2-D scenario files (config/scenarios2d/*.yaml) for sim/closed_loop_2d.py (issue 14).
 
-doorway: a 0.9 m door in a wall at 20 deg across the path; corridor-turn: a 1.6 m corridor
-with a 90 deg turn to the left; turn-toward-wall: a wall 2 m ahead, the rider turning into it;
-person-crossing: a person walking across the path 2.5 m ahead at 1 m/s (not tracked yet: the
-scan mode takes it for still points).
+Schema (every key checked; an error names the key and the problem):
+
+    name: doorway
+    description: one line
+    duration: 12.0                      # s
+    start: {x: 0.0, y: 0.0, theta_deg: 0.0}
+    joystick:                           # the rider's (v [m/s], omega [rad/s]), piecewise in t
+      - {from: 0.0, v: "0.6", omega: "0"}
+    pass: {x: 3.6}                      # or {y: ...}: the look-ahead point's pass line [m]
+    camera: {rate_hz: 30}
+    world:
+      room: 6.0                         # a 4 m high room of half size 6 m around the origin
+      walls: [{from: [x, y], to: [x, y], bottom: 0.0, top: 1.8}]
+      doors: [{centre: [x, y], width: 0.9, yaw_deg: 20, reach: 3.0}]   # a wall with a door
+      boxes: [{centre: [x, y], length: 1.0, width: 0.5, yaw_deg: 0, height: 0.8}]
+      people: [{start: [x, y], velocity: [vx, vy], from: 1.0, until: 6.0}]
+      dropoffs: [{from: [x, y], to: [x, y], depth: 0.2}]   # lower ground left of from -> to
+
+Expressions (v, omega) are those of the 1-D scenarios (sim/expression.py) in t [s].
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 import math
+from pathlib import Path
+from typing import Any
 
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+import yaml
+
+from zcbf_assist.interfaces import config_dir
 from zcbf_assist.sim.closed_loop_2d import Scenario2D
-from zcbf_assist.sim.world2d import Face, Mover, World
+from zcbf_assist.sim.expression import ExpressionError, compile_expression
+from zcbf_assist.sim.scenario import ScenarioError, _mapping, _number
+from zcbf_assist.sim.world2d import Dropoff, Face, Mover, World, box_faces
 
-#: The room around every scenario: walls 6 m from the start, so that the depth node's corridor
-#: has its min_points of support at 212x120 with nothing nearer (+Inf, not NaN).
-#: 4 m high: the camera sees no sky (a D435i reads a ceiling, not 'no return').
-ROOM = (Face(-6.0, -6.0, 6.0, -6.0, 0.0, 4.0), Face(6.0, -6.0, 6.0, 6.0, 0.0, 4.0),
-        Face(6.0, 6.0, -6.0, 6.0, 0.0, 4.0), Face(-6.0, 6.0, -6.0, -6.0, 0.0, 4.0))
+#: Height of the room's walls [m]: the camera sees no sky (a D435i reads a ceiling, not 'no
+#: return'), and the depth node's corridor has its min_points of support at 212x120.
+ROOM_HEIGHT_M = 4.0
+
+FloatArray = NDArray[np.float64]
 
 
-def _wall_with_door(cx: float, cy: float, door: float, yaw: float, reach: float = 3.0
-                    ) -> tuple[Face, Face]:
-    """Return the two wall pieces either side of a door centred (cx, cy), along yaw + 90 deg."""
-    ux, uy = -math.sin(yaw), math.cos(yaw)
-    half = door / 2.0
+def _point(value: Any, key: str) -> tuple[float, float]:
+    if not isinstance(value, list) or len(value) != 2:
+        raise ScenarioError(f'{key}: must be [x, y] in m, got {value!r}')
+    return _number(value[0], f'{key}[0]'), _number(value[1], f'{key}[1]')
+
+
+def _items(value: Any, key: str) -> list[Any]:
+    if value is None:
+        return []
+    if not isinstance(value, list):
+        raise ScenarioError(f'{key}: must be a list, got {type(value).__name__}')
+    return value
+
+
+def room(half: float) -> tuple[Face, ...]:
+    """Return the four walls of a square room of half size `half` [m] about the origin."""
+    corners = [(-half, -half), (half, -half), (half, half), (-half, half)]
+    return tuple(Face(*corners[k], *corners[(k + 1) % 4], 0.0, ROOM_HEIGHT_M)
+                 for k in range(4))
+
+
+def _door(item: dict[str, Any], key: str) -> tuple[Face, Face]:
+    cx, cy = _point(item.get('centre'), f'{key}.centre')
+    width = _number(item.get('width'), f'{key}.width', low=0.1, high=5.0)
+    yaw = math.radians(_number(item.get('yaw_deg', 0.0), f'{key}.yaw_deg', low=-89.0,
+                               high=89.0))
+    reach = _number(item.get('reach', 3.0), f'{key}.reach', low=width / 2.0, high=50.0)
+    ux, uy = -math.sin(yaw), math.cos(yaw)          # along the wall
+    half = width / 2.0
     return (Face(cx + half * ux, cy + half * uy, cx + reach * ux, cy + reach * uy),
             Face(cx - half * ux, cy - half * uy, cx - reach * ux, cy - reach * uy))
 
 
-def doorway() -> Scenario2D:
-    """Drive straight at 0.6 m/s through a 0.9 m door in a wall 3 m ahead, 20 deg askew."""
-    return Scenario2D('doorway', World(faces=ROOM + _wall_with_door(3.0, 0.0, 0.9,
-                                                                    math.radians(20.0))),
-                      12.0, lambda t: (0.6, 0.0), pass_x=3.6,
-                      description='0.9 m door at 20 deg, rider straight at 0.6 m/s')
+def parse_world(value: Any, key: str = 'world') -> World:
+    """Return the World of a scenario's world section."""
+    data = _mapping(value, key, {'room', 'walls', 'doors', 'boxes', 'people', 'dropoffs'})
+    faces: list[Face] = []
+    if data.get('room') is not None:
+        faces += room(_number(data['room'], f'{key}.room', low=1.0, high=100.0))
+    for k, item in enumerate(_items(data.get('walls'), f'{key}.walls')):
+        at = f'{key}.walls[{k}]'
+        item = _mapping(item, at, {'from', 'to', 'bottom', 'top'})
+        (x0, y0), (x1, y1) = _point(item.get('from'), f'{at}.from'), _point(item.get('to'),
+                                                                           f'{at}.to')
+        bottom = _number(item.get('bottom', 0.0), f'{at}.bottom', low=0.0, high=10.0)
+        top = _number(item.get('top', 1.8), f'{at}.top', low=bottom, high=10.0)
+        faces.append(Face(x0, y0, x1, y1, bottom, top))
+    for k, item in enumerate(_items(data.get('doors'), f'{key}.doors')):
+        at = f'{key}.doors[{k}]'
+        faces += _door(_mapping(item, at, {'centre', 'width', 'yaw_deg', 'reach'}), at)
+    for k, item in enumerate(_items(data.get('boxes'), f'{key}.boxes')):
+        at = f'{key}.boxes[{k}]'
+        item = _mapping(item, at, {'centre', 'length', 'width', 'yaw_deg', 'height'})
+        cx, cy = _point(item.get('centre'), f'{at}.centre')
+        faces += box_faces(cx, cy, _number(item.get('length'), f'{at}.length', low=0.01),
+                           _number(item.get('width'), f'{at}.width', low=0.01),
+                           math.radians(_number(item.get('yaw_deg', 0.0), f'{at}.yaw_deg')),
+                           _number(item.get('height', 1.0), f'{at}.height', low=0.01))
+    movers = []
+    for k, item in enumerate(_items(data.get('people'), f'{key}.people')):
+        at = f'{key}.people[{k}]'
+        item = _mapping(item, at, {'start', 'velocity', 'from', 'until'})
+        x0, y0 = _point(item.get('start'), f'{at}.start')
+        vx, vy = _point(item.get('velocity', [0.0, 0.0]), f'{at}.velocity')
+        t0 = _number(item.get('from', 0.0), f'{at}.from', low=0.0)
+        t1 = _number(item.get('until', 1e9), f'{at}.until', low=t0)
+        movers.append(Mover(x0, y0, vx, vy, t0, t1))
+    dropoffs = []
+    for k, item in enumerate(_items(data.get('dropoffs'), f'{key}.dropoffs')):
+        at = f'{key}.dropoffs[{k}]'
+        item = _mapping(item, at, {'from', 'to', 'depth'})
+        (x0, y0), (x1, y1) = _point(item.get('from'), f'{at}.from'), _point(item.get('to'),
+                                                                           f'{at}.to')
+        if (x0, y0) == (x1, y1):
+            raise ScenarioError(f'{at}: from and to must differ')
+        dropoffs.append(Dropoff(x0, y0, x1, y1, _number(item.get('depth', 0.2), f'{at}.depth',
+                                                        low=0.03, high=5.0)))
+    return World(tuple(faces), tuple(movers), tuple(dropoffs))
 
 
-def corridor_turn() -> Scenario2D:
-    """Return a 1.6 m corridor turning left at x = 3.2-4.8 m; the rider turns there."""
-    faces = (Face(-1.0, -0.8, 4.8, -0.8), Face(4.8, -0.8, 4.8, 5.0),      # right, far wall
-             Face(-1.0, 0.8, 3.2, 0.8), Face(3.2, 0.8, 3.2, 5.0))          # left, inner side
+def _joystick(value: Any, key: str = 'joystick') -> Any:
+    if not isinstance(value, list) or not value:
+        raise ScenarioError(f'{key}: must be a non-empty list of {{from, v, omega}}')
+    starts: list[float] = []
+    pieces: list[list[Callable[[ArrayLike], FloatArray]]] = []
+    for k, item in enumerate(value):
+        at = f'{key}[{k}]'
+        item = _mapping(item, at, {'from', 'v', 'omega'})
+        start = _number(item.get('from', 0.0), f'{at}.from', low=0.0)
+        if starts and start <= starts[-1]:
+            raise ScenarioError(f'{at}.from: must increase, got {start:g} after {starts[-1]:g}')
+        compiled = []
+        for name in ('v', 'omega'):
+            try:
+                compiled.append(compile_expression(item.get(name, 0.0)))
+            except ExpressionError as error:
+                raise ScenarioError(f'{at}.{name}: {error}') from None
+        starts.append(start)
+        pieces.append(compiled)
 
     def joystick(t: float) -> tuple[float, float]:
-        # 0.5 m/s; a quarter turn at 0.45 rad/s (radius 1.1 m) once the look-ahead point is
-        # in the opening
-        return (0.5, 0.45 if 5.6 <= t < 5.6 + math.pi / 2 / 0.45 else 0.0)
-    return Scenario2D('corridor-turn', World(faces=ROOM + faces), 14.0, joystick, pass_y=2.5,
-                      description='1.6 m corridor with a left turn, rider turning at 0.45 rad/s')
+        index = max(int(np.searchsorted(starts, t, side='right')) - 1, 0)
+        v, omega = pieces[index]
+        return float(np.clip(v(t), -1.25, 1.25)), float(np.clip(omega(t), -0.8, 0.8))
+    return joystick
 
 
-def turn_toward_wall() -> Scenario2D:
-    """Return a wall 2.5 m ahead across the view, the rider at 0.5 m/s turning left into it."""
-    return Scenario2D('turn-toward-wall', World(faces=ROOM + (Face(2.5, -4.0, 2.5, 4.0),)),
-                      10.0, lambda t: (0.5, 0.25),
-                      description='wall 2.5 m ahead, rider at 0.5 m/s turning 0.25 rad/s')
+def parse_scenario_2d(data: Any) -> Scenario2D:
+    """Return the Scenario2D of a parsed YAML mapping."""
+    data = _mapping(data, 'scenario', {'name', 'description', 'duration', 'start', 'joystick',
+                                       'pass', 'camera', 'world', 'margin'})
+    name = data.get('name')
+    if not isinstance(name, str) or not name:
+        raise ScenarioError('name: must be a non-empty string')
+    start = _mapping(data.get('start', {}), 'start', {'x', 'y', 'theta_deg'})
+    crossing = _mapping(data.get('pass', {}), 'pass', {'x', 'y'})
+    camera = _mapping(data.get('camera', {}), 'camera', {'rate_hz'})
+    return Scenario2D(
+        name=name, world=parse_world(data.get('world')),
+        duration=_number(data.get('duration'), 'duration', low=0.1, high=600.0),
+        joystick=_joystick(data.get('joystick')),
+        start=(_number(start.get('x', 0.0), 'start.x'), _number(start.get('y', 0.0), 'start.y'),
+               math.radians(_number(start.get('theta_deg', 0.0), 'start.theta_deg'))),
+        pass_x=_number(crossing['x'], 'pass.x') if 'x' in crossing else None,
+        pass_y=_number(crossing['y'], 'pass.y') if 'y' in crossing else None,
+        margin=_number(data.get('margin', 0.3), 'margin', low=0.2, high=5.0),
+        camera_rate_hz=_number(camera.get('rate_hz', 30.0), 'camera.rate_hz', low=1.0,
+                               high=300.0),
+        description=str(data.get('description', '')))
 
 
-def person_crossing() -> Scenario2D:
-    """Return a person crossing 2.5 m ahead (right to left, 1 m/s, from 1 s); rider 0.5 m/s."""
-    person = Mover(2.5, -2.5, vy=1.0, t0=1.0, t1=6.0)
-    return Scenario2D('person-crossing', World(faces=ROOM, movers=(person,)), 10.0,
-                      lambda t: (0.5, 0.0),
-                      description='person crossing 2.5 m ahead at 1 m/s')
+def scenario_dir_2d() -> Path:
+    """Return the folder of the shipped 2-D scenarios."""
+    return config_dir() / 'scenarios2d'
 
 
-SCENARIOS_2D = {'doorway': doorway, 'corridor-turn': corridor_turn,
-                'turn-toward-wall': turn_toward_wall, 'person-crossing': person_crossing}
+def shipped_scenarios_2d() -> list[str]:
+    """Return the names of the shipped 2-D scenarios."""
+    return sorted(p.stem for p in scenario_dir_2d().glob('*.yaml'))
 
-__all__ = ['SCENARIOS_2D', 'corridor_turn', 'doorway', 'person_crossing', 'turn_toward_wall']
+
+def load_scenario_2d(name_or_path: str | Path) -> Scenario2D:
+    """Return a shipped 2-D scenario by name, or one from a YAML file."""
+    path = Path(name_or_path)
+    if not path.suffix:
+        path = scenario_dir_2d() / f'{name_or_path}.yaml'
+    if not path.is_file():
+        raise ScenarioError(f'{name_or_path}: no such 2-D scenario (shipped: '
+                            f'{", ".join(shipped_scenarios_2d())})')
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        raise ScenarioError(f'{path}: not YAML: {error}') from None
+    return parse_scenario_2d(data)
+
+
+__all__ = ['ROOM_HEIGHT_M', 'load_scenario_2d', 'parse_scenario_2d', 'parse_world', 'room',
+           'scenario_dir_2d', 'shipped_scenarios_2d']
