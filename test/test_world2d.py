@@ -116,3 +116,9 @@ def test_the_four_shipped_2d_scenarios_and_bad_files_are_named() -> None:
                      ({'pass': {'z': 1.0}}, 'pass: unknown key')]:
         with pytest.raises(ScenarioError, match=key.replace('[', r'\[').replace(']', r'\]')):
             parse_scenario_2d({**base, **bad})
+
+
+def test_an_unknown_mode_is_refused_by_name() -> None:
+    from zcbf_assist.core.errors import ParameterError
+    with pytest.raises(ParameterError, match='mode'):
+        run_2d(load_scenario_2d('doorway'), 'bumper')

@@ -33,6 +33,7 @@ from numpy.typing import NDArray
 
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
+from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.scan import HazardScanner
 from zcbf_assist.core.unicycle import HazardMemory, TwoInputAssist
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist
@@ -117,7 +118,7 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
            ) -> dict[str, Any]:
     """Run the scenario in a mode; return the record (arrays) and its summary."""
     if mode not in MODES:
-        raise ValueError(f'mode must be one of {MODES}, got {mode!r}')
+        raise ParameterError('mode', f'must be one of {MODES}, got {mode!r}')
     cfg = config or Loop2DConfig()
     camera = SimulatedD435i(SimCameraParams(width=cfg.width, height=cfg.height,
                                             noise=cfg.noise, seed=cfg.seed,
