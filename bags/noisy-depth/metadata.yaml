@@ -11,7 +11,7 @@ rosbag2_bagfile_information:
       "floor_fit_frames": 30, "floor_fit_every": 15, "floor_fit_max_tilt": 0.15, "floor_fit_max_height":
       0.1, "window_fraction": 0.4, "close_hold_time": 1.0, "close_threshold": 0.6,
       "max_range_rate": 3.0, "dark_hold_fraction": 0.2, "camera_to_front": 0.0, "scan_bins":
-      64, "scan_frame_id": "camera_floor_frame", "frame_id": "camera_depth_frame",
+      64, "scan_rate": 15.0, "scan_frame_id": "camera_floor_frame", "frame_id": "camera_depth_frame",
       "max_pixels": 921600}, "observer": {"alpha1": 3.0, "alpha2": 2.0, "epsilon":
       0.5, "jump_threshold": 0.5, "gap_timeout": 0.5, "settle_time": 1.5, "odom_timeout":
       0.2, "odom_jump_threshold": 0.1, "odom_frame": "odom", "obstacle_frame": "obstacle",

@@ -27,6 +27,7 @@ angle_max in angle_increment steps; ranges are from the floor frame's origin bel
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 
 import numpy as np
 from numpy.typing import NDArray
@@ -200,17 +201,25 @@ class HazardScanner:
     def __init__(self) -> None:
         """Start without a geometry (built for the first frame)."""
         self._geometry: ScanGeometry | None = None
+        self._last_stamp = -math.inf
 
-    def scan(self, processor: DepthProcessor, raw: RawDepth) -> HazardScan | None:
+    def scan(self, processor: DepthProcessor, raw: RawDepth,
+             stamp: float | None = None) -> HazardScan | None:
         """Return the scan of a decoded frame with the processor's intrinsics and mounting.
 
-        None for a float image, without intrinsics of this image size, or while the startup
-        floor fit runs (the scan needs the floor frame). The mounting is the range's own
-        (configured or fitted), so both read the same floor.
+        None for a float image, without intrinsics of this image size, while the startup
+        floor fit runs (the scan needs the floor frame), and, given the frame's stamp [s],
+        when the last scan is younger than 1/scan_rate (scan_rate 0: always None). The
+        mounting is the range's own (configured or fitted), so both read the same floor.
         """
         values = raw.values
         intrinsics, mounting, params = processor.intrinsics, processor.mounting, \
             processor.params
+        if stamp is not None:
+            if params.scan_rate <= 0.0:
+                return None
+            if self._last_stamp <= stamp < self._last_stamp + 1.0 / params.scan_rate - 1e-6:
+                return None
         if not raw.integer or intrinsics is None or mounting is None or \
                 (intrinsics.width, intrinsics.height) != (values.shape[1], values.shape[0]):
             return None
@@ -219,6 +228,8 @@ class HazardScanner:
                 geometry.intrinsics != intrinsics:
             geometry = ScanGeometry(intrinsics, params, mounting, params.scan_bins)
             self._geometry = geometry
+        if stamp is not None:
+            self._last_stamp = stamp
         return geometry.scan(values)          # type: ignore[arg-type]
 
 

@@ -110,7 +110,7 @@ class DepthNode(Node):
         for kind, value in (('solid', reading.solid), ('dropoff', reading.dropoff)):
             out.range = float(value)
             self.kind_publishers[kind].publish(out)
-        scan = self.scanner.scan(self.processor, depth)
+        scan = self.scanner.scan(self.processor, depth, stamp)
         if scan is not None:
             message = LaserScan()
             message.header.stamp = msg.header.stamp

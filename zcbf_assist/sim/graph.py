@@ -104,7 +104,7 @@ class GraphLogic:
         if self.outputs.on_range:
             self.outputs.on_range(stamp, reading)
         if self.outputs.on_scan:
-            scan = self.scanner.scan(self.depth, depth)
+            scan = self.scanner.scan(self.depth, depth, stamp)
             if scan is not None:
                 self.outputs.on_scan(stamp, scan)
         self.range(stamp if now is None else now, stamp, reading.value,
