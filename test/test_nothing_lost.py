@@ -68,9 +68,14 @@ def test_sigint_keeps_everything_recorded(tmp_path, reference, seed) -> None:
     got = _messages(tmp_path / 'bag')                 # a complete, closed bag
     total = _assert_prefix(got, reference)
     assert total < sum(len(m) for m in reference.values())     # it was cut short
-    # every stream ends at the same moment: nothing written was lost at the end
-    ends = [m[-1][0] for m in got.values() if len(m) > 1]
-    assert (max(ends) - min(ends)) * 1e-9 <= 0.05
+    # every stream ends at the same moment, to within its own message period (hazard_scan
+    # is 15 Hz): nothing written was lost at the end
+    latest = max(m[-1][0] for m in got.values())
+    for topic, messages in got.items():
+        if len(messages) > 1:
+            times = [t for t, *_ in reference[topic]]
+            period = float(np.median(np.diff(times))) * 1e-9
+            assert (latest - messages[-1][0]) * 1e-9 <= 0.05 + period, topic
 
 
 @pytest.mark.parametrize('seed', range(3))
