@@ -132,7 +132,6 @@ class ScanGeometry:
         nearer = np.full_like(floor_at, np.inf)
         nearer[:-1] = floor_at[1:]                            # one grid row down the image
         self.floor_near = np.minimum(floor_at, nearer)
-        self._floor_at = floor_at
         # pixels by bin, for one reduceat per frame
         flat_bin = self.bin.ravel()
         order = np.argsort(flat_bin, kind='stable')
