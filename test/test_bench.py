@@ -29,6 +29,22 @@ def test_depth_equals_the_per_pixel_python_reference(pitch, roll) -> None:
     assert difference <= 1e-6
 
 
+def test_each_frame_is_paired_with_the_command_of_the_step_that_used_its_range() -> None:
+    ms = 1_000_000                                   # ns
+    frame = 1_797_000_000_000_000_000                # frame stamp [ns]
+    ranges = [[frame, frame + 3 * ms, frame + 2 * ms]]   # (stamp, received, source)
+    # a joystick step publishes at +2.2 ms (still the previous range), the range's step at
+    # +2.6 ms (its state at +2.65 ms); the probe receives them at +2.3 and +2.9 ms
+    commands = [[frame + 3 * ms, frame + 2_200_000], [frame + 2_900_000, frame + 2_600_000]]
+    states = [[(frame - 11 * ms) * 1e-9, frame + 2_250_000], [frame * 1e-9, frame + 2_650_000]]
+    out = bench.e2e_latencies([frame], ranges, commands, states)
+    assert out['range'] == [pytest.approx(3.0)]
+    assert out['command'] == [pytest.approx(2.9)]    # the range's own step, not the first after
+    assert out['hop'] == [pytest.approx(0.6)]        # range published +2.0 -> command +2.6 ms
+    # a frame the assist never stepped on (timer-driven, replaced first) has no command
+    assert bench.e2e_latencies([frame], ranges, commands, states[:1])['command'] == []
+
+
 def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> None:
     monkeypatch.setattr(bench, 'bench_depth', lambda w, h, frames, params=None: (1.0, 2.0))
     monkeypatch.setattr(bench, 'bench_filter', lambda n: _ORIGINAL_FILTER(200))
@@ -51,8 +67,12 @@ def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> 
                 'multi_barrier_osqp_median_us', 'multi_barrier_max_abs_difference',
                 'scan_848x480_median_ms'):
         assert key in data, key
-    # event- and timer-driven side by side (issue 13 item 5)
+    # event- and timer-driven side by side (issue 13 item 5), and the normal scheduler
     assert data['e2e_timer_driven']['e2e_latency_ms_p99'] > 0.0
+    assert data['e2e_normal_scheduler']['e2e_latency_ms_p99'] > 0.0
+    # every answered frame has its command (the step that used its range, by range_stamp)
+    assert data['e2e_frames_without_command'] == 0
+    assert data['e2e_assist_hop_ms_p50'] > 0.0
     # the DDS run really ran: frames went through the depth node to commands
     assert data['e2e_frames_sent'] > 100
     assert 0 <= data['e2e_frames_dropped'] < data['e2e_frames_sent']

@@ -207,7 +207,8 @@ def test_twist_input_through_the_model() -> None:
 
 @pytest.mark.parametrize('name,value', [('eta1', 0.0), ('gamma', -1.0), ('input_limit', 150.0),
                                         ('scale_linear.x', 2.0), ('output', 'both!'),
-                                        ('axis_linear.x', -1), ('joy_timeout', 0.0)])
+                                        ('axis_linear.x', -1), ('joy_timeout', 0.0),
+                                        ('thread_priority', 100), ('thread_priority', -1)])
 def test_assist_parameters_rejected_with_their_ros_name(name: str, value) -> None:
     with pytest.raises(ParameterError) as error:
         build(AssistParams, {name: value})
@@ -219,6 +220,20 @@ def test_unknown_and_mistyped_parameters() -> None:
         build(AssistParams, {'eta_1': 0.5})
     with pytest.raises(ParameterError, match='number'):
         build(AssistParams, {'eta1': 'fast'})
+
+
+def test_each_command_names_the_frame_of_the_range_it_used() -> None:
+    from zcbf_assist.core.logic import STATE_INDEX
+
+    logic = AssistLogic()
+    logic.on_joy(0.0, [0.0, 0.4], [])
+    assert math.isnan(logic.step(0.0).range_stamp)          # no range yet
+    logic.on_range(0.01, 2.0, 0.28, 0.004, 3.0, stamp=1797332641.125361)
+    cmd = logic.step(0.011)
+    assert cmd.range_stamp == 1797332641.125361
+    assert cmd.vector()[STATE_INDEX['range_stamp']] == 1797332641.125361
+    logic.on_joy(0.02, [0.0, 0.4], [])                     # a joystick step keeps it
+    assert logic.step(0.02).range_stamp == 1797332641.125361
 
 
 # -------------------------------------------------------------------------------- observer

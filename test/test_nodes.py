@@ -382,3 +382,53 @@ def test_node_answers_help_and_stops_on_sigint_without_a_traceback(node: str) ->
         output += rest
         assert process.returncode == 0, output
         assert b'Traceback' not in output, output
+
+
+def _policies(pid: int) -> dict[int, tuple[int, int]]:
+    import os
+
+    out = {}
+    for tid in os.listdir(f'/proc/{pid}/task'):
+        try:
+            out[int(tid)] = (os.sched_getscheduler(int(tid)),
+                             os.sched_getparam(int(tid)).sched_priority)
+        except ProcessLookupError:
+            pass
+    return out
+
+
+def test_assist_node_runs_its_threads_at_thread_priority_as_its_own_process(ros) -> None:
+    """As its own process every thread (DDS's too) is SCHED_FIFO; in a host process none."""
+    import os
+    import signal
+    import subprocess
+    import sys
+
+    node = AssistNode()        # created inside this process: its scheduling is left alone
+    assert all(policy == (os.SCHED_OTHER, 0) for policy in _policies(os.getpid()).values())
+    assert node.scheduling.startswith('in a host process')
+    node.destroy_node()
+    process = subprocess.Popen([sys.executable, '-m', 'zcbf_assist.nodes.assist_node',
+                                '--ros-args', '-p', 'thread_priority:=37'],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                               env=dict(os.environ), start_new_session=True)
+    try:
+        output = b''
+        deadline = time.monotonic() + 20.0
+        while b'thread_priority:' not in output and time.monotonic() < deadline:
+            line = process.stdout.readline()
+            if not line:
+                break
+            output += line
+        assert b'thread_priority:' in output, output
+        policies = _policies(process.pid)
+        if b'not permitted' in output:   # no CAP_SYS_NICE here: said, and normal scheduling
+            assert all(p == (os.SCHED_OTHER, 0) for p in policies.values()), policies
+        else:
+            assert b'SCHED_FIFO 37 on' in output, output
+            assert len(policies) >= 3            # the executor and DDS's threads
+            assert all(p == (os.SCHED_FIFO, 37) for p in policies.values()), policies
+        assert process.poll() is None            # running either way
+    finally:
+        process.send_signal(signal.SIGINT)
+        process.communicate(timeout=20)

@@ -385,6 +385,13 @@ class AssistParams:
     rate: float = spec(100.0, unit='Hz', low=10.0, high=1000.0,
                        description='timer / publish rate',
                        reason='below 10 Hz the command interval alone is 0.1 s of travel')
+    thread_priority: int = spec(
+        50, low=0, high=99,
+        description="assist_node run as its own process (ros2 run): SCHED_FIFO priority of "
+                    "its threads, DDS's included (0 = the normal scheduler); not permitted "
+                    "(no CAP_SYS_NICE or rtprio limit): logged, normal scheduling (as "
+                    "ros2_control's controller_manager thread_priority)",
+        reason='SCHED_FIFO priorities are 1-99')
     joy_timeout: float = spec(
         0.5, unit='s', low=0.05, high=1.0,
         description='human input silent longer than this -> u_h = 0',
@@ -527,7 +534,7 @@ class AssistParams:
 
 #: Labels of the assist/state vector (std_msgs/Float64MultiArray), see AssistCommand.vector().
 STATE_LABELS = ('total_pct', 'u_h_pct', 'u_pct', 'h', 'I', 'J', 'intervening', 'failsafe',
-                'level')
+                'level', 'range_stamp')
 #: Index of each label in assist/state.data.
 STATE_INDEX = {label: index for index, label in enumerate(STATE_LABELS)}
 
@@ -560,12 +567,18 @@ class AssistCommand:
     level: Level
     reason: str
     source: str = ''
+    range_stamp: float = math.nan
 
     def vector(self) -> list[float]:
-        """Return the internals in STATE_LABELS order (units: %, %, %, m, m/s, m/s, -)."""
+        """Return the internals in STATE_LABELS order (units: %, %, %, m, m/s, m/s, -, s).
+
+        range_stamp [s] is the header stamp of the newest range the command was computed with
+        (NaN: none yet, or not given): which camera frame each command answers, for latency
+        and replay.
+        """
         return [float(self.total), float(self.u_h), float(self.u), float(self.h),
                 float(self.I), float(self.J), float(self.intervening), float(self.failsafe),
-                float(int(self.level))]
+                float(int(self.level)), float(self.range_stamp)]
 
 
 @dataclass
@@ -615,6 +628,7 @@ class AssistLogic:
         self._dockable = True
         self._recent_speed = RecentMax(self.params.docking_still_time)   # |z2| [m/s]
         self._range_capture = -math.inf
+        self._range_stamp = math.nan
         self._bound_reading = (-math.inf, math.nan)     # capture time, newest non-NaN range
         self.motion = ChairMotionBound(self._response(self.params))
         self.range_lower_bound = math.nan
@@ -706,7 +720,8 @@ class AssistLogic:
         return ''
 
     def on_range(self, now: float, value: float, min_range: float = math.nan,
-                 capture_age: float = math.nan, max_range: float = math.nan) -> None:
+                 capture_age: float = math.nan, max_range: float = math.nan,
+                 stamp: float = math.nan) -> None:
         """Take the depth node's range [m] (REP 117 values) received at now.
 
         min_range [m] is the Range message's field: with -Inf (obstacle too close to measure)
@@ -715,9 +730,11 @@ class AssistLogic:
         capture_age [s] is the receiving clock minus header.stamp: the range lower bound ages
         from the capture (robust_range_bound), else step() predicts the range forward (see
         _predicted_range). A range stamped in the future or older than sensor_timeout tells
-        nothing now (taken as NaN).
+        nothing now (taken as NaN). stamp [s] (header.stamp) is only passed on, as the
+        commands' range_stamp.
         """
         value = float(value)
+        self._range_stamp = float(stamp)
         self.sensor_warning = ''
         if math.isfinite(value) and value < 0.0:
             self.sensor_warning = (f'range {value!r} m is negative (REP 117: not a range): '
@@ -970,7 +987,8 @@ class AssistLogic:
         reason = '; '.join(notes) if notes else ('intervening' if intervening else 'ok')
         return AssistCommand(total=total, turn=turn, u_h=u_h, u=total - u_h, h=h, I=i_val,
                              J=j_val, intervening=intervening, failsafe=bool(failsafe),
-                             level=level, reason=reason, source=source)
+                             level=level, reason=reason, source=source,
+                             range_stamp=self._range_stamp)
 
 
 # ---------------------------------------------------------------------------- WHILL sim

@@ -9,10 +9,12 @@ they are never asserted in the tests.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from pathlib import Path
 import platform
+import sys
 import time
 from typing import Any
 
@@ -26,7 +28,7 @@ from zcbf_assist.core.depth import (
     decode_depth_raw,
 )
 from zcbf_assist.core.errors import BringupError
-from zcbf_assist.core.logic import AssistLogic
+from zcbf_assist.core.logic import AssistLogic, AssistParams
 from zcbf_assist.core.observer import HighGainObserver
 from zcbf_assist.core.scan import HazardScanner
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist
@@ -292,23 +294,70 @@ def _proc_rss_mb(pid: int) -> float:
     return math.nan
 
 
+def e2e_latencies(frames_ns: list[int], ranges: list[list[int]], commands: list[list[int]],
+                  states: list[list[float]]) -> dict[str, list[float]]:
+    """Return per frame [ms]: frame stamp -> range, -> its command, and the assist hop.
+
+    As the chair probe read them (latency_probe): ranges (frame stamp, received, source) [ns],
+    commands (received, source) [ns], states (range_stamp [s], source [ns]). A frame's
+    command is the Joy of the first assist step computed with its range: the step's state
+    names the frame (range_stamp within 1 us of the frame stamp) and its Joy is the last one
+    published before that state. The hop is the Joy's source timestamp minus the range's
+    (depth_node's publication -> assist_node's). Frames without a range or a command are
+    left out (the caller counts them as dropped).
+    """
+    by_stamp: dict[int, tuple[int, int]] = {}
+    for stamp, received, source in ranges:
+        by_stamp.setdefault(stamp, (received, source))
+    first_state: dict[int, int] = {}         # frame stamp [us] -> first state's source [ns]
+    for range_stamp, state_source in states:
+        if math.isfinite(range_stamp):
+            key = round(range_stamp * 1e6)
+            first_state[key] = min(first_state.get(key, int(state_source)), int(state_source))
+    order = sorted(commands, key=lambda c: c[1])
+    published = np.array([c[1] for c in order], dtype=np.int64)
+    out: dict[str, list[float]] = {'range': [], 'command': [], 'hop': [], 'at_s': []}
+    for stamp in frames_ns:
+        if stamp not in by_stamp:
+            continue
+        received, source = by_stamp[stamp]
+        out['range'].append((received - stamp) * 1e-6)
+        key = round(stamp * 1e-3)
+        found = [first_state[k] for k in (key - 1, key, key + 1) if k in first_state]
+        if not found:
+            continue
+        state = min(found)
+        k = int(np.searchsorted(published, state, side='right')) - 1
+        if k < 0:
+            continue
+        out['command'].append((order[k][0] - stamp) * 1e-6)
+        out['hop'].append((order[k][1] - source) * 1e-6)
+        out['at_s'].append((stamp - frames_ns[0]) * 1e-9)
+    return out
+
+
 def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
               sample_every_s: float = 10.0, assist_rate_hz: float | None = None,
-              step_on_input: bool | None = None) -> dict[str, Any]:
-    """Depth frame stamp -> command publish over DDS, nodes as processes, 848x480 at rate_hz.
+              step_on_input: bool | None = None, thread_priority: int | None = None
+              ) -> dict[str, Any]:
+    """Depth frame stamp -> command over DDS, nodes as processes, 848x480 at rate_hz.
 
     An in-process player publishes simulated D435i frames stamped at publication, a joystick
-    at 50 Hz and odometry; the latency of a frame is the reception time of the first command
-    after its range reached this process, minus the frame stamp. CPU is measured from /proc
-    (user + system time of each node process over the run), RSS at the end and every
-    sample_every_s (growth per hour from a linear fit, for --soak). assist_rate_hz overrides
-    the assist timer (config: 100 Hz), whose period bounds the wait of a range for its command
-    when the assist is timer-driven (step_on_input false; default: config, event-driven).
+    at 50 Hz and odometry. A chair probe (latency_probe, its own process at the assist's
+    thread_priority, where the WHILL driver's reader would be) records when each range and
+    command reached it, by the middleware's received_timestamp; the latency of a frame is the
+    arrival of the first command after its range arrived, minus the frame stamp
+    (e2e_latencies). CPU is measured from /proc (user + system time of each node process over
+    the run), RSS at the end and every sample_every_s (growth per hour from a linear fit, for
+    --soak). assist_rate_hz overrides the assist timer (config: 100 Hz), whose period bounds
+    the wait of a range for its command when the assist is timer-driven (step_on_input
+    false; default: config, event-driven); thread_priority that of the assist and the probe
+    (default: AssistParams').
     """
     from nav_msgs.msg import Odometry
     import rclpy
     from rclpy.qos import qos_profile_sensor_data
-    from sensor_msgs.msg import CameraInfo, Image, Joy, Range
+    from sensor_msgs.msg import CameraInfo, Image, Joy
 
     from zcbf_assist.bringup.processes import (
         ProcessGroup,
@@ -324,6 +373,8 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
     group = ProcessGroup(env, log_dir)
     restore = stop_on_signals(group)
     names = ('depth_node', 'observer_node', 'assist_node')
+    probe_file = log_dir / 'chair_probe.json'
+    probe_file.unlink(missing_ok=True)
     for name, config, remaps in GRAPH:
         if name in names:
             overrides: dict[str, Any] | None = None
@@ -333,8 +384,13 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
                     overrides['rate'] = float(assist_rate_hz)
                 if step_on_input is not None:
                     overrides['step_on_input'] = step_on_input
+                if thread_priority is not None:
+                    overrides['thread_priority'] = thread_priority
             group.start(name, f'zcbf_assist.nodes.{name}',
                         node_arguments(name, config, remaps, overrides))
+    group.start_command('chair_probe', [
+        sys.executable, '-m', 'zcbf_assist.eval.latency_probe', str(probe_file),
+        str(AssistParams().thread_priority if thread_priority is None else thread_priority)])
     rclpy.init()
     try:
         node = rclpy.create_node('zcbf_bench_player')
@@ -344,23 +400,22 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
                                       qos_profile_sensor_data)
         joys = node.create_publisher(Joy, TOPICS['joy'].name, 10)
         odoms = node.create_publisher(Odometry, TOPICS['odom'].name, 10)
-        range_at: dict[int, float] = {}
         commands: list[float] = []
-        def on_range(m: Any) -> None:
-            range_at.setdefault(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, time.time())
-        node.create_subscription(Range, TOPICS['range'].name, on_range, 1000)
         node.create_subscription(Joy, TOPICS['command_joy'].name,
-                                 lambda m: commands.append(time.time()), 1000)
+                                 lambda m: commands.append(time.time()), 10)
         camera = SimulatedD435i(SimCameraParams(seed=3))
         fx, fy, cx, cy = camera.params.intrinsics
         info = CameraInfo(width=848, height=480, k=[fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0])
         bank = [camera.render(r).tobytes() for r in np.linspace(1.5, 2.5, 16)]
         template = Image(height=480, width=848, encoding='16UC1', step=2 * 848)
         deadline = time.monotonic() + 30.0
-        while images.get_subscription_count() < 1 or not commands:
+        # depth_node, the command, and the probe on both topics (player + probe on commands)
+        while (images.get_subscription_count() < 1 or not commands
+               or node.count_subscribers(TOPICS['command_joy'].name) < 2
+               or node.count_subscribers(TOPICS['range'].name) < 3):
             joys.publish(Joy(axes=[0.0, 0.3]))
             rclpy.spin_once(node, timeout_sec=0.02)
-            if time.monotonic() > deadline:
+            if time.monotonic() > deadline or group.failed():
                 raise BringupError(f'the graph did not start; see {log_dir}')
         pids = {name: group.processes[name].pid for name in names}
         cpu0 = {name: _proc_cpu_seconds(pid) for name, pid in pids.items()}
@@ -403,18 +458,17 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
         rclpy.try_shutdown()
         group.stop()
         restore()
-    commands_arr = np.asarray(commands)
-    latencies, range_latencies, latency_times = [], [], []
-    for stamp_ns in sent:
-        received = range_at.get(stamp_ns)
-        if received is None:
-            continue
-        k = int(np.searchsorted(commands_arr, received))
-        range_latencies.append((received - stamp_ns * 1e-9) * 1e3)
-        if k < commands_arr.size:
-            latencies.append((commands_arr[k] - stamp_ns * 1e-9) * 1e3)
-            latency_times.append((stamp_ns - sent[0]) * 1e-9)
+    try:
+        probe = json.loads(probe_file.read_text())
+    except (OSError, ValueError) as error:
+        raise BringupError(f'the chair probe wrote no {probe_file}: {error}') from error
+    per_frame = e2e_latencies(sent, probe['ranges'], probe['commands'], probe['states'])
+    latencies, range_latencies = per_frame['command'], per_frame['range']
+    latency_times, hops = per_frame['at_s'], per_frame['hop']
     lat = np.asarray(latencies)
+
+    def pct(values: list[float], q: float) -> float:
+        return float(np.percentile(values, q)) if values else math.nan
     # growth per hour from a linear fit after the warm-up (the first WARMUP_S or 20 % of the
     # run, when buffers and caches fill); a run too short for three samples after it: NaN
     warmup = max(WARMUP_S, 0.2 * elapsed)
@@ -440,7 +494,10 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
         if range_latencies else math.nan,
         'e2e_range_latency_ms_p99': float(np.percentile(range_latencies, 99))
         if range_latencies else math.nan,
+        'e2e_assist_hop_ms_p50': pct(hops, 50), 'e2e_assist_hop_ms_p99': pct(hops, 99),
+        'e2e_probe_scheduling': probe['scheduling'],
         'e2e_frames_sent': len(sent), 'e2e_frames_dropped': len(sent) - len(range_latencies),
+        'e2e_frames_without_command': len(range_latencies) - len(latencies),
         'e2e_achieved_rate_hz': len(sent) / elapsed,
         'node_cpu_pct_one_core': cpu, 'stack_cpu_pct_one_core': float(sum(cpu.values())),
         'node_rss_mb': rss, 'rss_growth_mb_per_hour': growth,
@@ -516,9 +573,17 @@ def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, A
             timer = bench_e2e(e2e_s, out_dir / 'logs-timer', step_on_input=False)
             results['e2e_timer_driven'] = {k: v for k, v in timer.items()
                                            if k.startswith(('e2e_latency', 'e2e_range_latency',
-                                                            'stack_cpu'))}
+                                                            'e2e_assist_hop', 'stack_cpu'))}
             results['e2e_timer_driven']['e2e_command_minus_range_p99_ms'] = (
                 timer['e2e_latency_ms_p99'] - timer['e2e_range_latency_ms_p99'])
+            # event-driven under the normal scheduler: what thread_priority buys
+            normal = bench_e2e(e2e_s, out_dir / 'logs-normal-scheduler', thread_priority=0)
+            results['e2e_normal_scheduler'] = {
+                k: v for k, v in normal.items()
+                if k.startswith(('e2e_latency', 'e2e_range_latency', 'e2e_assist_hop',
+                                 'stack_cpu'))}
+            results['e2e_normal_scheduler']['e2e_command_minus_range_p99_ms'] = (
+                normal['e2e_latency_ms_p99'] - normal['e2e_range_latency_ms_p99'])
         if not quick and not soak_min:
             fast = bench_e2e(e2e_s, out_dir / 'logs-1khz', assist_rate_hz=1000.0)
             results['e2e_assist_1khz'] = {k: v for k, v in fast.items()

@@ -29,6 +29,7 @@ from zcbf_assist.nodes.common import (
     Diagnostics,
     NodeClock,
     ValidatedParameters,
+    set_thread_priority,
     spin_node,
     stamp_to_seconds,
 )
@@ -68,6 +69,8 @@ class AssistNode(Node):
         self.create_timer(1.0, self._check_bypass)
         self._last_level = -1
         self._last_diag = 0.0
+        self._owns_process = False
+        self.scheduling = 'in a host process (thread_priority not applied)'
 
     def _now(self) -> float:
         return self.clock.now()
@@ -80,12 +83,31 @@ class AssistNode(Node):
         seconds = stamp_to_seconds(stamp)
         return self.clock.ros_now() - seconds if seconds > 0.0 else math.nan
 
+    def own_process(self) -> None:
+        """Apply thread_priority to this process (run as its own process: main()).
+
+        Not in the constructor: a node created inside another process (a test, a composed
+        bring-up) leaves that process's scheduling alone.
+        """
+        self._owns_process = True
+        self._set_priority(self.logic.params.thread_priority)
+
+    def _set_priority(self, priority: int) -> None:
+        self.scheduling = set_thread_priority(priority)
+        if self.scheduling.startswith('normal') and priority > 0:
+            self.get_logger().warning(f'thread_priority: {self.scheduling}')
+        else:
+            self.get_logger().info(f'thread_priority: {self.scheduling}')
+
     def _apply(self, params: AssistParams) -> None:
         rate_changed = params.rate != self.logic.params.rate
+        priority_changed = params.thread_priority != self.logic.params.thread_priority
         self.logic.set_params(params)
         if rate_changed:
             self.timer.cancel()
             self.timer = self.create_timer(1.0 / params.rate, self._watchdog)
+        if priority_changed and self._owns_process:
+            self._set_priority(params.thread_priority)
 
     def _on_joy(self, msg: Joy) -> None:
         reason = self.logic.on_joy(self._now(), list(msg.axes), list(msg.buttons))
@@ -101,7 +123,8 @@ class AssistNode(Node):
 
     def _on_range(self, msg: Range) -> None:
         self.logic.on_range(self._now(), float(msg.range), float(msg.min_range),
-                            self._capture_age(msg.header.stamp), float(msg.max_range))
+                            self._capture_age(msg.header.stamp), float(msg.max_range),
+                            stamp_to_seconds(msg.header.stamp))
         if self.logic.params.step_on_input:
             self._step()
 
@@ -148,14 +171,14 @@ class AssistNode(Node):
         if int(cmd.level) != self._last_level or now - self._last_diag >= 1.0:
             self.diagnostics.publish(int(cmd.level), cmd.reason, {
                 'total_pct': f'{cmd.total:.2f}', 'u_h_pct': f'{cmd.u_h:.2f}',
-                'u_pct': f'{cmd.u:.2f}', 'h': f'{cmd.h:.4f}'})
+                'u_pct': f'{cmd.u:.2f}', 'h': f'{cmd.h:.4f}', 'scheduling': self.scheduling})
             self._last_level = int(cmd.level)
             self._last_diag = now
 
 
 def main(args: list[str] | None = None) -> int:
-    """Run assist_node."""
-    return spin_node(AssistNode, args)
+    """Run assist_node (its own process: thread_priority applies)."""
+    return spin_node(AssistNode, args, lambda node: node.own_process())  # type: ignore[attr-defined]
 
 
 if __name__ == '__main__':

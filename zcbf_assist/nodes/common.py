@@ -208,12 +208,43 @@ def startup_line(node: Node, params: Any, keys: tuple[str, ...]) -> None:
                            f'{values}')
 
 
-def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
+def set_thread_priority(priority: int) -> str:
+    """Put every thread of this process under SCHED_FIFO at priority (0: SCHED_OTHER).
+
+    Threads started later inherit the policy from the thread that starts them (Linux's
+    default). Return what was done, or why it could not be (EPERM without CAP_SYS_NICE or an
+    rtprio limit; a platform without sched_setscheduler); the process keeps running either way.
+    """
+    if not hasattr(os, 'sched_setscheduler'):
+        return f'normal scheduler (SCHED_FIFO {priority}: not available on this platform)'
+    policy = os.SCHED_FIFO if priority > 0 else os.SCHED_OTHER
+    threads = sorted(int(t) for t in os.listdir('/proc/self/task'))
+    try:
+        for tid in threads:
+            os.sched_setscheduler(tid, policy, os.sched_param(priority))
+    except PermissionError as error:
+        for tid in threads:                 # none half-way: all back to normal
+            try:
+                os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
+            except OSError:
+                pass
+        return f'normal scheduler (SCHED_FIFO {priority} not permitted: {error.strerror})'
+    except ProcessLookupError:              # a thread ended meanwhile: its peers are set
+        pass
+    if priority == 0:
+        return 'normal scheduler (thread_priority 0)'
+    return f'SCHED_FIFO {priority} on {len(threads)} threads'
+
+
+def spin_node(factory: Callable[[], Node], args: list[str] | None = None,
+              on_start: Callable[[Node], None] | None = None) -> int:
     """Init rclpy, spin the node until Ctrl-C or SIGTERM, and shut down cleanly.
 
     --help / -h (before --ros-args) prints node_help() and exits without starting anything.
-    An error raised while the context is shutting down (a timer that publishes during
-    Ctrl-C) ends the node quietly; any other error propagates.
+    on_start(node) runs once the node exists, before spinning: what a node does only when it
+    owns its process (the scheduling of assist_node's threads). An error raised while the
+    context is shutting down (a timer that publishes during Ctrl-C) ends the node quietly; any
+    other error propagates.
     """
     argv = list(args if args is not None else sys.argv)
     own = argv[1:argv.index('--ros-args')] if '--ros-args' in argv else argv[1:]
@@ -230,6 +261,8 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None) -> int
             startup_line(node, params, keys)
         else:
             node.get_logger().info('started')
+        if on_start is not None:
+            on_start(node)
         rclpy.spin(node)
     except ParameterError as error:
         print(f'invalid parameter {error}', file=sys.stderr)

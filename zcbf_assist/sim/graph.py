@@ -121,7 +121,8 @@ class GraphLogic:
         p = self.depth.params
         if min_range is None:
             min_range = max(p.min_range - p.camera_to_front, 0.0)
-        self.assist.on_range(now, value, min_range, now - stamp, p.max_range - p.camera_to_front)
+        self.assist.on_range(now, value, min_range, now - stamp, p.max_range - p.camera_to_front,
+                             stamp)
         estimate = self.observer.on_range(stamp, value, now)
         if estimate is not None:
             if self.outputs.on_estimate:

@@ -157,7 +157,7 @@ class Harness:
         # the Range keeps the image stamp; the assist and observer receive it now
         capture_age = self.ros_now() - stamp
         self.assist.on_range(self._assist_now(), reading.value, self.depth.params.min_range,
-                             capture_age)
+                             capture_age, stamp=stamp)
         estimate = self.observer.on_range(stamp, reading.value, self._observer_now())
         if estimate is not None:
             self.assist.on_estimate(self._assist_now(), estimate.velocity, estimate.converged,
