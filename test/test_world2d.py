@@ -42,6 +42,33 @@ def test_a_wall_is_rendered_and_scanned_where_it_is(pose) -> None:
     np.testing.assert_allclose(scan.ranges[within], expected[within], atol=0.05)
 
 
+def test_the_level_camera_meets_faces_per_column_as_the_per_pixel_intersection_does() -> None:
+    from zcbf_assist.eval.campaign2d import generate_case_2d
+
+    eye, _ = _eye()
+    assert eye.level
+    for case in range(5):
+        world = parse_scenario_2d(generate_case_2d(case, 7)).world
+        for pose, t in (((0.0, 0.0, 0.0), 0.0), ((1.2, -0.4, 0.7), 2.5)):
+            fast = eye.true_depth(world, pose, t)
+            slow = eye.true_depth(world, pose, t, per_pixel=True)
+            np.testing.assert_array_equal(fast, slow)
+    pitched = SimulatedD435i(SimCameraParams(width=212, height=120, camera_pitch=0.2))
+    assert not WorldCamera(pitched, 0.5).level       # a pitched camera: per pixel
+
+
+def test_nearest_hazard_point_is_on_the_nearest_face_or_edge() -> None:
+    from zcbf_assist.sim.world2d import nearest_hazard
+
+    world = World(faces=(Face(2.0, -1.0, 2.0, 1.0),), dropoffs=(Dropoff(-1.0, -5.0, -1.0, 5.0),))
+    distance, point = nearest_hazard(world, (1.5, 0.5), 0.0)
+    assert distance == pytest.approx(0.5) and point == pytest.approx((2.0, 0.5))
+    distance, point = nearest_hazard(world, (-0.5, 3.0), 0.0)     # the drop-off edge x = -1
+    assert distance == pytest.approx(0.5) and point == pytest.approx((-1.0, 3.0))
+    assert nearest_hazard(world, (-1.5, 0.0), 0.0) == (0.0, (-1.5, 0.0))   # beyond the edge
+    assert nearest_hazard(World(), (0.0, 0.0), 0.0)[0] == math.inf
+
+
 def test_true_clearance_of_faces_movers_and_dropoffs() -> None:
     world = World(faces=(Face(2.0, -1.0, 2.0, 1.0),), movers=(Mover(0.0, 3.0, vy=-1.0, t0=1.0),),
                   dropoffs=(Dropoff(-1.0, -5.0, -1.0, 5.0),))

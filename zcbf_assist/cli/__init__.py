@@ -8,7 +8,7 @@ import argparse
 import os
 from pathlib import Path
 import sys
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from zcbf_assist.sim.scenario import Scenario
@@ -69,7 +69,7 @@ def _sim2d(args: argparse.Namespace) -> int:
     except (ZcbfError, ValueError) as error:
         print(f'zcbf-assist sim2d: {error}', file=sys.stderr)
         return 2
-    modes = MODES if args.mode == 'all' else (args.mode,)
+    modes = MODES if args.mode in ('all', None) else (args.mode,)
     runs = {mode: run_2d(scenario, mode) for mode in modes}
     out = Path(args.out)
     write_2d(out, scenario, runs)
@@ -82,13 +82,44 @@ def _sim2d(args: argparse.Namespace) -> int:
               f'{s["full_stops"]:>10} {100 * s["changed_fraction"]:>7.1f}% {passed:>9}')
     print(f'\nsummary: {(out / "summary.json").resolve()}\nfigure:  '
           f'{(out / "world.png").resolve()}')
-    return 0 if all(r['summary']['violations'] == 0 for r in runs.values()) else 1
+    ok, line = _verdict_2d(scenario.pass_x is not None or scenario.pass_y is not None,
+                           {mode: run['summary'] for mode, run in runs.items()})
+    print(line)
+    return 0 if ok else 1
+
+
+def _verdict_2d(has_pass_line: bool, summaries: dict[str, dict[str, Any]]) -> tuple[bool, str]:
+    """Return (ok, line) of a 2-D run: the assist modes' verdict.
+
+    ok: scan and corridor have no violation, and where the scenario has a pass line the scan
+    mode passes it without a full stop. zone-stop is the baseline: reported, not judged.
+    """
+    problems = [f'{mode}: {s["violations"]} violating steps' for mode, s in summaries.items()
+                if mode != 'zone-stop' and s['violations']]
+    scan = summaries.get('scan')
+    if scan is not None and has_pass_line:
+        if scan['pass_time_s'] is None:
+            problems.append('scan: never passed')
+        elif scan['full_stops']:
+            problems.append(f'scan: {scan["full_stops"]} full stops')
+    if problems:
+        return False, 'FAILED: ' + '; '.join(problems)
+    return True, 'ok: no violation in the assist modes' + (
+        ', the scan mode passed without a full stop' if scan is not None and has_pass_line
+        else '')
 
 
 def _sim(args: argparse.Namespace) -> int:
     from zcbf_assist.core.errors import ZcbfError
     from zcbf_assist.sim import closed_loop
-    from zcbf_assist.sim.scenario import load_scenario
+    from zcbf_assist.sim.scenario import load_scenario, shipped_scenarios
+    from zcbf_assist.sim.scenarios2d import shipped_scenarios_2d
+
+    if args.scenario in shipped_scenarios_2d() and args.scenario not in shipped_scenarios():
+        # a 2-D world: the offline 2-D loop (there is no 2-D node graph yet)
+        print(f'{args.scenario} is a 2-D scenario: run offline in the scan, corridor and '
+              'zone-stop modes (as `zcbf-assist sim2d`)', file=sys.stderr)
+        return _sim2d(argparse.Namespace(scenario=args.scenario, mode='all', out=args.out))
 
     try:
         scenario = load_scenario(args.scenario)
@@ -254,6 +285,27 @@ def _campaign(args: argparse.Namespace) -> int:
     return 0
 
 
+def _campaign2d(args: argparse.Namespace) -> int:
+    from zcbf_assist.eval import campaign2d
+
+    out = Path(args.out)
+    if args.replay_case is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        path = out / f'case2d-{args.seed}-{args.replay_case}.yaml'
+        path.write_text(campaign2d.case_yaml_2d(args.replay_case, args.seed))
+        print(f'scenario: {path.resolve()}  (run: zcbf-assist sim2d --scenario {path})')
+        return 0
+    if args.n < 1:
+        print('zcbf-assist campaign2d: --n must be >= 1', file=sys.stderr)
+        return 2
+    rows = campaign2d.run_campaign_2d(args.n, args.seed, args.workers, args.scheduler)
+    result = campaign2d.report_2d(rows, args.n, args.seed)
+    campaign2d.write_campaign_2d(out, rows, result)
+    print(campaign2d.table_2d(result))
+    print(f'campaign2d.json: {(out / "campaign2d.json").resolve()}')
+    return 0
+
+
 def _faults(args: argparse.Namespace) -> int:
     from zcbf_assist.eval import faults
 
@@ -403,6 +455,20 @@ def build_parser() -> argparse.ArgumentParser:
                       help='write case ID as scenario YAML into DIR and rerun it')
     camp.add_argument('--out', default='out/campaign', help='output folder (default: %(default)s)')
     camp.set_defaults(func=_campaign)
+    camp2 = sub.add_parser('campaign2d', help='randomized 2-D worlds (issue 14): the scan '
+                           'assist beside the corridor and zone-stop modes, classified')
+    camp2.add_argument('--n', type=int, default=200, help='number of cases (default: %(default)s)')
+    camp2.add_argument('--seed', type=int, default=0, help='campaign seed (default: %(default)s)')
+    camp2.add_argument('--workers', type=int,
+                       help='LocalCluster worker processes (default: one per core; 1: this '
+                            'process, no dask)')
+    camp2.add_argument('--scheduler', metavar='ADDRESS',
+                       help='run on an existing dask.distributed cluster (tcp://host:8786)')
+    camp2.add_argument('--replay-case', type=int, metavar='ID',
+                       help='write case ID as a 2-D scenario YAML into DIR')
+    camp2.add_argument('--out', default='out/campaign2d',
+                       help='output folder (default: %(default)s)')
+    camp2.set_defaults(func=_campaign2d)
     flt = sub.add_parser('faults', parents=[dds],
                          help='inject faults into the live node graph over DDS')
     flt.add_argument('--out', default='out/faults', help='output folder (default: %(default)s)')

@@ -559,26 +559,45 @@ def run_campaign(n: int, seed: int, workers: int | None = None,
     rows are the same however the cases are spread.
     """
     jobs = [(k, seed, overrides or {}) for k in range(n)]
+    return run_jobs(_run_batch, jobs, BATCH_SIZE, workers, scheduler)
+
+
+#: The environment of LocalCluster workers: dask's own (one BLAS thread) and glibc's mmap
+#: threshold fixed at 64 MB. dask sets MALLOC_TRIM_THRESHOLD_, which turns off glibc's
+#: adaptive mmap threshold, so every image-sized numpy array (> 128 kB) was mapped and
+#: unmapped afresh: the 2-D campaign spent 27 s of system time on 40 cases (4.6 s with this).
+WORKER_MMAP_THRESHOLD_BYTES = 64 * 1024 * 1024
+
+
+def run_jobs(batch: Any, jobs: list[Any], batch_size: int, workers: int | None,
+             scheduler: str | None) -> list[dict[str, Any]]:
+    """Run batch(jobs[k:k + batch_size]) for every batch; return all rows sorted by id.
+
+    In this process when workers <= 1 and no scheduler; at scheduler (an address) if given;
+    else on a LocalCluster of `workers` single-threaded processes (default: one per core).
+    """
     if scheduler is None and (workers or os.cpu_count() or 1) <= 1:
-        return _run_batch(jobs)
+        rows: list[dict[str, Any]] = batch(jobs)
+        return sorted(rows, key=lambda row: row['id'])
+    import dask
     from distributed import Client, LocalCluster
 
-    batches = [jobs[k:k + BATCH_SIZE] for k in range(0, n, BATCH_SIZE)]
+    batches = [jobs[k:k + batch_size] for k in range(0, len(jobs), batch_size)]
+
+    def gather(client: Any) -> list[dict[str, Any]]:
+        futures = client.map(batch, batches, pure=False)
+        return [row for part in client.gather(futures) for row in part]
     if scheduler is not None:
         with Client(scheduler) as client:
-            rows = _gather(client, batches)
+            rows = gather(client)
     else:
         count = max(1, min(workers or os.cpu_count() or 1, len(batches)))
-        with LocalCluster(n_workers=count, threads_per_worker=1, processes=True,
-                          dashboard_address=None) as cluster, Client(cluster) as client:
-            rows = _gather(client, batches)
+        with dask.config.set({'distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_':
+                              WORKER_MMAP_THRESHOLD_BYTES}), \
+                LocalCluster(n_workers=count, threads_per_worker=1, processes=True,
+                             dashboard_address=None) as cluster, Client(cluster) as client:
+            rows = gather(client)
     return sorted(rows, key=lambda row: row['id'])
-
-
-def _gather(client: Any, batches: list[list[tuple[int, int, dict[str, dict[str, Any]]]]]
-            ) -> list[dict[str, Any]]:
-    futures = client.map(_run_batch, batches, pure=False)
-    return [row for batch in client.gather(futures) for row in batch]
 
 
 def _median(values: list[float | None]) -> float | None:

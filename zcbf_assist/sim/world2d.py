@@ -133,10 +133,39 @@ class WorldCamera:
         safe = np.where(self._planar > 0.0, self._planar, 1.0)
         self._dirs = np.stack([forward / safe, -right / safe], axis=-1)
         self._drop = drop
+        # a level camera (pitch and roll 0): every pixel of a column has the same planar
+        # direction, so a face is met per column and only the height check is per pixel
+        self.level = bool(np.allclose(self._dirs, self._dirs[:1]) and
+                          np.allclose(self._planar, self._planar[:1]))
 
-    def true_depth(self, world: World, pose: tuple[float, float, float], t: float
-                   ) -> NDArray[np.float32]:
-        """Return the true depth Z [m] of every pixel (inf: nothing within reach)."""
+    def _faces_by_column(self, faces: list[Face], centre: tuple[float, float],
+                         ux: FloatArray, uy: FloatArray, z: FloatArray) -> FloatArray:
+        """Return z with each face's hits (the per-pixel loop's result for a level camera)."""
+        planar = self._planar[0]
+        drop = self._drop
+        height = self.camera.params.camera_height
+        for x0, y0, x1, y1, bottom, top in _segments(faces):
+            ex, ey = x1 - x0, y1 - y0
+            denom = ux * ey - uy * ex
+            ax, ay = x0 - centre[0], y0 - centre[1]
+            along = (ax * ey - ay * ex) / denom
+            w = (ax * uy - ay * ux) / denom
+            valid = (np.abs(denom) > 1e-12) & (along > 0.0) & (w >= 0.0) & (w <= 1.0)
+            if not valid.any():
+                continue
+            hit_z = np.where(valid, along / planar, np.inf)
+            seen = height - hit_z * drop
+            hit = (seen >= bottom) & (seen <= top) & (hit_z < z)
+            z = np.where(hit, hit_z, z)
+        return z
+
+    def true_depth(self, world: World, pose: tuple[float, float, float], t: float,
+                   per_pixel: bool = False) -> NDArray[np.float32]:
+        """Return the true depth Z [m] of every pixel (inf: nothing within reach).
+
+        A level camera meets each face per column (the same result, about 3x faster);
+        per_pixel forces the general per-pixel intersection.
+        """
         p = self.camera.params
         x, y, theta = pose
         cx, cy = x + self.offset * math.cos(theta), y + self.offset * math.sin(theta)
@@ -151,6 +180,9 @@ class WorldCamera:
                 beyond = drop.beyond(cx + reach * ux, cy + reach * uy)
                 lower = np.where(self._drop > 0, (height + drop.depth) / self._drop, np.inf)
                 z = np.where(beyond & (self._drop > 0), lower, z)
+            if self.level and not per_pixel:
+                return self._faces_by_column(world.faces_at(t), (cx, cy), ux[0], uy[0],
+                                             z).astype(np.float32)
             for x0, y0, x1, y1, bottom, top in _segments(world.faces_at(t)):
                 ex, ey = x1 - x0, y1 - y0
                 denom = ux * ey - uy * ex
@@ -182,6 +214,41 @@ def point_segment_distance(px: float, py: float, segments: FloatArray) -> FloatA
     return np.asarray(np.hypot(nearest[:, 0] - px, nearest[:, 1] - py))
 
 
+def nearest_hazard(world: World, point: tuple[float, float], t: float,
+                   band: tuple[float, float] = (0.05, 1.6)
+                   ) -> tuple[float, tuple[float, float]]:
+    """Return the distance [m] to the nearest hazard at time t and its nearest point [m].
+
+    As true_clearance; beyond a drop-off's edge the distance is 0 and the point the point
+    itself; nothing at all: (inf, (nan, nan)).
+    """
+    px, py = point
+    best, where = math.inf, (math.nan, math.nan)
+    segments = _segments(world.faces_at(t))
+    if segments.size:
+        meets = (segments[:, 5] >= band[0]) & (segments[:, 4] <= band[1])
+        if meets.any():
+            rows = segments[meets]
+            distances = point_segment_distance(px, py, rows)
+            k = int(np.argmin(distances))
+            x0, y0, x1, y1 = rows[k, :4]
+            ex, ey = x1 - x0, y1 - y0
+            length2 = ex * ex + ey * ey
+            w = min(max(((px - x0) * ex + (py - y0) * ey) / length2, 0.0), 1.0) \
+                if length2 > 0 else 0.0
+            best, where = float(distances[k]), (float(x0 + w * ex), float(y0 + w * ey))
+    for drop in world.dropoffs:
+        if bool(drop.beyond(np.array(px), np.array(py))):
+            return 0.0, (px, py)
+        ex, ey = drop.x1 - drop.x0, drop.y1 - drop.y0      # the edge as a line
+        length = math.hypot(ex, ey)
+        distance = abs(ex * (py - drop.y0) - ey * (px - drop.x0)) / length
+        if distance < best:
+            w = ((px - drop.x0) * ex + (py - drop.y0) * ey) / (length * length)
+            best, where = distance, (drop.x0 + w * ex, drop.y0 + w * ey)
+    return best, where
+
+
 def true_clearance(world: World, point: tuple[float, float], t: float,
                    band: tuple[float, float] = (0.05, 1.6)) -> float:
     """Return the distance [m] from a floor point to the nearest hazard at time t.
@@ -206,5 +273,5 @@ def true_clearance(world: World, point: tuple[float, float], t: float,
     return best
 
 
-__all__ = ['Dropoff', 'Face', 'Mover', 'World', 'WorldCamera', 'box_faces',
+__all__ = ['Dropoff', 'Face', 'Mover', 'World', 'WorldCamera', 'box_faces', 'nearest_hazard',
            'point_segment_distance', 'true_clearance']

@@ -1,0 +1,319 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The 2-D campaign (issue 14 item 5): random worlds, the scan assist beside its baselines.
+
+Each case is a 2-D scenario in the schema of sim/scenarios2d.py, drawn from (seed, id) only:
+one to three boxes, a door in a wall (35 %), a person walking across or toward the chair
+(30 %), a drop-off (15 %), and a rider who drives and turns in two to four pieces over
+DURATION_S. Every case runs in the three modes of sim/closed_loop_2d.py (scan, corridor,
+zone-stop) on the same simulated camera, and is classified by classify_sound_2d from the
+ground truth and the run's path. Cases run on dask.distributed as the 1-D campaign's do.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from zcbf_assist.core.depth import DepthParams
+from zcbf_assist.eval.campaign import run_jobs
+from zcbf_assist.output import write_json
+from zcbf_assist.sim.camera import SimCameraParams
+from zcbf_assist.sim.closed_loop_2d import MODES, STEP_S, Loop2DConfig, Scenario2D, run_2d
+from zcbf_assist.sim.scenarios2d import parse_scenario_2d
+from zcbf_assist.sim.world2d import nearest_hazard
+
+#: Length of a case [s].
+DURATION_S = 8.0
+#: Camera rates drawn [Hz].
+CAMERA_RATES_HZ = (15.0, 30.0)
+#: How close the look-ahead point may start to a hazard: the margin plus this [m].
+START_ROOM_M = 0.5
+#: The classifier checks visibility wherever the true clearance is within the margin plus
+#: this [m]: the look-ahead point's fastest speed (1.25 m/s ahead, 0.4 m/s sideways turning)
+#: over a 15 Hz frame period and a step, rounded up.
+NEAR_M = 0.25
+#: Cases per dask task.
+BATCH_SIZE = 10
+
+
+def _box(rng: np.random.Generator) -> dict[str, Any]:
+    return {'centre': [round(float(rng.uniform(1.3, 5.0)), 3),
+                       round(float(rng.uniform(-2.5, 2.5)), 3)],
+            'length': round(float(rng.uniform(0.3, 1.2)), 3),
+            'width': round(float(rng.uniform(0.3, 1.2)), 3),
+            'yaw_deg': round(float(rng.uniform(-90.0, 90.0)), 1),
+            'height': round(float(rng.choice([0.5, 0.8, 1.0, 1.8])), 2)}
+
+
+def generate_case_2d(case_id: int, seed: int) -> dict[str, Any]:
+    """Return case case_id of the campaign of seed as a 2-D scenario mapping (YAML schema)."""
+    rng = np.random.default_rng([seed, case_id, 2])
+    world: dict[str, Any] = {'room': 6.0,
+                             'boxes': [_box(rng) for _ in range(int(rng.integers(1, 4)))]}
+    if rng.random() < 0.35:
+        world['doors'] = [{'centre': [round(float(rng.uniform(1.8, 4.0)), 3),
+                                      round(float(rng.uniform(-0.6, 0.6)), 3)],
+                           'width': round(float(rng.uniform(0.8, 1.2)), 3),
+                           'yaw_deg': round(float(rng.uniform(-30.0, 30.0)), 1),
+                           'reach': 4.0}]
+    if rng.random() < 0.30:
+        speed = float(rng.uniform(0.2, 1.2))
+        start = float(rng.uniform(0.0, 3.0))
+        person: dict[str, Any]
+        if rng.random() < 0.6:                           # across, from either side
+            side = float(rng.choice([-1.0, 1.0]))
+            person = {'start': [round(float(rng.uniform(1.8, 4.5)), 3), 2.5 * side],
+                      'velocity': [0.0, round(-side * speed, 3)]}
+        else:                                            # toward the chair
+            person = {'start': [round(float(rng.uniform(3.5, 5.0)), 3),
+                                round(float(rng.uniform(-0.8, 0.8)), 3)],
+                      'velocity': [round(-speed, 3), 0.0]}
+        person['from'] = round(start, 2)
+        person['until'] = round(start + 5.0, 2)
+        world['people'] = [person]
+    if rng.random() < 0.15:                              # lower ground beyond a line ahead
+        x = float(rng.uniform(2.0, 5.0))
+        tilt = math.tan(math.radians(float(rng.uniform(-30.0, 30.0))))
+        world['dropoffs'] = [{'from': [round(x + 3.0 * tilt, 3), 3.0],
+                              'to': [round(x - 3.0 * tilt, 3), -3.0],
+                              'depth': round(float(rng.uniform(0.1, 0.5)), 3)}]
+    pieces = int(rng.integers(2, 5))
+    starts = np.sort(rng.uniform(0.5, DURATION_S - 0.5, pieces - 1))
+    joystick = []
+    for k, begin in enumerate([0.0, *starts.tolist()]):
+        v = float(rng.choice([rng.uniform(0.2, 1.0), 1.25, 0.0], p=[0.8, 0.1, 0.1]))
+        omega = float(rng.choice([0.0, rng.uniform(-0.6, 0.6)], p=[0.4, 0.6]))
+        joystick.append({'from': round(begin, 2) if k else 0.0, 'v': f'{v:.3f}',
+                         'omega': f'{omega:.3f}'})
+    return {'name': f'campaign2d-{seed}-{case_id}',
+            'description': f'2-D campaign seed {seed} case {case_id}',
+            'duration': DURATION_S, 'joystick': joystick,
+            'camera': {'rate_hz': float(rng.choice(CAMERA_RATES_HZ))}, 'world': world}
+
+
+def start_is_clear(scenario: Scenario2D, config: Loop2DConfig) -> bool:
+    """Return whether the look-ahead point starts beyond the margin plus START_ROOM_M."""
+    x, y, theta = scenario.start
+    eye = (x + config.lookahead * math.cos(theta), y + config.lookahead * math.sin(theta))
+    distance, _ = nearest_hazard(scenario.world, eye, 0.0, _band(config.depth))
+    return distance > scenario.margin + START_ROOM_M
+
+
+def _band(depth: DepthParams) -> tuple[float, float]:
+    return depth.corridor_min_height, depth.corridor_max_height
+
+
+@dataclass(frozen=True)
+class SoundClassification2D:
+    """Feasibility of a case for the scan mode, from the ground truth and the run's path.
+
+    Feasible when (1) no hazard moves (the scan mode keeps still points; a per-track
+    observer (4.69) is not built yet), and (2) wherever the look-ahead point comes within
+    margin + NEAR_M of the nearest true hazard point, that point was inside the camera's
+    view (horizontal and vertical field of view, depth range, the face's height band or the
+    visible floor for a drop-off edge) in a frame of the last memory_s (what HazardMemory
+    keeps). Occlusion is not checked: a point hidden behind another counts as seen, which
+    errs toward feasible (a stricter test of the filter).
+    """
+
+    feasible: bool
+    reason: str
+    unseen_steps: int
+
+
+def _visible(camera: SimCameraParams, depth: DepthParams, pose: tuple[float, float, float],
+             lookahead: float, point: tuple[float, float], low: float, high: float) -> bool:
+    """Return whether the floor point (a face from low to high [m]) is in the camera's view."""
+    x, y, theta = pose
+    cx, cy = x + lookahead * math.cos(theta), y + lookahead * math.sin(theta)
+    dx, dy = point[0] - cx, point[1] - cy
+    forward = dx * math.cos(theta) + dy * math.sin(theta)
+    left = -dx * math.sin(theta) + dy * math.cos(theta)
+    if forward <= 0.0 or abs(math.atan2(left, forward)) > math.radians(camera.hfov_deg) / 2:
+        return False
+    if forward > depth.max_range:
+        return False
+    # vertical field of view at that depth, from the camera's height (pitch 0)
+    half = forward * (camera.height / 2.0) / camera.intrinsics[1]
+    return max(low, depth.corridor_min_height) <= camera.camera_height + half and \
+        min(high, depth.corridor_max_height) >= camera.camera_height - half
+
+
+def classify_sound_2d(scenario: Scenario2D, record: dict[str, Any], config: Loop2DConfig
+                      ) -> SoundClassification2D:
+    """Classify a scan-mode run (SoundClassification2D)."""
+    if any(m.vx or m.vy for m in scenario.world.movers):
+        return SoundClassification2D(False, 'a hazard moves (not tracked by the scan mode)', 0)
+    camera = SimCameraParams(width=config.width, height=config.height,
+                             camera_height=config.depth.camera_height)
+    depth = config.depth
+    band = _band(depth)
+    heights = {}
+    for face in scenario.world.faces:
+        heights[(face.x0, face.y0, face.x1, face.y1)] = (face.bottom, face.top)
+    t, x, y, theta = (np.asarray(record[k]) for k in ('t', 'x', 'y', 'theta'))
+    period = 1.0 / scenario.camera_rate_hz
+    frame_steps = [k for k in range(len(t)) if k == 0 or
+                   math.floor(t[k] / period + 1e-9) > math.floor(t[k - 1] / period + 1e-9)]
+    frames = np.array(frame_steps)
+    keep = max(int(round(config.memory_s / STEP_S)), 1)
+    unseen, first = 0, math.nan
+    for k in range(len(t)):
+        eye = (x[k] + config.lookahead * math.cos(theta[k]),
+               y[k] + config.lookahead * math.sin(theta[k]))
+        distance, point = nearest_hazard(scenario.world, eye, float(t[k]), band)
+        if distance - scenario.margin > NEAR_M or not math.isfinite(distance):
+            continue
+        low, high = _face_band(scenario, point, heights)
+        recent = frames[(frames <= k) & (frames >= k - keep)]
+        if not any(_visible(camera, depth, (x[j], y[j], theta[j]), config.lookahead, point,
+                            low, high) for j in recent[::-1]):
+            unseen += 1
+            if math.isnan(first):
+                first = float(t[k])
+    if unseen:
+        return SoundClassification2D(False, f'a hazard point within margin + {NEAR_M} m was '
+                                     f'not in view in the last {config.memory_s:g} s '
+                                     f'(first at {first:.2f} s)', unseen)
+    return SoundClassification2D(True, 'still hazards, each in view before it mattered', 0)
+
+
+def _face_band(scenario: Scenario2D, point: tuple[float, float],
+               heights: dict[tuple[float, float, float, float], tuple[float, float]]
+               ) -> tuple[float, float]:
+    """Return the height band [m] of the face through point; a drop-off edge: (0, 0)."""
+    best, band = math.inf, (0.0, 0.0)
+    for (x0, y0, x1, y1), (bottom, top) in heights.items():
+        ex, ey = x1 - x0, y1 - y0
+        length2 = ex * ex + ey * ey
+        w = min(max(((point[0] - x0) * ex + (point[1] - y0) * ey) / length2, 0.0), 1.0) \
+            if length2 > 0 else 0.0
+        d = math.hypot(x0 + w * ex - point[0], y0 + w * ey - point[1])
+        if d < best:
+            best, band = d, (bottom, top)
+    return band if best < 1e-6 else (0.0, 0.0)
+
+
+def run_case_2d(case_id: int, seed: int) -> dict[str, Any]:
+    """Run one case in every mode; return its row (per mode: the summary's figures)."""
+    case = generate_case_2d(case_id, seed)
+    scenario = parse_scenario_2d(case)
+    config = Loop2DConfig(seed=case_id)
+    row: dict[str, Any] = {'id': case_id, 'camera_rate_hz': scenario.camera_rate_hz,
+                           'people': len(scenario.world.movers),
+                           'dropoffs': len(scenario.world.dropoffs),
+                           'doors': len(case['world'].get('doors', []))}
+    if not start_is_clear(scenario, config):
+        row.update({'skipped': 'starts within the margin + 0.5 m'})
+        return row
+    asked = sum(abs(float(scenario.joystick(k * STEP_S)[0])) * STEP_S
+                for k in range(int(round(scenario.duration / STEP_S))))
+    for mode in MODES:
+        run = run_2d(scenario, mode, config)
+        summary, record = run['summary'], run['record']
+        travelled = float(np.sum(np.abs(record['v'][:-1])) * STEP_S)
+        row[mode] = {'min_clearance_m': round(summary['min_clearance_m'], 5),
+                     'violation': summary['violations'] > 0,
+                     'full_stops': summary['full_stops'],
+                     'changed_fraction': round(summary['changed_fraction'], 4),
+                     'progress': round(travelled / asked, 4) if asked > 0 else None}
+        if mode == 'scan':
+            sound = classify_sound_2d(scenario, record, config)
+            row.update({'feasible': sound.feasible, 'reason': sound.reason})
+    return row
+
+
+def _run_batch(jobs: list[tuple[int, int]]) -> list[dict[str, Any]]:
+    rows = []
+    for case_id, seed in jobs:
+        try:
+            rows.append(run_case_2d(case_id, seed))
+        except Exception as error:  # noqa: BLE001 - one broken case must not end the campaign
+            rows.append({'id': case_id, 'error': f'{type(error).__name__}: {error}'})
+    return rows
+
+
+def run_campaign_2d(n: int, seed: int, workers: int | None = None,
+                    scheduler: str | None = None) -> list[dict[str, Any]]:
+    """Run cases 0..n-1 (in process, on a LocalCluster or at scheduler); return rows by id."""
+    return run_jobs(_run_batch, [(k, seed) for k in range(n)], BATCH_SIZE, workers, scheduler)
+
+
+def _mode_figures(rows: list[dict[str, Any]], mode: str) -> dict[str, Any]:
+    runs = [r[mode] for r in rows]
+    if not runs:
+        return {'cases': 0}
+    clearance = [r['min_clearance_m'] for r in runs]
+    progress = [r['progress'] for r in runs if r['progress'] is not None]
+    return {'cases': len(runs), 'violating': sum(r['violation'] for r in runs),
+            'min_clearance_m': float(min(clearance)),
+            'median_min_clearance_m': float(np.median(clearance)),
+            'cases_with_a_full_stop': sum(r['full_stops'] > 0 for r in runs),
+            'full_stops': sum(r['full_stops'] for r in runs),
+            'median_changed_fraction': float(np.median([r['changed_fraction'] for r in runs])),
+            'median_progress': float(np.median(progress)) if progress else None}
+
+
+def report_2d(rows: list[dict[str, Any]], n: int, seed: int) -> dict[str, Any]:
+    """Return the campaign's figures: per class (sound feasible / infeasible), per mode."""
+    ran = [r for r in rows if 'error' not in r and 'skipped' not in r]
+    out: dict[str, Any] = {'n': n, 'seed': seed, 'ran': len(ran),
+                           'skipped': sum('skipped' in r for r in rows),
+                           'failed': [r['id'] for r in rows if 'error' in r]}
+    for name, group in (('feasible', [r for r in ran if r['feasible']]),
+                        ('infeasible', [r for r in ran if not r['feasible']]),
+                        ('all', ran)):
+        out[name] = {mode: _mode_figures(group, mode) for mode in MODES}
+    reasons: dict[str, int] = {}
+    for r in ran:
+        if not r['feasible']:
+            key = r['reason'].split(' (first')[0]
+            reasons[key] = reasons.get(key, 0) + 1
+    out['infeasible_reasons'] = reasons
+    out['feasible_violating_ids'] = [r['id'] for r in ran if r['feasible'] and
+                                     r['scan']['violation']][:20]
+    return out
+
+
+def table_2d(result: dict[str, Any]) -> str:
+    """Return the printed table: each class and mode side by side."""
+    lines = [f'2-D campaign n={result["n"]} seed={result["seed"]}: {result["ran"]} ran, '
+             f'{result["skipped"]} skipped (start too close), {len(result["failed"])} failed',
+             f'{"class":<11}{"mode":<11}{"cases":>7}{"violating":>10}{"min gap m":>10}'
+             f'{"stops":>7}{"changed":>9}{"progress":>9}']
+    for name in ('feasible', 'infeasible', 'all'):
+        for mode in MODES:
+            f = result[name][mode]
+            if not f.get('cases'):
+                continue
+            progress = f['median_progress']
+            lines.append(f'{name:<11}{mode:<11}{f["cases"]:>7}{f["violating"]:>10}'
+                         f'{f["min_clearance_m"]:>10.3f}{f["cases_with_a_full_stop"]:>7}'
+                         f'{f["median_changed_fraction"]:>9.3f}'
+                         f'{progress if progress is not None else float("nan"):>9.3f}')
+    for reason, count in result['infeasible_reasons'].items():
+        lines.append(f'infeasible: {count} {reason}')
+    return '\n'.join(lines)
+
+
+def write_campaign_2d(out: Path, rows: list[dict[str, Any]], result: dict[str, Any]) -> None:
+    """Write out/campaign2d.json (figures) and out/cases2d.json (rows)."""
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(out / 'campaign2d.json', result)
+    write_json(out / 'cases2d.json', {'cases': rows})
+
+
+def case_yaml_2d(case_id: int, seed: int) -> str:
+    """Return case case_id as a scenario file for `zcbf-assist sim2d --scenario FILE`."""
+    return str(yaml.safe_dump(generate_case_2d(case_id, seed), sort_keys=False))
+
+
+__all__ = ['NEAR_M', 'SoundClassification2D', 'case_yaml_2d', 'classify_sound_2d',
+           'generate_case_2d', 'report_2d', 'run_campaign_2d', 'run_case_2d', 'table_2d',
+           'write_campaign_2d']
