@@ -84,7 +84,7 @@ def generate_case_2d(case_id: int, seed: int) -> dict[str, Any]:
                               'to': [round(x - 3.0 * tilt, 3), -3.0],
                               'depth': round(float(rng.uniform(0.1, 0.5)), 3)}]
     pieces = int(rng.integers(2, 5))
-    starts = np.sort(rng.uniform(0.5, DURATION_S - 0.5, pieces - 1))
+    starts = np.unique(np.round(rng.uniform(0.5, DURATION_S - 0.5, pieces - 1), 2))
     joystick = []
     for k, begin in enumerate([0.0, *starts.tolist()]):
         v = float(rng.choice([rng.uniform(0.2, 1.0), 1.25, 0.0], p=[0.8, 0.1, 0.1]))

@@ -1,0 +1,108 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The 2-D campaign: its cases, its sound classifier on analytic paths, and its runner."""
+
+import math
+
+import numpy as np
+import pytest
+
+from zcbf_assist.eval import campaign2d
+from zcbf_assist.sim.closed_loop_2d import STEP_S, Loop2DConfig, Scenario2D
+from zcbf_assist.sim.scenarios2d import parse_scenario_2d
+from zcbf_assist.sim.world2d import Face, Mover, World
+
+
+def test_cases_are_valid_scenarios_drawn_from_seed_and_id_only() -> None:
+    kinds = {'doors': 0, 'people': 0, 'dropoffs': 0}
+    for case_id in range(60):
+        case = campaign2d.generate_case_2d(case_id, 3)
+        assert case == campaign2d.generate_case_2d(case_id, 3)
+        scenario = parse_scenario_2d(case)                 # the documented schema
+        assert scenario.duration == campaign2d.DURATION_S
+        for kind in kinds:
+            kinds[kind] += bool(case['world'].get(kind))
+    assert campaign2d.generate_case_2d(0, 3) != campaign2d.generate_case_2d(0, 4)
+    assert all(count > 0 for count in kinds.values()), kinds
+    # the YAML of a case is the same scenario
+    import yaml
+    assert yaml.safe_load(campaign2d.case_yaml_2d(5, 3)) == campaign2d.generate_case_2d(5, 3)
+
+
+def _record(poses: list[tuple[float, float, float]]) -> dict[str, np.ndarray]:
+    t = np.arange(len(poses)) * STEP_S
+    x, y, theta = (np.array(a, float) for a in zip(*poses))
+    return {'t': t, 'x': x, 'y': y, 'theta': theta}
+
+
+def _scenario(world: World, duration: float) -> Scenario2D:
+    return Scenario2D(name='t', world=world, duration=duration, joystick=lambda t: (0.0, 0.0))
+
+
+def test_a_wall_ahead_driven_at_is_feasible() -> None:
+    # the look-ahead point (0.5 m ahead of the axle) drives from x = 0.5 to 1.8 m at a wall at
+    # x = 2.5: 0.7 m away at the end, within margin + NEAR_M, and in view all along
+    wall = World(faces=(Face(2.5, -2.0, 2.5, 2.0, 0.0, 1.8),))
+    poses = [(1.3 * k / 200, 0.0, 0.0) for k in range(201)]
+    result = campaign2d.classify_sound_2d(_scenario(wall, 2.0), _record(poses), Loop2DConfig())
+    assert result.feasible, result.reason
+
+
+def test_turning_on_the_spot_into_a_box_never_seen_is_infeasible() -> None:
+    # a box right beside the chair (left, 0.55 m from the look-ahead point's start); the chair
+    # turns on the spot toward it at 0.8 rad/s: the nearest point is 90 deg off the camera's
+    # axis when it matters, beyond the 87 deg field of view
+    box = World(faces=(Face(0.0, 1.05, 1.0, 1.05, 0.0, 1.0),))
+    poses = [(0.0, 0.0, 0.8 * k * STEP_S) for k in range(120)]
+    result = campaign2d.classify_sound_2d(_scenario(box, 1.2), _record(poses), Loop2DConfig())
+    assert not result.feasible and 'not in view' in result.reason
+    assert result.unseen_steps > 0
+
+
+def test_a_moving_hazard_is_outside_the_scan_modes_sound_class() -> None:
+    person = World(movers=(Mover(3.0, -2.0, vy=0.5),))
+    result = campaign2d.classify_sound_2d(_scenario(person, 1.0), _record([(0.0, 0.0, 0.0)]),
+                                          Loop2DConfig())
+    assert not result.feasible and 'moves' in result.reason
+
+
+def test_a_drop_off_edge_is_seen_only_where_the_floor_is_visible() -> None:
+    # level camera 0.6 m up, vertical fov 58 deg: the floor is seen from ~1.08 m on. An edge
+    # 1.5 m ahead is seen; after the chair rolls up to it unseen (0.4 m from it, it was in
+    # view from 1.5 m while it was farther than 1.08 m: within the last 2 s)
+    from zcbf_assist.sim.world2d import Dropoff
+
+    edge = World(dropoffs=(Dropoff(2.0, 3.0, 2.0, -3.0),))
+    config = Loop2DConfig()
+    camera = campaign2d.SimCameraParams(width=config.width, height=config.height)
+    assert campaign2d._visible(camera, config.depth, (0.0, 0.0, 0.0), 0.5, (2.0, 0.0), 0.0,
+                               0.0)                       # 1.5 m ahead of the camera
+    assert not campaign2d._visible(camera, config.depth, (0.9, 0.0, 0.0), 0.5, (2.0, 0.0),
+                                   0.0, 0.0)              # 0.6 m: below the view
+    poses = [(1.1 * k / 100, 0.0, 0.0) for k in range(101)]
+    assert campaign2d.classify_sound_2d(_scenario(edge, 1.0), _record(poses), config).feasible
+
+
+def test_a_case_runs_every_mode_and_the_runner_gives_the_same_rows_on_a_cluster() -> None:
+    rows = campaign2d.run_campaign_2d(3, 11, workers=1)
+    ran = [r for r in rows if 'skipped' not in r]
+    assert ran and all('error' not in r for r in rows)
+    for row in ran:
+        assert {'scan', 'corridor', 'zone-stop', 'feasible', 'reason'} <= set(row)
+        assert math.isfinite(row['scan']['min_clearance_m'])
+    assert campaign2d.run_campaign_2d(3, 11, workers=2) == rows
+    result = campaign2d.report_2d(rows, 3, 11)
+    assert result['ran'] == len(ran)
+    assert sum(result[c]['scan']['cases'] for c in ('feasible', 'infeasible')) == len(ran)
+    assert 'scan' in campaign2d.table_2d(result)
+
+
+@pytest.mark.parametrize('name', ['doorway', 'corridor-turn', 'turn-toward-wall',
+                                  'person-crossing'])
+def test_sim_runs_a_2d_scenario_in_the_three_modes(name, tmp_path, capsys) -> None:
+    from zcbf_assist.cli import main
+
+    assert main(['sim', '--scenario', name, '--out', str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert 'ok: no violation' in out
+    assert (tmp_path / 'summary.json').is_file() and (tmp_path / 'world.png').is_file()
