@@ -49,10 +49,10 @@ def test_a_wall_ahead_driven_at_is_feasible() -> None:
 
 
 def test_turning_on_the_spot_into_a_box_never_seen_is_infeasible() -> None:
-    # a box right beside the chair (left, 0.55 m from the look-ahead point's start); the chair
-    # turns on the spot toward it at 0.8 rad/s: the nearest point is 90 deg off the camera's
-    # axis when it matters, beyond the 87 deg field of view
-    box = World(faces=(Face(0.0, 1.05, 1.0, 1.05, 0.0, 1.0),))
+    # a box face right beside the chair (left, 0.8 m from the look-ahead point at the start); the
+    # chair turns on the spot toward it at 0.8 rad/s: the nearest point is 60-90 deg off the
+    # camera axis when it matters (theta > 0.52 rad), beyond the 87 deg field of view
+    box = World(faces=(Face(0.0, 0.8, 1.0, 0.8, 0.0, 1.0),))
     poses = [(0.0, 0.0, 0.8 * k * STEP_S) for k in range(120)]
     result = campaign2d.classify_sound_2d(_scenario(box, 1.2), _record(poses), Loop2DConfig())
     assert not result.feasible and 'not in view' in result.reason
