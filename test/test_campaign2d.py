@@ -55,7 +55,7 @@ def test_turning_on_the_spot_into_a_box_never_seen_is_infeasible() -> None:
     box = World(faces=(Face(0.0, 0.8, 1.0, 0.8, 0.0, 1.0),))
     poses = [(0.0, 0.0, 0.8 * k * STEP_S) for k in range(120)]
     result = campaign2d.classify_sound_2d(_scenario(box, 1.2), _record(poses), Loop2DConfig())
-    assert not result.feasible and 'not in view' in result.reason
+    assert not result.feasible and 'never in view' in result.reason
     assert result.unseen_steps > 0
 
 
@@ -68,8 +68,8 @@ def test_a_moving_hazard_is_outside_the_scan_modes_sound_class() -> None:
 
 def test_a_drop_off_edge_is_seen_only_where_the_floor_is_visible() -> None:
     # level camera 0.6 m up, vertical fov 58 deg: the floor is seen from ~1.08 m on. An edge
-    # 1.5 m ahead is seen; after the chair rolls up to it unseen (0.4 m from it, it was in
-    # view from 1.5 m while it was farther than 1.08 m: within the last 2 s)
+    # 1.5 m ahead is seen; the chair rolls up to 0.4 m from it, where it is below the view:
+    # it was in view from 1.5 m while farther than 1.08 m, an earlier frame: feasible
     from zcbf_assist.sim.world2d import Dropoff
 
     edge = World(dropoffs=(Dropoff(2.0, 3.0, 2.0, -3.0),))

@@ -60,6 +60,22 @@ def test_turning_in_front_of_a_wall_is_left_to_the_rider() -> None:
         assert chair.filter(wall, [0.3, 0.6])[0].total[1] > 0.55
 
 
+def test_inside_the_margin_the_look_ahead_point_moves_away() -> None:
+    # campaign2d seed 0 case 17: hazard points inside the margin gave no row, the filter let
+    # the rider's full speed through and the chair drove over a drop-off edge
+    chair = TwoInputAssist()
+    ahead = [[chair.lookahead + 0.2, 0.0]]                       # 0.2 m ahead: h < 0
+    result, found = chair.filter(ahead, [0.87, 0.0])
+    assert found.inside.tolist() == [0]
+    assert -chair.max_reverse - 1e-9 <= result.total[0] <= -0.5 * 0.1 + 1e-9   # backs off
+    left = [[chair.lookahead, 0.25]]                             # beside, to the left
+    turned = chair.filter(left, [0.0, 0.5])[0]                  # the rider turns into it
+    assert chair.lookahead * turned.total[1] <= -0.5 * 0.05 + 1e-9          # turned away
+    # surrounded (ahead, behind, left, right): nothing moves away from all, reported
+    ring = [[chair.lookahead + dx, dy] for dx, dy in ((0.2, 0), (-0.2, 0), (0, 0.2), (0, -0.2))]
+    assert not chair.filter(ring, [0.5, 0.0])[0].feasible
+
+
 def test_limits_and_the_margin_are_reported() -> None:
     chair = TwoInputAssist()
     result, found = chair.filter([[chair.lookahead + 0.2, 0.0]], [0.5, 2.0])   # inside 0.3 m

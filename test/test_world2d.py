@@ -84,6 +84,23 @@ def test_true_clearance_of_faces_movers_and_dropoffs() -> None:
                           0.0) == math.inf
 
 
+def test_the_memory_keeps_a_hazard_the_camera_can_no_longer_see_below_its_view() -> None:
+    # campaign2d seed 0 case 17: a drop-off edge seen 1.5 m ahead; the chair rolls up to 0.6 m
+    # from it, where the floor lies below the camera's view (visible from 1.08 m): the scan
+    # reads nothing there, which must not clear the edge (it did: the chair then drove off it)
+    memory = HazardMemory(keep_s=2.0, keep_near_s=10.0)
+    memory.add_scan(0.0, (0.0, 0.0, 0.0), [-0.1, 0.0, 0.1], [1.5, 1.5, 1.5], 0.28, 3.0,
+                    near=1.08)
+    wide = np.linspace(-0.7, 0.7, 15)  # the camera's field of view, in 15 bins
+    for t in (2.0, 5.0, 9.5):        # standing there, longer than keep_s: still kept
+        memory.add_scan(t, (0.9, 0.0, 0.0), wide, [np.inf] * 15, 0.28, 3.0, near=1.08)
+        ahead = memory.points((0.9, 0.0, 0.0))
+        assert ahead.shape == (3, 2) and np.all(np.abs(ahead[:, 0] - 0.6) < 0.01)
+    # where the camera does see (beyond its near limit), a clear reading clears
+    memory.add_scan(9.6, (-0.5, 0.0, 0.0), wide, [np.inf] * 15, 0.28, 3.0, near=1.08)
+    assert memory.points((0.0, 0.0, 0.0)).shape == (0, 2)
+
+
 def test_the_memory_keeps_what_the_camera_no_longer_sees() -> None:
     memory = HazardMemory(keep_s=2.0)
     # a hazard 1 m ahead, then the chair turns 90 deg left: it is beside the chair, kept

@@ -231,5 +231,13 @@ class HazardScanner:
             self._last_stamp = stamp
         return geometry.scan(values)          # type: ignore[arg-type]
 
+    @property
+    def view_near(self) -> NDArray[np.float32]:
+        """Return per bin the nearest floor in view [m] of the last geometry (inf: none)."""
+        if self._geometry is None:
+            return np.full(0, np.inf, dtype=np.float32)
+        near: NDArray[np.float32] = self._geometry.view_near
+        return near
+
 
 __all__ = ['HazardScan', 'HazardScanner', 'ScanGeometry']

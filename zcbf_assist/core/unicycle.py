@@ -116,8 +116,10 @@ class TwoInputAssist:
         """Return the filtered (v [m/s], omega [rad/s]) for the rider's u_h and the hazards.
 
         Limits: -max(max_reverse, the rider's own reverse) <= v <= max_speed, |omega| <=
-        max_turn_rate. Where a hazard is inside the margin or nothing is feasible the result
-        says so (inside, feasible) and the caller falls back.
+        max_turn_rate. A hazard inside the margin (h <= 0, where (4.74) has no beta) adds the
+        retreat row dr/dt >= eta1 (margin - r): the look-ahead point moves away from it, the
+        2-D form of the 1-D assist's back-off at h <= 0 (the hazards stay in `inside`).
+        Where nothing is feasible the result says so and the caller stops.
         """
         rider = np.asarray(u_h, float).reshape(-1)
         if rider.shape != (2,) or not np.all(np.isfinite(rider)):
@@ -128,8 +130,17 @@ class TwoInputAssist:
         lower = [min(-self.max_reverse, float(rider[0])), -self.max_turn_rate]
         upper = [self.max_speed, self.max_turn_rate]
         weights = [1.0 / self.max_speed**2, 1.0 / self.max_turn_rate**2]
-        result = multi_barrier_filter(rider, found.a, found.c, weights=weights, lower=lower,
-                                      upper=upper)
+        a, c = found.a, found.c
+        if found.inside.size:
+            offset = np.asarray(points, float).reshape(-1, 2)[found.inside] - \
+                np.array([self.lookahead, 0.0])
+            r = np.hypot(offset[:, 0], offset[:, 1])
+            ok = r > 1e-6                      # a point at the look-ahead point has no side
+            n = offset[ok] / r[ok, None]
+            # a still hazard: dr/dt = -(n_x v + L n_y omega)
+            a = np.vstack([a, -np.column_stack([n[:, 0], self.lookahead * n[:, 1]])])
+            c = np.concatenate([c, self.alpha.eta1 * (self.barrier.margin - r[ok])])
+        result = multi_barrier_filter(rider, a, c, weights=weights, lower=lower, upper=upper)
         return result, found
 
 
@@ -137,25 +148,39 @@ class HazardMemory:
     """Hazard points in the odometry frame: the newest scan, and what it cannot see.
 
     A scan sees only the camera's field of view; a chair that turns or passes a door frame
-    brings hazards beside it that it saw a moment ago. Points of earlier scans are kept for
-    `keep_s` [s] while they lie outside the newest scan's field of view or beyond its
-    max_range; inside it, the newest scan is the truth (a hazard that moved away is gone).
-    Still hazards only: a moving one leaves a trail of old points behind it.
+    brings hazards beside it that it saw a moment ago, and a drop-off edge it rolls up to
+    leaves the view from below (the floor is visible only beyond `near`, about 1.08 m for a
+    level camera 0.6 m up). Points of earlier scans are kept while the newest scan cannot see
+    them: for `keep_s` [s] outside its field of view or beyond its max_range, for
+    `keep_near_s` [s] inside the field of view but nearer than its near limit (below the
+    view: the edge the chair is rolling up to); where the scan does see, it is the truth (a
+    hazard that moved away is gone). Still hazards only: a moving one leaves a trail of old
+    points behind it, hence the short keep_s.
     """
 
-    def __init__(self, keep_s: float = 2.0) -> None:
-        """Start empty."""
-        if not (np.isfinite(keep_s) and keep_s >= 0.0):
-            raise ParameterError('keep_s', f'must be finite and >= 0, got {keep_s!r}')
+    def __init__(self, keep_s: float = 2.0, keep_near_s: float = 10.0,
+                 cell: float = 0.02) -> None:
+        """Start empty; one point (the newest) is kept per `cell` x `cell` [m] square."""
+        for name, value in (('keep_s', keep_s), ('keep_near_s', keep_near_s)):
+            if not (np.isfinite(value) and value >= 0.0):
+                raise ParameterError(name, f'must be finite and >= 0, got {value!r}')
+        if not (np.isfinite(cell) and cell > 0.0):
+            raise ParameterError('cell', f'must be finite and > 0, got {cell!r}')
+        self.cell = float(cell)
         self.keep_s = float(keep_s)
+        self.keep_near_s = float(keep_near_s)
+        self._fresh = np.zeros((0, 2))
         self._points = np.zeros((0, 2))
         self._times = np.zeros(0)
 
     def add_scan(self, t: float, camera: tuple[float, float, float], bearings: ArrayLike,
-                 ranges: ArrayLike, range_min: float, range_max: float) -> None:
+                 ranges: ArrayLike, range_min: float, range_max: float,
+                 near: ArrayLike = 0.0) -> None:
         """Take a scan [rad, m] taken at t [s] from the camera pose (x, y, heading) [m, rad].
 
         -Inf (closer than range_min) is a hazard at range_min; +Inf and NaN add no point.
+        near [m], per bearing or one for all: how near the scan sees the floor
+        (HazardScanner.view_near); earlier points nearer than it are not cleared.
         """
         x, y, heading = camera
         angle = np.asarray(bearings, float)
@@ -168,18 +193,40 @@ class HazardMemory:
             rel = self._points - np.array([x, y])
             bearing = np.arctan2(rel[:, 1], rel[:, 0]) - heading
             bearing = (bearing + np.pi) % (2.0 * np.pi) - np.pi
-            inside = (bearing >= angle.min()) & (bearing <= angle.max()) & \
-                (np.hypot(rel[:, 0], rel[:, 1]) <= range_max)
-            keep = ~inside & (t - self._times <= self.keep_s)
+            distance = np.hypot(rel[:, 0], rel[:, 1])
+            limits = np.broadcast_to(np.asarray(near, float), angle.shape)
+            nearest_bin = np.abs(bearing[:, None] - angle[None, :]).argmin(axis=1)
+            in_view = (bearing >= angle.min()) & (bearing <= angle.max())
+            below = in_view & (distance < limits[nearest_bin])
+            inside = in_view & ~below & (distance <= range_max)
+            age = t - self._times
+            keep = ~inside & ((age <= self.keep_s) | (below & (age <= self.keep_near_s)))
             self._points, self._times = self._points[keep], self._times[keep]
-        self._points = np.vstack([self._points, fresh])
-        self._times = np.concatenate([self._times, np.full(len(fresh), float(t))])
+        self._fresh = fresh
+        points = np.vstack([fresh, self._points])           # newest first
+        times = np.concatenate([np.full(len(fresh), float(t)), self._times])
+        # one point per cell, the newest (a still wall seen in every frame stays one row)
+        cells = np.floor(points / self.cell).astype(np.int64)
+        _, first = np.unique(cells, axis=0, return_index=True)
+        first.sort()
+        self._points, self._times = points[first], times[first]
 
     def points(self, pose: tuple[float, float, float]) -> FloatArray:
         """Return the points [m] in the chair frame of pose (x, y, heading)."""
+        return self._in_chair_frame(self._points, pose)
+
+    def newest_points(self, pose: tuple[float, float, float]) -> FloatArray:
+        """Return the newest scan's points only [m], chair frame.
+
+        What Nav2's collision monitor acts on: its sources' latest data, no memory.
+        """
+        return self._in_chair_frame(self._fresh, pose)
+
+    @staticmethod
+    def _in_chair_frame(points: FloatArray, pose: tuple[float, float, float]) -> FloatArray:
         x, y, heading = pose
         c, s = np.cos(heading), np.sin(heading)
-        rel = self._points - np.array([x, y])
+        rel = points - np.array([x, y])
         out: FloatArray = np.column_stack([c * rel[:, 0] + s * rel[:, 1],
                                            -s * rel[:, 0] + c * rel[:, 1]])
         return out

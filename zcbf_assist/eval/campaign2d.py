@@ -117,9 +117,11 @@ class SoundClassification2D:
     observer (4.69) is not built yet), and (2) wherever the look-ahead point comes within
     margin + NEAR_M of the nearest true hazard point, that point was inside the camera's
     view (horizontal and vertical field of view, depth range, the face's height band or the
-    visible floor for a drop-off edge) in a frame of the last memory_s (what HazardMemory
-    keeps). Occlusion is not checked: a point hidden behind another counts as seen, which
-    errs toward feasible (a stricter test of the filter).
+    visible floor for a drop-off edge) in an earlier frame: in a still world what was seen
+    once is known, so forgetting it is the assist's failure (HazardMemory keeps points out of
+    view for memory_s, 2 s, and below the view for memory_near_s, 10 s). Occlusion is not
+    checked: a point hidden behind
+    another counts as seen, which errs toward feasible (a stricter test of the filter).
     """
 
     feasible: bool
@@ -162,7 +164,6 @@ def classify_sound_2d(scenario: Scenario2D, record: dict[str, Any], config: Loop
     frame_steps = [k for k in range(len(t)) if k == 0 or
                    math.floor(t[k] / period + 1e-9) > math.floor(t[k - 1] / period + 1e-9)]
     frames = np.array(frame_steps)
-    keep = max(int(round(config.memory_s / STEP_S)), 1)
     unseen, first = 0, math.nan
     for k in range(len(t)):
         eye = (x[k] + config.lookahead * math.cos(theta[k]),
@@ -171,7 +172,7 @@ def classify_sound_2d(scenario: Scenario2D, record: dict[str, Any], config: Loop
         if distance - scenario.margin > NEAR_M or not math.isfinite(distance):
             continue
         low, high = _face_band(scenario, point, heights)
-        recent = frames[(frames <= k) & (frames >= k - keep)]
+        recent = frames[frames <= k]
         if not any(_visible(camera, depth, (x[j], y[j], theta[j]), config.lookahead, point,
                             low, high) for j in recent[::-1]):
             unseen += 1
@@ -179,8 +180,7 @@ def classify_sound_2d(scenario: Scenario2D, record: dict[str, Any], config: Loop
                 first = float(t[k])
     if unseen:
         return SoundClassification2D(False, f'a hazard point within margin + {NEAR_M} m was '
-                                     f'not in view in the last {config.memory_s:g} s '
-                                     f'(first at {first:.2f} s)', unseen)
+                                     f'never in view before (first at {first:.2f} s)', unseen)
     return SoundClassification2D(True, 'still hazards, each in view before it mattered', 0)
 
 

@@ -12,9 +12,10 @@ depth_node does, and the assist steps at 100 Hz on the newest frame:
   filters (v, omega);
 * `corridor`: the 1-D filter (4.83)-(4.85) on obstacle_range, predicted over its age by the
   chair's own travel, the turn passed through (today's assist_node);
-* `zone-stop`: the rider's command stopped when hazard points enter a stop polygon and scaled
-  when they enter a slowdown polygon, as Nav2's collision monitor does (its tutorial's
-  polygons and ratio, below), for comparison.
+* `zone-stop`: the rider's command stopped when hazard points of the newest scan enter a stop
+  polygon and scaled when they enter a slowdown polygon, as Nav2's collision monitor does
+  (its tutorial's polygons and ratio, below; its sources' latest data, no memory), for
+  comparison.
 
 The chair follows (v, omega) at once (eq. 4.76 and a turn rate); the true clearance is the
 distance from the look-ahead point (the camera) to the nearest face or drop-off edge.
@@ -94,7 +95,8 @@ class Loop2DConfig:
     gamma: float = 1e-4
     error_weight: float = 0.05        # still hazards: the docking weight (AssistParams)
     max_reverse: float = 0.4
-    memory_s: float = 2.0             # HazardMemory: how long unseen hazards are kept
+    memory_s: float = 10.0            # HazardMemory: how long hazards out of view are kept
+    memory_near_s: float = 10.0       # ... and those below the view (nearer than its floor)
     depth: DepthParams = field(default_factory=DepthParams)
 
 
@@ -134,7 +136,7 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
     one = WheelchairAssist(barrier=two.barrier, alpha=alpha, beta=beta,
                            estimate_error_weight=cfg.error_weight)
     pose = scenario.start
-    memory = HazardMemory(cfg.memory_s)
+    memory = HazardMemory(cfg.memory_s, cfg.memory_near_s)
     corridor_range, corridor_pose = math.inf, pose
     frame_period = 1.0 / scenario.camera_rate_hz
     next_frame = 0.0
@@ -153,7 +155,8 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
                 bearing = scan.angle_min + scan.angle_increment * np.arange(scan.ranges.size)
                 memory.add_scan(t, (pose[0] + cfg.lookahead * math.cos(pose[2]),
                                     pose[1] + cfg.lookahead * math.sin(pose[2]), pose[2]),
-                                bearing, scan.ranges, scan.range_min, scan.range_max)
+                                bearing, scan.ranges, scan.range_min, scan.range_max,
+                                scanner.view_near)
         v_h, omega_h = scenario.joystick(t)
         points = memory.points(pose)                     # chair frame (axle)
         feasible = 1.0
@@ -176,7 +179,7 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
                 v = max(float(out.total) * WHILL_GAIN_MPS_PER_PCT, min(v_h, -cfg.max_reverse))
             omega = omega_h
         else:
-            ahead = points - np.array([cfg.lookahead, 0.0])
+            ahead = memory.newest_points(pose) - np.array([cfg.lookahead, 0.0])
             if _in_box(ahead, ZONE_STOP) >= ZONE_MIN_POINTS:
                 v, omega = 0.0, 0.0
             elif _in_box(ahead, ZONE_SLOW) >= ZONE_MIN_POINTS:
