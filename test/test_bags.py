@@ -188,6 +188,11 @@ def test_shipped_bag_replays_offline_and_keeps_its_safety_outcome(bag: Path,
     summary = replay_offline(bag, tmp_path / 'first')
     assert summary['ok'], summary['deviation']
     assert summary['inputs']['/camera/camera/depth/image_rect_raw'] > 0
+    # the state is compared on the labels the bag has: these bags predate range_stamp (an
+    # earlier version's bag keeps replaying), a bag recorded now has them all
+    from zcbf_assist.interfaces import STATE_LABELS
+    labels = summary['deviation']['/zcbf/assist/state']['labels']
+    assert 9 <= len(labels) and tuple(labels) == STATE_LABELS[:len(labels)]
     again = replay_offline(bag, tmp_path / 'second')
     assert (next((tmp_path / 'first' / 'replay').glob('*.mcap')).read_bytes() ==
             next((tmp_path / 'second' / 'replay').glob('*.mcap')).read_bytes())

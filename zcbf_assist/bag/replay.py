@@ -24,7 +24,7 @@ import yaml
 from zcbf_assist.bag.format import TYPESTORE, BagError, BagRecorder, BagWriter, stamp_ns
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.logic import AssistParams, ObserverParams
-from zcbf_assist.interfaces import TOPICS
+from zcbf_assist.interfaces import STATE_LABELS, TOPICS
 from zcbf_assist.output import write_json
 from zcbf_assist.params import apply_overrides, load_node_params
 from zcbf_assist.sim.closed_loop import FloatArray, LoopConfig, run_offline
@@ -87,6 +87,12 @@ def _values(role: str, msg: Any) -> list[float]:
     return [float(v) for v in msg.data]
 
 
+def _labels(msg: Any) -> list[str]:
+    """Return the labels of an assist/state message (its layout's first dimension)."""
+    dims = getattr(getattr(msg, 'layout', None), 'dim', None) or []
+    return str(dims[0].label).split(',') if dims else []
+
+
 def _deviation(a: list[list[float]], b: list[list[float]]) -> float:
     """Return max |a - b| over aligned messages; equal non-finite values deviate by 0."""
     if len(a) != len(b):
@@ -132,6 +138,7 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
     events: list[tuple[int, int, int, str, Any]] = []
     tick_times: list[int] = []
     recorded: dict[str, list[tuple[int, list[float]]]] = {}
+    state_labels: dict[str, list[str]] = {}
     start = time.perf_counter()
     try:
         reader_cm = AnyReader([bag], default_typestore=TYPESTORE)
@@ -154,6 +161,8 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
                 out_msg = reader.deserialize(raw, connection.msgtype)
                 stamp = stamp_ns(out_msg.header) if hasattr(out_msg, 'header') else t_ns
                 recorded.setdefault(topic, []).append((stamp, _values(role, out_msg)))
+                if role == 'state' and topic not in state_labels:
+                    state_labels[topic] = _labels(out_msg)
                 continue
             if role == 'truth':
                 continue
@@ -199,9 +208,18 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
     replayed = read_outputs(out_bag)
     deviations = {}
     for topic, messages in recorded.items():
-        worst = _deviation([v for _t, v in replayed.get(topic, [])], [v for _t, v in messages])
-        deviations[topic] = {'max_abs': worst, 'tolerance': OFFLINE_TOLERANCE,
-                             'pass': bool(worst <= OFFLINE_TOLERANCE)}
+        rows = [v for _t, v in replayed.get(topic, [])]
+        labels = state_labels.get(topic)
+        if labels is not None and len(labels) < len(STATE_LABELS) and \
+                tuple(labels) == STATE_LABELS[:len(labels)]:
+            # a bag of an earlier version: its state has the first labels of today's
+            rows = [row[:len(labels)] for row in rows]
+        worst = _deviation(rows, [v for _t, v in messages])
+        deviation: dict[str, Any] = {'max_abs': worst, 'tolerance': OFFLINE_TOLERANCE,
+                                     'pass': bool(worst <= OFFLINE_TOLERANCE)}
+        if labels is not None:
+            deviation['labels'] = list(labels)       # what was compared
+        deviations[topic] = deviation
     span_s = (events[-1][0] - events[0][0]) * 1e-9
     summary = {'bag': str(bag), 'mode': 'offline', 'inputs': inputs, 'outputs': outputs,
                'deviation': deviations, 'bag_duration_s': span_s, 'replay_wall_s': elapsed,
