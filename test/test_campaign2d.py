@@ -97,6 +97,25 @@ def test_a_case_runs_every_mode_and_the_runner_gives_the_same_rows_on_a_cluster(
     assert 'scan' in campaign2d.table_2d(result)
 
 
+def test_the_campaign_command_writes_its_figures_and_rows(tmp_path, capsys) -> None:
+    import json
+
+    from zcbf_assist.cli import main
+
+    assert main(['campaign2d', '--n', '2', '--seed', '11', '--workers', '1',
+                 '--out', str(tmp_path)]) == 0
+    result = json.loads((tmp_path / 'campaign2d.json').read_text())
+    assert result['n'] == 2 and result['failed'] == []
+    assert len(json.loads((tmp_path / 'cases2d.json').read_text())['cases']) == 2
+    assert (tmp_path / 'campaign2d.png').stat().st_size > 10_000
+    assert 'feasible' in capsys.readouterr().out
+    assert main(['campaign2d', '--replay-case', '1', '--seed', '11', '--out',
+                 str(tmp_path)]) == 0
+    scenario = parse_scenario_2d(__import__('yaml').safe_load(
+        (tmp_path / 'case2d-11-1.yaml').read_text()))
+    assert scenario.name == 'campaign2d-11-1'
+
+
 @pytest.mark.parametrize('name', ['doorway', 'corridor-turn', 'turn-toward-wall',
                                   'person-crossing'])
 def test_sim_runs_a_2d_scenario_in_the_three_modes(name, tmp_path, capsys) -> None:

@@ -303,10 +303,39 @@ def table_2d(result: dict[str, Any]) -> str:
 
 
 def write_campaign_2d(out: Path, rows: list[dict[str, Any]], result: dict[str, Any]) -> None:
-    """Write out/campaign2d.json (figures) and out/cases2d.json (rows)."""
+    """Write out/campaign2d.json (figures), out/cases2d.json (rows), out/campaign2d.png.
+
+    The figure: per class and mode, each case's min clearance beyond the margin against its
+    progress (path driven over the rider's path, |v| integrated: the assist's backing off
+    adds path, so it can exceed 1).
+    """
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / 'campaign2d.json', result)
     write_json(out / 'cases2d.json', {'cases': rows})
+    ran = [r for r in rows if 'error' not in r and 'skipped' not in r]
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), sharey=True)
+    colours = {'scan': 'tab:blue', 'corridor': 'tab:orange', 'zone-stop': 'tab:green'}
+    for ax, name, member in ((axes[0], 'feasible', True), (axes[1], 'infeasible', False)):
+        group = [r for r in ran if r['feasible'] is member]
+        for mode in MODES:
+            gaps = [r[mode]['min_clearance_m'] for r in group]
+            progress = [r[mode]['progress'] if r[mode]['progress'] is not None else math.nan
+                        for r in group]
+            ax.scatter(progress, gaps, s=5, alpha=0.5, c=colours[mode],
+                       label=f'{mode}: {sum(g <= 0.0 for g in gaps)} of {len(gaps)} violating')
+        ax.axhline(0.0, color='k', lw=1)
+        ax.set_xlabel("progress: path driven / the rider's path [-]")
+        ax.set_title(f'{name} ({len(group)} cases)', fontsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel('min clearance - margin [m] (look-ahead point, true geometry)')
+    fig.suptitle(f'2-D campaign n={result["n"]} seed={result["seed"]}', fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out / 'campaign2d.png', dpi=110)
+    plt.close(fig)
 
 
 def case_yaml_2d(case_id: int, seed: int) -> str:
