@@ -353,9 +353,27 @@ def test_parameters_are_declared_with_descriptions_and_ranges(ros) -> None:
     assert not node.set_parameters([Parameter('input_limit', value=250.0)])[0].successful
 
 
+def _start_node(args: list[str], marker: bytes):
+    """Start python -m zcbf_assist.nodes.ARGS; return (process, output up to marker's line)."""
+    import os
+    import subprocess
+    import sys
+
+    process = subprocess.Popen([sys.executable, '-m', *args], stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, env=dict(os.environ),
+                               start_new_session=True)
+    output = b''
+    deadline = time.monotonic() + 20.0
+    while marker not in output and time.monotonic() < deadline:
+        line = process.stdout.readline()
+        if not line:
+            break
+        output += line
+    return process, output
+
+
 @pytest.mark.parametrize('node', ['assist_node', 'depth_node', 'observer_node'])
 def test_node_answers_help_and_stops_on_sigint_without_a_traceback(node: str) -> None:
-    import os
     import signal
     import subprocess
     import sys
@@ -365,16 +383,7 @@ def test_node_answers_help_and_stops_on_sigint_without_a_traceback(node: str) ->
     assert helped.returncode == 0 and node in helped.stdout and 'parameters' in helped.stdout
     # assist_node printed an RCLError traceback on SIGINT in 1 of 4 runs: try it 4 times
     for _ in range(4):
-        process = subprocess.Popen([sys.executable, '-m', f'zcbf_assist.nodes.{node}'],
-                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                   env=dict(os.environ), start_new_session=True)
-        output = b''
-        deadline = time.monotonic() + 20.0
-        while b'started' not in output and time.monotonic() < deadline:
-            line = process.stdout.readline()
-            if not line:
-                break
-            output += line
+        process, output = _start_node([f'zcbf_assist.nodes.{node}'], b'started')
         assert b'started' in output, output          # the one start-up line
         time.sleep(0.3)
         process.send_signal(signal.SIGINT)
@@ -401,25 +410,14 @@ def test_assist_node_runs_its_threads_at_thread_priority_as_its_own_process(ros)
     """As its own process every thread (DDS's too) is SCHED_FIFO; in a host process none."""
     import os
     import signal
-    import subprocess
-    import sys
 
     node = AssistNode()        # created inside this process: its scheduling is left alone
     assert all(policy == (os.SCHED_OTHER, 0) for policy in _policies(os.getpid()).values())
     assert node.scheduling.startswith('in a host process')
     node.destroy_node()
-    process = subprocess.Popen([sys.executable, '-m', 'zcbf_assist.nodes.assist_node',
-                                '--ros-args', '-p', 'thread_priority:=37'],
-                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                               env=dict(os.environ), start_new_session=True)
+    process, output = _start_node(['zcbf_assist.nodes.assist_node', '--ros-args', '-p',
+                                   'thread_priority:=37'], b'thread_priority:')
     try:
-        output = b''
-        deadline = time.monotonic() + 20.0
-        while b'thread_priority:' not in output and time.monotonic() < deadline:
-            line = process.stdout.readline()
-            if not line:
-                break
-            output += line
         assert b'thread_priority:' in output, output
         policies = _policies(process.pid)
         if b'not permitted' in output:   # no CAP_SYS_NICE here: said, and normal scheduling

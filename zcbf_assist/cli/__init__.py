@@ -440,14 +440,18 @@ def build_parser() -> argparse.ArgumentParser:
                      help='run the end-to-end part for MIN minutes: RSS and latency growth')
     ben.add_argument('--out', default='out/bench', help='output folder (default: %(default)s)')
     ben.set_defaults(func=_bench)
-    camp = sub.add_parser('campaign', help='randomized closed-loop scenarios, classified')
+    # the options of both campaigns' case runner (eval/campaign.py run_jobs)
+    cluster = argparse.ArgumentParser(add_help=False)
+    cluster.add_argument('--seed', type=int, default=0,
+                         help='campaign seed (default: %(default)s)')
+    cluster.add_argument('--workers', type=int,
+                         help='LocalCluster worker processes (default: one per core; 1: this '
+                              'process, no dask)')
+    cluster.add_argument('--scheduler', metavar='ADDRESS',
+                         help='run on an existing dask.distributed cluster (tcp://host:8786)')
+    camp = sub.add_parser('campaign', parents=[cluster],
+                          help='randomized closed-loop scenarios, classified')
     camp.add_argument('--n', type=int, default=500, help='number of cases (default: %(default)s)')
-    camp.add_argument('--seed', type=int, default=0, help='campaign seed (default: %(default)s)')
-    camp.add_argument('--workers', type=int,
-                      help='LocalCluster worker processes (default: one per core; 1: this '
-                           'process, no dask)')
-    camp.add_argument('--scheduler', metavar='ADDRESS',
-                      help='run on an existing dask.distributed cluster (tcp://host:8786)')
     camp.add_argument('--params', metavar='FILE',
                       help='ROS 2 params file on top of every case (e.g. '
                            'config/dissertation.yaml)')
@@ -455,15 +459,10 @@ def build_parser() -> argparse.ArgumentParser:
                       help='write case ID as scenario YAML into DIR and rerun it')
     camp.add_argument('--out', default='out/campaign', help='output folder (default: %(default)s)')
     camp.set_defaults(func=_campaign)
-    camp2 = sub.add_parser('campaign2d', help='randomized 2-D worlds (issue 14): the scan '
-                           'assist beside the corridor and zone-stop modes, classified')
+    camp2 = sub.add_parser('campaign2d', parents=[cluster],
+                           help='randomized 2-D worlds (issue 14): the scan assist beside the '
+                                'corridor and zone-stop modes, classified')
     camp2.add_argument('--n', type=int, default=200, help='number of cases (default: %(default)s)')
-    camp2.add_argument('--seed', type=int, default=0, help='campaign seed (default: %(default)s)')
-    camp2.add_argument('--workers', type=int,
-                       help='LocalCluster worker processes (default: one per core; 1: this '
-                            'process, no dask)')
-    camp2.add_argument('--scheduler', metavar='ADDRESS',
-                       help='run on an existing dask.distributed cluster (tcp://host:8786)')
     camp2.add_argument('--replay-case', type=int, metavar='ID',
                        help='write case ID as a 2-D scenario YAML into DIR')
     camp2.add_argument('--out', default='out/campaign2d',
