@@ -47,9 +47,12 @@ def test_the_level_camera_meets_faces_per_column_as_the_per_pixel_intersection_d
 
     eye, _ = _eye()
     assert eye.level
-    for case in range(5):
-        world = parse_scenario_2d(generate_case_2d(case, 7)).world
+    worlds = [parse_scenario_2d(generate_case_2d(case, 7)).world for case in range(5)]
+    worlds.append(World(faces=worlds[0].faces, movers=(Mover(2.0, 1.5, vy=-0.8, t0=0.0),)))
+    for world in worlds:
         for pose, t in (((0.0, 0.0, 0.0), 0.0), ((1.2, -0.4, 0.7), 2.5)):
+            assert [tuple(row) for row in world.segments_at(t)] == [
+                (f.x0, f.y0, f.x1, f.y1, f.bottom, f.top) for f in world.faces_at(t)]
             fast = eye.true_depth(world, pose, t)
             slow = eye.true_depth(world, pose, t, per_pixel=True)
             np.testing.assert_array_equal(fast, slow)

@@ -207,7 +207,9 @@ class HazardMemory:
         times = np.concatenate([np.full(len(fresh), float(t)), self._times])
         # one point per cell, the newest (a still wall seen in every frame stays one row)
         cells = np.floor(points / self.cell).astype(np.int64)
-        _, first = np.unique(cells, axis=0, return_index=True)
+        # one integer per cell, ordered as the (x, y) cells are (|cell| < 2^31)
+        key = cells[:, 0] * (1 << 32) + (cells[:, 1] + (1 << 31))
+        _, first = np.unique(key, return_index=True)
         first.sort()
         self._points, self._times = points[first], times[first]
 

@@ -15,6 +15,7 @@ drop-off behind them; the camera's noise and holes are added as for the 1-D scen
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 import math
 
 import numpy as np
@@ -115,6 +116,17 @@ class World:
             out += mover.faces(t)
         return out
 
+    @cached_property
+    def _still_segments(self) -> FloatArray:
+        return _segments(list(self.faces))
+
+    def segments_at(self, t: float) -> FloatArray:
+        """Return faces_at(t) as rows (x0, y0, x1, y1, bottom, top) [m], in its order."""
+        if not self.movers:
+            return self._still_segments
+        moving = [face for mover in self.movers for face in mover.faces(t)]
+        return np.vstack([self._still_segments, _segments(moving)])
+
 
 def _segments(faces: list[Face]) -> FloatArray:
     return np.array([[f.x0, f.y0, f.x1, f.y1, f.bottom, f.top] for f in faces],
@@ -138,25 +150,28 @@ class WorldCamera:
         self.level = bool(np.allclose(self._dirs, self._dirs[:1]) and
                           np.allclose(self._planar, self._planar[:1]))
 
-    def _faces_by_column(self, faces: list[Face], centre: tuple[float, float],
+    def _faces_by_column(self, segments: FloatArray, centre: tuple[float, float],
                          ux: FloatArray, uy: FloatArray, z: FloatArray) -> FloatArray:
         """Return z with each face's hits (the per-pixel loop's result for a level camera)."""
         planar = self._planar[0]
         drop = self._drop
         height = self.camera.params.camera_height
-        for x0, y0, x1, y1, bottom, top in _segments(faces):
+        for x0, y0, x1, y1, bottom, top in segments:
             ex, ey = x1 - x0, y1 - y0
             denom = ux * ey - uy * ex
             ax, ay = x0 - centre[0], y0 - centre[1]
             along = (ax * ey - ay * ex) / denom
             w = (ax * uy - ay * ux) / denom
             valid = (np.abs(denom) > 1e-12) & (along > 0.0) & (w >= 0.0) & (w <= 1.0)
-            if not valid.any():
+            columns = np.flatnonzero(valid)
+            if not columns.size:
                 continue
-            hit_z = np.where(valid, along / planar, np.inf)
-            seen = height - hit_z * drop
-            hit = (seen >= bottom) & (seen <= top) & (hit_z < z)
-            z = np.where(hit, hit_z, z)
+            # only the columns the face spans (most faces span a few)
+            hit_z = along[columns] / planar[columns]
+            seen = height - hit_z * drop[:, columns]
+            block = z[:, columns]
+            hit = (seen >= bottom) & (seen <= top) & (hit_z < block)
+            z[:, columns] = np.where(hit, hit_z, block)
         return z
 
     def true_depth(self, world: World, pose: tuple[float, float, float], t: float,
@@ -181,9 +196,9 @@ class WorldCamera:
                 lower = np.where(self._drop > 0, (height + drop.depth) / self._drop, np.inf)
                 z = np.where(beyond & (self._drop > 0), lower, z)
             if self.level and not per_pixel:
-                return self._faces_by_column(world.faces_at(t), (cx, cy), ux[0], uy[0],
+                return self._faces_by_column(world.segments_at(t), (cx, cy), ux[0], uy[0],
                                              z).astype(np.float32)
-            for x0, y0, x1, y1, bottom, top in _segments(world.faces_at(t)):
+            for x0, y0, x1, y1, bottom, top in world.segments_at(t):
                 ex, ey = x1 - x0, y1 - y0
                 denom = ux * ey - uy * ex
                 ax, ay = x0 - cx, y0 - cy
@@ -224,7 +239,7 @@ def nearest_hazard(world: World, point: tuple[float, float], t: float,
     """
     px, py = point
     best, where = math.inf, (math.nan, math.nan)
-    segments = _segments(world.faces_at(t))
+    segments = world.segments_at(t)
     if segments.size:
         meets = (segments[:, 5] >= band[0]) & (segments[:, 4] <= band[1])
         if meets.any():
@@ -258,7 +273,7 @@ def true_clearance(world: World, point: tuple[float, float], t: float,
     """
     px, py = point
     best = math.inf
-    segments = _segments(world.faces_at(t))
+    segments = world.segments_at(t)
     if segments.size:
         meets = (segments[:, 5] >= band[0]) & (segments[:, 4] <= band[1])
         if meets.any():
