@@ -73,15 +73,15 @@ def test_every_listed_fault_is_injected(results) -> None:
 @pytest.mark.parametrize('fault', ALL_FAULTS, ids=lambda f: f.name)
 def test_fault_is_survived_diagnosed_safe_and_recovered(results, fault) -> None:
     row = results[1][fault.name]
-    assert row['survived'], 'a node died or the assist stopped publishing'
+    assert row['survived'], f'a node died or the assist stopped publishing: {row}'
     words = WORDS[fault.name]
     words = words if isinstance(words, tuple) else (words,)
-    assert any(w in m for w in words for m in [row['diagnostic'], *row['diagnostics']])
-    assert row['recovered_within_s'] is not None
+    assert any(w in m for w in words for m in [row['diagnostic'], *row['diagnostics']]), row
+    assert row['recovered_within_s'] is not None, row
     if fault.expect in ('ride-through', 'steady'):
         assert row['safe_within_s'] == 0.0       # never more forward than normal (or steady)
         assert row['max_command_pct'] <= faults.NORMAL_PCT + 1.0
     else:
         deadline = DEADLINES.get(fault.name, ASSIST.sensor_timeout + RAMP_S + FRAME_S)
-        assert row['safe_within_s'] is not None
-        assert row['safe_within_s'] <= deadline + SLACK_S
+        assert row['safe_within_s'] is not None, row
+        assert row['safe_within_s'] <= deadline + SLACK_S, row

@@ -138,6 +138,9 @@ class FaultResult:
     diagnostic: str
     max_command_pct: float
     diagnostics: list[str]
+    #: commands received during the fault, and the last one [%] (to read a failure by)
+    commands_during: int = 0
+    last_command_pct: float = math.nan
 
     def row(self) -> dict[str, Any]:
         """Return the faults.json entry."""
@@ -417,8 +420,10 @@ def _inject(injector: Injector, fault: Fault, group: ProcessGroup,
         injector.clock_offset += fault.clock_step
     extra_publisher = None
     if fault.action == 'kill-observer':
-        group.processes['observer_node'].send_signal(signal.SIGKILL)
-        group.processes['observer_node'].wait()
+        observer = group.processes['observer_node']
+        observer.send_signal(signal.SIGKILL)
+        # the injector goes on feeding (and listening) while the process is reaped
+        injector.spin(5.0, fault, lambda: observer.poll() is not None)
     elif fault.action == 'bad-parameter':
         note = _set_bad_parameter(injector)
     elif fault.action == 'second-publisher':
@@ -459,7 +464,9 @@ def _inject(injector: Injector, fault: Fault, group: ProcessGroup,
         diagnostic = bypass[0] if bypass else diagnostic
     distinct = list(dict.fromkeys(messages))[:8]
     return FaultResult(fault.name, fault.expect, survived, safe, recovered_at, diagnostic,
-                       max((c for _, c in during), default=math.nan), distinct)
+                       max((c for _, c in during), default=math.nan), distinct,
+                       commands_during=len(during),
+                       last_command_pct=during[-1][1] if during else math.nan)
 
 
 def table(results: list[FaultResult]) -> str:
