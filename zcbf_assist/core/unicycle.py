@@ -26,6 +26,7 @@ limits.
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -234,5 +235,61 @@ class HazardMemory:
         return out
 
 
-__all__ = ['FULL_SPEED_MPS', 'HazardMemory', 'SectorConstraints', 'TwoInputAssist',
-           'WHILL_TURN_RATE_LIMIT']
+@dataclass(frozen=True)
+class ScanCommand:
+    """One scan-mode command: (v [m/s], omega [rad/s]) and how the filter got there.
+
+    feasible False: no command met every hazard's condition within the limits, and the
+    command is a stop (0, 0). hazards: points in the filter's reach (rows of the QP);
+    inside: hazards inside the margin (each adds the retreat row).
+    """
+
+    v: float
+    omega: float
+    feasible: bool
+    intervening: bool
+    hazards: int
+    inside: int
+
+
+class ScanAssist:
+    """The scan mode's filter: HazardMemory of the hazard scans, TwoInputAssist on its points.
+
+    The one implementation of the scan mode: the assist node (core/logic.py, mode 'scan') and
+    the 2-D simulation (sim/closed_loop_2d.py) both take scans and ask for commands here.
+    Poses are the chair's axle (x, y, heading) [m, rad] in the odometry frame; the camera is
+    the look-ahead point, `assist.lookahead` ahead of it.
+    """
+
+    def __init__(self, assist: TwoInputAssist, memory: HazardMemory) -> None:
+        """Filter with `assist` on the points `memory` keeps."""
+        self.assist = assist
+        self.memory = memory
+
+    def add_scan(self, t: float, pose: tuple[float, float, float], bearings: ArrayLike,
+                 ranges: ArrayLike, range_min: float, range_max: float,
+                 near: ArrayLike = 0.0) -> None:
+        """Take a scan taken at t [s] with the chair at pose (HazardMemory.add_scan)."""
+        x, y, heading = pose
+        lookahead = self.assist.lookahead
+        self.memory.add_scan(t, (x + lookahead * math.cos(heading),
+                                 y + lookahead * math.sin(heading), heading),
+                             bearings, ranges, range_min, range_max, near)
+
+    def command(self, pose: tuple[float, float, float], v_h: float, omega_h: float
+                ) -> ScanCommand:
+        """Return the filtered command for the rider's (v_h [m/s], omega_h [rad/s]) at pose.
+
+        Where no command meets every condition (TwoInputAssist.filter infeasible) the
+        command is a stop.
+        """
+        result, found = self.assist.filter(self.memory.points(pose), [v_h, omega_h])
+        v, omega = float(result.total[0]), float(result.total[1])
+        if not result.feasible:
+            v, omega = 0.0, 0.0                              # nothing fits: stop
+        return ScanCommand(v, omega, bool(result.feasible), bool(result.intervening),
+                           int(found.index.size), int(found.inside.size))
+
+
+__all__ = ['FULL_SPEED_MPS', 'HazardMemory', 'ScanAssist', 'ScanCommand', 'SectorConstraints',
+           'TwoInputAssist', 'WHILL_TURN_RATE_LIMIT']

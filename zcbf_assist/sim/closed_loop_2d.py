@@ -36,7 +36,7 @@ from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.scan import HazardScanner
-from zcbf_assist.core.unicycle import HazardMemory, TwoInputAssist
+from zcbf_assist.core.unicycle import HazardMemory, ScanAssist, TwoInputAssist
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist
 from zcbf_assist.output import write_json
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
@@ -137,6 +137,7 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
                            estimate_error_weight=cfg.error_weight)
     pose = scenario.start
     memory = HazardMemory(cfg.memory_s, cfg.memory_near_s)
+    scan_assist = ScanAssist(two, memory)
     corridor_range, corridor_pose = math.inf, pose
     frame_period = 1.0 / scenario.camera_rate_hz
     next_frame = 0.0
@@ -153,18 +154,13 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
             scan = scanner.scan(processor, raw)
             if scan is not None:
                 bearing = scan.angle_min + scan.angle_increment * np.arange(scan.ranges.size)
-                memory.add_scan(t, (pose[0] + cfg.lookahead * math.cos(pose[2]),
-                                    pose[1] + cfg.lookahead * math.sin(pose[2]), pose[2]),
-                                bearing, scan.ranges, scan.range_min, scan.range_max,
-                                scanner.view_near)
+                scan_assist.add_scan(t, pose, bearing, scan.ranges, scan.range_min,
+                                     scan.range_max, scanner.view_near)
         v_h, omega_h = scenario.joystick(t)
-        points = memory.points(pose)                     # chair frame (axle)
         feasible = 1.0
         if mode == 'scan':
-            result, _found = two.filter(points, [v_h, omega_h])
-            v, omega = float(result.total[0]), float(result.total[1])
-            if not result.feasible:
-                v, omega, feasible = 0.0, 0.0, 0.0        # nothing fits: stop
+            command = scan_assist.command(pose, v_h, omega_h)
+            v, omega, feasible = command.v, command.omega, float(command.feasible)
         elif mode == 'corridor':
             travelled = (pose[0] - corridor_pose[0]) * math.cos(corridor_pose[2]) + \
                 (pose[1] - corridor_pose[1]) * math.sin(corridor_pose[2])
