@@ -179,6 +179,52 @@ def test_depth_node_publishes_the_hazard_scan(ros) -> None:
     hit = np.asarray(scan.ranges)[np.abs(bearing - math.atan2(0.6, 1.5)) < 0.05]
     assert hit.size and np.all(np.abs(hit - math.hypot(1.5, 0.6)) < 0.06)
     assert ranges[-1].range == math.inf                  # beside the corridor
+    # intensities: the nearest floor in view per bearing, for the scan mode's memory (a
+    # level camera 0.6 m up sees the floor from about 1.1 m on)
+    near = np.asarray(scan.intensities)
+    assert near.size == len(scan.ranges)
+    assert np.all((near[np.isfinite(near)] > 0.9) & (near[np.isfinite(near)] < 2.0))
+
+
+def test_assist_node_in_scan_mode_brakes_for_the_scan_and_stops_when_it_falls_silent(ros
+                                                                                    ) -> None:
+    from rclpy.parameter import Parameter
+    from sensor_msgs.msg import LaserScan
+
+    executor, probe, node, pubs, joy_out, diags = _assist(ros)
+    assert node.set_parameters([Parameter('mode', value='scan')])[0].successful
+    scan_pub = probe.create_publisher(LaserScan, 'hazard_scan', 10)
+    odom_pub = probe.create_publisher(Odometry, 'odom', 10)
+    assert spin_until(executor, lambda: scan_pub.get_subscription_count() and
+                      odom_pub.get_subscription_count())
+    bearings = np.linspace(-0.75, 0.75, 64)
+
+    def feed(ranges) -> None:
+        pubs['joy'].publish(Joy(axes=[0.0, 0.8]))
+        odom_pub.publish(Odometry())                     # at rest at the origin
+        if ranges is not None:
+            scan = LaserScan(angle_min=-0.75, angle_max=0.75, angle_increment=1.5 / 63,
+                             range_min=0.28, range_max=6.0)
+            scan.header.stamp = probe.get_clock().now().to_msg()
+            scan.ranges = [float(r) for r in ranges]
+            scan.intensities = [1.1] * 64
+            scan_pub.publish(scan)
+
+    def drive(seconds: float, ranges) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            feed(ranges)
+            spin_for(executor, 0.02)
+
+    drive(0.6, np.full(64, math.inf))
+    assert joy_out[-1].axes[1] == pytest.approx(0.8)
+    drive(0.6, 0.7 / np.cos(bearings))                   # a wall 0.7 m ahead of the camera
+    assert 0.0 <= joy_out[-1].axes[1] < 0.4
+    silent_at = time.monotonic()
+    assert spin_until(executor, lambda: (feed(None) or joy_out[-1].axes[1] == 0.0),
+                      timeout=3.0)
+    assert time.monotonic() - silent_at <= 1.5           # sensor_timeout 0.2 s, then the ramp
+    assert any('hazard scan silent' in status.message for d in diags for status in d.status)
 
 
 def test_depth_node_on_the_real_d435_recording(ros) -> None:

@@ -67,6 +67,7 @@ NODE_TOPICS: dict[str, dict[str, str]] = {
                       'odom': 'odom', 'cmd_vel': 'command_twist',
                       'command_joy': 'command_joy'},
     'assist_node': {'joy': 'joy', 'obstacle_range': 'range', 'obstacle_estimate': 'estimate',
+                    'hazard_scan': 'hazard_scan', 'odom': 'odom',
                     'assist/state': 'state', 'whill/controller/joy': 'command_joy',
                     'whill/controller/cmd_vel': 'command_twist'},
     'whill_sim_node': {'whill/controller/joy': 'command_joy',

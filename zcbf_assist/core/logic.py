@@ -22,6 +22,14 @@ from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.observer import HighGainObserver, ObserverGains
 from zcbf_assist.core.parameters import spec, validate
 from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse, range_lower_bound
+from zcbf_assist.core.unicycle import (
+    WHILL_TURN_RATE_LIMIT,
+    HazardMemory,
+    ScanAssist,
+    ScanCommand,
+    TwoInputAssist,
+    unicycle_step,
+)
 from zcbf_assist.core.wheelchair import (
     WHILL_GAIN_MPS_PER_PCT,
     AssistOutput,
@@ -314,6 +322,8 @@ class ObserverLogic:
 # ------------------------------------------------------------------------------- assist
 #: Why the ISSf weights kappa of (4.75) are bounded below.
 KAPPA_REASON = 'kappa -> 0 makes the ISSf margin |d|^2/(4 kappa) unbounded'
+#: assist_node modes (AssistParams.mode).
+ASSIST_MODES = ('corridor', 'scan')
 #: Obstacle speed [m/s] from which the ISSf weight is estimate_error_weight (AssistParams):
 #: paper-4.3's min clearance 0.4905 m at 0.05, 0.4898 m at 0.1 (docs/RESULTS.md, issue 13).
 MOVING_OBSTACLE_SPEED = 0.05
@@ -479,6 +489,25 @@ class AssistParams:
     step_on_input: bool = spec(
         True, description='compute a command on every range and joystick message (the timer '
                           'at rate stays as a watchdog); false: timer only')
+    mode: str = spec(
+        'corridor', choices=ASSIST_MODES,
+        description='corridor: the 1-D filter (4.83)-(4.85) on obstacle_range, the turn passed '
+                    'through (the dissertation design); scan: the two-input filter on '
+                    'hazard_scan and odometry (v and turn filtered, docs/TURNING.md; still '
+                    'hazards only: no per-track observer yet)')
+    camera_ahead: float = spec(
+        0.5, unit='m', low=0.05, high=2.0,
+        description='scan mode: the camera (the look-ahead point of the two-input filter) '
+                    'this far ahead of the drive axle, on the chair axis')
+    turn_rate_full_scale: float = spec(
+        WHILL_TURN_RATE_LIMIT, unit='rad/s', low=0.1, high=3.0,
+        description='scan mode: the turn rate of a full turn command (1.0, counter-clockwise '
+                    'positive; WHILL speed profile)')
+    hazard_memory_time: float = spec(
+        10.0, unit='s', low=1.0, high=60.0,
+        description='scan mode: hazards out of the camera view (beside the chair, or below '
+                    'the view) are kept this long',
+        reason='a chair turning through a door must remember the frame it no longer sees')
 
     def __post_init__(self) -> None:
         """Validate every field; ParameterError names it."""
@@ -523,6 +552,21 @@ class AssistParams:
     def closing_speed(self) -> float:
         """Return cbar [m/s] (closing_speed_bound)."""
         return self.closing_speed_bound
+
+    def two_input_assist(self) -> TwoInputAssist:
+        """Return the scan mode's two-input filter (core/unicycle.py) with these parameters.
+
+        The barrier, alpha and beta of (4.79)-(4.85) as the corridor mode's; kappa the docking
+        weight (the scan mode keeps still hazards only); speed within input_limit and the
+        reverse limit, turn within turn_rate_full_scale.
+        """
+        return TwoInputAssist(
+            barrier=WheelchairBarrier(self.margin, self.curvature, self.simplified_barrier),
+            alpha=QuadraticClassK(self.eta1, self.eta2), beta=ReciprocalBeta(self.gamma),
+            error_weight=self.docking_error_weight, lookahead=self.camera_ahead,
+            max_speed=self.input_limit * WHILL_GAIN_MPS_PER_PCT,
+            max_reverse=max(self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT, 1e-3),
+            max_turn_rate=self.turn_rate_full_scale)
 
     def controller(self) -> WheelchairAssist:
         """Return the ISCSf-ZCBF controller (4.83)-(4.85) with these parameters."""
@@ -639,6 +683,13 @@ class AssistLogic:
         self.bypass_publishers = 0
         self.input_warning = ''
         self.sensor_warning = ''
+        # scan mode: hazard points in the odometry frame, and the chair's pose
+        self.scan = ScanAssist(self.params.two_input_assist(),
+                               HazardMemory(self.params.hazard_memory_time,
+                                            self.params.hazard_memory_time))
+        self._pose: tuple[float, float, float, float, float, float] | None = None
+        self._scan_time = -math.inf
+        self.scan_command: ScanCommand | None = None
 
     def set_params(self, params: AssistParams) -> None:
         """Apply new (validated) parameters; inputs and the fail-safe ramp state are kept.
@@ -660,6 +711,8 @@ class AssistLogic:
                     self._estimate = _EstimateState()
         self.params = params
         self.controller = params.controller()
+        self.scan.assist = params.two_input_assist()
+        self.scan.memory.keep_s = self.scan.memory.keep_near_s = params.hazard_memory_time
         self._recent_speed.window = params.docking_still_time
         self._min_range = min(self._min_range, params.camera_min_depth)
         self.motion.set_response(self._response(params))
@@ -775,6 +828,77 @@ class AssistLogic:
         if math.isfinite(velocity):
             self._recent_speed.add(now, abs(float(velocity)))
 
+    def on_pose(self, now: float, x: float, y: float, heading: float, v: float = 0.0,
+                omega: float = 0.0) -> str:
+        """Take the chair's odometry pose [m, rad] and twist [m/s, rad/s] received at now.
+
+        The scan mode's pose: scans are placed in the odometry frame by it and commands are
+        computed at it (pose_at). Returns '' or why it was ignored. Corridor mode: unused.
+        """
+        if self.params.mode != 'scan':
+            return ''
+        values = (x, y, heading, v, omega)
+        if not all(math.isfinite(value) for value in values):
+            self.sensor_warning = 'odometry pose or twist not finite: ignored'
+            return self.sensor_warning
+        self._pose = (now, float(x), float(y), float(heading), float(v), float(omega))
+        return ''
+
+    def pose_at(self, t: float) -> tuple[float, float, float] | None:
+        """Return the chair's pose at t [s]: the last odometry moved on by its twist.
+
+        The step is limited to sensor_timeout either way (older odometry is a fail-safe).
+        None before the first odometry.
+        """
+        if self._pose is None:
+            return None
+        t0, x, y, heading, v, omega = self._pose
+        limit = self.params.sensor_timeout
+        return unicycle_step((x, y, heading), v, omega, min(max(t - t0, -limit), limit))
+
+    def on_scan(self, now: float, bearings: Sequence[float] | NDArray[np.float64],
+                ranges: Sequence[float] | NDArray[np.float64], range_min: float,
+                range_max: float, near: float | Sequence[float] | NDArray[np.float64] = 0.0,
+                capture_age: float = math.nan, stamp: float = math.nan) -> str:
+        """Take a hazard_scan (LaserScan fields [rad, m]) received at now; '' or why not.
+
+        near [m]: per bearing, the nearest floor the camera sees (the scan's intensities):
+        hazards remembered nearer than it are below the view and kept. The scan is placed
+        at the pose of its capture (now - capture_age); a scan stamped in the future or older
+        than sensor_timeout, one without odometry, or with fields that do not fit is ignored
+        (the scan then falls silent: fail-safe after sensor_timeout). Corridor mode: unused.
+        """
+        if self.params.mode != 'scan':
+            return ''
+        problem = self._age_problem('hazard scan', capture_age)
+        angles = np.asarray(bearings, float).reshape(-1)
+        values = np.asarray(ranges, float).reshape(-1)
+        limits = np.asarray(near, float).reshape(-1)
+        if not problem and (angles.size != values.size or not np.all(np.isfinite(angles))):
+            problem = (f'hazard scan has {values.size} ranges for {angles.size} bearings '
+                       'or bearings not finite')
+        if not problem and limits.size not in (1, values.size):
+            problem = f'hazard scan has {limits.size} near limits for {values.size} ranges'
+        if not problem and not (math.isfinite(range_max) and range_max > 0.0
+                                and math.isfinite(range_min) and range_min >= 0.0):
+            problem = f'hazard scan range_min {range_min!r} / range_max {range_max!r} m invalid'
+        age = min(max(capture_age, 0.0), self.params.sensor_timeout) \
+            if math.isfinite(capture_age) else 0.0
+        pose = self.pose_at(now - age)
+        if not problem and pose is None:
+            problem = 'hazard scan before any odometry'
+        if problem:
+            self.sensor_warning = problem + ': ignored'
+            return self.sensor_warning
+        assert pose is not None
+        limits = np.where(np.isnan(limits), 0.0, limits)
+        self.scan.add_scan(now - age, pose, angles, values, range_min, range_max,
+                           limits if limits.size > 1 else float(limits[0]))
+        self._scan_time = now
+        self._range_stamp = float(stamp)
+        self.sensor_warning = ''
+        return ''
+
     def on_clock_jump(self, now: float, jump: float) -> None:
         """Take a clock jump of jump [s] (negative: back): every input is stale from now on."""
         self.clock_jumps += 1
@@ -785,6 +909,9 @@ class AssistLogic:
         self._range_capture = -math.inf
         self._bound_reading = (-math.inf, math.nan)
         self._recent_speed.clear()
+        self._pose, self._scan_time = None, -math.inf
+        self.scan.memory = HazardMemory(self.params.hazard_memory_time,
+                                        self.params.hazard_memory_time)
         self.motion = ChairMotionBound(self._response(self.params))
         self.motion.restart(now, max(self.motion.velocity,
                                      self._last_total * WHILL_GAIN_MPS_PER_PCT))
@@ -794,6 +921,7 @@ class AssistLogic:
 
     def _check_clock(self, now: float) -> None:
         latest = max(self._joy.time, self._twist.time, self._range.time, self._estimate.time,
+                     self._scan_time, self._pose[0] if self._pose else -math.inf,
                      self._last_step)
         if latest > now + CLOCK_SKEW_TOLERANCE_S:
             self.on_clock_jump(now, now - latest)
@@ -898,22 +1026,13 @@ class AssistLogic:
         p = self.params
         return not p.step_on_input or now - self._last_step >= 0.5 / p.rate - 1e-9
 
-    def step(self, now: float) -> AssistCommand:
-        """Return the command for time now [s].
+    def _corridor_step(self, now: float, dt: float, u_h: float, notes: list[str]
+                       ) -> tuple[float, float, float, float, bool, str]:
+        """Return the corridor mode's (total [%], h, I, J, intervening, failsafe), (4.83)-(4.85).
 
-        Called by the watchdog timer and, with step_on_input, on every range and joystick
-        message.
+        The dissertation's filter on obstacle_range with the fail-safes around it.
         """
         p = self.params
-        self._check_clock(now)
-        self.motion.advance(now)
-        dt = now - self._last_step if math.isfinite(self._last_step) else 1.0 / p.rate
-        dt = min(max(dt, 0.0), 0.5)
-        self._last_step = now
-        notes = []
-        u_h, turn, source, note = self._human(now)
-        if note:
-            notes.append(note)
         failsafe = ''
         value = self._range.value
         if now - self._range.time > p.sensor_timeout:
@@ -960,9 +1079,66 @@ class AssistLogic:
                 notes.append('inside the safety margin: full retreat')
             elif int(out.status) == int(AssistStatus.INVALID_INPUT):
                 failsafe = 'filter input invalid'
-        total = max(-p.input_limit, min(p.input_limit, total))
-        if p.robust_range_bound:
-            total = self._limit(now, total)
+        return total, h, i_val, j_val, intervening, failsafe
+
+    def _scan_step(self, now: float, dt: float, u_h: float, turn: float, notes: list[str]
+                   ) -> tuple[float, float, float, bool, str]:
+        """Return the scan mode's (total [%], turn [-1, 1], min h [m], intervening, failsafe).
+
+        The rider's (u_h, turn) as (v, omega) through eq. (4.76) and turn_rate_full_scale,
+        filtered by ScanAssist at the chair's pose now (odometry, extrapolated). Without a
+        fresh scan or pose the forward command ramps down as in the corridor mode and the
+        turn stops (blind, a turn may sweep the chair into what it cannot see).
+        """
+        p = self.params
+        failsafe = ''
+        if now - self._scan_time > p.sensor_timeout:
+            failsafe = 'hazard scan silent longer than sensor_timeout'
+        elif self._pose is None or now - self._pose[0] > p.sensor_timeout:
+            failsafe = 'odometry silent longer than sensor_timeout (the scan mode needs the pose)'
+        if failsafe:
+            self.scan_command = None
+            ramp = max(self._last_total - p.failsafe_deceleration / WHILL_GAIN_MPS_PER_PCT * dt,
+                       0.0)
+            return min(u_h, ramp), 0.0, math.nan, False, failsafe
+        pose = self.pose_at(now)
+        assert pose is not None
+        command = self.scan.command(pose, u_h * WHILL_GAIN_MPS_PER_PCT,
+                                    turn * p.turn_rate_full_scale)
+        self.scan_command = command
+        if not command.feasible:
+            notes.append('no command keeps every hazard of the scan: stop')
+        elif command.inside:
+            notes.append(f'{command.inside} hazard point(s) inside the safety margin: retreat')
+        return (command.v / WHILL_GAIN_MPS_PER_PCT, command.omega / p.turn_rate_full_scale,
+                command.min_h, command.intervening or not command.feasible, '')
+
+    def step(self, now: float) -> AssistCommand:
+        """Return the command for time now [s].
+
+        Called by the watchdog timer and, with step_on_input, on every range and joystick
+        message.
+        """
+        p = self.params
+        self._check_clock(now)
+        self.motion.advance(now)
+        dt = now - self._last_step if math.isfinite(self._last_step) else 1.0 / p.rate
+        dt = min(max(dt, 0.0), 0.5)
+        self._last_step = now
+        notes = []
+        u_h, turn, source, note = self._human(now)
+        if note:
+            notes.append(note)
+        if p.mode == 'scan':
+            total, turn, h, intervening, failsafe = self._scan_step(now, dt, u_h, turn, notes)
+            i_val = j_val = math.nan
+            total = max(-p.input_limit, min(p.input_limit, total))
+        else:
+            total, h, i_val, j_val, intervening, failsafe = self._corridor_step(now, dt, u_h,
+                                                                                notes)
+            total = max(-p.input_limit, min(p.input_limit, total))
+            if p.robust_range_bound:
+                total = self._limit(now, total)
         # the assist never reverses faster than its limit; the rider's own reverse stays
         total = max(total, min(u_h, -p.reverse_limit_pct))
         self._last_total = total

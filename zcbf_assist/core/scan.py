@@ -20,13 +20,17 @@ bearing bin for good. Per frame, per bin:
   out to max_range); NaN where the bin has no valid depth at all (REP 117 and the convention of
   depthimage_to_laserscan, which Nav2's consumers read).
 
+The LaserScan's intensities (device-specific units, which Nav2's consumers do not read) carry
+per bin the nearest floor in view [m]: nearer than that the camera sees no floor, so a hazard
+remembered there (a drop-off edge the chair rolls up to) is below the view, not gone.
+
 Angles follow sensor_msgs/LaserScan: counter-clockwise from forward, from angle_min to
 angle_max in angle_increment steps; ranges are from the floor frame's origin below the camera.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import math
 
 import numpy as np
@@ -56,6 +60,9 @@ class HazardScan:
     ranges: NDArray[np.float32]
     solid_bins: int
     dropoff_bins: int
+    #: per bin, the nearest floor in view [m] (inf: none): a hazard nearer is below the view
+    #: (published as the LaserScan's intensities, read by the scan mode's memory)
+    near: NDArray[np.float32] = field(default_factory=lambda: np.zeros(0, np.float32))
 
 
 def _sliding_max(values: NDArray[np.float32], width: int, axis: int) -> NDArray[np.float32]:
@@ -191,7 +198,8 @@ class ScanGeometry:
                           p.max_range, ranges,
                           solid_bins=int(np.count_nonzero(np.isfinite(solid)
                                                           & (solid <= dropoff))),
-                          dropoff_bins=int(np.count_nonzero(dropoff < solid)))
+                          dropoff_bins=int(np.count_nonzero(dropoff < solid)),
+                          near=self.view_near)
 
 
 class HazardScanner:

@@ -235,6 +235,17 @@ class HazardMemory:
         return out
 
 
+def unicycle_step(pose: tuple[float, float, float], v: float, omega: float, dt: float
+                  ) -> tuple[float, float, float]:
+    """Return the pose (x, y, heading) [m, rad] after dt [s] at (v [m/s], omega [rad/s])."""
+    x, y, theta = pose
+    if abs(omega) < 1e-9:
+        return x + v * dt * math.cos(theta), y + v * dt * math.sin(theta), theta
+    new = theta + omega * dt
+    return (x + v / omega * (math.sin(new) - math.sin(theta)),
+            y - v / omega * (math.cos(new) - math.cos(theta)), new)
+
+
 @dataclass(frozen=True)
 class ScanCommand:
     """One scan-mode command: (v [m/s], omega [rad/s]) and how the filter got there.
@@ -250,6 +261,7 @@ class ScanCommand:
     intervening: bool
     hazards: int
     inside: int
+    min_h: float = math.inf    # smallest barrier value of the points kept [m] (inf: none)
 
 
 class ScanAssist:
@@ -283,13 +295,19 @@ class ScanAssist:
         Where no command meets every condition (TwoInputAssist.filter infeasible) the
         command is a stop.
         """
-        result, found = self.assist.filter(self.memory.points(pose), [v_h, omega_h])
+        points = self.memory.points(pose)
+        result, found = self.assist.filter(points, [v_h, omega_h])
         v, omega = float(result.total[0]), float(result.total[1])
         if not result.feasible:
             v, omega = 0.0, 0.0                              # nothing fits: stop
+        min_h = math.inf
+        if len(points):
+            offset = points - np.array([self.assist.lookahead, 0.0])
+            min_h = float(np.min(self.assist.barrier.value(np.hypot(offset[:, 0],
+                                                                     offset[:, 1]))))
         return ScanCommand(v, omega, bool(result.feasible), bool(result.intervening),
-                           int(found.index.size), int(found.inside.size))
+                           int(found.index.size), int(found.inside.size), min_h)
 
 
 __all__ = ['FULL_SPEED_MPS', 'HazardMemory', 'ScanAssist', 'ScanCommand', 'SectorConstraints',
-           'TwoInputAssist', 'WHILL_TURN_RATE_LIMIT']
+           'TwoInputAssist', 'WHILL_TURN_RATE_LIMIT', 'unicycle_step']

@@ -18,9 +18,10 @@ from typing import Any
 
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
+import numpy as np
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import Joy, Range
+from sensor_msgs.msg import Joy, LaserScan, Range
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from visualization_msgs.msg import MarkerArray
 
@@ -41,7 +42,10 @@ TWIST_OUT = 'whill/controller/cmd_vel'
 
 
 class AssistNode(Node):
-    """Subscribe to joy, cmd_vel_in, obstacle_range, obstacle_estimate; publish commands."""
+    """Subscribe to joy, cmd_vel_in and the sensors of its mode; publish commands.
+
+    Corridor mode: obstacle_range and obstacle_estimate; scan mode: hazard_scan and odom.
+    """
 
     NAME = 'assist_node'
     PARAMS = AssistParams
@@ -65,6 +69,9 @@ class AssistNode(Node):
         self.create_subscription(Twist, 'cmd_vel_in', self._on_twist, 10)
         self.create_subscription(Range, 'obstacle_range', self._on_range, 10)
         self.create_subscription(Odometry, 'obstacle_estimate', self._on_estimate, 10)
+        # scan mode (AssistParams.mode): the hazard scan and the chair's pose
+        self.create_subscription(LaserScan, 'hazard_scan', self._on_scan, 10)
+        self.create_subscription(Odometry, 'odom', self._on_odom, 10)
         self.timer = self.create_timer(1.0 / self.params.value.rate, self._watchdog)
         self.create_timer(1.0, self._check_bypass)
         self._last_level = -1
@@ -127,6 +134,35 @@ class AssistNode(Node):
                             stamp_to_seconds(msg.header.stamp))
         if self.logic.params.step_on_input:
             self._step()
+
+    def _on_scan(self, msg: LaserScan) -> None:
+        if self.logic.params.mode != 'scan':
+            return
+        count = len(msg.ranges)
+        bearings = msg.angle_min + msg.angle_increment * np.arange(count)
+        # intensities: the nearest floor in view per bin (depth_node); without them, range_min
+        near: Any = np.asarray(msg.intensities, float) if len(msg.intensities) == count \
+            else float(msg.range_min)
+        reason = self.logic.on_scan(self._now(), bearings, np.asarray(msg.ranges, float),
+                                    float(msg.range_min), float(msg.range_max), near,
+                                    self._capture_age(msg.header.stamp),
+                                    stamp_to_seconds(msg.header.stamp))
+        if reason:
+            self.diagnostics.publish(1, f'hazard_scan: {reason}')
+        if self.logic.params.step_on_input:
+            self._step()
+
+    def _on_odom(self, msg: Odometry) -> None:
+        if self.logic.params.mode != 'scan':
+            return
+        q = msg.pose.pose.orientation
+        heading = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+        reason = self.logic.on_pose(self._now(), float(msg.pose.pose.position.x),
+                                    float(msg.pose.pose.position.y), heading,
+                                    float(msg.twist.twist.linear.x),
+                                    float(msg.twist.twist.angular.z))
+        if reason:
+            self.diagnostics.publish(1, f'odom: {reason}')
 
     def _on_estimate(self, msg: Odometry) -> None:
         self.logic.on_estimate(self._now(), float(msg.twist.twist.linear.x),

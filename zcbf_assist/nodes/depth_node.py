@@ -119,6 +119,7 @@ class DepthNode(Node):
             message.angle_increment = scan.angle_increment
             message.range_min, message.range_max = scan.range_min, scan.range_max
             message.ranges = scan.ranges.tolist()
+            message.intensities = scan.near.tolist()      # nearest floor in view [m]
             self.scan_pub.publish(message)
         now = time.monotonic()
         if now >= self._next_marker:                 # 10 Hz is plenty for a person

@@ -36,7 +36,7 @@ from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.scan import HazardScanner
-from zcbf_assist.core.unicycle import HazardMemory, ScanAssist, TwoInputAssist
+from zcbf_assist.core.unicycle import HazardMemory, ScanAssist, TwoInputAssist, unicycle_step
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist
 from zcbf_assist.output import write_json
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
@@ -98,16 +98,6 @@ class Loop2DConfig:
     memory_s: float = 10.0            # HazardMemory: how long hazards out of view are kept
     memory_near_s: float = 10.0       # ... and those below the view (nearer than its floor)
     depth: DepthParams = field(default_factory=DepthParams)
-
-
-def _unicycle(pose: tuple[float, float, float], v: float, omega: float, dt: float
-              ) -> tuple[float, float, float]:
-    x, y, theta = pose
-    if abs(omega) < 1e-9:
-        return x + v * dt * math.cos(theta), y + v * dt * math.sin(theta), theta
-    new = theta + omega * dt
-    return (x + v / omega * (math.sin(new) - math.sin(theta)),
-            y - v / omega * (math.cos(new) - math.cos(theta)), new)
 
 
 def _in_box(points: FloatArray, box: tuple[float, float, float]) -> int:
@@ -191,7 +181,7 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
                                                          cfg.depth.corridor_max_height))),
                            ('feasible', feasible)):
             rows[key].append(value)
-        pose = _unicycle(pose, v, omega, STEP_S)
+        pose = unicycle_step(pose, v, omega, STEP_S)
     record = {k: np.asarray(v, float) for k, v in rows.items()}
     return {'record': record, 'summary': summarize_2d(scenario, mode, record, cfg)}
 
