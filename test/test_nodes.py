@@ -190,6 +190,7 @@ def test_assist_node_in_scan_mode_brakes_for_the_scan_and_stops_when_it_falls_si
                                                                                     ) -> None:
     from rclpy.parameter import Parameter
     from sensor_msgs.msg import LaserScan
+    from visualization_msgs.msg import MarkerArray
 
     executor, probe, node, pubs, joy_out, diags = _assist(ros)
     assert node.set_parameters([Parameter('mode', value='scan')])[0].successful
@@ -218,8 +219,14 @@ def test_assist_node_in_scan_mode_brakes_for_the_scan_and_stops_when_it_falls_si
 
     drive(0.6, np.full(64, math.inf))
     assert joy_out[-1].axes[1] == pytest.approx(0.8)
+    markers = _collect(probe, MarkerArray, 'assist/markers', 1)
     drive(0.6, 0.7 / np.cos(bearings))                   # a wall 0.7 m ahead of the camera
     assert 0.0 <= joy_out[-1].axes[1] < 0.4
+    # RViz: the wall's points 1.2 m ahead of the axle, the margin around the camera
+    shown = {m.ns: m for m in markers[-1].markers}
+    xs = [point.x for point in shown['scan_hazards'].points]
+    assert xs and min(xs) == pytest.approx(1.2, abs=0.02)
+    assert shown['scan_margin'].scale.x == pytest.approx(0.6)
     silent_at = time.monotonic()
     assert spin_until(executor, lambda: (feed(None) or joy_out[-1].axes[1] == 0.0),
                       timeout=3.0)

@@ -34,7 +34,7 @@ from zcbf_assist.nodes.common import (
     spin_node,
     stamp_to_seconds,
 )
-from zcbf_assist.nodes.markers import assist_markers
+from zcbf_assist.nodes.markers import assist_markers, scan_markers
 
 #: The WHILL driver's inputs, relative names (remappable, and namespaced with the node).
 JOY_OUT = 'whill/controller/joy'
@@ -203,7 +203,13 @@ class AssistNode(Node):
         self.state_pub.publish(state)
         self._steps += 1
         if self._steps % max(1, round(self.logic.params.rate / 10.0)) == 0:   # 10 Hz
-            self.marker_pub.publish(assist_markers(stamp, self.logic.params.base_frame, cmd))
+            markers = assist_markers(stamp, self.logic.params.base_frame, cmd)
+            pose = self.logic.pose_at(now) if self.logic.params.mode == 'scan' else None
+            if pose is not None:
+                markers.markers += scan_markers(
+                    stamp, self.logic.params.base_frame, self.logic.scan.memory.points(pose),
+                    self.logic.params.camera_ahead, self.logic.params.margin).markers
+            self.marker_pub.publish(markers)
         if int(cmd.level) != self._last_level or now - self._last_diag >= 1.0:
             self.diagnostics.publish(int(cmd.level), cmd.reason, {
                 'total_pct': f'{cmd.total:.2f}', 'u_h_pct': f'{cmd.u_h:.2f}',

@@ -6,7 +6,8 @@ depth/markers (depth_node, in its frame_id): the forward corridor as a transluce
 nearest hazard as a red plate at obstacle_range. assist/markers (assist_node, in base_frame):
 the rider's speed u_h/80 as a grey arrow, the speed sent to the WHILL (u + u_h)/80 as a green
 arrow (orange while the filter intervenes, red in fail-safe), both 1 m per m/s, and a text with
-h and the two percentages.
+h and the two percentages; in scan mode also the hazard points the filter keeps (orange
+points) and the margin around the look-ahead point (a blue disc).
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ import math
 
 from builtin_interfaces.msg import Duration, Time
 from geometry_msgs.msg import Point
+import numpy as np
+from numpy.typing import NDArray
 from visualization_msgs.msg import Marker, MarkerArray
 
 from zcbf_assist.core.depth import DepthParams
@@ -100,3 +103,21 @@ def assist_markers(stamp: Time, frame: str, cmd: AssistCommand) -> MarkerArray:
     text.text = (f'h {cmd.h:.2f} m  u_h {cmd.u_h:.0f} %  sent {cmd.total:.0f} %'
                  + ('  FAIL-SAFE' if cmd.failsafe else ''))
     return MarkerArray(markers=[rider, sent, text])
+
+
+def scan_markers(stamp: Time, frame: str, points: NDArray[np.float64], lookahead: float,
+                 margin: float) -> MarkerArray:
+    """Return the scan mode's hazard points and its protected disc, in frame (the chair's).
+
+    points: (K, 2) [m] the hazard points the filter keeps (seen now and remembered), x ahead
+    of the drive axle, y left; the disc of radius margin around the look-ahead point
+    `lookahead` [m] ahead of the axle is what the filter keeps them out of.
+    """
+    hazards = _marker(stamp, frame, 'scan_hazards', Marker.POINTS, (1.0, 0.5, 0.0, 0.9))
+    hazards.scale.x = hazards.scale.y = 0.03
+    hazards.points = [Point(x=float(x), y=float(y), z=0.02) for x, y in points]
+    disc = _marker(stamp, frame, 'scan_margin', Marker.CYLINDER, (0.2, 0.6, 1.0, 0.25))
+    disc.pose.position.x = float(lookahead)
+    disc.scale.x = disc.scale.y = 2.0 * float(margin)
+    disc.scale.z = 0.01
+    return MarkerArray(markers=[hazards, disc])
