@@ -135,3 +135,22 @@ def test_the_2d_simulation_runs_the_assist_nodes_defaults() -> None:
         SCAN.eta1, SCAN.gamma, node.error_weight, node.max_reverse, node.lookahead)
     assert sim.memory_s == sim.memory_near_s == SCAN.hazard_memory_time
     assert {f.name for f in fields(Loop2DConfig)} >= {'eta1', 'gamma', 'error_weight'}
+
+
+@pytest.mark.parametrize('name', ['stationary-stop', 'dropoff-ahead', 'thin-pole'])
+def test_the_scan_mode_in_the_1d_closed_loop_keeps_the_margin_at_a_still_hazard(name) -> None:
+    # the whole offline graph (depth -> hazard_scan -> assist in scan mode -> chair), as
+    # assist_node with -p mode:=scan: the scan mode on the shipped 1-D scenarios whose hazard
+    # stands still (the moving ones are its known limit: docs/TURNING.md)
+    from dataclasses import replace
+
+    from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize
+    from zcbf_assist.sim.scenario import load_scenario
+
+    scenario = load_scenario(name)
+    config = LoopConfig.from_config(scenario)
+    config = replace(config, assist=replace(config.assist, mode='scan'))
+    record = run_offline(scenario, config)
+    summary = summarize(scenario, record, config.assist, 'offline')
+    assert summary['violations'] == 0 and summary['min_clearance_m'] > 0.05, summary
+    assert summary['intervention_fraction'] > 0.0

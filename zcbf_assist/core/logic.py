@@ -15,7 +15,7 @@ import math
 from typing import Sequence
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.errors import ParameterError
@@ -324,6 +324,9 @@ class ObserverLogic:
 KAPPA_REASON = 'kappa -> 0 makes the ISSf margin |d|^2/(4 kappa) unbounded'
 #: assist_node modes (AssistParams.mode).
 ASSIST_MODES = ('corridor', 'scan')
+#: What the scan mode does not do (logged when it is chosen; docs/TURNING.md).
+SCAN_MODE_LIMIT = ('every hazard is taken as still (no per-track observer): a person '
+                   'walking up to the chair is not followed')
 #: Obstacle speed [m/s] from which the ISSf weight is estimate_error_weight (AssistParams):
 #: paper-4.3's min clearance 0.4905 m at 0.05, 0.4898 m at 0.1 (docs/RESULTS.md, issue 13).
 MOVING_OBSTACLE_SPEED = 0.05
@@ -856,10 +859,9 @@ class AssistLogic:
         limit = self.params.sensor_timeout
         return unicycle_step((x, y, heading), v, omega, min(max(t - t0, -limit), limit))
 
-    def on_scan(self, now: float, bearings: Sequence[float] | NDArray[np.float64],
-                ranges: Sequence[float] | NDArray[np.float64], range_min: float,
-                range_max: float, near: float | Sequence[float] | NDArray[np.float64] = 0.0,
-                capture_age: float = math.nan, stamp: float = math.nan) -> str:
+    def on_scan(self, now: float, bearings: ArrayLike, ranges: ArrayLike, range_min: float,
+                range_max: float, near: ArrayLike = 0.0, capture_age: float = math.nan,
+                stamp: float = math.nan) -> str:
         """Take a hazard_scan (LaserScan fields [rad, m]) received at now; '' or why not.
 
         near [m]: per bearing, the nearest floor the camera sees (the scan's intensities):

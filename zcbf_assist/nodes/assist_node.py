@@ -25,7 +25,7 @@ from sensor_msgs.msg import Joy, LaserScan, Range
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from visualization_msgs.msg import MarkerArray
 
-from zcbf_assist.core.logic import STATE_LABELS, AssistLogic, AssistParams
+from zcbf_assist.core.logic import SCAN_MODE_LIMIT, STATE_LABELS, AssistLogic, AssistParams
 from zcbf_assist.nodes.common import (
     Diagnostics,
     NodeClock,
@@ -78,6 +78,12 @@ class AssistNode(Node):
         self._last_diag = 0.0
         self._owns_process = False
         self.scheduling = 'in a host process (thread_priority not applied)'
+        self._warn_mode(self.params.value)
+
+    def _warn_mode(self, params: AssistParams) -> None:
+        if params.mode == 'scan':
+            self.get_logger().warning(
+                f'mode scan: {SCAN_MODE_LIMIT}; the corridor mode follows moving obstacles')
 
     def _now(self) -> float:
         return self.clock.now()
@@ -109,6 +115,8 @@ class AssistNode(Node):
     def _apply(self, params: AssistParams) -> None:
         rate_changed = params.rate != self.logic.params.rate
         priority_changed = params.thread_priority != self.logic.params.thread_priority
+        if params.mode != self.logic.params.mode:
+            self._warn_mode(params)
         self.logic.set_params(params)
         if rate_changed:
             self.timer.cancel()

@@ -103,10 +103,18 @@ class GraphLogic:
         reading = self.depth.process_raw(depth, stamp, now)
         if self.outputs.on_range:
             self.outputs.on_range(stamp, reading)
-        if self.outputs.on_scan:
+        scan_mode = self.assist.params.mode == 'scan'
+        if self.outputs.on_scan or scan_mode:
             scan = self.scanner.scan(self.depth, depth, stamp)
             if scan is not None:
-                self.outputs.on_scan(stamp, scan)
+                if self.outputs.on_scan:
+                    self.outputs.on_scan(stamp, scan)
+                if scan_mode:                      # assist_node's hazard_scan callback
+                    received = stamp if now is None else now
+                    bearings = scan.angle_min + scan.angle_increment * \
+                        np.arange(scan.ranges.size)
+                    self.assist.on_scan(received, bearings, scan.ranges, scan.range_min,
+                                        scan.range_max, scan.near, received - stamp, stamp)
         self.range(stamp if now is None else now, stamp, reading.value,
                    reading.min_range(self.depth.params))
         return reading
@@ -144,8 +152,9 @@ class GraphLogic:
         return self.tick(now) if self.assist.due(now) else None
 
     def odom(self, stamp: float, position: float, velocity: float) -> None:
-        """Deliver /whill/odom to the observer."""
+        """Deliver /whill/odom to the observer (and, in scan mode, to the assist's pose)."""
         self.observer.on_odom(stamp, position, velocity)
+        self.assist.on_pose(stamp, position, 0.0, 0.0, velocity, 0.0)
 
     def tick(self, now: float) -> AssistCommand:
         """Run one assist step and return its command."""
