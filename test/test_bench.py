@@ -65,8 +65,10 @@ def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> 
                 'node_rss_mb', 'e2e_command_minus_range_p99_ms', 'e2e_timer_driven',
                 'multi_barrier_median_us', 'multi_barrier_p99_us',
                 'multi_barrier_osqp_median_us', 'multi_barrier_max_abs_difference',
-                'scan_848x480_median_ms'):
+                'scan_848x480_median_ms', 'scan_assist_step_median_us',
+                'scan_assist_step_p99_us'):
         assert key in data, key
+    assert data['scan_assist_points'] > 64            # the memory holds more than one scan
     # event- and timer-driven side by side (issue 13 item 5), and the normal scheduler
     assert data['e2e_timer_driven']['e2e_latency_ms_p99'] > 0.0
     assert data['e2e_normal_scheduler']['e2e_latency_ms_p99'] > 0.0

@@ -535,6 +535,34 @@ def machine() -> dict[str, Any]:
             'numpy': np.__version__}
 
 
+def bench_scan_assist(steps: int) -> dict[str, float]:
+    """Return the scan mode's assist step [us, median and p99] and its hazard point count.
+
+    The memory of a chair that turned 70 deg on the spot in a 2.4 m wide corridor with a wall
+    1.6 m ahead, 30 scans at 15 Hz (64 bearings), then steps with the rider driving and
+    turning toward the side wall: every step filters the kept points (AssistLogic.step in
+    mode scan, as assist_node calls it).
+    """
+    bearings = np.linspace(-0.75, 0.75, 64)
+    logic = AssistLogic(AssistParams(mode='scan'))
+    for k in range(30):
+        t, heading = k / 15.0, 0.04 * k
+        logic.on_pose(t, 0.0, 0.0, heading)
+        ahead = 1.6 / np.maximum(np.cos(bearings + heading), 1e-3)
+        beside = 1.2 / np.maximum(np.abs(np.sin(bearings + heading)), 1e-3)
+        logic.on_scan(t, bearings, np.minimum(ahead, beside), 0.28, 6.0, 1.1)
+    logic.on_pose(2.0, 0.0, 0.0, 1.2)
+    logic.on_joy(2.0, [0.3, 0.8], [])
+    times = np.empty(steps)
+    for k in range(steps):
+        start = time.perf_counter()
+        logic.step(2.0 + 1e-5 * k)
+        times[k] = time.perf_counter() - start
+    return {'scan_assist_step_median_us': float(np.median(times) * 1e6),
+            'scan_assist_step_p99_us': float(np.percentile(times, 99) * 1e6),
+            'scan_assist_points': float(len(logic.scan.memory.points((0.0, 0.0, 1.2))))}
+
+
 def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, Any]:
     """Run every benchmark, write out_dir/bench.json and return it."""
     n = 10_000 if quick else 50_000
@@ -559,6 +587,7 @@ def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, A
         results['depth_848x480_median_ms'] / FRAME_PERIOD_MS)
     results['observer_step_us'] = bench_observer(20_000)
     results['assist_step_us'] = bench_assist(20_000)
+    results.update(bench_scan_assist(2000 if quick else 10_000))
     import tempfile
     with tempfile.TemporaryDirectory() as tmp:
         # uncompressed, as `ros2 bag record` writes by default
