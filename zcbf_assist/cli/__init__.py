@@ -298,7 +298,13 @@ def _campaign2d(args: argparse.Namespace) -> int:
     if args.n < 1:
         print('zcbf-assist campaign2d: --n must be >= 1', file=sys.stderr)
         return 2
-    rows = campaign2d.run_campaign_2d(args.n, args.seed, args.workers, args.scheduler)
+    modes = tuple(args.modes.split(','))
+    if 'scan' not in modes or not set(modes) <= set(campaign2d.MODES):
+        print(f'zcbf-assist campaign2d: --modes must be among {",".join(campaign2d.MODES)} '
+              f'and include scan, got {args.modes!r}', file=sys.stderr)
+        return 2
+    rows = campaign2d.run_campaign_2d(args.n, args.seed, args.workers, args.scheduler,
+                                      modes)
     result = campaign2d.report_2d(rows, args.n, args.seed)
     campaign2d.write_campaign_2d(out, rows, result)
     print(campaign2d.table_2d(result))
@@ -465,6 +471,9 @@ def build_parser() -> argparse.ArgumentParser:
     camp2.add_argument('--n', type=int, default=200, help='number of cases (default: %(default)s)')
     camp2.add_argument('--replay-case', type=int, metavar='ID',
                        help='write case ID as a 2-D scenario YAML into DIR')
+    camp2.add_argument('--modes', default='scan,corridor,zone-stop',
+                       help='comma-separated modes to run, scan among them '
+                            '(default: %(default)s)')
     camp2.add_argument('--out', default='out/campaign2d',
                        help='output folder (default: %(default)s)')
     camp2.set_defaults(func=_campaign2d)

@@ -22,6 +22,7 @@ from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.observer import HighGainObserver, ObserverGains
 from zcbf_assist.core.parameters import spec, validate
 from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse, range_lower_bound
+from zcbf_assist.core.tracks import HazardTracker
 from zcbf_assist.core.unicycle import (
     WHILL_TURN_RATE_LIMIT,
     HazardMemory,
@@ -689,7 +690,9 @@ class AssistLogic:
         # scan mode: hazard points in the odometry frame, and the chair's pose
         self.scan = ScanAssist(self.params.two_input_assist(),
                                HazardMemory(self.params.hazard_memory_time,
-                                            self.params.hazard_memory_time))
+                                            self.params.hazard_memory_time),
+                               HazardTracker(), self.params.estimate_error_weight,
+                               MOVING_OBSTACLE_SPEED)
         self._pose: tuple[float, float, float, float, float, float] | None = None
         self._scan_time = -math.inf
         self.scan_command: ScanCommand | None = None
@@ -715,6 +718,7 @@ class AssistLogic:
         self.params = params
         self.controller = params.controller()
         self.scan.assist = params.two_input_assist()
+        self.scan.moving_error_weight = params.estimate_error_weight
         self.scan.memory.keep_s = self.scan.memory.keep_near_s = params.hazard_memory_time
         self._recent_speed.window = params.docking_still_time
         self._min_range = min(self._min_range, params.camera_min_depth)
@@ -914,6 +918,7 @@ class AssistLogic:
         self._pose, self._scan_time = None, -math.inf
         self.scan.memory = HazardMemory(self.params.hazard_memory_time,
                                         self.params.hazard_memory_time)
+        self.scan.tracker = HazardTracker()
         self.motion = ChairMotionBound(self._response(self.params))
         self.motion.restart(now, max(self.motion.velocity,
                                      self._last_total * WHILL_GAIN_MPS_PER_PCT))
@@ -1106,7 +1111,7 @@ class AssistLogic:
         pose = self.pose_at(now)
         assert pose is not None
         command = self.scan.command(pose, u_h * WHILL_GAIN_MPS_PER_PCT,
-                                    turn * p.turn_rate_full_scale)
+                                    turn * p.turn_rate_full_scale, now)
         self.scan_command = command
         if not command.feasible:
             notes.append('no command keeps every hazard of the scan: stop')

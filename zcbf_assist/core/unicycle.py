@@ -34,6 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.multi_barrier import MultiBarrierResult, multi_barrier_filter
+from zcbf_assist.core.tracks import HazardTracker
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairBarrier
 
 FloatArray = NDArray[np.float64]
@@ -81,11 +82,12 @@ class TwoInputAssist:
             if not (np.isfinite(value) and value > 0.0):
                 raise ParameterError(name, f'must be finite and > 0, got {value!r}')
 
-    def constraints(self, points: ArrayLike, velocities: ArrayLike | None = None
-                    ) -> SectorConstraints:
+    def constraints(self, points: ArrayLike, velocities: ArrayLike | None = None,
+                    error_weights: ArrayLike | None = None) -> SectorConstraints:
         """Return the conditions of hazard points (K, 2) [m, chair frame: x ahead, y left].
 
         velocities: (K, 2) [m/s] estimated hazard velocities in the chair frame (None: still).
+        error_weights: (K,) kappa per point (None: error_weight for all).
         Hazards at or beyond the barrier's peak range give no row (as the 1-D filter's 'no
         obstacle'); hazards with h <= 0 are listed in `inside` and give no row either.
         """
@@ -107,12 +109,15 @@ class TwoInputAssist:
         slope = self.barrier.range_gradient(r)
         a = -slope[:, None] * np.column_stack([n[:, 0], self.lookahead * n[:, 1]])
         moving = slope * np.einsum('ij,ij->i', n, qdot[keep])
+        kappa = self.error_weight if error_weights is None else \
+            np.broadcast_to(np.asarray(error_weights, float), (len(q),))[keep]
         c = (-np.asarray(self.alpha(h), float) + np.asarray(self.beta(h), float)
-             + self.error_weight * slope * slope - moving)
+             + kappa * slope * slope - moving)
         return SectorConstraints(a=a, c=c, h=h, index=keep.astype(np.int64),
                                  inside=inside.astype(np.int64))
 
-    def filter(self, points: ArrayLike, u_h: ArrayLike, velocities: ArrayLike | None = None
+    def filter(self, points: ArrayLike, u_h: ArrayLike, velocities: ArrayLike | None = None,
+               error_weights: ArrayLike | None = None
                ) -> tuple[MultiBarrierResult, SectorConstraints]:
         """Return the filtered (v [m/s], omega [rad/s]) for the rider's u_h and the hazards.
 
@@ -127,7 +132,7 @@ class TwoInputAssist:
             raise ParameterError('u_h', f'must be 2 finite values (v, omega), got {u_h!r}')
         rider = np.clip(rider, [-self.max_speed, -self.max_turn_rate],
                         [self.max_speed, self.max_turn_rate])
-        found = self.constraints(points, velocities)
+        found = self.constraints(points, velocities, error_weights)
         lower = [min(-self.max_reverse, float(rider[0])), -self.max_turn_rate]
         upper = [self.max_speed, self.max_turn_rate]
         weights = [1.0 / self.max_speed**2, 1.0 / self.max_turn_rate**2]
@@ -138,9 +143,13 @@ class TwoInputAssist:
             r = np.hypot(offset[:, 0], offset[:, 1])
             ok = r > 1e-6                      # a point at the look-ahead point has no side
             n = offset[ok] / r[ok, None]
-            # a still hazard: dr/dt = -(n_x v + L n_y omega)
+            # dr/dt = n . qdot - (n_x v + L n_y omega) >= eta1 (margin - r)
             a = np.vstack([a, -np.column_stack([n[:, 0], self.lookahead * n[:, 1]])])
-            c = np.concatenate([c, self.alpha.eta1 * (self.barrier.margin - r[ok])])
+            retreat = self.alpha.eta1 * (self.barrier.margin - r[ok])
+            if velocities is not None:
+                qdot = np.asarray(velocities, float).reshape(-1, 2)[found.inside][ok]
+                retreat = retreat - np.einsum('ij,ij->i', n, qdot)
+            c = np.concatenate([c, retreat])
         result = multi_barrier_filter(rider, a, c, weights=weights, lower=lower, upper=upper)
         return result, found
 
@@ -214,6 +223,11 @@ class HazardMemory:
         first.sort()
         self._points, self._times = points[first], times[first]
 
+    @property
+    def fresh(self) -> FloatArray:
+        """Return the newest scan's points [m], odometry frame, in bearing order."""
+        return self._fresh
+
     def points(self, pose: tuple[float, float, float]) -> FloatArray:
         """Return the points [m] in the chair frame of pose (x, y, heading)."""
         return self._in_chair_frame(self._points, pose)
@@ -262,6 +276,7 @@ class ScanCommand:
     hazards: int
     inside: int
     min_h: float = math.inf    # smallest barrier value of the points kept [m] (inf: none)
+    moving: int = 0            # points of moving tracks among the hazards
 
 
 class ScanAssist:
@@ -273,30 +288,78 @@ class ScanAssist:
     the look-ahead point, `assist.lookahead` ahead of it.
     """
 
-    def __init__(self, assist: TwoInputAssist, memory: HazardMemory) -> None:
-        """Filter with `assist` on the points `memory` keeps."""
+    def __init__(self, assist: TwoInputAssist, memory: HazardMemory,
+                 tracker: HazardTracker | None = None,
+                 moving_error_weight: float = 0.25, moving_speed: float = 0.05) -> None:
+        """Filter with `assist` on the points `memory` keeps and the moving ones `tracker` has.
+
+        moving_error_weight: kappa of (4.85) for a track closing in at moving_speed [m/s] or
+        faster (its velocity is an estimate: the dissertation's 1/4); still points keep
+        assist.error_weight, and a track's kappa goes from it to moving_error_weight as its
+        closing speed goes from 0 to moving_speed.
+        """
+        for name, value in (('moving_error_weight', moving_error_weight),
+                            ('moving_speed', moving_speed)):
+            if not (math.isfinite(value) and value > 0.0):
+                raise ParameterError(name, f'must be finite and > 0, got {value!r}')
+        self.moving_speed = float(moving_speed)
         self.assist = assist
         self.memory = memory
+        self.tracker = tracker
+        self.moving_error_weight = float(moving_error_weight)
 
     def add_scan(self, t: float, pose: tuple[float, float, float], bearings: ArrayLike,
                  ranges: ArrayLike, range_min: float, range_max: float,
                  near: ArrayLike = 0.0) -> None:
-        """Take a scan taken at t [s] with the chair at pose (HazardMemory.add_scan)."""
+        """Take a scan taken at t [s] with the chair at pose (HazardMemory.add_scan).
+
+        The tracker (if any) takes the scan's points too.
+        """
         x, y, heading = pose
         lookahead = self.assist.lookahead
         self.memory.add_scan(t, (x + lookahead * math.cos(heading),
                                  y + lookahead * math.sin(heading), heading),
                              bearings, ranges, range_min, range_max, near)
+        if self.tracker is not None:
+            self.tracker.update(t, self.memory.fresh, (x + lookahead * math.cos(heading),
+                                                       y + lookahead * math.sin(heading)))
 
-    def command(self, pose: tuple[float, float, float], v_h: float, omega_h: float
-                ) -> ScanCommand:
+    def command(self, pose: tuple[float, float, float], v_h: float, omega_h: float,
+                t: float = math.nan) -> ScanCommand:
         """Return the filtered command for the rider's (v_h [m/s], omega_h [rad/s]) at pose.
 
-        Where no command meets every condition (TwoInputAssist.filter infeasible) the
-        command is a stop.
+        Every point of the memory is a still hazard. The newest points of each moving track
+        (HazardTracker, at time t [s]) are hazards too, with the track's estimated velocity
+        in (4.74), counted only as far as they approach the look-ahead point (n . qdot <= 0):
+        a hazard is never credited for moving away, so a wrong estimate can only make the
+        filter more cautious. Where no command meets every condition (TwoInputAssist.filter
+        infeasible) the command is a stop.
         """
         points = self.memory.points(pose)
-        result, found = self.assist.filter(points, [v_h, omega_h])
+        moving, velocities = (self.tracker.moving(t) if self.tracker is not None
+                              and math.isfinite(t) else (np.zeros((0, 2)), np.zeros((0, 2))))
+        if len(moving):
+            near = HazardMemory._in_chair_frame(moving, pose)
+            c, s = math.cos(pose[2]), math.sin(pose[2])
+            qdot = np.column_stack([c * velocities[:, 0] + s * velocities[:, 1],
+                                    -s * velocities[:, 0] + c * velocities[:, 1]])
+            offset = near - np.array([self.assist.lookahead, 0.0])
+            r = np.maximum(np.hypot(offset[:, 0], offset[:, 1]), 1e-9)
+            n = offset / r[:, None]
+            closing = np.minimum(np.einsum('ij,ij->i', n, qdot), 0.0)
+            # kappa of (4.85) from the still hazards' to the moving ones' as the closing speed
+            # grows to moving_speed (the 1-D assist's docking rule on |z2|)
+            share = np.minimum(-closing / self.moving_speed, 1.0)
+            kappa = self.assist.error_weight + \
+                (self.moving_error_weight - self.assist.error_weight) * share
+            everything = np.vstack([points, near])
+            result, found = self.assist.filter(
+                everything, [v_h, omega_h],
+                np.vstack([np.zeros_like(points), closing[:, None] * n]),
+                np.concatenate([np.full(len(points), self.assist.error_weight), kappa]))
+            points = everything
+        else:
+            result, found = self.assist.filter(points, [v_h, omega_h])
         v, omega = float(result.total[0]), float(result.total[1])
         if not result.feasible:
             v, omega = 0.0, 0.0                              # nothing fits: stop
@@ -306,7 +369,7 @@ class ScanAssist:
             min_h = float(np.min(self.assist.barrier.value(np.hypot(offset[:, 0],
                                                                      offset[:, 1]))))
         return ScanCommand(v, omega, bool(result.feasible), bool(result.intervening),
-                           int(found.index.size), int(found.inside.size), min_h)
+                           int(found.index.size), int(found.inside.size), min_h, len(moving))
 
 
 __all__ = ['FULL_SPEED_MPS', 'HazardMemory', 'ScanAssist', 'ScanCommand', 'SectorConstraints',

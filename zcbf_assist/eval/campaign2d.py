@@ -21,6 +21,7 @@ import numpy as np
 import yaml
 
 from zcbf_assist.core.depth import DepthParams
+from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.eval.campaign import run_jobs
 from zcbf_assist.output import write_json
 from zcbf_assist.sim.camera import SimCameraParams
@@ -113,15 +114,16 @@ def _band(depth: DepthParams) -> tuple[float, float]:
 class SoundClassification2D:
     """Feasibility of a case for the scan mode, from the ground truth and the run's path.
 
-    Feasible when (1) no hazard moves (the scan mode keeps still points; a per-track
-    observer (4.69) is not built yet), and (2) wherever the look-ahead point comes within
-    margin + NEAR_M of the nearest true hazard point, that point was inside the camera's
-    view (horizontal and vertical field of view, depth range, the face's height band or the
+    Feasible when (1) no hazard moves (a walking person can close in faster than the chair
+    reverses, and the per-track observer (4.69) needs time to settle: the moving cases are
+    reported, not guaranteed), and (2) wherever the look-ahead point comes within margin +
+    NEAR_M of the nearest true hazard point, that point was inside the camera's view
+    (horizontal and vertical field of view, depth range, the face's height band or the
     visible floor for a drop-off edge) in an earlier frame: in a still world what was seen
     once is known, so forgetting it is the assist's failure (HazardMemory keeps points out of
-    view for memory_s, 2 s, and below the view for memory_near_s, 10 s). Occlusion is not
-    checked: a point hidden behind
-    another counts as seen, which errs toward feasible (a stricter test of the filter).
+    view for memory_s and below the view for memory_near_s, 10 s each). Occlusion is not
+    checked: a point hidden behind another counts as seen, which errs toward feasible (a
+    stricter test of the filter).
     """
 
     feasible: bool
@@ -151,7 +153,7 @@ def classify_sound_2d(scenario: Scenario2D, record: dict[str, Any], config: Loop
                       ) -> SoundClassification2D:
     """Classify a scan-mode run (SoundClassification2D)."""
     if any(m.vx or m.vy for m in scenario.world.movers):
-        return SoundClassification2D(False, 'a hazard moves (not tracked by the scan mode)', 0)
+        return SoundClassification2D(False, 'a hazard moves (the sound class holds still worlds only)', 0)
     camera = SimCameraParams(width=config.width, height=config.height,
                              camera_height=config.depth.camera_height)
     depth = config.depth
@@ -200,8 +202,11 @@ def _face_band(scenario: Scenario2D, point: tuple[float, float],
     return band if best < 1e-6 else (0.0, 0.0)
 
 
-def run_case_2d(case_id: int, seed: int) -> dict[str, Any]:
-    """Run one case in every mode; return its row (per mode: the summary's figures)."""
+def run_case_2d(case_id: int, seed: int, modes: tuple[str, ...] = MODES) -> dict[str, Any]:
+    """Run one case in modes (scan among them); return its row (per mode: its figures)."""
+    if 'scan' not in modes or not set(modes) <= set(MODES):
+        raise ParameterError('modes', f'must be among {MODES} and include scan (the '
+                             f'classifier reads its path), got {modes!r}')
     case = generate_case_2d(case_id, seed)
     scenario = parse_scenario_2d(case)
     config = Loop2DConfig(seed=case_id)
@@ -214,7 +219,7 @@ def run_case_2d(case_id: int, seed: int) -> dict[str, Any]:
         return row
     asked = sum(abs(float(scenario.joystick(k * STEP_S)[0])) * STEP_S
                 for k in range(int(round(scenario.duration / STEP_S))))
-    for mode in MODES:
+    for mode in modes:
         run = run_2d(scenario, mode, config)
         summary, record = run['summary'], run['record']
         travelled = float(np.sum(np.abs(record['v'][:-1])) * STEP_S)
@@ -229,24 +234,28 @@ def run_case_2d(case_id: int, seed: int) -> dict[str, Any]:
     return row
 
 
-def _run_batch(jobs: list[tuple[int, int]]) -> list[dict[str, Any]]:
+def _run_batch(jobs: list[tuple[int, int, tuple[str, ...]]]) -> list[dict[str, Any]]:
     rows = []
-    for case_id, seed in jobs:
+    for case_id, seed, modes in jobs:
         try:
-            rows.append(run_case_2d(case_id, seed))
+            rows.append(run_case_2d(case_id, seed, modes))
         except Exception as error:  # noqa: BLE001 - one broken case must not end the campaign
             rows.append({'id': case_id, 'error': f'{type(error).__name__}: {error}'})
     return rows
 
 
 def run_campaign_2d(n: int, seed: int, workers: int | None = None,
-                    scheduler: str | None = None) -> list[dict[str, Any]]:
+                    scheduler: str | None = None, modes: tuple[str, ...] = MODES
+                    ) -> list[dict[str, Any]]:
     """Run cases 0..n-1 (in process, on a LocalCluster or at scheduler); return rows by id."""
-    return run_jobs(_run_batch, [(k, seed) for k in range(n)], BATCH_SIZE, workers, scheduler)
+    if 'scan' not in modes or not set(modes) <= set(MODES):
+        raise ParameterError('modes', f'must be among {MODES} and include scan, got {modes!r}')
+    return run_jobs(_run_batch, [(k, seed, tuple(modes)) for k in range(n)], BATCH_SIZE,
+                    workers, scheduler)
 
 
 def _mode_figures(rows: list[dict[str, Any]], mode: str) -> dict[str, Any]:
-    runs = [r[mode] for r in rows]
+    runs = [r[mode] for r in rows if mode in r]
     if not runs:
         return {'cases': 0}
     clearance = [r['min_clearance_m'] for r in runs]
@@ -321,9 +330,12 @@ def write_campaign_2d(out: Path, rows: list[dict[str, Any]], result: dict[str, A
     for ax, name, member in ((axes[0], 'feasible', True), (axes[1], 'infeasible', False)):
         group = [r for r in ran if r['feasible'] is member]
         for mode in MODES:
-            gaps = [r[mode]['min_clearance_m'] for r in group]
-            progress = [r[mode]['progress'] if r[mode]['progress'] is not None else math.nan
-                        for r in group]
+            runs = [r[mode] for r in group if mode in r]
+            if not runs:
+                continue
+            gaps = [run['min_clearance_m'] for run in runs]
+            progress = [run['progress'] if run['progress'] is not None else math.nan
+                        for run in runs]
             ax.scatter(progress, gaps, s=5, alpha=0.5, c=colours[mode],
                        label=f'{mode}: {sum(g <= 0.0 for g in gaps)} of {len(gaps)} violating')
         ax.axhline(0.0, color='k', lw=1)
@@ -343,6 +355,6 @@ def case_yaml_2d(case_id: int, seed: int) -> str:
     return str(yaml.safe_dump(generate_case_2d(case_id, seed), sort_keys=False))
 
 
-__all__ = ['NEAR_M', 'SoundClassification2D', 'case_yaml_2d', 'classify_sound_2d',
+__all__ = ['MODES', 'NEAR_M', 'SoundClassification2D', 'case_yaml_2d', 'classify_sound_2d',
            'generate_case_2d', 'report_2d', 'run_campaign_2d', 'run_case_2d', 'table_2d',
            'write_campaign_2d']

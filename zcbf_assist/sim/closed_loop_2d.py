@@ -35,7 +35,9 @@ from numpy.typing import NDArray
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
 from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.logic import MOVING_OBSTACLE_SPEED
 from zcbf_assist.core.scan import HazardScanner
+from zcbf_assist.core.tracks import HazardTracker
 from zcbf_assist.core.unicycle import HazardMemory, ScanAssist, TwoInputAssist, unicycle_step
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist
 from zcbf_assist.output import write_json
@@ -97,6 +99,8 @@ class Loop2DConfig:
     max_reverse: float = 0.4
     memory_s: float = 10.0            # HazardMemory: how long hazards out of view are kept
     memory_near_s: float = 10.0       # ... and those below the view (nearer than its floor)
+    track: bool = True                # moving hazards tracked (core/tracks.py), as the node
+    moving_error_weight: float = 0.25  # their kappa (AssistParams.estimate_error_weight)
     depth: DepthParams = field(default_factory=DepthParams)
 
 
@@ -127,7 +131,8 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
                            estimate_error_weight=cfg.error_weight)
     pose = scenario.start
     memory = HazardMemory(cfg.memory_s, cfg.memory_near_s)
-    scan_assist = ScanAssist(two, memory)
+    scan_assist = ScanAssist(two, memory, HazardTracker() if cfg.track else None,
+                             cfg.moving_error_weight, MOVING_OBSTACLE_SPEED)
     corridor_range, corridor_pose = math.inf, pose
     frame_period = 1.0 / scenario.camera_rate_hz
     next_frame = 0.0
@@ -149,7 +154,7 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
         v_h, omega_h = scenario.joystick(t)
         feasible = 1.0
         if mode == 'scan':
-            command = scan_assist.command(pose, v_h, omega_h)
+            command = scan_assist.command(pose, v_h, omega_h, t)
             v, omega, feasible = command.v, command.omega, float(command.feasible)
         elif mode == 'corridor':
             travelled = (pose[0] - corridor_pose[0]) * math.cos(corridor_pose[2]) + \

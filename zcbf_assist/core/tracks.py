@@ -1,0 +1,148 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Moving hazards of the hazard scan: clusters, tracks and the observer (4.69) per track.
+
+Issue 14 item 2: "moving obstacles keep their velocity estimates per tracked sector or
+cluster (the observer of (4.69) per track)". Each scan's hazard points (odometry frame, in
+bearing order) are split into clusters where two neighbours lie more than CLUSTER_GAP_M apart.
+A cluster's measurement is its point nearest to the camera: for a still wall or box face that
+point slides along the face as the chair moves (perpendicular to the line from the camera,
+so it never looks as if it closed in), while a wall, a person or a box that moves toward the
+chair carries it along. A cluster is associated with the track whose predicted point is
+nearest within TRACK_GATE_M (greedy, nearest pair first), else it starts a new track. Each
+track runs the high-gain observer of eq. (4.69) on that point, one per coordinate (x, y in
+the odometry frame, where the chair's own motion is already taken out by odometry), with the
+dissertation's gains (alpha1 3, alpha2 2, eps 0.5 s: poles at -2 and -4 1/s). A track is
+moving once it has been tracked TRACK_SETTLE_S (the observer's settling) and its estimated
+speed is at least TRACK_MOVING_SPEED; its point, moved on by the estimate, then enters the
+filter with that velocity (ScanAssist). A track not seen for TRACK_LOST_S is dropped.
+
+What the tracker never does: remove a hazard point. The still memory (HazardMemory) keeps
+every point as before; a moving track only adds a constraint (ScanAssist), and only its
+approach counts, so a wrong estimate can only make the filter more cautious.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from zcbf_assist.core.observer import ObserverGains, observer_step
+
+FloatArray = NDArray[np.float64]
+
+#: Neighbouring scan points farther apart than this belong to different clusters [m].
+CLUSTER_GAP_M = 0.2
+#: A cluster is the same track if its nearest point is this near the predicted one [m]: a
+#: person at 1.5 m/s moves 0.1 m per 15 Hz scan; the rest is the visible face changing.
+TRACK_GATE_M = 0.35
+#: A track counts as moving only after this long [s]: the observer's settling (observer_node's
+#: settle_time; 3 time constants of its slower pole, 1/2 s). At 1.0 s the foot point of a wall
+#: the chair turns along still carried the estimate's lag (corridor-turn: one full stop).
+TRACK_SETTLE_S = 1.25
+#: ... and from this estimated speed on [m/s] (below it the centroid's noise and the
+#: changing visible face dominate).
+TRACK_MOVING_SPEED = 0.2
+#: A track not seen for this long is dropped [s].
+TRACK_LOST_S = 0.5
+#: The observer of (4.69) per track (the dissertation's gains, as observer_node's).
+TRACK_GAINS = ObserverGains(3.0, 2.0, 0.5)
+
+
+@dataclass
+class Track:
+    """One tracked cluster: observer state per coordinate and its newest points.
+
+    Attributes:
+        state: (2, 2) [[x, vx], [y, vy]] [m, m/s] of the cluster's point nearest to the
+            camera, odometry frame, at time `seen`.
+        born, seen: when it was first and last associated [s].
+    """
+
+    state: FloatArray
+    born: float
+    seen: float
+
+    @property
+    def velocity(self) -> FloatArray:
+        """Return the estimated velocity (vx, vy) [m/s]."""
+        out: FloatArray = self.state[:, 1].copy()
+        return out
+
+    def predicted(self, t: float) -> FloatArray:
+        """Return the point [m] moved on by the estimate to t [s]."""
+        out: FloatArray = self.state[:, 0] + self.state[:, 1] * (t - self.seen)
+        return out
+
+
+def clusters(points: ArrayLike, gap: float = CLUSTER_GAP_M) -> list[FloatArray]:
+    """Split points (N, 2) [m] in scan (bearing) order where neighbours are > gap apart."""
+    p = np.asarray(points, float).reshape(-1, 2)
+    if not len(p):
+        return []
+    jumps = np.hypot(*(np.diff(p, axis=0).T)) > gap
+    return np.split(p, np.flatnonzero(jumps) + 1)
+
+
+@dataclass
+class HazardTracker:
+    """Tracks of the scan's small clusters, each with the observer (4.69) on its centroid."""
+
+    tracks: list[Track] = field(default_factory=list)
+
+    def update(self, t: float, points: ArrayLike, camera: tuple[float, float]) -> None:
+        """Take a scan's hazard points taken at t [s] from the camera at (x, y) [m].
+
+        points: (N, 2) [m], odometry frame, in bearing order.
+        """
+        where = np.asarray(camera, float)
+        measured = []
+        for cluster in clusters(points):
+            nearest = int(np.argmin(np.hypot(*((cluster - where).T))))
+            measured.append(cluster[nearest])
+        pairs = sorted(
+            (float(np.hypot(*(point - track.predicted(t)))), ci, ti)
+            for ci, point in enumerate(measured) for ti, track in enumerate(self.tracks))
+        used_c: set[int] = set()
+        used_t: set[int] = set()
+        for distance, ci, ti in pairs:
+            if distance > TRACK_GATE_M or ci in used_c or ti in used_t:
+                continue
+            track = self.tracks[ti]
+            dt = max(t - track.seen, 0.0)
+            track.state = observer_step(track.state, measured[ci], TRACK_GAINS.transition(dt))
+            track.seen = t
+            used_c.add(ci)
+            used_t.add(ti)
+        for ci, point in enumerate(measured):
+            if ci not in used_c:
+                self.tracks.append(Track(np.column_stack([point, np.zeros(2)]), t, t))
+        self.tracks = [track for track in self.tracks if t - track.seen <= TRACK_LOST_S]
+
+    def moving(self, t: float) -> tuple[FloatArray, FloatArray]:
+        """Return the moving tracks' points moved on to t [s] and their velocities [m/s].
+
+        Both (K, 2), odometry frame; a track is moving after TRACK_SETTLE_S with an estimated
+        speed of TRACK_MOVING_SPEED or more.
+        """
+        points, velocities = [], []
+        for track in self.tracks:
+            velocity = track.velocity
+            if t - track.born >= TRACK_SETTLE_S and \
+                    math.hypot(velocity[0], velocity[1]) >= TRACK_MOVING_SPEED:
+                points.append(track.predicted(t))
+                velocities.append(velocity)
+        if not points:
+            return np.zeros((0, 2)), np.zeros((0, 2))
+        return np.array(points), np.array(velocities)
+
+    def clear(self) -> None:
+        """Forget every track."""
+        self.tracks = []
+
+
+__all__ = ['CLUSTER_GAP_M', 'HazardTracker', 'TRACK_GATE_M', 'TRACK_LOST_S',
+           'TRACK_MOVING_SPEED', 'TRACK_SETTLE_S', 'Track', 'clusters']
