@@ -100,9 +100,19 @@ def test_a_silent_scan_or_odometry_ramps_the_chair_down_and_stops_the_turn() -> 
         assert silent in cmd.reason and cmd.level == Level.ERROR
 
 
-def test_bad_scans_and_poses_are_ignored_by_name() -> None:
+def test_a_scan_before_the_first_odometry_waits_for_it() -> None:
+    # at start-up the first scan may come before the first odometry: it is placed then
     logic = AssistLogic(SCAN)
     assert 'before any odometry' in logic.on_scan(0.0, BEARINGS, _wall_scan(1.0), 0.28, 6.0)
+    assert len(logic.scan.memory.points((0.0, 0.0, 0.0))) == 0
+    logic.on_pose(0.01, 0.0, 0.0, 0.0)
+    assert len(logic.scan.memory.points((0.0, 0.0, 0.0))) > 0
+    logic.on_joy(0.01, [0.0, 0.5], [])
+    assert not logic.step(0.02).failsafe
+
+
+def test_bad_scans_and_poses_are_ignored_by_name() -> None:
+    logic = AssistLogic(SCAN)
     assert 'not finite' in logic.on_pose(0.0, math.nan, 0.0, 0.0)
     logic.on_pose(0.0, 0.0, 0.0, 0.0)
     assert '3 ranges for 61 bearings' in logic.on_scan(0.0, BEARINGS, [1.0] * 3, 0.28, 6.0)

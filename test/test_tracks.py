@@ -79,7 +79,7 @@ def _scan_assist(tracked: bool) -> ScanAssist:
 
 
 def _feed(assist: ScanAssist, face_x, seconds: float, pose=(0.0, 0.0, 0.0)) -> None:
-    """Scans of a 1 m wide face at x = face_x(t) [m, odometry], camera 0.5 m ahead."""
+    """Feed scans of a 1 m wide face at x = face_x(t) [m, odometry], camera 0.5 m ahead."""
     bearings = np.linspace(-0.75, 0.75, 64)
     for k in range(int(seconds * SCAN_HZ) + 1):
         t = k / SCAN_HZ

@@ -12,7 +12,7 @@ from collections import deque
 from dataclasses import dataclass, field
 from enum import IntEnum
 import math
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -694,6 +694,7 @@ class AssistLogic:
                                HazardTracker(), self.params.estimate_error_weight,
                                MOVING_OBSTACLE_SPEED)
         self._pose: tuple[float, float, float, float, float, float] | None = None
+        self._pending_scan: tuple[Any, ...] | None = None
         self._scan_time = -math.inf
         self.scan_command: ScanCommand | None = None
 
@@ -848,7 +849,11 @@ class AssistLogic:
         if not all(math.isfinite(value) for value in values):
             self.sensor_warning = 'odometry pose or twist not finite: ignored'
             return self.sensor_warning
+        first = self._pose is None
         self._pose = (now, float(x), float(y), float(heading), float(v), float(omega))
+        pending, self._pending_scan = self._pending_scan, None
+        if first and pending is not None:          # the scan that came before any odometry
+            self.on_scan(*pending)
         return ''
 
     def pose_at(self, t: float) -> tuple[float, float, float] | None:
@@ -892,6 +897,9 @@ class AssistLogic:
             if math.isfinite(capture_age) else 0.0
         pose = self.pose_at(now - age)
         if not problem and pose is None:
+            # held for the first odometry (the chair stands still before it drives)
+            self._pending_scan = (now, angles, values, range_min, range_max, limits,
+                                  capture_age, stamp)
             problem = 'hazard scan before any odometry'
         if problem:
             self.sensor_warning = problem + ': ignored'

@@ -153,7 +153,8 @@ def classify_sound_2d(scenario: Scenario2D, record: dict[str, Any], config: Loop
                       ) -> SoundClassification2D:
     """Classify a scan-mode run (SoundClassification2D)."""
     if any(m.vx or m.vy for m in scenario.world.movers):
-        return SoundClassification2D(False, 'a hazard moves (the sound class holds still worlds only)', 0)
+        return SoundClassification2D(
+            False, 'a hazard moves (the sound class holds still worlds only)', 0)
     camera = SimCameraParams(width=config.width, height=config.height,
                              camera_height=config.depth.camera_height)
     depth = config.depth
