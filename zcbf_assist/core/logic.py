@@ -326,8 +326,9 @@ KAPPA_REASON = 'kappa -> 0 makes the ISSf margin |d|^2/(4 kappa) unbounded'
 #: assist_node modes (AssistParams.mode).
 ASSIST_MODES = ('corridor', 'scan')
 #: What the scan mode does not do (logged when it is chosen; docs/TURNING.md).
-SCAN_MODE_LIMIT = ('every hazard is taken as still (no per-track observer): a person '
-                   'walking up to the chair is not followed')
+SCAN_MODE_LIMIT = ('a moving hazard counts only after 1.25 s of tracking and without the '
+                   "corridor mode's range bound (docs/BOUND.md): less to spare against an "
+                   'obstacle walking up (docs/TURNING.md)')
 #: Obstacle speed [m/s] from which the ISSf weight is estimate_error_weight (AssistParams):
 #: paper-4.3's min clearance 0.4905 m at 0.05, 0.4898 m at 0.1 (docs/RESULTS.md, issue 13).
 MOVING_OBSTACLE_SPEED = 0.05
@@ -497,8 +498,8 @@ class AssistParams:
         'corridor', choices=ASSIST_MODES,
         description='corridor: the 1-D filter (4.83)-(4.85) on obstacle_range, the turn passed '
                     'through (the dissertation design); scan: the two-input filter on '
-                    'hazard_scan and odometry (v and turn filtered, docs/TURNING.md; still '
-                    'hazards only: no per-track observer yet)')
+                    'hazard_scan and odometry (v and turn filtered, still hazards remembered, '
+                    'moving ones tracked with the observer (4.69) per track; docs/TURNING.md)')
     camera_ahead: float = spec(
         0.5, unit='m', low=0.05, high=2.0,
         description='scan mode: the camera (the look-ahead point of the two-input filter) '

@@ -83,7 +83,7 @@ class AssistNode(Node):
     def _warn_mode(self, params: AssistParams) -> None:
         if params.mode == 'scan':
             self.get_logger().warning(
-                f'mode scan: {SCAN_MODE_LIMIT}; the corridor mode follows moving obstacles')
+                f'mode scan: {SCAN_MODE_LIMIT}; the corridor mode is the default')
 
     def _now(self) -> float:
         return self.clock.now()
