@@ -59,6 +59,27 @@ def test_turning_on_the_spot_into_a_box_never_seen_is_infeasible() -> None:
     assert result.unseen_steps > 0
 
 
+def test_a_face_behind_another_is_hidden_from_the_camera() -> None:
+    # a 0.6 m box face at x = 1.9 across the sight lines from the camera at the origin to a
+    # wall at x = 2.5: the wall behind it is hidden, the box face itself and the wall beside
+    # the box are not (heights are ignored: a low box hides a tall wall, the stricter way)
+    faces = World(faces=(Face(2.5, -2.0, 2.5, 2.0, 0.0, 1.8),
+                         Face(1.9, -0.3, 1.9, 0.3, 0.0, 0.5))).segments_at(0.0)
+    assert campaign2d._occluded(faces, (0.0, 0.0), (2.5, 0.0))
+    assert campaign2d._occluded(faces, (0.0, 0.0), (2.5, 0.3))
+    assert not campaign2d._occluded(faces, (0.0, 0.0), (1.9, 0.1))
+    assert not campaign2d._occluded(faces, (0.0, 0.0), (2.5, 1.0))
+    assert not campaign2d._occluded(faces[:0], (0.0, 0.0), (2.5, 0.0))
+
+
+def test_the_campaigns_one_violating_feasible_case_was_a_face_never_seen() -> None:
+    # seed 0 case 5857 (n = 10,000): the scan mode came 0.015 m inside the margin beside a box
+    # whose nearest face no scan point ever came within 5 cm of; the occlusion-aware
+    # classifier takes it out of the feasible class
+    row = campaign2d.run_case_2d(5857, 0, ('scan',))
+    assert row['scan']['violation'] and not row['feasible']
+
+
 def test_a_moving_hazard_is_outside_the_scan_modes_sound_class() -> None:
     person = World(movers=(Mover(3.0, -2.0, vy=0.5),))
     result = campaign2d.classify_sound_2d(_scenario(person, 1.0), _record([(0.0, 0.0, 0.0)]),

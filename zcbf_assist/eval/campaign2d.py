@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 import yaml
 
 from zcbf_assist.core.depth import DepthParams
@@ -39,6 +40,8 @@ START_ROOM_M = 0.5
 #: this [m]: the look-ahead point's fastest speed (1.25 m/s ahead, 0.4 m/s sideways turning)
 #: over a 15 Hz frame period and a step, rounded up.
 NEAR_M = 0.25
+#: A face crossing the sight line this near the point is the point's own face [m].
+OCCLUSION_SLACK_M = 0.01
 #: Cases per dask task.
 BATCH_SIZE = 10
 
@@ -121,9 +124,9 @@ class SoundClassification2D:
     (horizontal and vertical field of view, depth range, the face's height band or the
     visible floor for a drop-off edge) in an earlier frame: in a still world what was seen
     once is known, so forgetting it is the assist's failure (HazardMemory keeps points out of
-    view for memory_s and below the view for memory_near_s, 10 s each). Occlusion is not
-    checked: a point hidden behind another counts as seen, which errs toward feasible (a
-    stricter test of the filter).
+    view for memory_s and below the view for memory_near_s, 10 s each), and no face crossed
+    the sight line from the camera to it (in the floor plane: a face hidden behind a box, or
+    a box's own far side, was never seen, whatever the field of view says).
     """
 
     feasible: bool
@@ -162,6 +165,8 @@ def classify_sound_2d(scenario: Scenario2D, record: dict[str, Any], config: Loop
     heights = {}
     for face in scenario.world.faces:
         heights[(face.x0, face.y0, face.x1, face.y1)] = (face.bottom, face.top)
+    segments = scenario.world.segments_at(0.0)
+    occluders = segments[(segments[:, 5] >= band[0]) & (segments[:, 4] <= band[1])]
     t, x, y, theta = (np.asarray(record[k]) for k in ('t', 'x', 'y', 'theta'))
     period = 1.0 / scenario.camera_rate_hz
     frame_steps = [k for k in range(len(t)) if k == 0 or
@@ -177,7 +182,10 @@ def classify_sound_2d(scenario: Scenario2D, record: dict[str, Any], config: Loop
         low, high = _face_band(scenario, point, heights)
         recent = frames[frames <= k]
         if not any(_visible(camera, depth, (x[j], y[j], theta[j]), config.lookahead, point,
-                            low, high) for j in recent[::-1]):
+                            low, high) and
+                   not _occluded(occluders, (x[j] + config.lookahead * math.cos(theta[j]),
+                                             y[j] + config.lookahead * math.sin(theta[j])),
+                                 point) for j in recent[::-1]):
             unseen += 1
             if math.isnan(first):
                 first = float(t[k])
@@ -185,6 +193,33 @@ def classify_sound_2d(scenario: Scenario2D, record: dict[str, Any], config: Loop
         return SoundClassification2D(False, f'a hazard point within margin + {NEAR_M} m was '
                                      f'never in view before (first at {first:.2f} s)', unseen)
     return SoundClassification2D(True, 'still hazards, each in view before it mattered', 0)
+
+
+def _occluded(occluders: NDArray[np.float64], camera: tuple[float, float],
+              point: tuple[float, float]) -> bool:
+    """Return whether a face (rows x0, y0, x1, y1, ...) crosses the sight line to point.
+
+    In the floor plane, whatever the faces' heights (a low box counts as hiding a taller face
+    behind it: stricter, so the sound class stays sound); the face the point lies on (a
+    crossing within OCCLUSION_SLACK_M of it) does not hide it.
+    """
+    if not len(occluders):
+        return False
+    cx, cy = camera
+    dx, dy = point[0] - cx, point[1] - cy
+    length = math.hypot(dx, dy)
+    if length < 1e-9:
+        return False
+    ex = occluders[:, 2] - occluders[:, 0]
+    ey = occluders[:, 3] - occluders[:, 1]
+    ax, ay = occluders[:, 0] - cx, occluders[:, 1] - cy
+    denom = dx * ey - dy * ex
+    ok = np.abs(denom) > 1e-12
+    safe = np.where(ok, denom, 1.0)
+    along = (ax * ey - ay * ex) / safe                  # on the sight line, 0..1
+    where = (ax * dy - ay * dx) / safe                  # on the face, 0..1
+    return bool(np.any(ok & (along > 0.0) & (along < 1.0 - OCCLUSION_SLACK_M / length)
+                       & (where >= 0.0) & (where <= 1.0)))
 
 
 def _face_band(scenario: Scenario2D, point: tuple[float, float],
