@@ -69,9 +69,10 @@ class AssistNode(Node):
         self.create_subscription(Twist, 'cmd_vel_in', self._on_twist, 10)
         self.create_subscription(Range, 'obstacle_range', self._on_range, 10)
         self.create_subscription(Odometry, 'obstacle_estimate', self._on_estimate, 10)
-        # scan mode (AssistParams.mode): the hazard scan and the chair's pose
-        self.create_subscription(LaserScan, 'hazard_scan', self._on_scan, 10)
-        self.create_subscription(Odometry, 'odom', self._on_odom, 10)
+        # scan mode (AssistParams.mode): the hazard scan and the chair's pose, subscribed only
+        # once the mode is chosen (the corridor mode's node is what it was)
+        self._scan_subscriptions: list[Any] = []
+        self._subscribe_for(self.params.value)
         self.timer = self.create_timer(1.0 / self.params.value.rate, self._watchdog)
         self.create_timer(1.0, self._check_bypass)
         self._last_level = -1
@@ -79,6 +80,12 @@ class AssistNode(Node):
         self._owns_process = False
         self.scheduling = 'in a host process (thread_priority not applied)'
         self._warn_mode(self.params.value)
+
+    def _subscribe_for(self, params: AssistParams) -> None:
+        if params.mode == 'scan' and not self._scan_subscriptions:
+            self._scan_subscriptions = [
+                self.create_subscription(LaserScan, 'hazard_scan', self._on_scan, 10),
+                self.create_subscription(Odometry, 'odom', self._on_odom, 10)]
 
     def _warn_mode(self, params: AssistParams) -> None:
         if params.mode == 'scan':
@@ -118,6 +125,7 @@ class AssistNode(Node):
         if params.mode != self.logic.params.mode:
             self._warn_mode(params)
         self.logic.set_params(params)
+        self._subscribe_for(params)
         if rate_changed:
             self.timer.cancel()
             self.timer = self.create_timer(1.0 / params.rate, self._watchdog)
