@@ -75,9 +75,10 @@ def test_a_face_behind_another_is_hidden_from_the_camera() -> None:
 def test_the_campaigns_one_violating_feasible_case_was_a_face_never_seen() -> None:
     # seed 0 case 5857 (n = 10,000): the scan mode came 0.015 m inside the margin beside a box
     # whose nearest face no scan point ever came within 5 cm of; the occlusion-aware
-    # classifier takes it out of the feasible class
+    # classifier takes it out of the feasible class (the per-hazard range bound, added
+    # since, keeps this case out of the margin too, by 0.006 m)
     row = campaign2d.run_case_2d(5857, 0, ('scan',))
-    assert row['scan']['violation'] and not row['feasible']
+    assert not row['feasible'] and 'never in view' in row['reason'], row['reason']
 
 
 def test_a_moving_hazard_is_outside_the_scan_modes_sound_class() -> None:

@@ -10,7 +10,6 @@ import pytest
 
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.logic import AssistLogic, AssistParams, Level
-from zcbf_assist.core.unicycle import HazardMemory, ScanAssist
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.sim.closed_loop_2d import Loop2DConfig
 
@@ -52,9 +51,9 @@ def test_a_clear_scan_passes_the_rider_and_a_wall_ahead_brakes_as_scan_assist_do
     cmd = logic.step(0.01)
     assert 0.0 <= cmd.total < 80.0 and cmd.intervening and not cmd.failsafe
     # the same filter the 2-D simulation runs, on the same point set
-    same = ScanAssist(SCAN.two_input_assist(), HazardMemory(10.0, 10.0))
+    same = SCAN.scan_assist()
     same.add_scan(0.0, (0.0, 0.0, 0.0), BEARINGS, _wall_scan(0.9), 0.28, 6.0, 1.0)
-    expected = same.command((0.0, 0.0, 0.0), 0.8 * 100.0 * WHILL_GAIN_MPS_PER_PCT, 0.0)
+    expected = same.command((0.0, 0.0, 0.0), 0.8 * 100.0 * WHILL_GAIN_MPS_PER_PCT, 0.0, 0.01)
     assert cmd.total == pytest.approx(expected.v / WHILL_GAIN_MPS_PER_PCT, abs=1e-9)
     assert cmd.h == pytest.approx(expected.min_h)
 
@@ -138,12 +137,61 @@ def test_a_hazard_out_of_view_is_remembered_in_the_odometry_frame() -> None:
     np.testing.assert_allclose(points[0], [0.0, -1.5], atol=1e-9)
 
 
+def test_an_old_scan_brakes_as_a_fresh_one_of_the_wall_nearer_by_the_bound() -> None:
+    # robust_range_bound per hazard: every range lowered by delta + cbar x age (the newest
+    # scan's), so a scan captured 0.2 s ago acts as a fresh one 0.03 + 0.4 x 0.2 m nearer
+    delta, cbar, age = SCAN.range_error_bound, SCAN.closing_speed_bound, 0.2
+    logic = AssistLogic(SCAN)
+    logic.on_pose(0.0, 0.0, 0.0, 0.0)
+    logic.on_joy(0.0, [0.0, 0.8], [])
+    logic.on_scan(0.0, BEARINGS, _wall_scan(1.2), 0.28, 6.0, near=1.0, capture_age=age)
+    cmd = logic.step(0.0)
+    fresh = AssistParams(mode='scan', robust_range_bound=False).scan_assist()
+    fresh.add_scan(0.0, (0.0, 0.0, 0.0), BEARINGS, _wall_scan(1.2 - delta - cbar * age), 0.28,
+                   6.0, 1.0)
+    expected = fresh.command((0.0, 0.0, 0.0), 0.8 * 100.0 * WHILL_GAIN_MPS_PER_PCT, 0.0, 0.0)
+    assert cmd.total == pytest.approx(expected.v / WHILL_GAIN_MPS_PER_PCT, rel=1e-6)
+    assert cmd.h == pytest.approx(expected.min_h, rel=1e-6)
+    # without the bound: the dissertation's design on the newest points, a faster command
+    design = AssistLogic(AssistParams(mode='scan', robust_range_bound=False))
+    design.on_pose(0.0, 0.0, 0.0, 0.0)
+    design.on_joy(0.0, [0.0, 0.8], [])
+    design.on_scan(0.0, BEARINGS, _wall_scan(1.2), 0.28, 6.0, near=1.0, capture_age=age)
+    assert design.step(0.0).total > cmd.total + 1.0
+
+
+@pytest.mark.parametrize('creep', [0.05, 0.1])
+def test_a_hazard_creeping_up_through_over_reading_scans_stays_beyond_the_margin(creep) -> None:
+    # a table pushed toward the docked chair at 0.05-0.1 m/s (within closing_speed_bound) and
+    # a camera reading delta beyond the truth: the design on the newest points lets it
+    # 0.017 / 0.604 m into the margin, the per-hazard bound keeps it out (+0.026 / +0.007 m)
+    from zcbf_assist.core.unicycle import unicycle_step
+
+    scan = SCAN.scan_assist()
+    pose, lookahead, margin = (0.0, 0.0, 0.0), SCAN.camera_ahead, SCAN.margin
+    worst, next_scan = math.inf, 0.0
+    for k in range(1600):
+        t = k * 0.01
+        wall = 2.5 - creep * max(t - 8.0, 0.0)
+        if t + 1e-9 >= next_scan:
+            next_scan += 1.0 / 15.0
+            scan.add_scan(t, pose, BEARINGS, _wall_scan(wall - pose[0] - lookahead)
+                          + SCAN.range_error_bound, 0.28, 6.0, 1.0)
+        command = scan.command(pose, 1.0, 0.0, t)            # the rider pushes full ahead
+        pose = unicycle_step(pose, command.v, command.omega, 0.01)
+        worst = min(worst, wall - pose[0] - lookahead - margin)
+    assert worst > 0.0
+
+
 def test_the_2d_simulation_runs_the_assist_nodes_defaults() -> None:
     # what docs/TURNING.md and the 2-D campaign measure is the scan mode as shipped
     sim, node = Loop2DConfig(), SCAN.two_input_assist()
     assert (sim.eta1, sim.gamma, sim.error_weight, sim.max_reverse, sim.lookahead) == (
         SCAN.eta1, SCAN.gamma, node.error_weight, node.max_reverse, node.lookahead)
     assert sim.memory_s == sim.memory_near_s == SCAN.hazard_memory_time
+    shipped = SCAN.scan_assist()
+    assert (sim.range_error_bound, sim.closing_speed) == (shipped.range_error_bound,
+                                                          shipped.closing_speed) != (0.0, 0.0)
     assert {f.name for f in fields(Loop2DConfig)} >= {'eta1', 'gamma', 'error_weight'}
 
 

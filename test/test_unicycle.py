@@ -87,3 +87,22 @@ def test_limits_and_the_margin_are_reported() -> None:
         TwoInputAssist(lookahead=0.0)
     with pytest.raises(ParameterError, match='u_h'):
         chair.filter([[1.0, 0.0]], [np.nan, 0.0])
+
+
+@pytest.mark.parametrize('point', [[1.4, 0.0], [1.1, 0.35], [0.9, -0.5]])
+def test_a_shrunk_range_is_the_barrier_of_the_point_that_much_nearer(point) -> None:
+    # the measurement-robust bound: h at r - s, the direction kept, is exactly the condition
+    # of the point moved s toward the look-ahead point
+    chair = TwoInputAssist()
+    look = np.array([chair.lookahead, 0.0])
+    offset = np.asarray(point) - look
+    nearer = look + offset * (1.0 - 0.07 / np.hypot(*offset))
+    shrunk, moved = chair.constraints([point], shrink=0.07), chair.constraints([nearer])
+    np.testing.assert_allclose(shrunk.a, moved.a, rtol=1e-12)
+    np.testing.assert_allclose(shrunk.c, moved.c, rtol=1e-12)
+    assert shrunk.min_h == pytest.approx(moved.min_h, rel=1e-12)
+    # 0.07 m inside the margin once the point is 0.07 m beyond it: the retreat row acts
+    at_margin = look + offset / np.hypot(*offset) * (chair.barrier.margin + 0.05)
+    assert chair.constraints([at_margin], shrink=0.07).inside.tolist() == [0]
+    with pytest.raises(ParameterError, match='shrink'):
+        chair.constraints([point], shrink=-0.01)

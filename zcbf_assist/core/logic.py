@@ -573,6 +573,20 @@ class AssistParams:
             max_reverse=max(self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT, 1e-3),
             max_turn_rate=self.turn_rate_full_scale)
 
+    def scan_assist(self) -> ScanAssist:
+        """Return the scan mode's filter, memory and tracker (core/unicycle.py), empty.
+
+        Moving tracks' kappa is estimate_error_weight; with robust_range_bound every
+        hazard's barrier is evaluated at its range lower bound (range_error_bound,
+        closing_speed_bound: ScanAssist), without it at the newest points.
+        """
+        robust = self.robust_range_bound
+        return ScanAssist(self.two_input_assist(),
+                          HazardMemory(self.hazard_memory_time, self.hazard_memory_time),
+                          HazardTracker(), self.estimate_error_weight, MOVING_OBSTACLE_SPEED,
+                          self.range_error_bound if robust else 0.0,
+                          self.closing_speed if robust else 0.0)
+
     def controller(self) -> WheelchairAssist:
         """Return the ISCSf-ZCBF controller (4.83)-(4.85) with these parameters."""
         return WheelchairAssist(
@@ -689,11 +703,7 @@ class AssistLogic:
         self.input_warning = ''
         self.sensor_warning = ''
         # scan mode: hazard points in the odometry frame, and the chair's pose
-        self.scan = ScanAssist(self.params.two_input_assist(),
-                               HazardMemory(self.params.hazard_memory_time,
-                                            self.params.hazard_memory_time),
-                               HazardTracker(), self.params.estimate_error_weight,
-                               MOVING_OBSTACLE_SPEED)
+        self.scan = self.params.scan_assist()
         self._pose: tuple[float, float, float, float, float, float] | None = None
         self._pending_scan: tuple[Any, ...] | None = None
         self._scan_time = -math.inf
@@ -925,9 +935,8 @@ class AssistLogic:
         self._bound_reading = (-math.inf, math.nan)
         self._recent_speed.clear()
         self._pose, self._scan_time = None, -math.inf
-        self.scan.memory = HazardMemory(self.params.hazard_memory_time,
-                                        self.params.hazard_memory_time)
-        self.scan.tracker = HazardTracker()
+        self.scan.reset(HazardMemory(self.params.hazard_memory_time,
+                                     self.params.hazard_memory_time), HazardTracker())
         self.motion = ChairMotionBound(self._response(self.params))
         self.motion.restart(now, max(self.motion.velocity,
                                      self._last_total * WHILL_GAIN_MPS_PER_PCT))

@@ -60,6 +60,7 @@ class SectorConstraints:
     h: FloatArray
     index: NDArray[np.int64]
     inside: NDArray[np.int64]
+    min_h: float = math.inf    # smallest barrier value over every input hazard [m]
 
 
 @dataclass(frozen=True)
@@ -83,11 +84,15 @@ class TwoInputAssist:
                 raise ParameterError(name, f'must be finite and > 0, got {value!r}')
 
     def constraints(self, points: ArrayLike, velocities: ArrayLike | None = None,
-                    error_weights: ArrayLike | None = None) -> SectorConstraints:
+                    error_weights: ArrayLike | None = None, shrink: ArrayLike = 0.0
+                    ) -> SectorConstraints:
         """Return the conditions of hazard points (K, 2) [m, chair frame: x ahead, y left].
 
         velocities: (K, 2) [m/s] estimated hazard velocities in the chair frame (None: still).
         error_weights: (K,) kappa per point (None: error_weight for all).
+        shrink: (K,) or one value [m] >= 0: each barrier is evaluated at the lower bound
+        r_i - shrink_i of its range (the measurement-robust bound, ScanAssist), its direction
+        n_i unchanged.
         Hazards at or beyond the barrier's peak range give no row (as the 1-D filter's 'no
         obstacle'); hazards with h <= 0 are listed in `inside` and give no row either.
         """
@@ -100,12 +105,16 @@ class TwoInputAssist:
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qdot))):
             raise ParameterError('points', 'hazard points and velocities must be finite')
         offset = q - np.array([self.lookahead, 0.0])
-        r = np.hypot(offset[:, 0], offset[:, 1])
+        distance = np.hypot(offset[:, 0], offset[:, 1])
+        cut = np.broadcast_to(np.asarray(shrink, float), distance.shape)
+        if not (np.all(np.isfinite(cut)) and np.all(cut >= 0.0)):
+            raise ParameterError('shrink', 'range lower-bound margins must be finite and >= 0')
+        r = distance - cut
         h_all = self.barrier.value(r)
         inside = np.flatnonzero(h_all <= 0.0)
         keep = np.flatnonzero((h_all > 0.0) & (r < self.barrier.peak_range))
         r, h = r[keep], h_all[keep]
-        n = offset[keep] / r[:, None]
+        n = offset[keep] / distance[keep, None]
         slope = self.barrier.range_gradient(r)
         a = -slope[:, None] * np.column_stack([n[:, 0], self.lookahead * n[:, 1]])
         moving = slope * np.einsum('ij,ij->i', n, qdot[keep])
@@ -114,10 +123,11 @@ class TwoInputAssist:
         c = (-np.asarray(self.alpha(h), float) + np.asarray(self.beta(h), float)
              + kappa * slope * slope - moving)
         return SectorConstraints(a=a, c=c, h=h, index=keep.astype(np.int64),
-                                 inside=inside.astype(np.int64))
+                                 inside=inside.astype(np.int64),
+                                 min_h=float(np.min(h_all)) if h_all.size else math.inf)
 
     def filter(self, points: ArrayLike, u_h: ArrayLike, velocities: ArrayLike | None = None,
-               error_weights: ArrayLike | None = None
+               error_weights: ArrayLike | None = None, shrink: ArrayLike = 0.0
                ) -> tuple[MultiBarrierResult, SectorConstraints]:
         """Return the filtered (v [m/s], omega [rad/s]) for the rider's u_h and the hazards.
 
@@ -125,27 +135,29 @@ class TwoInputAssist:
         max_turn_rate. A hazard inside the margin (h <= 0, where (4.74) has no beta) adds the
         retreat row dr/dt >= eta1 (margin - r): the look-ahead point moves away from it, the
         2-D form of the 1-D assist's back-off at h <= 0 (the hazards stay in `inside`).
-        Where nothing is feasible the result says so and the caller stops.
+        Where nothing is feasible the result says so and the caller stops. shrink: as in
+        constraints (the retreat row too acts on the lower bound).
         """
         rider = np.asarray(u_h, float).reshape(-1)
         if rider.shape != (2,) or not np.all(np.isfinite(rider)):
             raise ParameterError('u_h', f'must be 2 finite values (v, omega), got {u_h!r}')
         rider = np.clip(rider, [-self.max_speed, -self.max_turn_rate],
                         [self.max_speed, self.max_turn_rate])
-        found = self.constraints(points, velocities, error_weights)
+        found = self.constraints(points, velocities, error_weights, shrink)
         lower = [min(-self.max_reverse, float(rider[0])), -self.max_turn_rate]
         upper = [self.max_speed, self.max_turn_rate]
         weights = [1.0 / self.max_speed**2, 1.0 / self.max_turn_rate**2]
         a, c = found.a, found.c
         if found.inside.size:
-            offset = np.asarray(points, float).reshape(-1, 2)[found.inside] - \
-                np.array([self.lookahead, 0.0])
+            everywhere = np.asarray(points, float).reshape(-1, 2)
+            offset = everywhere[found.inside] - np.array([self.lookahead, 0.0])
             r = np.hypot(offset[:, 0], offset[:, 1])
             ok = r > 1e-6                      # a point at the look-ahead point has no side
             n = offset[ok] / r[ok, None]
-            # dr/dt = n . qdot - (n_x v + L n_y omega) >= eta1 (margin - r)
+            cut = np.broadcast_to(np.asarray(shrink, float), (len(everywhere),))[found.inside]
+            # dr/dt = n . qdot - (n_x v + L n_y omega) >= eta1 (margin - r_lb)
             a = np.vstack([a, -np.column_stack([n[:, 0], self.lookahead * n[:, 1]])])
-            retreat = self.alpha.eta1 * (self.barrier.margin - r[ok])
+            retreat = self.alpha.eta1 * (self.barrier.margin - (r[ok] - cut[ok]))
             if velocities is not None:
                 qdot = np.asarray(velocities, float).reshape(-1, 2)[found.inside][ok]
                 retreat = retreat - np.einsum('ij,ij->i', n, qdot)
@@ -230,23 +242,30 @@ class HazardMemory:
 
     def points(self, pose: tuple[float, float, float]) -> FloatArray:
         """Return the points [m] in the chair frame of pose (x, y, heading)."""
-        return self._in_chair_frame(self._points, pose)
+        return to_chair_frame(self._points, pose)
 
     def newest_points(self, pose: tuple[float, float, float]) -> FloatArray:
         """Return the newest scan's points only [m], chair frame.
 
         What Nav2's collision monitor acts on: its sources' latest data, no memory.
         """
-        return self._in_chair_frame(self._fresh, pose)
+        return to_chair_frame(self._fresh, pose)
 
-    @staticmethod
-    def _in_chair_frame(points: FloatArray, pose: tuple[float, float, float]) -> FloatArray:
-        x, y, heading = pose
-        c, s = np.cos(heading), np.sin(heading)
-        rel = points - np.array([x, y])
-        out: FloatArray = np.column_stack([c * rel[:, 0] + s * rel[:, 1],
-                                           -s * rel[:, 0] + c * rel[:, 1]])
-        return out
+
+def to_chair_frame(points: ArrayLike, pose: tuple[float, float, float],
+                   vectors: bool = False) -> FloatArray:
+    """Return odometry-frame points (K, 2) [m] in the chair frame of pose (x, y, heading).
+
+    vectors: rotate only (velocities [m/s], no translation).
+    """
+    x, y, heading = pose
+    c, s = math.cos(heading), math.sin(heading)
+    rel = np.asarray(points, float).reshape(-1, 2)
+    if not vectors:
+        rel = rel - np.array([x, y])
+    out: FloatArray = np.column_stack([c * rel[:, 0] + s * rel[:, 1],
+                                       -s * rel[:, 0] + c * rel[:, 1]])
+    return out
 
 
 def unicycle_step(pose: tuple[float, float, float], v: float, omega: float, dt: float
@@ -275,7 +294,7 @@ class ScanCommand:
     intervening: bool
     hazards: int
     inside: int
-    min_h: float = math.inf    # smallest barrier value of the points kept [m] (inf: none)
+    min_h: float = math.inf    # smallest barrier value at the range lower bounds [m]
     moving: int = 0            # points of moving tracks among the hazards
 
 
@@ -286,27 +305,50 @@ class ScanAssist:
     the 2-D simulation (sim/closed_loop_2d.py) both take scans and ask for commands here.
     Poses are the chair's axle (x, y, heading) [m, rad] in the odometry frame; the camera is
     the look-ahead point, `assist.lookahead` ahead of it.
+
+    The measurement-robust bound of the corridor mode (docs/BOUND.md) per constraint: each
+    hazard's barrier is evaluated at the lower bound of its range
+
+        r_lb,i = |q_i - P(t)| - delta - cbar (t - t_s)
+
+    with delta = range_error_bound (a range reads at most this beyond the truth, so the true
+    point is within delta of q_i toward the camera), t_s the newest scan's capture and cbar =
+    closing_speed (any hazard, the still ones included, may have closed in at cbar since).
+    The chair's own motion since t_s is in P(t): the points are kept in the odometry frame
+    and the filter runs at the pose now. Keeping h(r_lb,i) >= 0 with the ISCSf condition keeps
+    the true range beyond the margin (Dean et al. 2020, Cosner et al. 2021: the constraint
+    tightened by the measurement error bound). delta = cbar = 0: the dissertation's design on
+    the newest points.
     """
 
     def __init__(self, assist: TwoInputAssist, memory: HazardMemory,
                  tracker: HazardTracker | None = None,
-                 moving_error_weight: float = 0.25, moving_speed: float = 0.05) -> None:
+                 moving_error_weight: float = 0.25, moving_speed: float = 0.05,
+                 range_error_bound: float = 0.0, closing_speed: float = 0.0) -> None:
         """Filter with `assist` on the points `memory` keeps and the moving ones `tracker` has.
 
         moving_error_weight: kappa of (4.85) for a track closing in at moving_speed [m/s] or
         faster (its velocity is an estimate: the dissertation's 1/4); still points keep
         assist.error_weight, and a track's kappa goes from it to moving_error_weight as its
-        closing speed goes from 0 to moving_speed.
+        closing speed goes from 0 to moving_speed. range_error_bound delta [m] and
+        closing_speed cbar [m/s]: the range lower bound above.
         """
         for name, value in (('moving_error_weight', moving_error_weight),
                             ('moving_speed', moving_speed)):
             if not (math.isfinite(value) and value > 0.0):
                 raise ParameterError(name, f'must be finite and > 0, got {value!r}')
+        for name, value in (('range_error_bound', range_error_bound),
+                            ('closing_speed', closing_speed)):
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ParameterError(name, f'must be finite and >= 0, got {value!r}')
         self.moving_speed = float(moving_speed)
         self.assist = assist
         self.memory = memory
         self.tracker = tracker
         self.moving_error_weight = float(moving_error_weight)
+        self.range_error_bound = float(range_error_bound)
+        self.closing_speed = float(closing_speed)
+        self.scan_time = -math.inf              # the newest scan's capture [s]
 
     def add_scan(self, t: float, pose: tuple[float, float, float], bearings: ArrayLike,
                  ranges: ArrayLike, range_min: float, range_max: float,
@@ -317,12 +359,26 @@ class ScanAssist:
         """
         x, y, heading = pose
         lookahead = self.assist.lookahead
-        self.memory.add_scan(t, (x + lookahead * math.cos(heading),
-                                 y + lookahead * math.sin(heading), heading),
-                             bearings, ranges, range_min, range_max, near)
+        camera = (x + lookahead * math.cos(heading), y + lookahead * math.sin(heading))
+        self.memory.add_scan(t, (camera[0], camera[1], heading), bearings, ranges, range_min,
+                             range_max, near)
+        self.scan_time = float(t)
         if self.tracker is not None:
-            self.tracker.update(t, self.memory.fresh, (x + lookahead * math.cos(heading),
-                                                       y + lookahead * math.sin(heading)))
+            self.tracker.update(t, self.memory.fresh, camera)
+
+    def reset(self, memory: HazardMemory, tracker: HazardTracker | None) -> None:
+        """Start afresh with an empty memory and tracker (a new time base)."""
+        self.memory, self.tracker, self.scan_time = memory, tracker, -math.inf
+
+    def range_shrink(self, t: float) -> float:
+        """Return delta + cbar (t - t_s) [m], how much every range is lowered at t [s].
+
+        Before any scan (or t NaN): delta alone (there is no point to lower then).
+        """
+        age = t - self.scan_time
+        if not (math.isfinite(age) and age > 0.0):
+            return self.range_error_bound
+        return self.range_error_bound + self.closing_speed * age
 
     def command(self, pose: tuple[float, float, float], v_h: float, omega_h: float,
                 t: float = math.nan) -> ScanCommand:
@@ -332,17 +388,17 @@ class ScanAssist:
         (HazardTracker, at time t [s]) are hazards too, with the track's estimated velocity
         in (4.74), counted only as far as they approach the look-ahead point (n . qdot <= 0):
         a hazard is never credited for moving away, so a wrong estimate can only make the
-        filter more cautious. Where no command meets every condition (TwoInputAssist.filter
+        filter more cautious. Every barrier is evaluated at its range lower bound (class
+        docstring). Where no command meets every condition (TwoInputAssist.filter
         infeasible) the command is a stop.
         """
         points = self.memory.points(pose)
+        shrink = self.range_shrink(t)
         moving, velocities = (self.tracker.moving(t) if self.tracker is not None
                               and math.isfinite(t) else (np.zeros((0, 2)), np.zeros((0, 2))))
         if len(moving):
-            near = HazardMemory._in_chair_frame(moving, pose)
-            c, s = math.cos(pose[2]), math.sin(pose[2])
-            qdot = np.column_stack([c * velocities[:, 0] + s * velocities[:, 1],
-                                    -s * velocities[:, 0] + c * velocities[:, 1]])
+            near = to_chair_frame(moving, pose)
+            qdot = to_chair_frame(velocities, pose, vectors=True)
             offset = near - np.array([self.assist.lookahead, 0.0])
             r = np.maximum(np.hypot(offset[:, 0], offset[:, 1]), 1e-9)
             n = offset / r[:, None]
@@ -352,25 +408,21 @@ class ScanAssist:
             share = np.minimum(-closing / self.moving_speed, 1.0)
             kappa = self.assist.error_weight + \
                 (self.moving_error_weight - self.assist.error_weight) * share
-            everything = np.vstack([points, near])
+            points = np.vstack([points, near])
             result, found = self.assist.filter(
-                everything, [v_h, omega_h],
-                np.vstack([np.zeros_like(points), closing[:, None] * n]),
-                np.concatenate([np.full(len(points), self.assist.error_weight), kappa]))
-            points = everything
+                points, [v_h, omega_h],
+                np.vstack([np.zeros((len(points) - len(near), 2)), closing[:, None] * n]),
+                np.concatenate([np.full(len(points) - len(near), self.assist.error_weight),
+                                kappa]), shrink)
         else:
-            result, found = self.assist.filter(points, [v_h, omega_h])
+            result, found = self.assist.filter(points, [v_h, omega_h], shrink=shrink)
         v, omega = float(result.total[0]), float(result.total[1])
         if not result.feasible:
             v, omega = 0.0, 0.0                              # nothing fits: stop
-        min_h = math.inf
-        if len(points):
-            offset = points - np.array([self.assist.lookahead, 0.0])
-            min_h = float(np.min(self.assist.barrier.value(np.hypot(offset[:, 0],
-                                                                     offset[:, 1]))))
         return ScanCommand(v, omega, bool(result.feasible), bool(result.intervening),
-                           int(found.index.size), int(found.inside.size), min_h, len(moving))
+                           int(found.index.size), int(found.inside.size), found.min_h,
+                           len(moving))
 
 
 __all__ = ['FULL_SPEED_MPS', 'HazardMemory', 'ScanAssist', 'ScanCommand', 'SectorConstraints',
-           'TwoInputAssist', 'WHILL_TURN_RATE_LIMIT', 'unicycle_step']
+           'TwoInputAssist', 'WHILL_TURN_RATE_LIMIT', 'to_chair_frame', 'unicycle_step']

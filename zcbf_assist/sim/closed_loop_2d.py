@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import MOVING_OBSTACLE_SPEED
+from zcbf_assist.core.logic import MOVING_OBSTACLE_SPEED, AssistParams
 from zcbf_assist.core.scan import HazardScanner
 from zcbf_assist.core.tracks import HazardTracker
 from zcbf_assist.core.unicycle import HazardMemory, ScanAssist, TwoInputAssist, unicycle_step
@@ -84,6 +84,10 @@ class Scenario2D:
     description: str = ''
 
 
+#: The shipped assist's parameters (the 2-D loop's defaults that the node has too).
+_SHIPPED = AssistParams()
+
+
 @dataclass(frozen=True)
 class Loop2DConfig:
     """The chair, camera and assist of the 2-D loop (defaults: the shipped assist's)."""
@@ -101,6 +105,10 @@ class Loop2DConfig:
     memory_near_s: float = 10.0       # ... and those below the view (nearer than its floor)
     track: bool = True                # moving hazards tracked (core/tracks.py), as the node
     moving_error_weight: float = 0.25  # their kappa (AssistParams.estimate_error_weight)
+    # the measurement-robust bound per hazard (ScanAssist; AssistParams with
+    # robust_range_bound: range_error_bound, closing_speed_bound); 0 and 0: the design alone
+    range_error_bound: float = _SHIPPED.range_error_bound
+    closing_speed: float = _SHIPPED.closing_speed_bound
     depth: DepthParams = field(default_factory=DepthParams)
 
 
@@ -132,7 +140,8 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
     pose = scenario.start
     memory = HazardMemory(cfg.memory_s, cfg.memory_near_s)
     scan_assist = ScanAssist(two, memory, HazardTracker() if cfg.track else None,
-                             cfg.moving_error_weight, MOVING_OBSTACLE_SPEED)
+                             cfg.moving_error_weight, MOVING_OBSTACLE_SPEED,
+                             cfg.range_error_bound, cfg.closing_speed)
     corridor_range, corridor_pose = math.inf, pose
     frame_period = 1.0 / scenario.camera_rate_hz
     next_frame = 0.0
