@@ -164,7 +164,7 @@ def test_an_old_scan_brakes_as_a_fresh_one_of_the_wall_nearer_by_the_bound() -> 
 def test_a_hazard_creeping_up_through_over_reading_scans_stays_beyond_the_margin(creep) -> None:
     # a table pushed toward the docked chair at 0.05-0.1 m/s (within closing_speed_bound) and
     # a camera reading delta beyond the truth: the design on the newest points lets it
-    # 0.017 / 0.604 m into the margin, the per-hazard bound keeps it out (+0.026 / +0.007 m)
+    # 0.017 / 0.029 m into the margin, the per-hazard bound keeps it out (+0.026 / +0.014 m)
     from zcbf_assist.core.unicycle import unicycle_step
 
     scan = SCAN.scan_assist()

@@ -106,3 +106,22 @@ def test_a_shrunk_range_is_the_barrier_of_the_point_that_much_nearer(point) -> N
     assert chair.constraints([at_margin], shrink=0.07).inside.tolist() == [0]
     with pytest.raises(ParameterError, match='shrink'):
         chair.constraints([point], shrink=-0.01)
+
+
+def test_with_no_command_meeting_every_condition_the_chair_closes_in_on_nothing() -> None:
+    chair = TwoInputAssist()
+    look = chair.lookahead
+    # surrounded by still hazards inside the margin: every move closes in on one: stand still
+    ring = [[look + dx, dy] for dx, dy in ((0.2, 0), (-0.2, 0), (0, 0.2), (0, -0.2))]
+    result = chair.filter(ring, [0.5, 0.3])[0]
+    assert not result.feasible
+    np.testing.assert_allclose(result.total, [0.0, 0.0], atol=1e-9)
+    # a hazard 0.1 m inside the margin closing in at 0.5 m/s, faster than the chair may
+    # reverse (0.4 m/s): no command keeps its condition; the fall-back backs off at the
+    # reverse limit (a stop would wait for it), and a wall to the left is not turned into
+    ahead = [[look + 0.2, 0.0], [look, 0.45]]
+    moving = [[-0.5, 0.0], [0.0, 0.0]]
+    result = chair.filter(ahead, [0.8, 0.0], moving)[0]
+    assert not result.feasible
+    assert result.total[0] == pytest.approx(-chair.max_reverse, abs=1e-4)
+    assert result.total[1] <= 1e-9

@@ -1132,7 +1132,7 @@ class AssistLogic:
                                     turn * p.turn_rate_full_scale, now)
         self.scan_command = command
         if not command.feasible:
-            notes.append('no command keeps every hazard of the scan: stop')
+            notes.append('no command keeps every hazard of the scan: closing in on none')
         elif command.inside:
             notes.append(f'{command.inside} hazard point(s) inside the safety margin: retreat')
         return (command.v / WHILL_GAIN_MPS_PER_PCT, command.omega / p.turn_rate_full_scale,

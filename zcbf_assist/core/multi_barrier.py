@@ -51,8 +51,8 @@ class MultiBarrierResult:
         total: t = u_h + u, shape (2,), in the inputs' units.
         correction: u = t - u_h, shape (2,).
         feasible: False when no command meets every constraint within the limits; total is
-            then the candidate within the limits with the smallest largest violation, and the
-            caller must fall back (e.g. stop).
+            then the last iterate within the limits, not a safe command, and the caller must
+            fall back (TwoInputAssist: the least miss that closes in on no hazard).
         active: indices of the barrier constraints met with equality at the solution (the
             limits not counted).
         intervening: u != 0.

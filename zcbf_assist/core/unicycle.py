@@ -41,6 +41,9 @@ FloatArray = NDArray[np.float64]
 
 #: Full forward speed [m/s]: 100 % through eq. (4.76).
 FULL_SPEED_MPS = 100.0 * WHILL_GAIN_MPS_PER_PCT
+#: Slack resolution of the fall-back when no command meets every condition [fraction of the
+#: joystick's full scale per second] (TwoInputAssist._least_violation).
+LEAST_VIOLATION_TOLERANCE = 1e-6
 #: The WHILL Model CR's factory turn speed [rad/s] (WHILL's ros_whill driver,
 #: params/initial_speedprofile.yaml: turn speed 0.8 rad/s, acceleration 0.79 rad/s^2).
 WHILL_TURN_RATE_LIMIT = 0.8
@@ -135,8 +138,10 @@ class TwoInputAssist:
         max_turn_rate. A hazard inside the margin (h <= 0, where (4.74) has no beta) adds the
         retreat row dr/dt >= eta1 (margin - r): the look-ahead point moves away from it, the
         2-D form of the 1-D assist's back-off at h <= 0 (the hazards stay in `inside`).
-        Where nothing is feasible the result says so and the caller stops. shrink: as in
-        constraints (the retreat row too acts on the lower bound).
+        Where nothing is feasible the result says so (feasible False) and its total is the
+        fall-back of _least_violation: the least uniform miss of the conditions that closes in
+        on no hazard (a stop at worst). shrink: as in constraints (the retreat row too acts on
+        the lower bound).
         """
         rider = np.asarray(u_h, float).reshape(-1)
         if rider.shape != (2,) or not np.all(np.isfinite(rider)):
@@ -163,7 +168,42 @@ class TwoInputAssist:
                 retreat = retreat - np.einsum('ij,ij->i', n, qdot)
             c = np.concatenate([c, retreat])
         result = multi_barrier_filter(rider, a, c, weights=weights, lower=lower, upper=upper)
+        if not result.feasible:
+            result = self._least_violation(rider, a, c, weights, lower, upper)
         return result, found
+
+    def _least_violation(self, rider: FloatArray, a: FloatArray, c: FloatArray,
+                         weights: list[float], lower: list[float], upper: list[float]
+                         ) -> MultiBarrierResult:
+        """Return the fall-back when no command meets every condition (feasible False).
+
+        Each condition a_j . t >= c_j is relaxed by the same slack s in the joystick's
+        fractions of full scale, c_j - s ||a_j||_W, but never below min(c_j, 0): the chair
+        never closes in on a hazard whose condition it misses (a_j . t >= 0 is dh_j/dt >= 0
+        for a still hazard, the same rate as standing still for a moving one). Standing
+        still meets every floor, so a slack exists; the smallest (bisection to
+        LEAST_VIOLATION_TOLERANCE) is taken and its QP solved, minimal in the rider's input.
+        Surrounded by still hazards this is the stop; a hazard closing in from ahead makes
+        it a retreat, where a stop would wait for it.
+        """
+        norm = np.hypot(a[:, 0] * self.max_speed, a[:, 1] * self.max_turn_rate)
+        floor = np.minimum(c, 0.0)
+        high = float(np.max(np.where(norm > 0.0, np.maximum(c, 0.0) / np.where(
+            norm > 0.0, norm, 1.0), 0.0)))
+        low = 0.0
+        best = multi_barrier_filter(rider, a, floor, weights=weights, lower=lower, upper=upper)
+        while high - low > LEAST_VIOLATION_TOLERANCE:
+            slack = 0.5 * (low + high)
+            relaxed = np.where(norm > 0.0, np.maximum(c - slack * norm, floor), floor)
+            trial = multi_barrier_filter(rider, a, relaxed, weights=weights, lower=lower,
+                                         upper=upper)
+            if trial.feasible:
+                high, best = slack, trial
+            else:
+                low = slack
+        if not best.feasible:                    # rounding at the floor: stand still
+            return MultiBarrierResult(np.zeros(2), -rider, False, best.active, True)
+        return MultiBarrierResult(best.total, best.correction, False, best.active, True)
 
 
 class HazardMemory:
@@ -284,8 +324,9 @@ class ScanCommand:
     """One scan-mode command: (v [m/s], omega [rad/s]) and how the filter got there.
 
     feasible False: no command met every hazard's condition within the limits, and the
-    command is a stop (0, 0). hazards: points in the filter's reach (rows of the QP);
-    inside: hazards inside the margin (each adds the retreat row).
+    command is the fall-back (TwoInputAssist._least_violation: closes in on no hazard).
+    hazards: points in the filter's reach (rows of the QP); inside: hazards inside the margin
+    (each adds the retreat row).
     """
 
     v: float
@@ -390,7 +431,8 @@ class ScanAssist:
         a hazard is never credited for moving away, so a wrong estimate can only make the
         filter more cautious. Every barrier is evaluated at its range lower bound (class
         docstring). Where no command meets every condition (TwoInputAssist.filter
-        infeasible) the command is a stop.
+        infeasible, feasible False) the command is its fall-back: the least miss that closes
+        in on no hazard (a stop, or a retreat from a hazard closing in).
         """
         points = self.memory.points(pose)
         shrink = self.range_shrink(t)
@@ -417,12 +459,11 @@ class ScanAssist:
         else:
             result, found = self.assist.filter(points, [v_h, omega_h], shrink=shrink)
         v, omega = float(result.total[0]), float(result.total[1])
-        if not result.feasible:
-            v, omega = 0.0, 0.0                              # nothing fits: stop
         return ScanCommand(v, omega, bool(result.feasible), bool(result.intervening),
                            int(found.index.size), int(found.inside.size), found.min_h,
                            len(moving))
 
 
-__all__ = ['FULL_SPEED_MPS', 'HazardMemory', 'ScanAssist', 'ScanCommand', 'SectorConstraints',
-           'TwoInputAssist', 'WHILL_TURN_RATE_LIMIT', 'to_chair_frame', 'unicycle_step']
+__all__ = ['FULL_SPEED_MPS', 'HazardMemory', 'LEAST_VIOLATION_TOLERANCE', 'ScanAssist',
+           'ScanCommand', 'SectorConstraints', 'TwoInputAssist', 'WHILL_TURN_RATE_LIMIT',
+           'to_chair_frame', 'unicycle_step']
