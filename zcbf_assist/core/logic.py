@@ -462,8 +462,8 @@ class AssistParams:
                     'once it has been still this long (0: the newest z2)')
     robust_range_bound: bool = spec(
         True, description='limit the command so the guaranteed range lower bound r_lb stays '
-                          'above the margin (docs/BOUND.md); scan mode: every hazard point\'s '
-                          'barrier at its range lower by delta + cbar x the scan\'s age; '
+                          "above the margin (docs/BOUND.md); scan mode: every hazard point's "
+                          "barrier at its range lowered by delta + cbar x the scan's age; "
                           'false: the dissertation design on the newest range')
     filter_on_lower_bound: bool = spec(
         False, description='robust_range_bound: evaluate the filter (4.83)-(4.85) at r_lb; '

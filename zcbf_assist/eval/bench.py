@@ -563,6 +563,30 @@ def bench_scan_assist(steps: int) -> dict[str, float]:
             'scan_assist_points': float(len(logic.scan.memory.points((0.0, 0.0, 1.2))))}
 
 
+def bench_scan_fallback(steps: int) -> dict[str, float]:
+    """Return the two-input filter's time [us, median and p99] when no command fits.
+
+    The fall-back's case (TwoInputAssist._least_violation: a bisection of QPs): a hazard
+    0.1 m inside the margin ahead closing in at 0.5 m/s, faster than the chair may reverse,
+    and a wall of 64 points 0.45 m to the left.
+    """
+    chair = AssistParams(mode='scan').two_input_assist()
+    look = chair.lookahead
+    wall = np.column_stack([np.linspace(look - 0.6, look + 1.2, 64), np.full(64, 0.45)])
+    points = np.vstack([[[look + 0.2, 0.0]], wall])
+    velocities = np.vstack([[[-0.5, 0.0]], np.zeros((64, 2))])
+    result, _ = chair.filter(points, [0.8, 0.0], velocities)
+    if result.feasible:
+        raise RuntimeError('bench_scan_fallback: the problem was meant to be infeasible')
+    times = np.empty(steps)
+    for k in range(steps):
+        start = time.perf_counter()
+        chair.filter(points, [0.8, 0.0], velocities)
+        times[k] = time.perf_counter() - start
+    return {'scan_fallback_median_us': float(np.median(times) * 1e6),
+            'scan_fallback_p99_us': float(np.percentile(times, 99) * 1e6)}
+
+
 def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, Any]:
     """Run every benchmark, write out_dir/bench.json and return it."""
     n = 10_000 if quick else 50_000
@@ -588,6 +612,7 @@ def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, A
     results['observer_step_us'] = bench_observer(20_000)
     results['assist_step_us'] = bench_assist(20_000)
     results.update(bench_scan_assist(2000 if quick else 10_000))
+    results.update(bench_scan_fallback(500 if quick else 2000))
     import tempfile
     with tempfile.TemporaryDirectory() as tmp:
         # uncompressed, as `ros2 bag record` writes by default
