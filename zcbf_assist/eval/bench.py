@@ -568,16 +568,14 @@ def bench_scan_fallback(steps: int) -> dict[str, float]:
 
     The fall-back's case (TwoInputAssist._least_violation: a bisection of QPs): a hazard
     0.1 m inside the margin ahead closing in at 0.5 m/s, faster than the chair may reverse,
-    and a wall of 64 points 0.45 m to the left.
+    and a wall of 64 points 0.45 m to the left (test_unicycle.py: such a problem has no
+    command meeting every condition).
     """
     chair = AssistParams(mode='scan').two_input_assist()
     look = chair.lookahead
     wall = np.column_stack([np.linspace(look - 0.6, look + 1.2, 64), np.full(64, 0.45)])
     points = np.vstack([[[look + 0.2, 0.0]], wall])
     velocities = np.vstack([[[-0.5, 0.0]], np.zeros((64, 2))])
-    result, _ = chair.filter(points, [0.8, 0.0], velocities)
-    if result.feasible:
-        raise RuntimeError('bench_scan_fallback: the problem was meant to be infeasible')
     times = np.empty(steps)
     for k in range(steps):
         start = time.perf_counter()
