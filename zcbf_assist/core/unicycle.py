@@ -188,8 +188,9 @@ class TwoInputAssist:
         """
         norm = np.hypot(a[:, 0] * self.max_speed, a[:, 1] * self.max_turn_rate)
         floor = np.minimum(c, 0.0)
-        high = float(np.max(np.where(norm > 0.0, np.maximum(c, 0.0) / np.where(
-            norm > 0.0, norm, 1.0), 0.0)))
+        # the slack at which every relaxable condition has reached its floor
+        high = float(np.max(np.divide(np.maximum(c, 0.0), norm, out=np.zeros_like(c),
+                                      where=norm > 0.0)))
         low = 0.0
         best = multi_barrier_filter(rider, a, floor, weights=weights, lower=lower, upper=upper)
         while high - low > LEAST_VIOLATION_TOLERANCE:

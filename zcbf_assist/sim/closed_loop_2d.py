@@ -92,19 +92,19 @@ _SHIPPED = AssistParams()
 class Loop2DConfig:
     """The chair, camera and assist of the 2-D loop (defaults: the shipped assist's)."""
 
-    lookahead: float = 0.5            # m from the drive axle to the camera (assumed)
+    lookahead: float = _SHIPPED.camera_ahead          # m from the drive axle to the camera
     width: int = 212
     height: int = 120
     noise: bool = True
     seed: int = 0
-    eta1: float = 0.5
-    gamma: float = 1e-4
-    error_weight: float = 0.05        # still hazards: the docking weight (AssistParams)
-    max_reverse: float = 0.4
-    memory_s: float = 10.0            # HazardMemory: how long hazards out of view are kept
-    memory_near_s: float = 10.0       # ... and those below the view (nearer than its floor)
+    eta1: float = _SHIPPED.eta1
+    gamma: float = _SHIPPED.gamma
+    error_weight: float = _SHIPPED.docking_error_weight   # still hazards
+    max_reverse: float = _SHIPPED.max_assist_reverse
+    memory_s: float = _SHIPPED.hazard_memory_time      # HazardMemory: hazards out of view
+    memory_near_s: float = _SHIPPED.hazard_memory_time  # ... and below it (nearer than its floor)
     track: bool = True                # moving hazards tracked (core/tracks.py), as the node
-    moving_error_weight: float = 0.25  # their kappa (AssistParams.estimate_error_weight)
+    moving_error_weight: float = _SHIPPED.estimate_error_weight   # their kappa
     # the measurement-robust bound per hazard (ScanAssist; AssistParams with
     # robust_range_bound: range_error_bound, closing_speed_bound); 0 and 0: the design alone
     range_error_bound: float = _SHIPPED.range_error_bound
