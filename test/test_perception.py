@@ -346,3 +346,18 @@ def test_an_unquoted_off_in_a_params_file_is_refused_with_the_fix(tmp_path) -> N
     path.write_text('depth_node:\n  ros__parameters:\n    floor_fit: off\n')
     with pytest.raises(ParameterError, match='floor_fit.*quote it'):
         load_params_file(path)
+
+
+def test_floor_tracking_refits_every_floor_fit_every_frames() -> None:
+    # issue 22 finding 7: 30 startup frames, then a refit every 15 frames: 1 + 270 / 15 = 19
+    # fits in 300 frames (the frame counter used to advance only on fitted frames: 2 fits)
+    camera = SimulatedD435i(SimCameraParams(seed=3))
+    fx, fy, cx, cy = camera.params.intrinsics
+    processor = DepthProcessor(DepthParams(floor_fit='track', floor_fit_frames=30,
+                                           floor_fit_every=15))
+    processor.set_intrinsics(Intrinsics(fx, fy, cx, cy, 848, 480))
+    frame = RawDepth(camera.render_boxes([]), 0.001)
+    for k in range(300):
+        processor.process_raw(frame, k / 30)
+    assert processor.floor.refused == 0
+    assert processor.floor.fits == 19

@@ -532,26 +532,33 @@ class FloorTracker:
         self.mounting: Mounting | None = self.configured if params.floor_fit == 'off' else None
         self.status = 'configured mounting' if params.floor_fit == 'off' else 'fitting'
         self._points: list[FloatArray] = []
-        self._frames = 0
+        self._since_fit = 0
         self._rng = np.random.default_rng(0)
         self.fits = 0
         self.refused = 0
 
     def wants(self) -> bool:
-        """Return True when this frame is used for a fit."""
+        """Count one frame; return True when it is used for a fit.
+
+        Called once for every frame (fitted or not): track refits every floor_fit_every frames
+        after the startup fit.
+        """
         p = self.params
         if p.floor_fit == 'off':
             return False
         if self.mounting is None:
             return True
-        return p.floor_fit == 'track' and self._frames % p.floor_fit_every == 0
+        self._since_fit += 1
+        if p.floor_fit != 'track' or self._since_fit < p.floor_fit_every:
+            return False
+        self._since_fit = 0
+        return True
 
     def add(self, geometry: CorridorGeometry, grid: NDArray[np.uint16]) -> bool:
         """Use one frame's grid for the fit; return True when the mounting changed.
 
         geometry is that of the current (or the configured) mounting.
         """
-        self._frames += 1
         if self.mounting is None:
             # below the horizon, within 4 m: the floor and what stands on it
             mask = (grid > 0) & (grid < 4000) & (geometry.drop > 0.0)
