@@ -361,3 +361,39 @@ def test_floor_tracking_refits_every_floor_fit_every_frames() -> None:
         processor.process_raw(frame, k / 30)
     assert processor.floor.refused == 0
     assert processor.floor.fits == 19
+
+
+def _bag_with_infos(path: Path, frames: list, infos: list[tuple[str, int, int, tuple]]) -> None:
+    from zcbf_assist.bag import format as bagfmt
+
+    with bagfmt.BagWriter(path) as writer:
+        for k, frame in enumerate(frames):
+            t_ns = 1_000_000_000 + k * 33_000_000
+            for topic, width, height, (fx, fy, cx, cy) in infos:
+                writer.write('camera_info', t_ns,
+                             bagfmt.camera_info(t_ns, width, height, fx, fy, cx, cy), topic)
+            writer.write('depth', t_ns, bagfmt.image(t_ns, frame))
+
+
+def test_calibrate_takes_the_camera_info_of_the_depth_images_and_refuses_a_mismatch(
+        tmp_path, capsys) -> None:
+    # issue 22 finding 8: with the colour camera's 1280x720 info in the bag, the first info
+    # on any topic gave height 0.292 m (truth 0.600 m) at 100 % inliers
+    from zcbf_assist.interfaces import TOPICS
+
+    true = Mounting(0.6, 0.2, 0.0)
+    camera, frames = _sim_frames(true, 3, noise=False, background_range=6.0)
+    depth_info = (TOPICS['camera_info'].name, 424, 240, camera.params.intrinsics)
+    colour = ('/camera/camera/color/camera_info', 1280, 720, (910.0, 910.0, 640.0, 360.0))
+    both = tmp_path / 'both'
+    _bag_with_infos(both, frames, [colour, depth_info])
+    out = tmp_path / 'm.yaml'
+    assert main(['calibrate', str(both), '--out', str(out)]) == 0
+    p = yaml.safe_load(out.read_text())['depth_node']['ros__parameters']
+    assert p['camera_height'] == pytest.approx(0.6, abs=0.01)
+    # only an info of another size: refused, naming both sizes
+    mixed = tmp_path / 'mixed'
+    _bag_with_infos(mixed, frames, [colour])
+    assert main(['calibrate', str(mixed), '--out', str(tmp_path / 'n.yaml')]) == 2
+    err = capsys.readouterr().err
+    assert '1280x720' in err and '424x240' in err and not (tmp_path / 'n.yaml').exists()

@@ -126,7 +126,8 @@ def _bag_frames(bag: Path, topic: str | None) -> tuple[list[NDArray[np.float32]]
                                                           tuple[float, ...] | None]:
     from rosbags.highlevel import AnyReader
 
-    frames, intrinsics = [], None
+    frames: list[NDArray[np.float32]] = []
+    infos: dict[str, tuple[int, int, tuple[float, ...]]] = {}
     try:
         with AnyReader([bag]) as reader:
             images = [c for c in reader.connections if c.msgtype == 'sensor_msgs/msg/Image']
@@ -137,15 +138,18 @@ def _bag_frames(bag: Path, topic: str | None) -> tuple[list[NDArray[np.float32]]
             if not images:
                 raise CalibrationError(f'{bag}: no depth image topic'
                                        + (f' {topic}' if topic else ''))
-            infos = [c for c in reader.connections
-                     if c.msgtype == 'sensor_msgs/msg/CameraInfo']
-            for connection, _t, raw in reader.messages(connections=images + infos):
+            info_connections = [c for c in reader.connections
+                                if c.msgtype == 'sensor_msgs/msg/CameraInfo']
+            size: tuple[int, int] | None = None
+            for connection, _t, raw in reader.messages(connections=images + info_connections):
                 msg: Any = reader.deserialize(raw, connection.msgtype)
                 if connection.msgtype.endswith('CameraInfo'):
                     k = [float(v) for v in msg.k]
-                    if intrinsics is None and k[0] > 0 and k[4] > 0:
-                        intrinsics = (k[0], k[4], k[2], k[5])
+                    if connection.topic not in infos and k[0] > 0 and k[4] > 0:
+                        infos[connection.topic] = (int(msg.width), int(msg.height),
+                                                   (k[0], k[4], k[2], k[5]))
                     continue
+                size = size or (int(msg.width), int(msg.height))
                 frames.append(decode_depth(msg.encoding, int(msg.width), int(msg.height),
                                            int(msg.step), int(msg.is_bigendian),
                                            msg.data.tobytes()))
@@ -153,7 +157,36 @@ def _bag_frames(bag: Path, topic: str | None) -> tuple[list[NDArray[np.float32]]
         raise
     except Exception as error:          # noqa: BLE001 - any reader error, named
         raise CalibrationError(f'{bag}: cannot read the bag: {error}') from None
+    intrinsics = None
+    if infos and size is not None:
+        intrinsics = matching_camera_info(infos, images[0].topic, size)
     return frames, intrinsics
+
+
+def matching_camera_info(infos: dict[str, tuple[int, int, tuple[float, ...]]],
+                         image_topic: str, size: tuple[int, int]) -> tuple[float, ...]:
+    """Return fx, fy, cx, cy [px] of the CameraInfo that belongs to the depth images.
+
+    infos maps a topic to (width, height, intrinsics) of its first CameraInfo. The info beside
+    the image topic (same namespace, `camera_info`) is taken, else the only one of the images'
+    size; a size that differs from the images' is refused (a colour camera's info calibrates
+    the depth camera to the wrong height), as is a choice between several.
+    """
+    width, height = size
+    sibling = image_topic.rsplit('/', 1)[0] + '/camera_info'
+    same_size = [t for t, (w, h, _k) in infos.items() if (w, h) == size]
+    chosen = sibling if sibling in infos else (same_size[0] if len(same_size) == 1 else None)
+    if chosen is None:
+        listed = ', '.join(f'{t} {w}x{h}' for t, (w, h, _k) in infos.items())
+        why = 'several of their size' if same_size else 'none of their size'
+        raise CalibrationError(f'the depth images on {image_topic} are {width}x{height}, the '
+                               f'recorded camera_info ({listed}) has {why}: give '
+                               '--intrinsics fx,fy,cx,cy or --camera-info FILE')
+    w, h, intrinsics = infos[chosen]
+    if (w, h) != size:
+        raise CalibrationError(f'{chosen} is {w}x{h}, the depth images on {image_topic} are '
+                               f'{width}x{height}: not their camera_info')
+    return intrinsics
 
 
 def load_frames(source: Path, topic: str | None = None
