@@ -284,12 +284,88 @@ class DepthParams:
         if self.close_threshold < self.min_range:
             raise ParameterError('close_threshold', f'must be >= min_range {self.min_range}, '
                                  f'got {self.close_threshold!r}')
+        check_detectable(self)
 
 
     @property
     def mounting(self) -> Mounting:
         """Return the configured camera mounting."""
         return Mounting(self.camera_height, self.camera_pitch, self.camera_roll)
+
+
+#: The depth profile a parameter set must see with (the smallest of the package's recordings,
+#: bags/): width, height [px] and horizontal field of view [deg] of the D435i depth camera.
+REFERENCE_PROFILE = (424, 240, 87.0)
+#: The smallest object every parameter set must detect: a box this tall and wide [m] ...
+REFERENCE_OBJECT_SIZE_M = 0.3
+#: ... this far ahead [m] (or at max_range when nearer).
+REFERENCE_OBJECT_RANGE_M = 2.0
+
+
+def _grid_rays(stride: int, row_stride: int) -> tuple[FloatArray, FloatArray, float]:
+    """Return the reference profile's grid ray slopes a (columns), b (rows) and f [px]."""
+    width, height, hfov = REFERENCE_PROFILE
+    f = (width / 2.0) / math.tan(math.radians(hfov) / 2.0)
+    a = (np.arange(0, width, stride) - (width - 1) / 2.0) / f
+    b = (np.arange(0, height, row_stride) - (height - 1) / 2.0) / f
+    return a, b, f
+
+
+def check_detectable(params: DepthParams) -> None:
+    """Refuse a parameter set under which a hazard kind cannot be detected.
+
+    Each bound is within its own range, but together they can switch a kind off (issue 22,
+    finding 5). At the reference profile (REFERENCE_PROFILE: 424 x 240 px, 87 deg) and the
+    configured mounting:
+    - objects: object_min_rows consecutive grid rows span (object_min_rows - 1) x row_stride
+      + 1 px, which must fit in a REFERENCE_OBJECT_SIZE_M box at REFERENCE_OBJECT_RANGE_M
+      (likewise object_min_columns x stride);
+    - drop-offs: a corridor-wide drop-off whose edge lies halfway between the near edge of the
+      visible floor and min(max_range, dropoff_max_range) must show dropoff_min_points grid
+      pixels below the floor in dropoff_min_columns grid columns (the floor expected beyond
+      the edge, by the geometry of CorridorGeometry._floor_bounds). A mounting that sees no
+      floor (a drop-off can never be seen) is the floor fit's and the calibration's concern.
+    Raises ParameterError naming the parameter that cannot be met.
+    """
+    width, height, hfov = REFERENCE_PROFILE
+    profile = f'{width}x{height} px, {hfov:g} deg'
+    a, b, f = _grid_rays(params.stride, params.row_stride)
+    distance = min(REFERENCE_OBJECT_RANGE_M, params.max_range)
+    object_px = f * REFERENCE_OBJECT_SIZE_M / distance
+    size = f'a {REFERENCE_OBJECT_SIZE_M:g} m box at {distance:g} m ({object_px:.0f} px at ' \
+           f'{profile})'
+    for name, count, step, stride_name in (
+            ('object_min_rows', params.object_min_rows, params.row_stride, 'row_stride'),
+            ('object_min_columns', params.object_min_columns, params.stride, 'stride')):
+        span = (count - 1) * step + 1
+        if span > object_px:
+            raise ParameterError(name, f'{count} grid pixels at {stride_name} {step} span '
+                                 f'{span} px, more than {size}: objects would not be seen')
+    factors = ray_factors(a[None, :], b[:, None], params.mounting)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        z_floor = np.where(factors.drop_per_z > 0, params.camera_height / factors.drop_per_z,
+                           np.inf)
+        forward = factors.forward_per_z * z_floor
+        lateral = np.abs(factors.right_per_z) * z_floor
+    search = min(params.max_range, params.dropoff_max_range)
+    expected = np.isfinite(z_floor) & (lateral <= params.corridor_half_width) & \
+        (forward >= 0.0) & (forward <= search)
+    if not expected.any():
+        return
+    edge = (float(np.min(forward[expected])) + search) / 2.0
+    beyond = expected & (forward >= edge)
+    points = int(np.count_nonzero(beyond))
+    columns = int(np.count_nonzero(beyond.any(axis=0)))
+    where = f'a corridor-wide drop-off {edge:.2f} m ahead shows {{}} at {profile} (stride ' \
+            f'{params.stride}, row_stride {params.row_stride})'
+    if params.dropoff_min_points > points:
+        raise ParameterError('dropoff_min_points', f'{params.dropoff_min_points} is more '
+                             'than ' + where.format(f'{points} grid pixels') +
+                             ': drop-offs would not be seen')
+    if params.dropoff_min_columns > columns:
+        raise ParameterError('dropoff_min_columns', f'{params.dropoff_min_columns} is more '
+                             'than ' + where.format(f'{columns} grid columns') +
+                             ': drop-offs would not be seen')
 
 
 #: A drop-off edge within this of the near edge of the visible floor [m] is taken as at it

@@ -518,11 +518,17 @@ class AssistParams:
     def __post_init__(self) -> None:
         """Validate every field; ParameterError names it."""
         validate(self)
-        if self.allow_assist_reverse and self.closing_speed_bound > self.max_assist_reverse:
-            raise ParameterError('closing_speed_bound', f'must be <= max_assist_reverse '
-                                 f'{self.max_assist_reverse:g} m/s, got '
-                                 f'{self.closing_speed_bound!r} (no command keeps the margin '
-                                 'against an obstacle closing faster than the chair reverses)')
+        reverse = self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT
+        if self.allow_assist_reverse and self.closing_speed_bound > reverse + 1e-12:
+            limit = ('max_assist_reverse' if reverse >= self.max_assist_reverse else
+                     f'input_limit {self.input_limit:g} % (eq. 4.76)')
+            raise ParameterError('closing_speed_bound', f'must be <= the reverse limit '
+                                 f'{reverse:g} m/s (min of max_assist_reverse '
+                                 f'{self.max_assist_reverse:g} m/s and input_limit '
+                                 f'{self.input_limit:g} %, here {limit}), got '
+                                 f'{self.closing_speed_bound!r}: no command keeps the margin '
+                                 'against an obstacle closing faster than the chair reverses; '
+                                 'lower closing_speed_bound with the input limit')
 
     def error_weight(self, velocity: float) -> float:
         """Return kappa for an obstacle speed |z2| [m/s] (robust_range_bound).
