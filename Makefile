@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: demo test test-fast lint reproduce bags clean
+.PHONY: demo test test-fast test-stress lint reproduce bags clean
 
 $(STAMP): requirements.txt setup.py package.xml
 	$(PYTHON) -m venv $(VENV)
@@ -40,6 +40,15 @@ test: $(STAMP)
 
 test-fast: $(STAMP)
 	$(PY) -m pytest -q -m unit
+
+# CI never flakes (issue 26): the DDS tier STRESS_RUNS times with STRESS_BUSY CPU-bound
+# processes beside it; prints and writes (OUT/stress.json) how many runs passed.
+STRESS_RUNS ?= 10
+STRESS_BUSY ?= 2
+STRESS_TIERS ?= ros
+test-stress: $(STAMP)
+	$(PY) test/stress.py --runs $(STRESS_RUNS) --busy $(STRESS_BUSY) --out $(OUT)/stress.json \
+	  -- -m '$(STRESS_TIERS)'
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .

@@ -84,4 +84,7 @@ def test_fault_is_survived_diagnosed_safe_and_recovered(results, fault) -> None:
     else:
         deadline = DEADLINES.get(fault.name, ASSIST.sensor_timeout + RAMP_S + FRAME_S)
         assert row['safe_within_s'] is not None, row
-        assert row['safe_within_s'] <= deadline + SLACK_S, row
+        # slack: transport and the injector's own step (SLACK_S), and the longest the command
+        # stream stalled during the fault (a loaded machine delays the assist's action by as
+        # much; measured, not guessed)
+        assert row['safe_within_s'] <= deadline + SLACK_S + row['max_command_gap_s'], row

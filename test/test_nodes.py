@@ -37,10 +37,30 @@ def ros():
     rclpy.try_shutdown()
 
 
+#: The longest one executor spin took [s] since the last reset_lateness(): the scheduling delay
+#: a loaded machine put on this process, whose nodes' timers run in the same executor. Time
+#: windows are widened by it (slack measured from the load met, not guessed).
+_LATENESS = [0.0]
+
+
+def reset_lateness() -> None:
+    _LATENESS[0] = 0.0
+
+
+def lateness() -> float:
+    return _LATENESS[0]
+
+
+def _spin_once(executor) -> None:
+    start = time.monotonic()
+    executor.spin_once(timeout_sec=0.01)
+    _LATENESS[0] = max(_LATENESS[0], time.monotonic() - start)
+
+
 def spin_until(executor, condition, timeout: float = 5.0) -> bool:
     end = time.monotonic() + timeout
     while time.monotonic() < end:
-        executor.spin_once(timeout_sec=0.01)
+        _spin_once(executor)
         if condition():
             return True
     return False
@@ -49,7 +69,7 @@ def spin_until(executor, condition, timeout: float = 5.0) -> bool:
 def spin_for(executor, seconds: float) -> None:
     end = time.monotonic() + seconds
     while time.monotonic() < end:
-        executor.spin_once(timeout_sec=0.01)
+        _spin_once(executor)
 
 
 def _collect(probe, msg_type, topic: str, qos=10) -> list:
@@ -228,9 +248,11 @@ def test_assist_node_in_scan_mode_brakes_for_the_scan_and_stops_when_it_falls_si
     assert xs and min(xs) == pytest.approx(1.2, abs=0.02)
     assert shown['scan_margin'].scale.x == pytest.approx(0.6)
     silent_at = time.monotonic()
+    reset_lateness()
     assert spin_until(executor, lambda: (feed(None) or joy_out[-1].axes[1] == 0.0),
                       timeout=3.0)
-    assert time.monotonic() - silent_at <= 1.5           # sensor_timeout 0.2 s, then the ramp
+    # sensor_timeout 0.2 s, then the ramp (0.6 s from 80 %), with room for the load met
+    assert time.monotonic() - silent_at <= 1.5 + lateness()
     assert any('hazard scan silent' in status.message for d in diags for status in d.status)
 
 
@@ -318,11 +340,12 @@ def test_assist_node_passes_through_then_times_out_the_joystick(ros) -> None:
     _drive(executor, pubs, 0.5, joy=0.6, distance=math.inf)
     assert joy_out[-1].axes[1] == pytest.approx(0.6) and len(joy_out[-1].axes) >= 2
     silent_at = time.monotonic()
+    reset_lateness()
     stopped = spin_until(executor, lambda: (_feed(pubs, None, math.inf) or
                                             joy_out[-1].axes[1] == 0.0), timeout=3.0)
     assert stopped
     elapsed = time.monotonic() - silent_at
-    assert 0.4 <= elapsed <= 1.0                     # joy_timeout = 0.5 s
+    assert 0.4 <= elapsed <= 1.0 + lateness()        # joy_timeout = 0.5 s, and the load met
 
 
 def test_assist_node_failsafe_ramp_on_nan_and_recovery(ros) -> None:

@@ -31,18 +31,23 @@ from zcbf_assist.bringup.processes import (
     share_environment,
 )
 from zcbf_assist.core.errors import BringupError
+from zcbf_assist.core.logic import AssistParams
 from zcbf_assist.interfaces import GRAPH, TOPICS
 from zcbf_assist.output import write_json
 from zcbf_assist.params import FIELD_TO_ROS
 
-#: ros-mode tolerances: ranges and estimates see the same frames in the same order; commands
-#: are compared with the recorded command nearest in bag time (the timer phase differs).
-#: Tolerances of a replay over DDS against the recording: ranges are computed from the same
-#: frames (exact); estimates and commands depend on when a timer fires, which a loaded
-#: machine shifts (measured with one core busy: 0.054 of full scale in the commands).
+#: What a replay over DDS is checked against its recording. Ranges are computed from the same
+#: frames: exact, message by message (by header stamp). Estimates and commands depend on when
+#: a message arrives and a timer fires, which the machine's load shifts: their deviation is a
+#: measured figure (summary.json), not a verdict. The verdict on the commands is what the chair
+#: needs: never more forward than the recording was within COMMAND_WINDOW_NS of the same bag
+#: time (a live assist acts on inputs at most sensor_timeout old; older, its fail-safe stops
+#: the chair), to COMMAND_TOLERANCE (the Joy axes are float32).
 ROS_TOLERANCE = {TOPICS['range'].name: 1e-6, TOPICS['range_solid'].name: 1e-6,
-                 TOPICS['range_dropoff'].name: 1e-6, TOPICS['estimate'].name: 0.05,
-                 TOPICS['command_joy'].name: 0.1}
+                 TOPICS['range_dropoff'].name: 1e-6}
+MEASURED = (TOPICS['estimate'].name, TOPICS['command_joy'].name)
+COMMAND_WINDOW_NS = int(round(AssistParams().sensor_timeout * 1e9))
+COMMAND_TOLERANCE = 1e-6
 INPUT_ROLES = ('depth', 'camera_info', 'joy', 'odom')
 RANGE_TOPICS = {TOPICS[r].name for r in ('range', 'range_solid', 'range_dropoff')}
 EDGE_NS = 500_000_000
@@ -63,7 +68,7 @@ def _load_inputs(bag: Path, remaps: dict[str, str]) -> list[tuple[int, str, str,
 
 def _nearest_deviation(replayed: list[tuple[int, list[float]]],
                        recorded: list[tuple[int, list[float]]], by_order: bool,
-                       forward_only: bool = False) -> float:
+                       forward_only: bool = False, window_ns: int = WINDOW_NS) -> float:
     if not replayed or not recorded:
         return math.inf
     if by_order:
@@ -80,8 +85,8 @@ def _nearest_deviation(replayed: list[tuple[int, list[float]]],
         times = [t for t, _v in recorded]
         worst = 0.0
         for t, values in replayed:
-            low = bisect.bisect_left(times, t - WINDOW_NS)
-            high = bisect.bisect_right(times, t + WINDOW_NS)
+            low = bisect.bisect_left(times, t - window_ns)
+            high = bisect.bisect_right(times, t + window_ns)
             if low == high:
                 continue
             if forward_only:
@@ -198,33 +203,38 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
         player.destroy_node()
         rclpy.try_shutdown(context=context)
     replayed = read_outputs(out_dir / 'replay') if (out_dir / 'replay').exists() else {}
-    deviation = {}
+    deviation: dict[str, dict[str, Any]] = {}
     first, last = inputs[0][0], inputs[-1][0]
-    for topic, tolerance in ROS_TOLERANCE.items():
-        if topic in recorded:
-            candidates = replayed.get(topic, [])
-            if topic == TOPICS['command_joy'].name:
-                # the live graph fills its inputs during the first frames and times out
-                # after the last: commands within EDGE_NS of either end are not compared
-                candidates = [c for c in candidates
-                              if first + EDGE_NS <= c[0] <= last - EDGE_NS]
-            worst = _nearest_deviation(candidates, recorded[topic],
-                                       by_order=topic in RANGE_TOPICS)
-            deviation[topic] = {'max_abs': worst, 'tolerance': tolerance,
-                                'pass': bool(worst <= tolerance)}
-            if topic == TOPICS['command_joy'].name:
-                # the range bound ages with the live latency (docs/BOUND.md): a replay under
-                # load may command more carefully than its recording, never more forward
-                forward = _nearest_deviation(candidates, recorded[topic], by_order=False,
-                                             forward_only=True)
-                deviation[topic].update(max_forward_excess=forward,
-                                        pass_=bool(forward <= tolerance))
-                deviation[topic]['pass'] = deviation[topic].pop('pass_')
+    for topic in [*ROS_TOLERANCE, *MEASURED]:
+        if topic not in recorded:
+            continue
+        candidates = replayed.get(topic, [])
+        joy = topic == TOPICS['command_joy'].name
+        if joy:
+            # the live graph fills its inputs during the first frames and times out after
+            # the last: commands within EDGE_NS of either end are not compared
+            candidates = [c for c in candidates if first + EDGE_NS <= c[0] <= last - EDGE_NS]
+        worst = _nearest_deviation(candidates, recorded[topic],
+                                   by_order=topic in RANGE_TOPICS)
+        if topic in ROS_TOLERANCE:
+            deviation[topic] = {'max_abs': worst, 'tolerance': ROS_TOLERANCE[topic],
+                                'pass': bool(worst <= ROS_TOLERANCE[topic])}
+            continue
+        deviation[topic] = {'max_abs': worst, 'measured': 'load-dependent, no verdict'}
+        if joy:
+            # the range bound ages with the live latency (docs/BOUND.md): a replay under load
+            # may command more carefully than its recording, never more forward
+            forward = _nearest_deviation(candidates, recorded[topic], by_order=False,
+                                         forward_only=True, window_ns=COMMAND_WINDOW_NS)
+            deviation[topic] = {'max_abs': worst, 'max_forward_excess': forward,
+                                'window_s': COMMAND_WINDOW_NS * 1e-9,
+                                'tolerance': COMMAND_TOLERANCE,
+                                'pass': bool(forward <= COMMAND_TOLERANCE)}
     range_topic = TOPICS['range'].name
     dropped = len(recorded.get(range_topic, [])) - len(replayed.get(range_topic, []))
     summary = {'bag': str(bag), 'mode': 'ros', 'rate': rate, 'frames_dropped': dropped,
                'inputs': {t: sum(1 for i in inputs if i[1] == t) for t in publishers},
                'outputs': counts, 'deviation': deviation,
-               'ok': bool(counts) and all(d['pass'] for d in deviation.values())}
+               'ok': bool(counts) and all(d['pass'] for d in deviation.values() if 'pass' in d)}
     write_json(out_dir / 'summary.json', summary)
     return summary

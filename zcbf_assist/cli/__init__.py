@@ -187,13 +187,26 @@ def _replay(args: argparse.Namespace) -> int:
         return 2
     for topic, count in summary['outputs'].items():
         deviation = summary['deviation'].get(topic)
-        check = (f"max |dev| {deviation['max_abs']:.3g} <= {deviation['tolerance']:g}: "
-                 f"{'pass' if deviation['pass'] else 'FAIL'}") if deviation else 'no reference'
+        check = _deviation_line(deviation)
         print(f'{topic:<32} {count:>7}  {check}')
     speed = f"x real time: {summary['x_realtime']:.1f}; " if 'x_realtime' in summary else ''
     print(f"{speed}ok: {summary['ok']}; "
           f"summary: {(Path(args.out) / 'summary.json').resolve()}")
     return 0 if summary['ok'] else 1
+
+
+def _deviation_line(deviation: dict[str, Any] | None) -> str:
+    """Return one line on a replayed topic's deviation from its recording."""
+    if not deviation:
+        return 'no reference'
+    if 'pass' not in deviation:
+        return f"max |dev| {deviation['max_abs']:.3g} (measured: {deviation['measured']})"
+    verdict = 'pass' if deviation['pass'] else 'FAIL'
+    if 'max_forward_excess' in deviation:
+        return (f"max |dev| {deviation['max_abs']:.3g}; more forward than the recording "
+                f"within {deviation['window_s']:g} s: {deviation['max_forward_excess']:.3g} "
+                f"<= {deviation['tolerance']:g}: {verdict}")
+    return f"max |dev| {deviation['max_abs']:.3g} <= {deviation['tolerance']:g}: {verdict}"
 
 
 def _print_bag(counts: dict[str, int], bag: Path) -> int:

@@ -306,8 +306,8 @@ def _grid_rays(stride: int, row_stride: int) -> tuple[FloatArray, FloatArray, fl
     """Return the reference profile's grid ray slopes a (columns), b (rows) and f [px]."""
     width, height, hfov = REFERENCE_PROFILE
     f = (width / 2.0) / math.tan(math.radians(hfov) / 2.0)
-    a = (np.arange(0, width, stride) - (width - 1) / 2.0) / f
-    b = (np.arange(0, height, row_stride) - (height - 1) / 2.0) / f
+    a = ((np.arange(0, width, stride) - (width - 1) / 2.0) / f).astype(np.float64)
+    b = ((np.arange(0, height, row_stride) - (height - 1) / 2.0) / f).astype(np.float64)
     return a, b, f
 
 

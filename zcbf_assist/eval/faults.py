@@ -10,7 +10,9 @@ Measured from the assist's /whill/controller/joy output, by reception time:
   - safe_within_s: from the fault's start until the command is safe: for a fault that removes
     knowledge ('stop') the forward command is <= 0.5 %; for a fault the nodes must reject and
     ride through ('ride-through') the command never goes above normal (0.0 then);
-  - recovered_within_s: from the fault's end until the command is back within 1 % of normal.
+  - recovered_within_s: from the fault's end until the command is back within 1 % of normal;
+  - max_command_gap_s: the longest silence of the commands during the fault (from its start),
+    the scheduling delay a loaded machine added in that window.
 """
 
 from __future__ import annotations
@@ -141,6 +143,9 @@ class FaultResult:
     #: commands received during the fault, and the last one [%] (to read a failure by)
     commands_during: int = 0
     last_command_pct: float = math.nan
+    #: the longest silence of the command stream during the fault [s], by reception: the
+    #: scheduling delay the machine's load put on the assist (and the injector) in this window
+    max_command_gap_s: float = math.nan
 
     def row(self) -> dict[str, Any]:
         """Return the faults.json entry."""
@@ -466,7 +471,9 @@ def _inject(injector: Injector, fault: Fault, group: ProcessGroup,
     return FaultResult(fault.name, fault.expect, survived, safe, recovered_at, diagnostic,
                        max((c for _, c in during), default=math.nan), distinct,
                        commands_during=len(during),
-                       last_command_pct=during[-1][1] if during else math.nan)
+                       last_command_pct=during[-1][1] if during else math.nan,
+                       max_command_gap_s=float(np.max(np.diff([t_fault, *(t for t, _ in during)])))
+                       if during else math.nan)
 
 
 def table(results: list[FaultResult]) -> str:
