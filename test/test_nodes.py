@@ -352,15 +352,19 @@ def test_assist_node_failsafe_ramp_on_nan_and_recovery(ros) -> None:
     executor, _probe, _node, pubs, joy_out, diags = _assist(ros)
     _drive(executor, pubs, 0.4, joy=0.6, distance=math.inf)
     assert joy_out[-1].axes[1] == pytest.approx(0.6)
-    start = len(joy_out)
+    start = len(joy_out) - 1                         # the ramp starts at the last 0.6
+    reset_lateness()
     _drive(executor, pubs, 1.2, joy=0.6, distance=math.nan)
     ramp = [(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec, m.axes[1])
             for m in joy_out[start:]]
     assert ramp[-1][1] == 0.0
     # never faster than failsafe_deceleration (1.33 m/s^2 = 1.064 full scale per second), per
-    # the commands' own stamps (a loaded machine spaces them unevenly); 2 ms of stamp jitter
+    # the commands' own stamps (a loaded machine spaces them unevenly). A stamp is taken after
+    # the step's own clock reading: 2 ms of jitter, and as much as the process was held up
+    # in one spin of the executor during the ramp (the load met, measured)
     rate = 1.33 * 80 / 100
-    assert all(a - b <= rate * (tb - ta + 0.002) + 1e-6
+    jitter = 0.002 + lateness()
+    assert all(a - b <= rate * (tb - ta + jitter) + 1e-6
                for (ta, a), (tb, b) in zip(ramp, ramp[1:]))
     assert any('fail-safe' in s.message and 'NaN' in s.message for d in diags
                for s in d.status)

@@ -35,13 +35,36 @@ def reference(tmp_path_factory):
     return _messages(out / 'bag')
 
 
+def _holds_a_chunk(bag: Path) -> bool:
+    """Return whether the bag's MCAP file holds one complete chunk (a written, readable part)."""
+    import io
+
+    from mcap.records import Chunk
+    from mcap.stream_reader import StreamReader
+
+    for path in bag.glob('*.mcap'):
+        try:
+            data = path.read_bytes()
+            for record in StreamReader(io.BytesIO(data), record_size_limit=1 << 31).records:
+                if isinstance(record, Chunk):
+                    return True
+        except Exception:                 # noqa: BLE001 - a tail still being written
+            continue
+    return False
+
+
 def _interrupted_run(out: Path, sig: int, delay: float) -> bool:
-    """Start the recording sim, wait until its bag is written, then signal it after delay."""
+    """Start the recording sim, wait until its bag holds a chunk, then signal it after delay.
+
+    Waiting for the first chunk (not a fixed time from the start) keeps the moment of the
+    signal within the recording on a machine of any load: the delay is counted from there.
+    """
     process = subprocess.Popen([sys.executable, '-m', 'zcbf_assist.cli', *SIM, '--out',
                                 str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:
         deadline = time.monotonic() + 60.0
-        while not list((out / 'bag').glob('*.mcap')) and time.monotonic() < deadline:
+        while not _holds_a_chunk(out / 'bag') and time.monotonic() < deadline \
+                and process.poll() is None:
             time.sleep(0.01)
         time.sleep(delay)
         running = process.poll() is None

@@ -105,7 +105,10 @@ def recover(bag: Path, out: Path) -> dict[str, int]:
                     except (McapError, EOFError, struct.error, ValueError, RuntimeError,
                             zstd.ZstdError) as error:      # lz4 raises RuntimeError
                         if not channels and not writer.counts:
-                            raise BagError(f'{path}: not readable as MCAP: {error}') from None
+                            detail = str(error) or type(error).__name__
+                            raise BagError(f'{path}: not readable as MCAP ({detail}): cut '
+                                           'before its first complete record, nothing to '
+                                           'recover') from None
                         break
                     if isinstance(record, Schema):
                         schemas[record.id] = record.name
