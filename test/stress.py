@@ -45,16 +45,35 @@ def stop_all(processes: list[subprocess.Popen[bytes]]) -> None:
         process.wait()
 
 
+#: The pytest run under way (ended with SIGINT, as Ctrl-C would, when this command is stopped).
+RUNNING: list[subprocess.Popen[str]] = []
+
+
 def run_once(pytest_args: list[str]) -> tuple[bool, float, list[str]]:
     """Run pytest once; return whether it passed, its wall time [s] and the failed test ids."""
     start = time.monotonic()
     # -rfE lists every failure and error by id in the short summary
-    result = subprocess.run([sys.executable, '-m', 'pytest', '-q', '-rfE', *pytest_args],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            check=False)
+    process = subprocess.Popen([sys.executable, '-m', 'pytest', '-q', '-rfE', *pytest_args],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    RUNNING.append(process)
+    try:
+        output, _ = process.communicate()
+    finally:
+        RUNNING.remove(process)
     elapsed = time.monotonic() - start
-    sys.stdout.write(result.stdout[-4000:])
-    return result.returncode == 0, elapsed, FAILED.findall(result.stdout)
+    sys.stdout.write(output[-4000:])
+    return process.returncode == 0, elapsed, FAILED.findall(output)
+
+
+def stop_pytest() -> None:
+    """End a running pytest as Ctrl-C does (its fixtures stop the nodes), then for sure."""
+    for process in list(RUNNING):
+        process.send_signal(signal.SIGINT)
+        try:
+            process.wait(60.0)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -72,6 +91,7 @@ def main(argv: list[str] | None = None) -> int:
     busy = start_busy(args.busy)
 
     def _terminate(signum: int, _frame: object) -> None:
+        stop_pytest()
         stop_all(busy)
         raise SystemExit(128 + signum)
 
