@@ -79,7 +79,8 @@ def test_offline_replay_reproduces_the_recording_bit_for_bit(recorded: Path,
     a = next((tmp_path / 'a' / 'replay').glob('*.mcap')).read_bytes()
     b = next((tmp_path / 'b' / 'replay').glob('*.mcap')).read_bytes()
     assert a == b
-    assert first['inputs']['/joy'] == 151 and first['x_realtime'] > 1.0
+    # (how fast a replay runs is the bench's figure, replay_offline_x_realtime, not a verdict)
+    assert first['inputs']['/joy'] == 151
 
 
 def test_replay_detects_a_changed_filter(recorded: Path, tmp_path: Path, monkeypatch) -> None:

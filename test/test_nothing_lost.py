@@ -35,35 +35,39 @@ def reference(tmp_path_factory):
     return _messages(out / 'bag')
 
 
-def _holds_a_chunk(bag: Path) -> bool:
-    """Return whether the bag's MCAP file holds one complete chunk (a written, readable part)."""
+def _recorded_topics(bag: Path) -> set[str]:
+    """Return the topics with a message in the complete part of a bag being written."""
     import io
 
-    from mcap.records import Chunk
+    from mcap.records import Channel, Message
     from mcap.stream_reader import StreamReader
 
+    topics: set[str] = set()
     for path in bag.glob('*.mcap'):
+        channels: dict[int, str] = {}
         try:
             data = path.read_bytes()
             for record in StreamReader(io.BytesIO(data), record_size_limit=1 << 31).records:
-                if isinstance(record, Chunk):
-                    return True
-        except Exception:                 # noqa: BLE001 - a tail still being written
-            continue
-    return False
+                if isinstance(record, Channel):
+                    channels[record.id] = record.topic
+                elif isinstance(record, Message) and record.channel_id in channels:
+                    topics.add(channels[record.channel_id])
+        except Exception:                 # noqa: BLE001 - the tail still being written
+            pass
+    return topics
 
 
 def _interrupted_run(out: Path, sig: int, delay: float) -> bool:
-    """Start the recording sim, wait until its bag holds a chunk, then signal it after delay.
+    """Start the recording sim, wait until its bag holds a message, then signal it after delay.
 
-    Waiting for the first chunk (not a fixed time from the start) keeps the moment of the
-    signal within the recording on a machine of any load: the delay is counted from there.
+    Waiting for the first written chunk (not a fixed time from the start) keeps the moment of
+    the signal within the recording on a machine of any load: the delay is counted from there.
     """
     process = subprocess.Popen([sys.executable, '-m', 'zcbf_assist.cli', *SIM, '--out',
                                 str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     try:
         deadline = time.monotonic() + 60.0
-        while not _holds_a_chunk(out / 'bag') and time.monotonic() < deadline \
+        while not _recorded_topics(out / 'bag') and time.monotonic() < deadline \
                 and process.poll() is None:
             time.sleep(0.01)
         time.sleep(delay)
@@ -130,14 +134,12 @@ def test_kill_9_of_a_ros_mode_sim_ends_every_node_and_closes_the_bag(tmp_path) -
                                stderr=subprocess.DEVNULL)
     domain = own_domain()           # the bring-up keeps the domain it inherits
     try:
-        # kill it once the scenario runs (the driver logs its start), with commands recorded
-        log = tmp_path / 'logs' / 'sim_driver_node.log'
+        # kill it once the scenario runs with commands recorded (a written chunk holds one:
+        # not a fixed time, which a loaded machine may not fill with a chunk)
         deadline = time.monotonic() + 60.0
-        while time.monotonic() < deadline and not (log.is_file() and
-                                                   b'scenario too-close-start started' in
-                                                   log.read_bytes()):
-            time.sleep(0.05)
-        time.sleep(2.0)
+        while time.monotonic() < deadline and process.poll() is None and \
+                '/whill/controller/joy' not in _recorded_topics(tmp_path / 'bag'):
+            time.sleep(0.1)
         assert process.poll() is None and _domain_processes(domain)
         os.kill(process.pid, signal.SIGKILL)
         process.wait(10)
