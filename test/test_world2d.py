@@ -115,7 +115,12 @@ def test_the_memory_keeps_what_the_camera_no_longer_sees() -> None:
     memory.add_scan(1.0, (0.0, 0.0, 0.0), [-0.5, 0.0, 0.5], [np.inf] * 3, 0.28, 3.0)
     assert memory.points((0.0, 0.0, 0.0)).shape == (0, 2)
     memory.add_scan(1.0, (0.0, 0.0, 0.0), [0.0], [1.0], 0.28, 3.0)
+    # out of view for longer than keep_s while the camera stood (turned on the spot): kept,
+    # the post beside a waiting chair does not go away (issue 22, finding 6)
     memory.add_scan(3.5, (0.0, 0.0, math.pi), [0.0], [np.inf], 0.28, 3.0)
+    assert memory.points((0.0, 0.0, 0.0)).shape == (1, 2)
+    # ... and once the camera has also moved KEEP_DISTANCE_M: gone
+    memory.add_scan(4.0, (-1.5, 0.0, math.pi), [0.0], [np.inf], 0.28, 3.0)
     assert memory.points((0.0, 0.0, 0.0)).shape == (0, 2)
 
 
@@ -148,9 +153,9 @@ def test_sim2d_command_writes_its_summary_and_figure(tmp_path, capsys) -> None:
     assert main(['sim2d', '--scenario', 'nowhere', '--out', str(tmp_path)]) == 2
 
 
-def test_the_four_shipped_2d_scenarios_and_bad_files_are_named() -> None:
-    assert shipped_scenarios_2d() == ['corridor-turn', 'doorway', 'person-crossing',
-                                      'turn-toward-wall']
+def test_the_shipped_2d_scenarios_and_bad_files_are_named() -> None:
+    assert shipped_scenarios_2d() == ['corridor-turn', 'doorway', 'long-wait-beside-post',
+                                      'person-crossing', 'turn-toward-wall']
     turn = load_scenario_2d('corridor-turn')
     assert turn.joystick(6.0) == (0.5, 0.45) and turn.joystick(10.0) == (0.5, 0.0)
     assert turn.pass_y == 2.5 and len(turn.world.faces) == 4 + 4

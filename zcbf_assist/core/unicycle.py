@@ -207,6 +207,12 @@ class TwoInputAssist:
         return MultiBarrierResult(best.total, best.correction, False, best.active, True)
 
 
+#: A remembered hazard point expires by time only after the camera moved this far [m] since
+#: it was seen: about the chair's length, so a turn on the spot (the camera 0.5 m ahead of the
+#: axle sweeps 0.8 m in a quarter turn) keeps what it saw beside it.
+KEEP_DISTANCE_M = 1.0
+
+
 class HazardMemory:
     """Hazard points in the odometry frame: the newest scan, and what it cannot see.
 
@@ -218,7 +224,10 @@ class HazardMemory:
     `keep_near_s` [s] inside the field of view but nearer than its near limit (below the
     view: the edge the chair is rolling up to); where the scan does see, it is the truth (a
     hazard that moved away is gone). Still hazards only: a moving one leaves a trail of old
-    points behind it, hence the short keep_s.
+    points behind it, hence the short keep_s. A point expires by time only once the camera has
+    also moved KEEP_DISTANCE_M since it was seen (issue 22, finding 6): a chair that waits
+    beside a post and then turns on the spot still knows the post (the floor and what stands
+    on it do not move while the chair stands).
     """
 
     def __init__(self, keep_s: float = 2.0, keep_near_s: float = 10.0,
@@ -235,6 +244,10 @@ class HazardMemory:
         self._fresh = np.zeros((0, 2))
         self._points = np.zeros((0, 2))
         self._times = np.zeros(0)
+        #: the camera's path length [m] so far, and at each point's sighting
+        self._odometer = 0.0
+        self._camera: tuple[float, float] | None = None
+        self._seen_at = np.zeros(0)
 
     def add_scan(self, t: float, camera: tuple[float, float, float], bearings: ArrayLike,
                  ranges: ArrayLike, range_min: float, range_max: float,
@@ -246,6 +259,9 @@ class HazardMemory:
         (HazardScanner.view_near); earlier points nearer than it are not cleared.
         """
         x, y, heading = camera
+        if self._camera is not None:
+            self._odometer += math.hypot(x - self._camera[0], y - self._camera[1])
+        self._camera = (x, y)
         angle = np.asarray(bearings, float)
         r = np.asarray(ranges, float)
         r = np.where(r == -np.inf, range_min, r)
@@ -263,11 +279,15 @@ class HazardMemory:
             below = in_view & (distance < limits[nearest_bin])
             inside = in_view & ~below & (distance <= range_max)
             age = t - self._times
-            keep = ~inside & ((age <= self.keep_s) | (below & (age <= self.keep_near_s)))
+            unmoved = self._odometer - self._seen_at <= KEEP_DISTANCE_M
+            keep = ~inside & ((age <= self.keep_s) | (below & (age <= self.keep_near_s))
+                              | unmoved)
             self._points, self._times = self._points[keep], self._times[keep]
+            self._seen_at = self._seen_at[keep]
         self._fresh = fresh
         points = np.vstack([fresh, self._points])           # newest first
         times = np.concatenate([np.full(len(fresh), float(t)), self._times])
+        seen_at = np.concatenate([np.full(len(fresh), self._odometer), self._seen_at])
         # one point per cell, the newest (a still wall seen in every frame stays one row)
         cells = np.floor(points / self.cell).astype(np.int64)
         # one integer per cell, ordered as the (x, y) cells are (|cell| < 2^31)
@@ -275,6 +295,7 @@ class HazardMemory:
         _, first = np.unique(key, return_index=True)
         first.sort()
         self._points, self._times = points[first], times[first]
+        self._seen_at = seen_at[first]
 
     @property
     def fresh(self) -> FloatArray:
