@@ -106,15 +106,20 @@ def test_depth_node_on_synthetic_frames_and_bad_images(ros) -> None:
     executor, probe = ros
     executor.add_node(DepthNode())
     ranges = _collect(probe, Range, 'obstacle_range')
+    free = _collect(probe, Range, 'obstacle_range/free')
     diags = _collect(probe, DiagnosticArray, '/diagnostics')
     images, camera = _camera_into_depth_node(executor, probe)
     stamp = probe.get_clock().now().to_msg()
     images.publish(_image(camera.render(1.2), stamp))
-    assert spin_until(executor, lambda: ranges)
+    assert spin_until(executor, lambda: ranges and free)
     assert ranges[-1].range == pytest.approx(1.2, abs=0.05)
     assert ranges[-1].header.stamp == stamp and ranges[-1].header.frame_id == \
         'camera_depth_frame'
     assert ranges[-1].min_range == pytest.approx(0.28) and ranges[-1].max_range == 3.0
+    # the floor seen free: from the near edge of the visible floor (1.13 m for the level
+    # camera 0.6 m up) to no farther than the board
+    assert free[-1].header.stamp == stamp
+    assert free[-1].min_range == pytest.approx(1.13, abs=0.02) and free[-1].range <= 1.2
     count = len(ranges)
     bad = _image(camera.render(1.2), stamp)
     bad.encoding = 'rgb8'

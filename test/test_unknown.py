@@ -3,11 +3,17 @@
 """Issue 22: what the camera cannot see is not clear; consistent limits; the guarantee's edges."""
 
 
+import math
+
+import numpy as np
 import pytest
 
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import AssistParams
+from zcbf_assist.core.logic import AssistParams, ObserverParams
+from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
+from zcbf_assist.sim.camera import Box, SimCameraParams, SimulatedD435i
+from zcbf_assist.sim.graph import GraphLogic
 from zcbf_assist.sim.harness import Harness, HarnessConfig
 
 
@@ -51,3 +57,100 @@ def test_a_low_input_limit_keeps_the_margin_against_an_obstacle_within_its_bound
     harness.run(14.0)
     assert harness.min_gap >= assist.margin, harness.min_gap
     assert all(abs(total) <= limit + 1e-9 for *_, total in harness.log)
+
+
+# -- the chair, the simulated D435i and the nodes' logic (GraphLogic, as the nodes call it)
+def _drive(render, hazard_x: float, u_h: float, seconds: float, pitch: float = 0.0,
+           mode: str = 'corridor', **assist) -> dict:
+    """Drive at u_h [%] toward a hazard at hazard_x [m]; return min gap and the commands.
+
+    render(camera, gap, t) gives the frame with the hazard gap [m] ahead of the camera (the
+    chair's front); the chair follows eq. (4.76) at once; camera 33 Hz, inputs 50 Hz.
+    """
+    camera = SimulatedD435i(SimCameraParams(width=424, height=240, camera_pitch=pitch,
+                                            seed=7))
+    fx, fy, cx, cy = camera.params.intrinsics
+    graph = GraphLogic(DepthParams(camera_pitch=pitch), ObserverParams(),
+                       AssistParams(mode=mode, **assist))
+    graph.camera_info([fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0], 424, 240)
+    x, total, min_gap, commands, reasons = 0.0, 0.0, math.inf, [], set()
+    for k in range(int(round(seconds / 0.01))):
+        t = k * 0.01
+        if k % 2 == 0:
+            graph.odom(t, x, total * WHILL_GAIN_MPS_PER_PCT)
+            graph.joy(t, [0.0, u_h / 100.0], [])
+        if k % 3 == 0:
+            frame = render(camera, hazard_x - x, t)
+            graph.depth_image(t, '16UC1', 424, 240, 848, 0, frame.tobytes(), t)
+        command = graph.watchdog(t)
+        if command is not None:
+            total = command.total
+            commands.append(total)
+            reasons.add(command.reason)
+        x += total * WHILL_GAIN_MPS_PER_PCT * 0.01
+        min_gap = min(min_gap, hazard_x - x)
+    return {'min_gap': min_gap, 'x': x, 'commands': commands, 'reasons': reasons}
+
+
+def _step_up(camera, gap, _t):
+    # a 0.12 m kerb up (a pavement): its face, and the raised floor beyond
+    return camera.render_boxes([Box(gap, -3.0, 3.0, 0.0, 0.12)], background_range=8.0,
+                               dropoff_forward=gap, dropoff_depth=-0.12)
+
+
+def _dark_dropoff(camera, gap, _t):
+    # a 0.5 m drop whose lower level returns no depth (a dark stairwell): nothing beyond
+    return camera.render_boxes([], background_range=8.0, dropoff_forward=gap,
+                               dropoff_depth=0.5, dropoff_dark=True)
+
+
+@pytest.mark.parametrize('pitch_deg', [0.0, 17.0])
+def test_the_chair_stops_before_a_step_up_that_left_the_view(pitch_deg) -> None:
+    # finding 1: the face drops out of the view (at 0.94 m, level camera 0.6 m up); the
+    # raised floor's nearest visible part then stays ahead: the chair drove into the face
+    margin = AssistParams().margin
+    run = _drive(_step_up, 3.0, 60.0, 14.0, math.radians(pitch_deg))
+    assert run['min_gap'] >= margin, run['min_gap']
+    assert run['x'] > 3.0 - margin - 1.0          # it drove up to the kerb, not a crawl
+
+
+def test_the_chair_stops_before_a_dark_drop_off() -> None:
+    # finding 2: +Inf while the floor's no-data share reached 100 %: over the edge at 1.25 m/s
+    margin = AssistParams().margin
+    run = _drive(_dark_dropoff, 3.0, 100.0, 10.0, math.radians(17.0))
+    assert run['min_gap'] >= margin, run['min_gap']
+    assert any('seen-free floor ends' in reason for reason in run['reasons'])
+
+
+@pytest.mark.parametrize('mode', ['corridor', 'scan'])
+def test_a_covered_lens_stops_the_chair_in_both_modes(mode) -> None:
+    # finding 3: all-zero depth from 1 s on, a wall 2.5 m ahead: the scan mode cleared its
+    # memory on the NaN bearings and hit the wall at 1.25 m/s
+    margin = AssistParams().margin
+
+    def covered(camera, gap, t):
+        frame = camera.render(gap)
+        return frame if t < 1.0 else np.zeros_like(frame)
+
+    run = _drive(covered, 2.5, 100.0, 8.0, mode=mode)
+    assert run['min_gap'] >= margin, run['min_gap']
+    assert run['commands'][-1] <= 0.0
+
+
+def test_the_seen_free_rule_costs_nothing_on_an_open_floor() -> None:
+    # the rider's full stick on a floor seen free to 2 m: the defaults' chair (instant response)
+    run = _drive(lambda camera, gap, t: camera.render_boxes([]), math.inf, 100.0, 3.0)
+    assert min(run['commands'][5:]) == 100.0
+
+
+def test_a_post_beside_the_chair_is_remembered_through_a_long_wait() -> None:
+    # finding 6: after a 12 s wait (hazard_memory_time 10 s) a turn on the spot toward a post
+    # beside the chair: the memory expired by time alone (the look-ahead point came to 0.42 m
+    # of it here); points now expire only once the camera has also moved 1 m
+    from zcbf_assist.sim.closed_loop_2d import run_2d
+    from zcbf_assist.sim.scenarios2d import load_scenario_2d
+
+    scenario = load_scenario_2d('long-wait-beside-post')
+    summary = run_2d(scenario, 'scan')['summary']
+    assert summary['violations'] == 0
+    assert summary['min_clearance_m'] + scenario.margin >= 0.45, summary

@@ -45,6 +45,9 @@ TOPICS: dict[str, Topic] = {
     'range_solid': Topic('/zcbf/obstacle_range/solid', 'sensor_msgs/msg/Range', False, True),
     'range_dropoff': Topic('/zcbf/obstacle_range/dropoff', 'sensor_msgs/msg/Range', False,
                            True),
+    # the corridor floor seen free: range = its far end, min_range = the near edge of the
+    # visible floor (m from the chair front; range <= min_range: none seen beyond the near edge)
+    'range_free': Topic('/zcbf/obstacle_range/free', 'sensor_msgs/msg/Range', False, True),
     'hazard_scan': Topic('/zcbf/hazard_scan', 'sensor_msgs/msg/LaserScan', False, True),
     'estimate': Topic('/zcbf/obstacle_estimate', 'nav_msgs/msg/Odometry', False, True),
     'command_joy': Topic('/whill/controller/joy', 'sensor_msgs/msg/Joy', False, True),
@@ -62,11 +65,13 @@ DIAGNOSTICS_TOPIC = '/diagnostics'
 NODE_TOPICS: dict[str, dict[str, str]] = {
     'depth_node': {'depth': 'depth', 'depth_camera_info': 'camera_info',
                    'obstacle_range': 'range', 'obstacle_range/solid': 'range_solid',
-                   'obstacle_range/dropoff': 'range_dropoff', 'hazard_scan': 'hazard_scan'},
+                   'obstacle_range/dropoff': 'range_dropoff', 'obstacle_range/free': 'range_free',
+                   'hazard_scan': 'hazard_scan'},
     'observer_node': {'obstacle_range': 'range', 'obstacle_estimate': 'estimate',
                       'odom': 'odom', 'cmd_vel': 'command_twist',
                       'command_joy': 'command_joy'},
-    'assist_node': {'joy': 'joy', 'obstacle_range': 'range', 'obstacle_estimate': 'estimate',
+    'assist_node': {'joy': 'joy', 'obstacle_range': 'range', 'obstacle_range/free': 'range_free',
+                    'obstacle_estimate': 'estimate',
                     'hazard_scan': 'hazard_scan', 'odom': 'odom',
                     'assist/state': 'state', 'whill/controller/joy': 'command_joy',
                     'whill/controller/cmd_vel': 'command_twist'},

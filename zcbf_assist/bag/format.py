@@ -286,7 +286,10 @@ class BagRecorder:
         self.writer.write('truth', to_ns(t), point(to_ns(t), x_o, t))
 
     def range(self, t: float, reading: RangeReading) -> None:
-        """Record obstacle_range and its two kinds (obstacle_range/solid, /dropoff)."""
+        """Record obstacle_range, its two kinds (/solid, /dropoff) and the floor seen free."""
+        # the floor seen free first, as depth_node publishes it
+        self.writer.write('range_free', to_ns(t), range_msg(
+            to_ns(t), reading.free, reading.free_near, self.depth.clear_range))
         for role, value in (('range', reading.value), ('range_solid', reading.solid),
                             ('range_dropoff', reading.dropoff)):
             # REP 117 limits from the chair's front, as depth_node publishes them

@@ -73,7 +73,7 @@ def _bag_config(bag: Path) -> tuple[DepthParams, ObserverParams, AssistParams]:
 
 def _values(role: str, msg: Any) -> list[float]:
     """Return the compared values of an output message."""
-    if role in ('range', 'range_solid', 'range_dropoff'):
+    if role in ('range', 'range_solid', 'range_dropoff', 'range_free'):
         return [float(msg.range)]
     if role == 'hazard_scan':
         return [float(v) for v in msg.ranges]

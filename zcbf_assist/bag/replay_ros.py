@@ -44,12 +44,13 @@ from zcbf_assist.params import FIELD_TO_ROS
 #: time (a live assist acts on inputs at most sensor_timeout old; older, its fail-safe stops
 #: the chair), to COMMAND_TOLERANCE (the Joy axes are float32).
 ROS_TOLERANCE = {TOPICS['range'].name: 1e-6, TOPICS['range_solid'].name: 1e-6,
-                 TOPICS['range_dropoff'].name: 1e-6}
+                 TOPICS['range_dropoff'].name: 1e-6, TOPICS['range_free'].name: 1e-6}
 MEASURED = (TOPICS['estimate'].name, TOPICS['command_joy'].name)
 COMMAND_WINDOW_NS = int(round(AssistParams().sensor_timeout * 1e9))
 COMMAND_TOLERANCE = 1e-6
 INPUT_ROLES = ('depth', 'camera_info', 'joy', 'odom')
-RANGE_TOPICS = {TOPICS[r].name for r in ('range', 'range_solid', 'range_dropoff')}
+RANGE_TOPICS = {TOPICS[r].name for r in ('range', 'range_solid', 'range_dropoff',
+                                         'range_free')}
 EDGE_NS = 500_000_000
 WINDOW_NS = 15_000_000
 
@@ -126,8 +127,8 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
     env = ros_environment()
     share_environment(env)
     group = ProcessGroup(env, out_dir / 'logs')
-    outputs = [TOPICS[r].name for r in ('range', 'range_solid', 'range_dropoff', 'estimate',
-                                         'command_joy', 'command_twist', 'state')]
+    outputs = [TOPICS[r].name for r in ('range', 'range_solid', 'range_dropoff', 'range_free',
+                                         'estimate', 'command_joy', 'command_twist', 'state')]
     recorder = None
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=rclpy.SignalHandlerOptions.NO)

@@ -28,6 +28,7 @@ from zcbf_assist.core.floor import (
     mounting_difference,
     ray_factors,
 )
+from zcbf_assist.core.free_space import FREE_BIN_M
 from zcbf_assist.core.logic import CLOCK_SKEW_TOLERANCE_S
 from zcbf_assist.core.parameters import spec, validate
 
@@ -212,6 +213,13 @@ class DepthParams:
         reason='farther, a 1 deg error of the pitch (3.5 cm at 2 m) and the stereo noise '
                'approach dropoff_threshold: the floor reads as falling away (measured on the '
                'shared D4xx data)')
+    free_min_fraction: float = spec(
+        0.5, low=0.2, high=1.0,
+        description='seen-free floor: a FREE_BIN_M band of the corridor floor counts as seen '
+                    'free when this share of its pixels shows the floor (not dark, not below '
+                    'it, nothing standing on it); obstacle_range/free ends at the first band '
+                    'that does not',
+        reason='lower lets a dark stairwell with a few speckles read as floor')
     floor_fit: str = spec(
         'off', choices=('off', 'startup', 'track'),
         description='off: the configured mounting; startup: fit the floor over the first '
@@ -286,6 +294,17 @@ class DepthParams:
                                  f'got {self.close_threshold!r}')
         check_detectable(self)
 
+
+    @property
+    def clear_range(self) -> float:
+        """Return how far ahead of the chair front a frame can vouch the floor is there [m].
+
+        min(max_range, dropoff_max_range) - camera_to_front: drop-offs are searched that far
+        (issue 22, finding 4), the far end of obstacle_range/free at most. Solid objects are
+        searched to max_range: obstacle_range's max_range, the range bound's +Inf; the floor
+        beyond the free end is the seen-free rule's (a still place, no closing speed).
+        """
+        return min(self.max_range, self.dropoff_max_range) - self.camera_to_front
 
     @property
     def mounting(self) -> Mounting:
@@ -373,6 +392,45 @@ def check_detectable(params: DepthParams) -> None:
 DROPOFF_NEAR_EDGE_M = 0.05
 
 
+#: A floor pixel is seen free when its ray meets nothing higher than this above the floor [m]
+#: before the floor (the floor's stereo noise at 2 m is about 0.012 m in height).
+FREE_FLOOR_TOLERANCE_M = 0.03
+
+
+def seen_free(geometry: CorridorGeometry, floor: NDArray[np.uint16], params: DepthParams
+              ) -> tuple[float, float]:
+    """Return (free, free_near) [m from the chair front]: the corridor floor seen free.
+
+    floor: the grid rows geometry.floor_rows of a frame [mm]. A pixel where the floor is
+    expected sees it free when its depth lies between above_mm (its ray meets something
+    FREE_FLOOR_TOLERANCE_M above the floor first) and below_mm (dropoff_threshold below it):
+    not dark, not a drop, nothing on it. Walking out from the near edge of the visible floor in
+    bands of FREE_BIN_M, a band passes with free_min_fraction of its pixels seen free (bands
+    the grid holds no pixel of pass); the free floor ends at the start of the last band that
+    passed before the first that did not, or of the last band (a hazard may lie in a band
+    that passed), at min(max_range, dropoff_max_range) at most: how far the drop-off search
+    vouches; shortened by the floor a low face hides (FREE_FLOOR_TOLERANCE_M, camera height
+    H). Free-space (seen-free) navigation: the chair moves only through space observed free
+    (Tordesillas et al., FASTER, IROS 2019; Bajcsy et al., CDC 2019: unknown space is treated
+    as occupied).
+    """
+    if not geometry.floor_expected_count:
+        return math.nan, math.nan
+    free_px = (floor > geometry.above_mm[geometry.floor_rows]) & \
+        (floor <= geometry.below_mm[geometry.floor_rows]) & (geometry.free_band >= 0)
+    seen = np.bincount(geometry.free_band[free_px], minlength=geometry.free_bands)
+    short = np.flatnonzero(seen < params.free_min_fraction * geometry.free_band_pixels)
+    near = geometry.floor_view_near
+    passed = int(short[0]) if short.size else geometry.free_bands
+    far = min(near + FREE_BIN_M * (passed - 1), geometry.free_search)
+    # a face standing FREE_FLOOR_TOLERANCE_M or more at d hides the floor behind it up to
+    # d / (1 - tolerance / H) from the camera as 'floor seen free': the hazard is no farther
+    # than far (1 - tolerance / H)
+    far *= max(1.0 - FREE_FLOOR_TOLERANCE_M / geometry.mounting.height, 0.0)
+    front = params.camera_to_front
+    return max(far - front, 0.0), max(near - front, 0.0)
+
+
 @dataclass(frozen=True)
 class RangeReading:
     """A REP 117 range [m] with its supporting pixel count and a reason.
@@ -384,6 +442,10 @@ class RangeReading:
     fraction where the floor is expected (black carpet, sunlight: not a drop-off).
     dropoff_near: the nearest drop-off range that can be seen [m from the chair front] (the
     near edge of the visible floor); a drop-off inside it reads -Inf.
+    free, free_near: the corridor floor this frame saw free, from free_near (the near edge of
+    the visible floor) to free [m from the chair front] (free <= free_near: none seen beyond
+    the near edge: dark, covered, a step or an object on it); NaN: no floor is expected in
+    the corridor (no camera_info, or a camera that does not look at the floor).
     """
 
     value: float
@@ -394,6 +456,8 @@ class RangeReading:
     kind: str = 'solid'
     floor_no_data: float = 0.0
     dropoff_near: float = 0.0
+    free: float = math.nan
+    free_near: float = math.nan
 
     def min_range(self, params: DepthParams) -> float:
         """Return the REP 117 min_range of this reading [m from the chair front].
@@ -456,6 +520,11 @@ class CorridorGeometry:
         self.floor_near_forward = self.floor_forward
         self.floor_view_near = math.inf
         self.floor_expected_count = 0
+        self.above_mm = np.zeros(shape, dtype=np.uint16)
+        self.free_search = math.nan
+        self.free_band: NDArray[np.intp] = np.zeros((0, cols.size), dtype=np.intp)
+        self.free_bands = 0
+        self.free_band_pixels: NDArray[np.intp] = np.zeros(0, dtype=np.intp)
         #: the grid rows where the floor is expected somewhere (the drop-off test runs there)
         self.floor_rows = slice(0, 0)
         self.a: NDArray[np.float64] = np.zeros(cols.size)
@@ -539,6 +608,12 @@ class CorridorGeometry:
         rows = np.flatnonzero(expected.any(axis=1))
         self.floor_rows = slice(int(rows[0]), int(rows[-1]) + 1) if rows.size else slice(0, 0)
         self.below_mm = np.clip(below, 1, 65535).astype(np.uint16)
+        # a depth at or under this [mm] meets something standing FREE_FLOOR_TOLERANCE_M or
+        # more above the floor before the floor: the floor there is not seen free
+        above = np.where(expected, np.floor((height - FREE_FLOOR_TOLERANCE_M) / drop
+                                            * 1000.0), 65535.0)
+        self.above_mm = np.clip(above, 0, 65535).astype(np.uint16)
+        self.free_search = min(params.max_range, params.dropoff_max_range)
         self.floor_forward = np.where(expected, forward, np.inf).astype(np.float32)
         # the floor point of the next nearer grid row (one row down the image): the floor
         # ends between it and the first below-floor pixel, so the edge is read no farther
@@ -547,6 +622,12 @@ class CorridorGeometry:
         self.floor_near_forward = np.minimum(self.floor_forward, nearer)
         if self.floor_expected_count:
             self.floor_view_near = float(np.min(self.floor_forward[expected]))
+            # seen-free bands of FREE_BIN_M from the near edge of the visible floor
+            band = np.floor((forward - self.floor_view_near) / FREE_BIN_M)
+            self.free_band = np.where(expected, band, -1).astype(np.intp)[self.floor_rows]
+            self.free_bands = int(np.max(self.free_band)) + 1
+            self.free_band_pixels = np.bincount(self.free_band[self.free_band >= 0],
+                                                minlength=self.free_bands)
 
     def optical_points(self, grid: NDArray[np.uint16], mask: NDArray[np.bool_]
                        ) -> NDArray[np.float64]:
@@ -838,8 +919,9 @@ class DepthProcessor:
             else:
                 dropoff = max(edge - p.camera_to_front, 0.0)
                 why = f'drop-off {dropoff:.2f} m ahead ({count} px below the floor)'
+        free, free_near = seen_free(geometry, floor, p)
         out = replace(solid, solid=solid.value, dropoff=dropoff, kind='solid',
-                      floor_no_data=floor_no_data,
+                      floor_no_data=floor_no_data, free=free, free_near=free_near,
                       dropoff_near=max(near_edge - p.camera_to_front, 0.0)
                       if math.isfinite(near_edge) else 0.0)
         if math.isnan(solid.value) or solid.value == -math.inf or not dropoff < solid.value:

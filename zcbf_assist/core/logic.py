@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.free_space import SeenFreeMemory
 from zcbf_assist.core.observer import HighGainObserver, ObserverGains
 from zcbf_assist.core.parameters import spec, validate
 from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse, range_lower_bound
@@ -703,6 +704,9 @@ class AssistLogic:
         self.motion = ChairMotionBound(self._response(self.params))
         self.range_lower_bound = math.nan
         self.command_limit_pct = math.inf
+        self.free = SeenFreeMemory()
+        #: how far the floor seen free reaches ahead of the chair front now [m] (NaN: none)
+        self.free_distance = math.nan
         self._jump_time = -math.inf
         self._jump_note = ''
         self.clock_jumps = 0
@@ -840,6 +844,22 @@ class AssistLogic:
         if not math.isnan(value):
             self._bound_reading = (now - age, value)
 
+    def on_free(self, now: float, free: float, free_near: float,
+                capture_age: float = math.nan) -> None:
+        """Take the depth node's seen-free floor (obstacle_range/free) received at now.
+
+        free_near, free [m from the chair front]: the corridor floor the frame saw free
+        (core/depth.py: seen_free); captured capture_age [s] ago. A reading stamped in the
+        future or older than sensor_timeout tells nothing and is dropped. Once one has
+        arrived, the forward command is limited so the chair can stop, never reversing, the
+        margin short of the end of the floor seen free (SeenFreeMemory, _free_limit).
+        """
+        if self._age_problem('seen-free floor', capture_age):
+            return
+        age = max(capture_age, 0.0) if math.isfinite(capture_age) else 0.0
+        self.motion.advance(now)
+        self.free.add(self.motion.position(now - age), float(free), float(free_near))
+
     def on_estimate(self, now: float, velocity: float, converged: bool,
                     capture_age: float = math.nan) -> None:
         """Take the observer's velocity estimate [m/s] received at now.
@@ -947,6 +967,7 @@ class AssistLogic:
         self.motion = ChairMotionBound(self._response(self.params))
         self.motion.restart(now, max(self.motion.velocity,
                                      self._last_total * WHILL_GAIN_MPS_PER_PCT))
+        self.free.reset()                     # its places were on the old time base
         self._last_step = now
         self._jump_time = now
         self._jump_note = f'clock jumped {jump:+.3f} s: every input taken as stale'
@@ -1047,6 +1068,32 @@ class AssistLogic:
         if now - self._bound_reading[0] > BOUND_MAX_AGE_S:
             limit = max(limit, 0.0)           # a dead camera stops the chair, never backs it
         self.command_limit_pct = limit
+        return min(total, limit)
+
+    def _free_limit(self, now: float, total: float, notes: list[str]) -> float:
+        """Return total [%] limited so the chair can stop the margin short of unseen floor.
+
+        The end of the floor seen free is a still place: the fall-back is a stop (closing
+        speed 0, never a retreat: unknown space does not come closer), planned as the range
+        bound's (ChairMotionBound.command_limit) on the distance left, end - X(now) - delta.
+        A reverse command passes.
+        """
+        p = self.params
+        if not p.robust_range_bound or not self.free.received:
+            return total
+        distance = self.free.distance(self.motion.position(now))
+        self.free_distance = distance
+        if not total > 0.0:
+            return total
+        available = distance - p.range_error_bound - p.margin
+        limit = self.motion.command_limit(
+            now, available, WATCHDOG_HOLD / p.rate, 0.0, 0.0,
+            total * WHILL_GAIN_MPS_PER_PCT) / WHILL_GAIN_MPS_PER_PCT
+        if limit < total - 0.5:
+            why = (': no floor seen free beyond the near edge of the view (dark floor, covered '
+                   'lens, a step or an object on it)') if self.free.blind else ''
+            notes.append(f'seen-free floor ends {max(distance, 0.0):.2f} m ahead{why}: '
+                         'slowing to stop before it')
         return min(total, limit)
 
     def due(self, now: float) -> bool:
@@ -1171,6 +1218,7 @@ class AssistLogic:
             total = max(-p.input_limit, min(p.input_limit, total))
             if p.robust_range_bound:
                 total = self._limit(now, total)
+        total = self._free_limit(now, total, notes)
         # the assist never reverses faster than its limit; the rider's own reverse stays
         total = max(total, min(u_h, -p.reverse_limit_pct))
         self._last_total = total

@@ -68,6 +68,7 @@ class AssistNode(Node):
         self.create_subscription(Joy, 'joy', self._on_joy, 10)
         self.create_subscription(Twist, 'cmd_vel_in', self._on_twist, 10)
         self.create_subscription(Range, 'obstacle_range', self._on_range, 10)
+        self.create_subscription(Range, 'obstacle_range/free', self._on_free, 10)
         self.create_subscription(Odometry, 'obstacle_estimate', self._on_estimate, 10)
         # scan mode (AssistParams.mode): the hazard scan and the chair's pose, subscribed only
         # once the mode is chosen (the corridor mode's node is what it was)
@@ -150,6 +151,10 @@ class AssistNode(Node):
                             stamp_to_seconds(msg.header.stamp))
         if self.logic.params.step_on_input:
             self._step()
+
+    def _on_free(self, msg: Range) -> None:
+        self.logic.on_free(self._now(), float(msg.range), float(msg.min_range),
+                           self._capture_age(msg.header.stamp))
 
     def _on_scan(self, msg: LaserScan) -> None:
         if self.logic.params.mode != 'scan':

@@ -57,6 +57,7 @@ class DepthNode(Node):
         self.publisher = self.create_publisher(Range, 'obstacle_range', 10)
         self.kind_publishers = {kind: self.create_publisher(Range, f'obstacle_range/{kind}', 10)
                                 for kind in ('solid', 'dropoff')}
+        self.free_pub = self.create_publisher(Range, 'obstacle_range/free', 10)
         self.scan_pub = self.create_publisher(LaserScan, 'hazard_scan', 10)
         self.scanner = HazardScanner()
         self.marker_pub = self.create_publisher(MarkerArray, 'depth/markers', 1)
@@ -105,6 +106,11 @@ class DepthNode(Node):
         # REP 117 limits from the chair's front, as the range
         out.min_range = float(reading.min_range(p))
         out.max_range = float(p.max_range - p.camera_to_front)
+        # the floor seen free first: the assist steps on obstacle_range with it in hand
+        free = Range(header=out.header, radiation_type=Range.INFRARED,
+                     field_of_view=out.field_of_view, min_range=float(reading.free_near),
+                     max_range=float(p.clear_range), range=float(reading.free))
+        self.free_pub.publish(free)
         out.range = float(reading.value)
         self.publisher.publish(out)
         for kind, value in (('solid', reading.solid), ('dropoff', reading.dropoff)):
@@ -137,6 +143,7 @@ class DepthNode(Node):
             self.diagnostics.publish(level, reading.reason, {
                 'range_m': reading.value, 'kind': reading.kind, 'solid_m': reading.solid,
                 'dropoff_m': reading.dropoff, 'floor_no_data': round(reading.floor_no_data, 3),
+                'free_m': reading.free, 'free_near_m': reading.free_near,
                 'floor': self.processor.floor.status, 'support': reading.support,
                 'frames': self.frames})
 

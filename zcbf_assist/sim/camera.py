@@ -119,17 +119,25 @@ class SimulatedD435i:
         self._holes_bank = rng.random(p.width * p.height * 2) < p.hole_fraction
 
     def background(self, background_range: float, dropoff_forward: float = math.inf,
-                   dropoff_depth: float = 0.2) -> NDArray[np.float32]:
-        """Return the true depth [m] of the floor (ending at dropoff_forward) and far wall."""
+                   dropoff_depth: float = 0.2, dropoff_dark: bool = False
+                   ) -> NDArray[np.float32]:
+        """Return the true depth [m] of the floor (ending at dropoff_forward) and far wall.
+
+        dropoff_depth < 0 raises the ground beyond (a step up); dropoff_dark: the rays that
+        pass the edge return nothing (a dark stairwell, water; no depth).
+        """
         p = self.params
         floor = self._z_floor
+        beyond = (self._drop > 0) & (self._floor_forward > dropoff_forward)
         if math.isfinite(dropoff_forward):
             with np.errstate(divide='ignore', invalid='ignore'):
                 lower = np.where(self._drop > 0, (p.camera_height + dropoff_depth) / self._drop,
                                  np.inf).astype(np.float32)
-            floor = np.where(self._floor_forward > dropoff_forward, lower, floor)
+            floor = np.where(beyond, lower, floor)
         wall = np.float32(background_range) * self._z_per_forward
         out: NDArray[np.float32] = np.minimum(wall, floor).astype(np.float32)
+        if dropoff_dark and math.isfinite(dropoff_forward):
+            out = np.where(beyond, np.float32(np.inf), out).astype(np.float32)
         return out
 
     def render(self, obstacle_range: float) -> NDArray[np.uint16]:
@@ -139,18 +147,20 @@ class SimulatedD435i:
         return self._sense(self._with_boxes(self._background, boxes))
 
     def render_boxes(self, boxes: Sequence[Box], background_range: float | None = None,
-                     dropoff_forward: float = math.inf, dropoff_depth: float = 0.2
-                     ) -> NDArray[np.uint16]:
+                     dropoff_forward: float = math.inf, dropoff_depth: float = 0.2,
+                     dropoff_dark: bool = False) -> NDArray[np.uint16]:
         """Return a 16UC1 frame [mm] of upright boxes (front faces) over the floor.
 
         background_range [m] replaces the far wall's distance (None: params.background_range);
-        the floor ends dropoff_forward [m] ahead, the ground beyond lies dropoff_depth [m] lower.
+        the floor ends dropoff_forward [m] ahead, the ground beyond lies dropoff_depth [m] lower
+        (or returns no depth: dropoff_dark).
         """
         if background_range is None and not math.isfinite(dropoff_forward):
             depth = self._background
         else:
             depth = self.background(self.params.background_range if background_range is None
-                                    else background_range, dropoff_forward, dropoff_depth)
+                                    else background_range, dropoff_forward, dropoff_depth,
+                                    dropoff_dark)
         return self._sense(self._with_boxes(depth, boxes))
 
     def render_person(self, forward: float, background_range: float = 4.0) -> NDArray[np.uint16]:

@@ -115,8 +115,9 @@ class GraphLogic:
                         np.arange(scan.ranges.size)
                     self.assist.on_scan(received, bearings, scan.ranges, scan.range_min,
                                         scan.range_max, scan.near, received - stamp, stamp)
-        self.range(stamp if now is None else now, stamp, reading.value,
-                   reading.min_range(self.depth.params))
+        received = stamp if now is None else now
+        self.assist.on_free(received, reading.free, reading.free_near, received - stamp)
+        self.range(received, stamp, reading.value, reading.min_range(self.depth.params))
         return reading
 
     def range(self, now: float, stamp: float, value: float,

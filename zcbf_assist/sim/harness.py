@@ -156,6 +156,7 @@ class Harness:
         reading = self.depth.process_raw(raw, stamp, self.t)     # depth_node: monotonic
         # the Range keeps the image stamp; the assist and observer receive it now
         capture_age = self.ros_now() - stamp
+        self.assist.on_free(self._assist_now(), reading.free, reading.free_near, capture_age)
         self.assist.on_range(self._assist_now(), reading.value, self.depth.params.min_range,
                              capture_age, stamp=stamp)
         estimate = self.observer.on_range(stamp, reading.value, self._observer_now())
