@@ -515,3 +515,22 @@ def test_assist_node_runs_its_threads_at_thread_priority_as_its_own_process(ros)
     finally:
         process.send_signal(signal.SIGINT)
         process.communicate(timeout=20)
+
+
+def test_assist_node_says_when_the_seen_free_floor_never_arrives(ros) -> None:
+    # a depth source without obstacle_range/free: ranges come, the rule stays off, and the
+    # diagnostics say so (unknown is not clear only where the floor is reported)
+    executor, _probe, node, pubs, joy_out, diags = _assist(ros)
+    _drive(executor, pubs, 3.5, joy=0.6, distance=math.inf)
+    assert joy_out[-1].axes[1] == pytest.approx(0.6)
+    values = [{v.key: v.value for v in s.values} for d in diags for s in d.status]
+    assert any(v.get('seen_free', '').startswith('off') for v in values), values[-1:]
+    free = node.create_publisher(Range, 'obstacle_range/free', 10)
+    assert spin_until(executor, lambda: free.get_subscription_count() > 0)
+    # the floor seen free to 1.0 m ahead (near edge 0.6 m): the chair stops short of it
+    for _ in range(5):
+        free.publish(Range(range=1.0, min_range=0.6))
+        _drive(executor, pubs, 0.1, joy=0.6, distance=math.inf)
+    assert node.logic.free.received
+    _drive(executor, pubs, 3.0, joy=0.6, distance=math.inf)
+    assert joy_out[-1].axes[1] == 0.0

@@ -38,6 +38,8 @@ from zcbf_assist.nodes.markers import assist_markers, scan_markers
 
 #: The WHILL driver's inputs, relative names (remappable, and namespaced with the node).
 JOY_OUT = 'whill/controller/joy'
+#: Ranges without a seen-free floor for this long [s]: the node says the rule is off.
+FREE_WAIT_S = 2.0
 TWIST_OUT = 'whill/controller/cmd_vel'
 
 
@@ -78,6 +80,8 @@ class AssistNode(Node):
         self.create_timer(1.0, self._check_bypass)
         self._last_level = -1
         self._last_diag = 0.0
+        self._ranges_since: float | None = None
+        self._seen_free = 'waiting for obstacle_range/free'
         self._owns_process = False
         self.scheduling = 'in a host process (thread_priority not applied)'
         self._warn_mode(self.params.value)
@@ -146,6 +150,8 @@ class AssistNode(Node):
             self.diagnostics.publish(1, f'cmd_vel_in rejected: {reason}')
 
     def _on_range(self, msg: Range) -> None:
+        if self._ranges_since is None:
+            self._ranges_since = self._now()
         self.logic.on_range(self._now(), float(msg.range), float(msg.min_range),
                             self._capture_age(msg.header.stamp), float(msg.max_range),
                             stamp_to_seconds(msg.header.stamp))
@@ -195,6 +201,21 @@ class AssistNode(Node):
         for publisher in (self.joy_pub, self.twist_pub):
             others += max(self.count_publishers(publisher.topic_name) - 1, 0)
         self.logic.bypass_publishers = others
+        self._check_seen_free()
+
+    def _check_seen_free(self) -> None:
+        """Say once when ranges arrive but no seen-free floor does: the rule is then off."""
+        if self.logic.free.received:
+            self._seen_free = 'on'
+            return
+        if self._ranges_since is None or self._now() - self._ranges_since < FREE_WAIT_S:
+            return
+        if self._seen_free != 'off':
+            self.get_logger().warning(
+                f'obstacle_range received for {FREE_WAIT_S:g} s, obstacle_range/free never: '
+                'the seen-free rule (unknown is not clear) is off; publish the floor seen free '
+                '(depth_node does) or remap the topic')
+        self._seen_free = 'off: obstacle_range/free not received'
 
     def _watchdog(self) -> None:
         if self.logic.due(self._now()):
@@ -234,7 +255,9 @@ class AssistNode(Node):
         if int(cmd.level) != self._last_level or now - self._last_diag >= 1.0:
             self.diagnostics.publish(int(cmd.level), cmd.reason, {
                 'total_pct': f'{cmd.total:.2f}', 'u_h_pct': f'{cmd.u_h:.2f}',
-                'u_pct': f'{cmd.u:.2f}', 'h': f'{cmd.h:.4f}', 'scheduling': self.scheduling})
+                'u_pct': f'{cmd.u:.2f}', 'h': f'{cmd.h:.4f}', 'scheduling': self.scheduling,
+                'seen_free': self._seen_free,
+                'seen_free_m': f'{self.logic.free_distance:.3f}'})
             self._last_level = int(cmd.level)
             self._last_diag = now
 
