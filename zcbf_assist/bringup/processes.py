@@ -108,9 +108,13 @@ class ProcessGroup:
                                          *ros_args])
 
     def start_command(self, name: str, command: list[str]) -> subprocess.Popen[bytes]:
-        """Start a command in its own session with output to log_dir/name.log."""
+        """Start a command in its own session with output appended to log_dir/name.log.
+
+        Appended: a node restarted under the same name (zcbf-assist faults kills and restarts
+        the observer) keeps the log of its first life.
+        """
         self.log_dir.mkdir(parents=True, exist_ok=True)
-        log = open(self.log_dir / f'{name}.log', 'wb')  # noqa: SIM115 - closed by the child
+        log = open(self.log_dir / f'{name}.log', 'ab')  # noqa: SIM115 - closed by the child
         process = subprocess.Popen(command, env=self.env, stdout=log, stderr=subprocess.STDOUT,
                                    stdin=subprocess.DEVNULL,
                                    preexec_fn=_own_session_tied_to_parent)
