@@ -521,10 +521,16 @@ def test_assist_node_says_when_the_seen_free_floor_never_arrives(ros) -> None:
     # a depth source without obstacle_range/free: ranges come, the rule stays off, and the
     # diagnostics say so (unknown is not clear only where the floor is reported)
     executor, _probe, node, pubs, joy_out, diags = _assist(ros)
-    _drive(executor, pubs, 3.5, joy=0.6, distance=math.inf)
+
+    def said_off() -> bool:
+        # the node checks once a second after FREE_WAIT_S of ranges, the diagnostics repeat
+        # once a second: waited for, not timed (a loaded machine delays both)
+        _feed(pubs, 0.6, math.inf)
+        return any(v.key == 'seen_free' and v.value.startswith('off')
+                   for d in diags for s in d.status for v in s.values)
+
+    assert spin_until(executor, said_off, timeout=20.0)
     assert joy_out[-1].axes[1] == pytest.approx(0.6)
-    values = [{v.key: v.value for v in s.values} for d in diags for s in d.status]
-    assert any(v.get('seen_free', '').startswith('off') for v in values), values[-1:]
     free = node.create_publisher(Range, 'obstacle_range/free', 10)
     assert spin_until(executor, lambda: free.get_subscription_count() > 0)
     # the floor seen free to 1.0 m ahead (near edge 0.6 m): the chair stops short of it
