@@ -9,7 +9,8 @@
 Each busy process spins one CPU-bound Python loop (the other jobs of a shared 2-core machine).
 The busy processes live in their own process group and end with this command, also on a
 failure, SIGTERM or Ctrl-C. Each run is a fresh pytest process (so a fresh ROS_DOMAIN_ID); the
-names of the failing tests of each run and the count are printed and written as JSON (--out).
+names of the failing tests of each run and the count are printed and written as JSON (--out),
+each run's whole pytest output beside it (OUT-runK.log).
 """
 
 from __future__ import annotations
@@ -49,8 +50,11 @@ def stop_all(processes: list[subprocess.Popen[bytes]]) -> None:
 RUNNING: list[subprocess.Popen[str]] = []
 
 
-def run_once(pytest_args: list[str]) -> tuple[bool, float, list[str]]:
-    """Run pytest once; return whether it passed, its wall time [s] and the failed test ids."""
+def run_once(pytest_args: list[str], log: Path | None = None) -> tuple[bool, float, list[str]]:
+    """Run pytest once; return whether it passed, its wall time [s] and the failed test ids.
+
+    log: where pytest's whole output is written (the console gets its last 4000 characters).
+    """
     start = time.monotonic()
     # -rfE lists every failure and error by id in the short summary
     process = subprocess.Popen([sys.executable, '-m', 'pytest', '-q', '-rfE', *pytest_args],
@@ -61,6 +65,9 @@ def run_once(pytest_args: list[str]) -> tuple[bool, float, list[str]]:
     finally:
         RUNNING.remove(process)
     elapsed = time.monotonic() - start
+    if log is not None:
+        log.parent.mkdir(parents=True, exist_ok=True)
+        log.write_text(output)
     sys.stdout.write(output[-4000:])
     return process.returncode == 0, elapsed, FAILED.findall(output)
 
@@ -99,7 +106,8 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     try:
         for k in range(args.runs):
-            passed, elapsed, failed = run_once(args.pytest_args)
+            log = args.out.with_name(f'{args.out.stem}-run{k + 1}.log') if args.out else None
+            passed, elapsed, failed = run_once(args.pytest_args, log)
             rows.append({'run': k + 1, 'passed': passed, 'seconds': round(elapsed, 1),
                          'failed': failed})
             print(f'stress run {k + 1}/{args.runs}: {"pass" if passed else "FAIL"} in '
