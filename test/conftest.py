@@ -3,8 +3,15 @@
 """Shared pytest configuration."""
 
 import os
+import signal
 
 os.environ.setdefault('MPLBACKEND', 'Agg')
+# A shell starts a background job (`make test &`, a CI step, nohup) with SIGINT ignored, and
+# every process started from it inherits that: the sims and nodes these tests stop with SIGINT
+# (as a rider's Ctrl-C would) then run on to the end (stress run 1 of 10 at 66be8e0: three
+# "SIGINT keeps everything recorded" runs recorded the whole scenario). The tests restore
+# Python's own handler, so what they start gets the default, as from a terminal.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 # DDS isolation: a private domain id per test run and localhost-only discovery.
 os.environ['ROS_DOMAIN_ID'] = str(101 + os.getpid() % 100)
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'

@@ -95,6 +95,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.runs < 1 or args.busy < 0:
         parser.error('--runs must be >= 1 and --busy >= 0')
 
+    # launched as a background job SIGINT is ignored, and pytest would inherit that: then
+    # stop_pytest's SIGINT does nothing (conftest.py restores it for the tests' processes)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     busy = start_busy(args.busy)
 
     def _terminate(signum: int, _frame: object) -> None:
