@@ -40,6 +40,6 @@ assist_node:
     # issue 14: corridor = the 1-D filter above (the default); scan = speed and turn filtered
     # over the whole field of view (hazard_scan + odometry; still hazards only, docs/TURNING.md)
     mode: corridor
-    camera_ahead: 0.5             # m, camera ahead of the drive axle (scan mode)
+    camera_ahead: 0.5             # m, camera ahead of the drive axle (scan mode; = depth_node's)
     turn_rate_full_scale: 0.8     # rad/s of a full turn command (scan mode)
     hazard_memory_time: 10.0      # s, hazards out of view are kept (scan mode)

@@ -18,6 +18,8 @@ depth_node:
     camera_height: 0.6
     camera_pitch: 0.0
     camera_roll: 0.0
+    camera_ahead: 0.5             # m ahead of the drive axle: the close hold follows turns about it
+                                  # (odom); the same value as assist_node's camera_ahead
     dropoff_threshold: 0.08
     dropoff_min_points: 30
     dropoff_min_columns: 3

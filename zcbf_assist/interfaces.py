@@ -66,7 +66,7 @@ NODE_TOPICS: dict[str, dict[str, str]] = {
     'depth_node': {'depth': 'depth', 'depth_camera_info': 'camera_info',
                    'obstacle_range': 'range', 'obstacle_range/solid': 'range_solid',
                    'obstacle_range/dropoff': 'range_dropoff', 'obstacle_range/free': 'range_free',
-                   'hazard_scan': 'hazard_scan'},
+                   'hazard_scan': 'hazard_scan', 'odom': 'odom'},
     'observer_node': {'obstacle_range': 'range', 'obstacle_estimate': 'estimate',
                       'odom': 'odom', 'cmd_vel': 'command_twist',
                       'command_joy': 'command_joy'},

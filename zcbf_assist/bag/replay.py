@@ -24,6 +24,7 @@ import yaml
 from zcbf_assist.bag.format import TYPESTORE, BagError, BagRecorder, BagWriter, stamp_ns
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.logic import AssistParams, ObserverParams
+from zcbf_assist.core.unicycle import heading_of
 from zcbf_assist.interfaces import STATE_LABELS, TOPICS
 from zcbf_assist.output import write_json
 from zcbf_assist.params import apply_overrides, load_node_params
@@ -199,8 +200,10 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
             elif role == 'joy':
                 graph.joy(now, [float(a) for a in msg.axes], [int(b) for b in msg.buttons])
             elif role == 'odom':
-                graph.odom(from_ns(stamp_ns(msg.header)), float(msg.pose.pose.position.x),
-                           float(msg.twist.twist.linear.x))
+                pose = msg.pose.pose
+                graph.odom(from_ns(stamp_ns(msg.header)), float(pose.position.x),
+                           float(msg.twist.twist.linear.x), float(pose.position.y),
+                           heading_of(pose.orientation), float(msg.twist.twist.angular.z))
             else:
                 graph.watchdog(now)
         outputs = dict(writer.counts)

@@ -20,16 +20,17 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from zcbf_assist.core.close_hold import CloseHold, OdomHistory, camera_pose, subsample, to_odom
 from zcbf_assist.core.errors import ParameterError, ZcbfError
 from zcbf_assist.core.floor import (
     FloorFitError,
     Mounting,
+    camera_ahead_spec,
     fit_plane,
     mounting_difference,
     ray_factors,
 )
 from zcbf_assist.core.free_space import FREE_BIN_M
-from zcbf_assist.core.logic import CLOCK_SKEW_TOLERANCE_S
 from zcbf_assist.core.parameters import spec, validate
 
 FloatArray = NDArray[np.float64]
@@ -258,6 +259,7 @@ class DepthParams:
         description='no-data fraction of the near corridor (its pixels at min_range at or '
                     'above the horizon) that keeps the close hold going, and turns +Inf into '
                     'NaN: an obstacle under the minimum depth')
+    camera_ahead: float = camera_ahead_spec()
     camera_to_front: float = spec(
         0.0, unit='m', low=-0.5, high=1.5,
         description="forward distance from the camera to the chair's front (positive: the "
@@ -514,6 +516,8 @@ class CorridorGeometry:
         self.lo_mm = np.ones(shape, dtype=np.uint16)
         self.hi_mm = np.full(shape, 65534, dtype=np.uint16)
         self.forward_per_mm = np.full(shape, 0.001, dtype=np.float32)
+        self.right_per_mm = np.zeros(shape, dtype=np.float32)
+        self.view_tan = math.inf
         self.below_mm = np.full(shape, 0xFFFF, dtype=np.uint16)
         self.floor_expected = np.zeros(shape, dtype=bool)
         self.floor_forward = np.full(shape, np.inf, dtype=np.float32)
@@ -536,6 +540,12 @@ class CorridorGeometry:
         factors = ray_factors(self.a[None, :], self.b[:, None], mounting)
         self.forward = factors.forward_per_z
         self.lateral = np.abs(factors.right_per_z)
+        self.right_per_mm = (factors.right_per_z.astype(float) * 0.001).astype(np.float32)
+        with np.errstate(divide='ignore', invalid='ignore'):
+            ahead = self.forward > 0
+            #: tan of the horizontal half view (right / forward at the image's widest)
+            self.view_tan = float(np.max(self.lateral[ahead] / self.forward[ahead])) \
+                if np.any(ahead) else 0.0
         self.drop = factors.drop_per_z
         z = params.min_range
         height_at = mounting.height - z * self.drop
@@ -782,6 +792,9 @@ class DepthProcessor:
     support: an obstacle under the D435i's minimum depth is no data, and what stays valid
     around it is the background. While the near corridor (its pixels at min_range) stays dark
     (no-data fraction >= dark_hold_fraction) the hold is renewed: the obstacle is still there.
+    With odometry (on_odom) the held reading is a place that follows the chair's own motion:
+    the hold ends when a turn or the travel took it out of the corridor, and reads its
+    forward distance while it is beside the view (core/close_hold.py, issue 27).
     Without a hold, a dark near corridor with nothing valid in range is NaN (tells nothing; the
     assist stops), never +Inf: a start next to an obstacle under the minimum depth.
     """
@@ -792,10 +805,8 @@ class DepthProcessor:
         self.intrinsics: Intrinsics | None = None
         self._geometry: CorridorGeometry | None = None
         self.floor = FloorTracker(self.params)
-        self._close_time = -math.inf        # stamp of the hold's anchor [s]
-        self._close_now = -math.inf         # reception time of the hold's anchor [s]
-        self._close_value = math.inf
-        self._close_measured = False
+        self.hold = CloseHold()
+        self.odometry = OdomHistory()
 
     @property
     def mounting(self) -> Mounting | None:
@@ -885,7 +896,9 @@ class DepthProcessor:
             if not near.size:
                 return 0.0
             return float(np.count_nonzero((near == 0) | (near == 0xFFFF))) / near.size
-        solid = self._reading(value, support, stamp, now, dark)
+        solid = self._reading(value, support, stamp, now, dark,
+                              lambda: self._close_points(geometry, grid, inside, stamp),
+                              geometry.view_tan)
         return self._with_dropoff(solid, geometry, grid)
 
     def _with_dropoff(self, solid: RangeReading, geometry: CorridorGeometry,
@@ -928,77 +941,114 @@ class DepthProcessor:
             return out
         return replace(out, value=dropoff, reason=why, kind='dropoff')
 
-    def _hold_age(self, stamp: float, now: float) -> float:
-        """Return the time since the hold's anchor [s]: by the stamps, unless they disagree.
+    def on_odom(self, stamp: float, x: float, y: float, heading: float, v: float = 0.0,
+                omega: float = 0.0) -> str:
+        """Take the chair's odometry pose [m, rad] and twist [m/s, rad/s] stamped at stamp [s].
 
-        The stamps time the hold (so a replay over DDS decides exactly as the recording did);
-        when they disagree with the node's reception clock by more than
-        CLOCK_SKEW_TOLERANCE_S (a stamp glitch), the reception clock times it. When both went
-        back (a clock step), the hold runs from now.
+        The close hold follows the chair's motion with it (core/close_hold.py). Returns '' or
+        why the pose was ignored.
         """
-        age_stamp = stamp - self._close_time
-        age_now = now - self._close_now
-        age = age_now if abs(age_stamp - age_now) > CLOCK_SKEW_TOLERANCE_S else age_stamp
-        if age < 0.0:
-            self._anchor(stamp, now)
-            age = 0.0
-        return age
+        return self.odometry.add(stamp, x, y, heading, v, omega)
 
-    def _anchor(self, stamp: float, now: float) -> None:
-        self._close_time, self._close_now = stamp, now
+    def on_clock_jump(self) -> None:
+        """Forget the odometry (its stamps and the images' are on the clock that jumped)."""
+        self.odometry.clear()
+
+    def _camera_pose(self, stamp: float) -> tuple[float, float, float] | None:
+        base = self.odometry.pose_at(stamp)
+        return None if base is None else camera_pose(base, self.params.camera_ahead)
+
+    def _close_points(self, geometry: CorridorGeometry, grid: NDArray[np.uint16],
+                      inside: NDArray[np.bool_], stamp: float) -> FloatArray | None:
+        """Return the corridor points under close_threshold in odometry (N x 2) [m].
+
+        None without intrinsics or without odometry at the capture stamp.
+        """
+        pose = None if geometry.window else self._camera_pose(stamp)
+        if pose is None:
+            return None
+        depth = grid[inside].astype(np.float64)
+        forward = depth * geometry.forward_per_mm[inside]
+        close = forward <= self.params.close_threshold
+        right = depth[close] * geometry.right_per_mm[inside][close]
+        return subsample(to_odom(pose, forward[close], right))
 
     def _reading(self, value: float, support: int, stamp: float, now: float,
-                 dark: Callable[[], float]) -> RangeReading:
+                 dark: Callable[[], float],
+                 close_points: Callable[[], FloatArray | None] = lambda: None,
+                 view_tan: float = math.inf) -> RangeReading:
         """Return the REP 117 reading of a solid object at forward distance value [m].
 
         support is the number of corridor pixels; stamp [s] the capture stamp, now [s] the
-        node's clock at reception (_hold_age). dark() is the no-data fraction of the near
-        corridor, computed only when it matters. A hold started by a measured close reading
-        gives -Inf (closer than min_range); one started by a dark near corridor alone gives
-        NaN (too close, or no return: unknown).
+        node's clock at reception (CloseHold.age). dark() is the no-data fraction of the near
+        corridor, computed only when it matters; close_points() the corridor points of a close
+        reading in odometry (None: no place), view_tan the camera's horizontal half view. A
+        hold started by a measured close reading gives -Inf (closer than min_range) while its
+        place is in the corridor and in view, the place's forward distance while it is in the
+        corridor beside the view, and ends once the chair's own motion took it out of the
+        corridor (core/close_hold.py); one started by a dark near corridor alone gives NaN
+        (too close, or no return: unknown).
         """
         p = self.params
-        age = self._hold_age(stamp, now)
+        hold = self.hold
+        age = hold.age(stamp, now)
         holding = age <= p.close_hold_time
-        if support < p.min_points:
-            is_dark = dark() >= p.dark_hold_fraction
-            if holding:
-                if is_dark:
-                    self._anchor(stamp, now)
-                if self._close_measured:
+        jumped = support < p.min_points or value > hold.value + p.max_range_rate * age
+        beside = math.inf
+        if holding and jumped and hold.measured:
+            verdict = hold.verdict(self._camera_pose(stamp), p.corridor_half_width, view_tan,
+                                   self.odometry.epoch)
+            if verdict is not None and verdict.gone:
+                hold.end()                  # the turn or the travel explains the jump
+                holding = False
+            elif verdict is not None and not verdict.in_view:
+                beside = max(verdict.beside - p.camera_to_front, 0.0)
+        if holding and jumped and not math.isfinite(beside):
+            if dark() >= p.dark_hold_fraction:
+                hold.anchor(stamp, now)
+            if support < p.min_points:
+                if hold.measured:
                     return RangeReading(-math.inf, support, 'region dark right after a close '
                                         'reading: closer than min_range')
                 return RangeReading(math.nan, support, 'near corridor still dark: too close '
                                     'or no return')
-            if is_dark:
-                self._start_dark_hold(stamp, now)
-            return RangeReading(math.nan, support, f'only {support} valid pixels '
-                                f'(< min_points {p.min_points})')
-        if holding and value > self._close_value + p.max_range_rate * age:
-            if dark() >= p.dark_hold_fraction:
-                self._anchor(stamp, now)
-            if not self._close_measured:
+            if not hold.measured:
                 return RangeReading(math.nan, support, 'near corridor was dark: too close or '
                                     'no return, the range behind it tells nothing')
             return RangeReading(-math.inf, support, f'range {value:.2f} m grew faster than '
                                 'max_range_rate since a close reading of '
-                                f'{self._close_value:.2f} m: too close to measure')
+                                f'{hold.value:.2f} m: too close to measure')
+        if math.isfinite(beside):
+            if dark() >= p.dark_hold_fraction:
+                hold.anchor(stamp, now)
+            own = self._own_reading(value, support, stamp, now, dark, close_points,
+                                    start_holds=False)
+            if own.value <= beside:
+                return own
+            return RangeReading(beside, support, f'held {beside:.2f} m ahead beside the view '
+                                '(the chair turned from a close reading; odometry)')
+        return self._own_reading(value, support, stamp, now, dark, close_points)
+
+    def _own_reading(self, value: float, support: int, stamp: float, now: float,
+                     dark: Callable[[], float], close_points: Callable[[], FloatArray | None],
+                     start_holds: bool = True) -> RangeReading:
+        """Return the frame's own reading, and start a hold on a close or dark one."""
+        p = self.params
+        if support < p.min_points:
+            if start_holds and dark() >= p.dark_hold_fraction:
+                self.hold.dark(stamp, now)
+            return RangeReading(math.nan, support, f'only {support} valid pixels '
+                                f'(< min_points {p.min_points})')
         if value < p.close_threshold:
-            self._anchor(stamp, now)
-            self._close_value = max(value, 0.0)
-            self._close_measured = True
+            self.hold.close(stamp, now, value, close_points(), self.odometry.epoch)
         if value < p.min_range:
             return RangeReading(-math.inf, support, 'closer than min_range')
         if value <= p.max_range:
             # from the chair's front; an obstacle between the camera and the front is at 0
             return RangeReading(max(value - p.camera_to_front, 0.0), support, 'ok')
         if dark() >= p.dark_hold_fraction:
-            self._start_dark_hold(stamp, now)
+            if start_holds:
+                self.hold.dark(stamp, now)
             return RangeReading(math.nan, support, 'near corridor dark with nothing in range: '
                                 'an obstacle under the minimum depth, or no return')
         return RangeReading(math.inf, support, 'nothing within max_range')
-
-    def _start_dark_hold(self, stamp: float, now: float) -> None:
-        self._anchor(stamp, now)
-        self._close_value = 0.0
-        self._close_measured = False

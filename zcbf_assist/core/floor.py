@@ -27,17 +27,31 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from zcbf_assist.core.errors import ZcbfError
+from zcbf_assist.core.parameters import spec
 
 FloatArray = NDArray[np.float64]
 
 
 class FloorFitError(ZcbfError, ValueError):
     """No floor plane can be fitted; the message says why."""
+
+
+def camera_ahead_spec() -> Any:
+    """Return the parameter camera_ahead [m], one definition for the nodes that need it.
+
+    Where the camera sits on the chair: the scan mode's look-ahead point (assist_node) and
+    the point about which the depth node's close hold turns with the chair (depth_node).
+    """
+    return spec(0.5, unit='m', low=0.05, high=2.0,
+                description='the camera this far ahead of the drive axle, on the chair axis '
+                            "(the scan mode's look-ahead point; the close hold follows the "
+                            "chair's turns about the axle); set it alike in both nodes")
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.floor import camera_ahead_spec
 from zcbf_assist.core.free_space import SeenFreeMemory
 from zcbf_assist.core.observer import HighGainObserver, ObserverGains
 from zcbf_assist.core.parameters import spec, validate
@@ -502,10 +503,7 @@ class AssistParams:
                     'through (the dissertation design); scan: the two-input filter on '
                     'hazard_scan and odometry (v and turn filtered, still hazards remembered, '
                     'moving ones tracked with the observer (4.69) per track; docs/TURNING.md)')
-    camera_ahead: float = spec(
-        0.5, unit='m', low=0.05, high=2.0,
-        description='scan mode: the camera (the look-ahead point of the two-input filter) '
-                    'this far ahead of the drive axle, on the chair axis')
+    camera_ahead: float = camera_ahead_spec()
     turn_rate_full_scale: float = spec(
         WHILL_TURN_RATE_LIMIT, unit='rad/s', low=0.1, high=3.0,
         description='scan mode: the turn rate of a full turn command (1.0, counter-clockwise '

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -167,7 +168,17 @@ class TwoInputAssist:
                 qdot = np.asarray(velocities, float).reshape(-1, 2)[found.inside][ok]
                 retreat = retreat - np.einsum('ij,ij->i', n, qdot)
             c = np.concatenate([c, retreat])
-        result = multi_barrier_filter(rider, a, c, weights=weights, lower=lower, upper=upper)
+        # the assist's own retreat is the last resort: first the least change that does not
+        # back off (beyond the rider's own reverse), so a turn the conditions cannot take is
+        # slowed rather than turned into a retreat (issue 27); backing off only where no
+        # forward-or-still command meets the conditions (a hazard closing in, h <= 0, or a
+        # standoff the error term asks for)
+        no_retreat = [min(float(rider[0]), 0.0), lower[1]]
+        result = multi_barrier_filter(rider, a, c, weights=weights, lower=no_retreat,
+                                      upper=upper)
+        if not result.feasible:
+            result = multi_barrier_filter(rider, a, c, weights=weights, lower=lower,
+                                          upper=upper)
         if not result.feasible:
             result = self._least_violation(rider, a, c, weights, lower, upper)
         return result, found
@@ -312,6 +323,12 @@ class HazardMemory:
         What Nav2's collision monitor acts on: its sources' latest data, no memory.
         """
         return to_chair_frame(self._fresh, pose)
+
+
+def heading_of(orientation: Any) -> float:
+    """Return the yaw [rad] of a quaternion (x, y, z, w attributes; REP 103: CCW about z)."""
+    q = orientation
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def to_chair_frame(points: ArrayLike, pose: tuple[float, float, float],
@@ -488,4 +505,4 @@ class ScanAssist:
 
 __all__ = ['FULL_SPEED_MPS', 'HazardMemory', 'LEAST_VIOLATION_TOLERANCE', 'ScanAssist',
            'ScanCommand', 'SectorConstraints', 'TwoInputAssist', 'WHILL_TURN_RATE_LIMIT',
-           'to_chair_frame', 'unicycle_step']
+           'heading_of', 'to_chair_frame', 'unicycle_step']

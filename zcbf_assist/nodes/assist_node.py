@@ -26,6 +26,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from visualization_msgs.msg import MarkerArray
 
 from zcbf_assist.core.logic import SCAN_MODE_LIMIT, STATE_LABELS, AssistLogic, AssistParams
+from zcbf_assist.core.unicycle import heading_of
 from zcbf_assist.nodes.common import (
     Diagnostics,
     NodeClock,
@@ -182,10 +183,9 @@ class AssistNode(Node):
     def _on_odom(self, msg: Odometry) -> None:
         if self.logic.params.mode != 'scan':
             return
-        q = msg.pose.pose.orientation
-        heading = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
         reason = self.logic.on_pose(self._now(), float(msg.pose.pose.position.x),
-                                    float(msg.pose.pose.position.y), heading,
+                                    float(msg.pose.pose.position.y),
+                                    heading_of(msg.pose.pose.orientation),
                                     float(msg.twist.twist.linear.x),
                                     float(msg.twist.twist.angular.z))
         if reason:

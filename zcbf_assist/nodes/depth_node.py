@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import time
 
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
 import rclpy.qos
 from sensor_msgs.msg import CameraInfo, Image, LaserScan, Range
@@ -26,6 +27,7 @@ from zcbf_assist.core.depth import (
 )
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.scan import HazardScanner
+from zcbf_assist.core.unicycle import heading_of
 from zcbf_assist.nodes.common import (
     Diagnostics,
     NodeClock,
@@ -65,13 +67,24 @@ class DepthNode(Node):
         qos = rclpy.qos.qos_profile_sensor_data
         self.create_subscription(Image, 'depth', self._on_image, qos)
         self.create_subscription(CameraInfo, 'depth_camera_info', self._on_info, qos)
+        # the chair's motion: the close hold follows it (core/close_hold.py)
+        self.create_subscription(Odometry, 'odom', self._on_odom, 10)
         self.frames = 0
         self._last_reason: tuple[str, str] = ('', '')
         self.bad_frames = 0
 
     def _on_clock_jump(self, step: float) -> None:
+        self.processor.on_clock_jump()
         self.diagnostics.publish(1, f'clock jumped {step:+.3f} s (the close hold is timed on '
-                                 'the monotonic clock)')
+                                 'the monotonic clock; odometry forgotten)')
+
+    def _on_odom(self, msg: Odometry) -> None:
+        reason = self.processor.on_odom(
+            stamp_to_seconds(msg.header.stamp), float(msg.pose.pose.position.x),
+            float(msg.pose.pose.position.y), heading_of(msg.pose.pose.orientation),
+            float(msg.twist.twist.linear.x), float(msg.twist.twist.angular.z))
+        if reason:
+            self.diagnostics.publish(1, f'odom: {reason}')
 
     def _apply(self, params: DepthParams) -> None:
         self.processor.set_params(params)

@@ -110,6 +110,8 @@ class Loop2DConfig:
     range_error_bound: float = _SHIPPED.range_error_bound
     closing_speed: float = _SHIPPED.closing_speed_bound
     depth: DepthParams = field(default_factory=DepthParams)
+    # the depth step's close hold follows the chair's motion (odometry, core/close_hold.py)
+    odometry_hold: bool = True
 
 
 def _in_box(points: FloatArray, box: tuple[float, float, float]) -> int:
@@ -146,6 +148,7 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
     frame_period = 1.0 / scenario.camera_rate_hz
     next_frame = 0.0
     steps = int(round(scenario.duration / STEP_S))
+    v = omega = 0.0
     rows: dict[str, list[float]] = {k: [] for k in (
         't', 'x', 'y', 'theta', 'v', 'omega', 'v_h', 'omega_h', 'clearance', 'feasible')}
     for k in range(steps + 1):
@@ -153,6 +156,8 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
         if t + 1e-9 >= next_frame:
             next_frame += frame_period
             raw = RawDepth(eye.render(scenario.world, pose, t), 0.001)
+            if cfg.odometry_hold:            # depth_node's odometry: the chair's own pose
+                processor.on_odom(t, pose[0], pose[1], pose[2], v, omega)
             reading = processor.process_raw(raw, t)
             corridor_range, corridor_pose = reading.value, pose
             scan = scanner.scan(processor, raw)
@@ -217,7 +222,11 @@ def summarize_2d(scenario: Scenario2D, mode: str, record: dict[str, FloatArray],
         if line is not None:
             beyond = np.flatnonzero(coordinate >= line)
             passed = float(record['t'][beyond[0]]) if beyond.size else None
+    # backwards the rider did not ask for [m]: the assist's own retreats
+    unasked = (record['v'] < 0.0) & (record['v_h'] >= 0.0)
+    reverse = float(np.sum(-record['v'][unasked]) * STEP_S)
     return {'scenario': scenario.name, 'mode': mode, 'margin_m': scenario.margin,
+            'reverse_m': reverse, 'min_v_m_s': float(np.min(record['v'])),
             'min_clearance_m': float(np.min(clearance)),
             'violations': int(np.count_nonzero(clearance <= 0.0)),
             'full_stops': stops, 'changed_fraction': float(np.mean(changed)),

@@ -152,10 +152,15 @@ class GraphLogic:
         """Run the assist timer: a step when it is due (AssistLogic.due)."""
         return self.tick(now) if self.assist.due(now) else None
 
-    def odom(self, stamp: float, position: float, velocity: float) -> None:
-        """Deliver /whill/odom to the observer (and, in scan mode, to the assist's pose)."""
+    def odom(self, stamp: float, position: float, velocity: float, y: float = 0.0,
+             heading: float = 0.0, omega: float = 0.0) -> None:
+        """Deliver /whill/odom to the observer, the close hold and the scan mode's pose.
+
+        position, y [m] and heading [rad] in the odometry frame; velocity [m/s], omega [rad/s].
+        """
         self.observer.on_odom(stamp, position, velocity)
-        self.assist.on_pose(stamp, position, 0.0, 0.0, velocity, 0.0)
+        self.depth.on_odom(stamp, position, y, heading, velocity, omega)
+        self.assist.on_pose(stamp, position, y, heading, velocity, omega)
 
     def tick(self, now: float) -> AssistCommand:
         """Run one assist step and return its command."""
