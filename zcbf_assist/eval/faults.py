@@ -46,6 +46,11 @@ INPUT_HZ = 50.0
 FAULT_S = 2.0
 RECOVER_TIMEOUT_S = 8.0
 SAFE_PCT = 0.5
+#: Diagnostics that name the machine's load, not the fault: an input that went stale while
+#: the injector fed it on time (a stalled process). A 'steady' fault whose command moved only
+#: under these is judged as a ride-through (never above normal): the fail-safe that load
+#: triggers is the chair's correct answer, not the fault's effect (issue 26).
+LOAD_SYMPTOMS = ('silent longer than sensor_timeout', 'came back after a gap')
 TOPIC_IMAGE = TOPICS['depth'].name
 TOPIC_INFO = TOPICS['camera_info'].name
 TOPIC_RANGE = TOPICS['range'].name
@@ -62,7 +67,8 @@ class Fault:
 
     expect: 'stop' (forward command <= SAFE_PCT from some moment to the end of the fault),
     'ride-through' (never above normal) or 'steady' (within 1 % of normal throughout: the
-    nodes lose nothing).
+    nodes lose nothing; where the window's diagnostics name the machine's load, LOAD_SYMPTOMS,
+    and no re-initialisation other than after a gap: never above normal).
     """
 
     name: str
@@ -146,6 +152,8 @@ class FaultResult:
     #: the longest silence of the command stream during the fault [s], by reception: the
     #: scheduling delay the machine's load put on the assist (and the injector) in this window
     max_command_gap_s: float = math.nan
+    #: a diagnostic of the window named a load symptom (LOAD_SYMPTOMS)
+    loaded: bool = False
 
     def row(self) -> dict[str, Any]:
         """Return the faults.json entry."""
@@ -449,20 +457,12 @@ def _inject(injector: Injector, fault: Fault, group: ProcessGroup,
     if recovered:
         times = [t for t, _ in after]
         recovered_at = times[-5] - t_end if len(times) >= 5 else None
-    if fault.expect == 'stop':
-        # safe from the first command after which every command stays <= SAFE_PCT
-        unsafe = [k for k, (_, c) in enumerate(during) if c > SAFE_PCT]
-        start_k = unsafe[-1] + 1 if unsafe else 0
-        safe = during[start_k][0] - t_fault if start_k < len(during) else None
-    elif fault.expect == 'steady':
-        safe = 0.0 if during and all(abs(c - NORMAL_PCT) <= 1.0 for _, c in during) else None
-    else:
-        safe = 0.0 if all(c <= NORMAL_PCT + 1.0 for _, c in during) else None
+    messages = [m for t, level, m in injector.diagnostics[diag_start:] if level >= 1
+                and t <= t_end + 0.5]
+    safe, loaded = judge(fault.expect, during, messages, t_fault)
     names = ('depth_node', 'observer_node', 'assist_node')
     survived = (all(group.processes[n].poll() is None for n in names)
                 and bool(injector.command_since(t_end)))
-    messages = [m for t, level, m in injector.diagnostics[diag_start:] if level >= 1
-                and t <= t_end + 0.5]
     diagnostic = note or (messages[0] if messages else '')
     if fault.action == 'second-publisher':
         bypass = [m for m in messages if 'bypass' in m]
@@ -473,7 +473,32 @@ def _inject(injector: Injector, fault: Fault, group: ProcessGroup,
                        commands_during=len(during),
                        last_command_pct=during[-1][1] if during else math.nan,
                        max_command_gap_s=float(np.max(np.diff([t_fault, *(t for t, _ in during)])))
-                       if during else math.nan)
+                       if during else math.nan, loaded=loaded)
+
+
+def judge(expect: str, during: list[tuple[float, float]], messages: list[str],
+          t_fault: float) -> tuple[float | None, bool]:
+    """Return (safe_within_s, loaded) of a fault's window.
+
+    during: the commands (reception time [s], forward [%]) from t_fault [s] to the fault's
+    end; messages: the WARN/ERROR diagnostics of the window. stop: the time from t_fault to
+    the first command after which every command stays <= SAFE_PCT (None: never);
+    ride-through: 0 when no command is above NORMAL_PCT + 1 (else None); steady: 0 when
+    every command is within 1 % of NORMAL_PCT, or, when a diagnostic names the machine's
+    load (LOAD_SYMPTOMS) and none a re-initialisation other than after a gap, when none is
+    above normal. loaded: a diagnostic named a load symptom.
+    """
+    loaded = any(symptom in m for m in messages for symptom in LOAD_SYMPTOMS)
+    never_above = all(c <= NORMAL_PCT + 1.0 for _, c in during)
+    if expect == 'stop':
+        unsafe = [k for k, (_, c) in enumerate(during) if c > SAFE_PCT]
+        start_k = unsafe[-1] + 1 if unsafe else 0
+        return (during[start_k][0] - t_fault if start_k < len(during) else None), loaded
+    if expect == 'steady':
+        steady = bool(during) and all(abs(c - NORMAL_PCT) <= 1.0 for _, c in during)
+        reset = any('re-initialised' in m and 'gap' not in m for m in messages)
+        return (0.0 if steady or (loaded and never_above and not reset) else None), loaded
+    return (0.0 if never_above else None), loaded
 
 
 def table(results: list[FaultResult]) -> str:
