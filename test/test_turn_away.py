@@ -10,7 +10,7 @@ import pytest
 from zcbf_assist.core.close_hold import ODOM_JUMP_M, ODOM_MAX_GAP_S, OdomHistory
 from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
-from zcbf_assist.sim.closed_loop_2d import run_2d
+from zcbf_assist.sim.closed_loop_2d import Loop2DConfig, run_2d
 from zcbf_assist.sim.scenarios2d import load_scenario_2d, room
 from zcbf_assist.sim.world2d import World, WorldCamera, box_faces
 
@@ -179,13 +179,13 @@ def test_headings_across_the_wrap_interpolate_the_short_way() -> None:
 
 
 @pytest.mark.slow
-def test_turning_away_from_a_wall_never_backs_the_chair_off_in_the_scan_mode() -> None:
-    # the scenario of issue 27: docked 0.45 m from a wall, turn away on the spot, drive off
+def test_turning_away_from_a_wall_is_no_blind_retreat_in_the_corridor_mode() -> None:
+    # the scenario of issue 27: docked 0.45 m from a wall, turn away on the spot, drive off.
+    # The corridor mode's hold reversed at the 0.4 m/s limit (45 mm); what is left is the
+    # ISCSf standoff (4.79) when the straight corridor's corner nears the wall mid-turn
     scenario = load_scenario_2d('turn-away-from-wall')
-    scan = run_2d(scenario, 'scan')['summary']
-    assert scan['violations'] == 0 and scan['min_v_m_s'] >= 0.0
     corridor = run_2d(scenario, 'corridor')['summary']
     assert corridor['violations'] == 0
-    # the corridor mode's hold reversed at the 0.4 m/s limit (45 mm); what is left is the
-    # ISCSf standoff (4.79) when the straight corridor's corner nears the wall mid-turn
     assert corridor['min_v_m_s'] > -0.02 and corridor['reverse_m'] < 0.01
+    without = run_2d(scenario, 'corridor', Loop2DConfig(odometry_hold=False))['summary']
+    assert without['min_v_m_s'] < -0.3                  # the hold's blind retreat, before

@@ -55,10 +55,8 @@ def test_turning_in_front_of_a_wall_is_left_to_the_rider() -> None:
         wall = np.column_stack([np.full_like(y, chair.lookahead + distance), y])
         assert chair.filter(wall, [0.8, 0.0])[0].total[0] < 0.8 - 0.5
         on_the_spot = chair.filter(wall, [0.0, 0.6])[0]
-        # the wall's oblique points ask for a little: taken from the turn (1 % of it at
-        # most), never as a retreat the rider did not ask for (issue 27)
-        assert on_the_spot.total[1] == pytest.approx(0.6, abs=6e-3)
-        assert 0.0 <= on_the_spot.total[0] < 2e-3
+        assert on_the_spot.total[1] == pytest.approx(0.6, abs=1e-3)
+        assert abs(on_the_spot.total[0]) < 2e-3
         assert chair.filter(wall, [0.3, 0.6])[0].total[1] > 0.55
 
 

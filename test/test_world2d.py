@@ -155,7 +155,8 @@ def test_sim2d_command_writes_its_summary_and_figure(tmp_path, capsys) -> None:
 
 def test_the_shipped_2d_scenarios_and_bad_files_are_named() -> None:
     assert shipped_scenarios_2d() == ['corridor-turn', 'doorway', 'long-wait-beside-post',
-                                      'person-crossing', 'turn-toward-wall']
+                                      'person-crossing', 'turn-away-from-wall',
+                                      'turn-toward-wall']
     turn = load_scenario_2d('corridor-turn')
     assert turn.joystick(6.0) == (0.5, 0.45) and turn.joystick(10.0) == (0.5, 0.0)
     assert turn.pass_y == 2.5 and len(turn.world.faces) == 4 + 4

@@ -168,17 +168,7 @@ class TwoInputAssist:
                 qdot = np.asarray(velocities, float).reshape(-1, 2)[found.inside][ok]
                 retreat = retreat - np.einsum('ij,ij->i', n, qdot)
             c = np.concatenate([c, retreat])
-        # the assist's own retreat is the last resort: first the least change that does not
-        # back off (beyond the rider's own reverse), so a turn the conditions cannot take is
-        # slowed rather than turned into a retreat (issue 27); backing off only where no
-        # forward-or-still command meets the conditions (a hazard closing in, h <= 0, or a
-        # standoff the error term asks for)
-        no_retreat = [min(float(rider[0]), 0.0), lower[1]]
-        result = multi_barrier_filter(rider, a, c, weights=weights, lower=no_retreat,
-                                      upper=upper)
-        if not result.feasible:
-            result = multi_barrier_filter(rider, a, c, weights=weights, lower=lower,
-                                          upper=upper)
+        result = multi_barrier_filter(rider, a, c, weights=weights, lower=lower, upper=upper)
         if not result.feasible:
             result = self._least_violation(rider, a, c, weights, lower, upper)
         return result, found
