@@ -189,3 +189,17 @@ def test_turning_away_from_a_wall_is_no_blind_retreat_in_the_corridor_mode() -> 
     assert corridor['min_v_m_s'] > -0.02 and corridor['reverse_m'] < 0.01
     without = run_2d(scenario, 'corridor', Loop2DConfig(odometry_hold=False))['summary']
     assert without['min_v_m_s'] < -0.3                  # the hold's blind retreat, before
+
+
+@pytest.mark.slow
+def test_turning_away_from_a_wall_never_reverses_in_the_scan_mode() -> None:
+    # the scan mode's wall points beside the nearest one come closer in a turn on the spot;
+    # their own ISCSf conditions inside the standoff backed the chair off (28 mm at up to
+    # 0.10 m/s); relaxed toward the nearest point's over a held command
+    # (TwoInputAssist.command_hold) the chair turns away and never goes below 0
+    scenario = load_scenario_2d('turn-away-from-wall')
+    scan = run_2d(scenario, 'scan')['summary']
+    assert scan['violations'] == 0
+    assert scan['min_v_m_s'] >= 0.0 and scan['reverse_m'] == 0.0
+    per_point = run_2d(scenario, 'scan', Loop2DConfig(command_hold=0.0))['summary']
+    assert per_point['min_v_m_s'] < -0.05                 # the per-point conditions, before

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.unicycle import TwoInputAssist
+from zcbf_assist.core.unicycle import TwoInputAssist, to_chair_frame, unicycle_step
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist
 
 pytestmark = pytest.mark.unit
@@ -58,6 +58,72 @@ def test_turning_in_front_of_a_wall_is_left_to_the_rider() -> None:
         assert on_the_spot.total[1] == pytest.approx(0.6, abs=1e-3)
         assert abs(on_the_spot.total[0]) < 2e-3
         assert chair.filter(wall, [0.3, 0.6])[0].total[1] > 0.55
+
+
+def test_docked_at_a_wall_a_turn_on_the_spot_needs_no_retreat_with_a_held_command() -> None:
+    # issue 27: the look-ahead point 0.45 m from a wall (h = 0.15 m, 0.12 m at the range's
+    # lower bound), inside the ISCSf standoff band of the points beside the nearest: their
+    # own conditions (command_hold 0) back the chair off to turn, while the nearest point
+    # moves away in a turn on the spot. Relaxed toward the nearest point's condition over a
+    # held command (WATCHDOG_HOLD / rate on the node: 15 ms) the turn goes through as asked.
+    y = np.linspace(-1.0, 1.0, 401)
+    per_point = TwoInputAssist(error_weight=0.05, lookahead=0.5)
+    held = TwoInputAssist(error_weight=0.05, lookahead=0.5, command_hold=0.015)
+    wall = np.column_stack([np.full_like(y, 0.5 + 0.45), y])
+    for shrink in (0.0, 0.03):
+        before = per_point.filter(wall, [0.0, 0.5], shrink=shrink)[0]
+        assert before.total[0] < -0.05                           # the old retreat
+        after = held.filter(wall, [0.0, 0.5], shrink=shrink)[0]
+        assert after.feasible
+        assert after.total == pytest.approx([0.0, 0.5], abs=1e-6)
+    # driving into the wall is braked as before
+    assert held.filter(wall, [0.8, 0.0])[0].total[0] < 0.1
+    # a hazard inside the margin: no condition is relaxed (the retreat rows decide)
+    inside = np.vstack([wall, [[0.5 + 0.2, 0.3]]])
+    assert np.allclose(held.filter(inside, [0.0, 0.5])[0].total,
+                       per_point.filter(inside, [0.0, 0.5])[0].total)
+
+
+def test_a_moving_hazard_keeps_its_own_condition_under_a_held_command() -> None:
+    # a person's track closing in at 0.3 m/s just beyond a still post: relaxed toward the
+    # post's condition it would lose the estimate's robustness (its kappa and velocity);
+    # it keeps its own row, and the command meets it
+    held = TwoInputAssist(error_weight=0.05, lookahead=0.5, command_hold=0.015)
+    points = np.array([[1.2, 0.3], [1.3, 0.0]])                # still post, moving person
+    velocities = np.array([[0.0, 0.0], [-0.3, 0.0]])
+    kappa = np.array([0.05, 0.25])
+    result, found = held.filter(points, [0.8, 0.0], velocities, kappa)
+    person = int(np.flatnonzero(found.index == 1)[0])
+    assert found.h[person] > np.min(found.h)                  # not the nearest
+    assert found.a[person] @ result.total >= found.c[person] - 1e-9
+
+
+@pytest.mark.parametrize('seed', range(6))
+def test_a_held_command_keeps_the_nearest_barrier_condition_over_the_hold(seed) -> None:
+    # the relaxed conditions' claim: held for dt <= command_hold, the command leaves every
+    # point no nearer than h_min + dt c_min (the nearest point's ISCSf condition, discrete
+    # time), up to the second-order terms of one step (the arc, the barrier's curvature)
+    rng = np.random.default_rng(seed)
+    tau = 0.015
+    chair = TwoInputAssist(error_weight=0.05, lookahead=0.5, command_hold=tau)
+    checked = 0
+    for _ in range(200):
+        points = rng.uniform([0.2, -1.2], [2.0, 1.2], size=(int(rng.integers(5, 60)), 2))
+        points = points[np.hypot(points[:, 0] - 0.5, points[:, 1]) > 0.32]   # beyond the margin
+        rider = rng.uniform([-0.4, -0.8], [1.25, 0.8])
+        result, found = chair.filter(points, rider)
+        if not result.feasible or found.inside.size or found.h.size == 0:
+            continue
+        nearest = int(np.argmin(found.h))
+        h_min, c_min = found.h[nearest], found.c[nearest]
+        v, omega = result.total
+        for dt in (0.5 * tau, tau):
+            pose = unicycle_step((0.0, 0.0, 0.0), v, omega, dt)
+            moved = to_chair_frame(points, pose)
+            after = chair.barrier.value(np.hypot(moved[:, 0] - chair.lookahead, moved[:, 1]))
+            assert np.min(after) >= h_min + dt * c_min - 1e-3, (seed, rider, dt)
+        checked += 1
+    assert checked > 100
 
 
 def test_inside_the_margin_the_look_ahead_point_moves_away() -> None:

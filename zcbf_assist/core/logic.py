@@ -577,7 +577,8 @@ class AssistParams:
             error_weight=self.docking_error_weight, lookahead=self.camera_ahead,
             max_speed=self.input_limit * WHILL_GAIN_MPS_PER_PCT,
             max_reverse=max(self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT, 1e-3),
-            max_turn_rate=self.turn_rate_full_scale)
+            max_turn_rate=self.turn_rate_full_scale,
+            command_hold=WATCHDOG_HOLD / self.rate)
 
     def scan_assist(self) -> ScanAssist:
         """Return the scan mode's filter, memory and tracker (core/unicycle.py), empty.

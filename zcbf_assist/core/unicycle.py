@@ -21,6 +21,25 @@ a_i = (-h', 0): the 1-D condition (4.83)-(4.85) with r the range from P. The fil
 multi_barrier_filter over every hazard, minimal in the rider's joystick (the two axes in
 fractions of full scale: weights 1/v_max^2 and 1/omega_max^2) within the speed and turn-rate
 limits.
+
+The hazard points sample surfaces, and the safe set is the nearest one's: h_min = min_i h_i
+>= 0. Each point's own condition is sufficient but, inside the ISCSf standoff (where
+-alpha(h) + beta(h) + kappa h'^2 > 0, (4.85)), it asks every point beside the nearest not to
+come closer, and a turn on the spot toward a wall's side brings those closer while it takes
+the nearest one away: the chair docked at a wall cannot turn away without backing off (issue
+27). With command_hold tau > 0 (the longest time a command is held, WATCHDOG_HOLD / rate on
+the node) each point's condition is relaxed to the looser of its own and
+
+    a_i . t >= c_min - (h_i - h_min) / tau
+
+(c_min the nearest point's condition): held for dt <= tau, the point ends no nearer than
+h_min + dt c_min, the nearest point's own guarantee, so min_i h_i obeys the discrete-time
+barrier condition h_min(t + dt) >= h_min(t) + dt c_min (Agrawal and Sreenath 2017, discrete
+CBFs; the min of barriers as one nonsmooth barrier: Glotfelter, Cortes and Egerstedt 2017).
+The first-order prediction is a lower bound: the distance to a point is convex in P. With a
+hazard inside the margin (h <= 0) no condition is relaxed, nor is a moving hazard's (a track
+closing in): its condition carries the estimate's robustness (kappa, the closing velocity)
+that the nearest still point's does not.
 """
 
 from __future__ import annotations
@@ -79,6 +98,8 @@ class TwoInputAssist:
     max_speed: float = FULL_SPEED_MPS
     max_reverse: float = 0.4
     max_turn_rate: float = WHILL_TURN_RATE_LIMIT
+    #: the longest time one command is held [s]; 0: every point's own condition (module doc)
+    command_hold: float = 0.0
 
     def __post_init__(self) -> None:
         """Validate the geometry and the limits; ParameterError names the field."""
@@ -86,6 +107,28 @@ class TwoInputAssist:
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0.0):
                 raise ParameterError(name, f'must be finite and > 0, got {value!r}')
+        if not (np.isfinite(self.command_hold) and self.command_hold >= 0.0):
+            raise ParameterError('command_hold',
+                                 f'must be finite and >= 0, got {self.command_hold!r}')
+
+    def held_conditions(self, found: SectorConstraints,
+                        moving: NDArray[np.bool_] | None = None) -> FloatArray:
+        """Return the right-hand sides c_i the QP uses [h/s]: relaxed toward the nearest.
+
+        Each still row gets min(c_i, c_min - (h_i - h_min) / tau), the looser of its own ISCSf
+        condition and the nearest point's over one held command (module docstring); moving
+        (K,) marks the rows of moving hazards, which keep their own. command_hold 0, no row,
+        or a hazard inside the margin: c as is.
+        """
+        c = found.c
+        if self.command_hold <= 0.0 or c.size == 0 or found.inside.size:
+            return c
+        nearest = int(np.argmin(found.h))
+        relaxed: FloatArray = np.minimum(
+            c, c[nearest] - (found.h - found.h[nearest]) / self.command_hold)
+        if moving is not None:
+            relaxed = np.where(moving, c, relaxed)
+        return relaxed
 
     def constraints(self, points: ArrayLike, velocities: ArrayLike | None = None,
                     error_weights: ArrayLike | None = None, shrink: ArrayLike = 0.0
@@ -142,7 +185,7 @@ class TwoInputAssist:
         Where nothing is feasible the result says so (feasible False) and its total is the
         fall-back of _least_violation: the least uniform miss of the conditions that closes in
         on no hazard (a stop at worst). shrink: as in constraints (the retreat row too acts on
-        the lower bound).
+        the lower bound). The QP's conditions are held_conditions (command_hold).
         """
         rider = np.asarray(u_h, float).reshape(-1)
         if rider.shape != (2,) or not np.all(np.isfinite(rider)):
@@ -153,7 +196,9 @@ class TwoInputAssist:
         lower = [min(-self.max_reverse, float(rider[0])), -self.max_turn_rate]
         upper = [self.max_speed, self.max_turn_rate]
         weights = [1.0 / self.max_speed**2, 1.0 / self.max_turn_rate**2]
-        a, c = found.a, found.c
+        moving = None if velocities is None else np.any(
+            np.asarray(velocities, float).reshape(-1, 2)[found.index] != 0.0, axis=1)
+        a, c = found.a, self.held_conditions(found, moving)
         if found.inside.size:
             everywhere = np.asarray(points, float).reshape(-1, 2)
             offset = everywhere[found.inside] - np.array([self.lookahead, 0.0])

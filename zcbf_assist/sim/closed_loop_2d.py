@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import MOVING_OBSTACLE_SPEED, AssistParams
+from zcbf_assist.core.logic import MOVING_OBSTACLE_SPEED, WATCHDOG_HOLD, AssistParams
 from zcbf_assist.core.scan import HazardScanner
 from zcbf_assist.core.tracks import HazardTracker
 from zcbf_assist.core.unicycle import HazardMemory, ScanAssist, TwoInputAssist, unicycle_step
@@ -101,6 +101,9 @@ class Loop2DConfig:
     gamma: float = _SHIPPED.gamma
     error_weight: float = _SHIPPED.docking_error_weight   # still hazards
     max_reverse: float = _SHIPPED.max_assist_reverse
+    # the longest time a scan-mode command is held [s] (the node's, >= this loop's STEP_S):
+    # the conditions relaxed toward the nearest point's (TwoInputAssist.held_conditions)
+    command_hold: float = WATCHDOG_HOLD / _SHIPPED.rate
     memory_s: float = _SHIPPED.hazard_memory_time      # HazardMemory: hazards out of view
     memory_near_s: float = _SHIPPED.hazard_memory_time  # ... and below it (nearer than its floor)
     track: bool = True                # moving hazards tracked (core/tracks.py), as the node
@@ -136,7 +139,8 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
     eye = WorldCamera(camera, cfg.lookahead)
     alpha, beta = QuadraticClassK(cfg.eta1, 0.0), ReciprocalBeta(cfg.gamma)
     two = TwoInputAssist(alpha=alpha, beta=beta, error_weight=cfg.error_weight,
-                         lookahead=cfg.lookahead, max_reverse=cfg.max_reverse)
+                         lookahead=cfg.lookahead, max_reverse=cfg.max_reverse,
+                         command_hold=cfg.command_hold)
     one = WheelchairAssist(barrier=two.barrier, alpha=alpha, beta=beta,
                            estimate_error_weight=cfg.error_weight)
     pose = scenario.start
