@@ -33,10 +33,12 @@ def test_the_corridor_mode_stays_the_default_and_a_mode_is_checked_by_name() -> 
     assert AssistParams().mode == 'corridor'
     with pytest.raises(ParameterError, match='mode'):
         AssistParams(mode='sideways')
-    # in the corridor mode scans and odometry are not read: nothing changes, nothing warns
+    # in the corridor mode scans are not read: nothing changes, nothing warns; odometry is
+    # (the seen-free floor's heading, core/free_space.py), and bad odometry is refused
     logic = AssistLogic()
     assert logic.on_scan(0.0, BEARINGS, [math.nan] * 3, 0.28, 6.0) == ''
-    assert logic.on_pose(0.0, math.nan, 0.0, 0.0) == ''
+    assert 'not finite' in logic.on_pose(0.0, math.nan, 0.0, 0.0)
+    assert logic.on_pose(0.0, 1.0, 0.0, 0.0) == ''
 
 
 def test_a_clear_scan_passes_the_rider_and_a_wall_ahead_brakes_as_scan_assist_does() -> None:

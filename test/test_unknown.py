@@ -10,6 +10,7 @@ import pytest
 
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.free_space import SEEN_FREE_TURN_RAD, SeenFreeMemory
 from zcbf_assist.core.logic import AssistParams, ObserverParams
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.sim.camera import Box, SimCameraParams, SimulatedD435i
@@ -154,3 +155,47 @@ def test_a_post_beside_the_chair_is_remembered_through_a_long_wait() -> None:
     summary = run_2d(scenario, 'scan')['summary']
     assert summary['violations'] == 0
     assert summary['min_clearance_m'] + scenario.margin >= 0.45, summary
+
+
+def test_the_seen_free_end_holds_only_for_the_heading_it_was_seen_at() -> None:
+    # issue 27: the end is one number along the travel; a frame taken after a turn is judged
+    # for its own heading (core/free_space.py)
+    straight = SeenFreeMemory()
+    straight.add(0.0, 2.5, 1.1, 0.0)
+    straight.add(0.0, 1.1, 1.1, 0.0)                 # dark ahead, same heading: floor stays
+    assert straight.distance(0.0) == pytest.approx(2.5)
+    turned = SeenFreeMemory()
+    turned.add(0.0, 2.5, 1.1, 0.0)
+    turned.add(0.0, 1.1, 1.1, math.radians(90.0))    # turned toward the dark: none vouched
+    assert turned.distance(0.0) == pytest.approx(0.0)
+    assert turned.blind
+    joined = SeenFreeMemory()
+    joined.add(0.0, 2.5, 1.1, 0.0)
+    joined.add(0.0, 1.5, 1.1, math.radians(90.0))    # turned: floor seen to 1.5 m only
+    assert joined.distance(0.0) == pytest.approx(1.5)
+    # docked 0.45 m from a wall (no floor in view), turned away: the floor along the wall
+    # from the near edge of the view on is this heading's; the chair may drive off
+    docked = SeenFreeMemory()
+    docked.add(0.0, 0.0, 0.0, 0.0)                   # start: nothing seen, no forward motion
+    docked.add(0.0, 0.45, 1.1, 0.0)                  # the wall hides the floor
+    assert docked.distance(0.0) == pytest.approx(0.0)
+    docked.add(0.0, 2.9, 1.1, math.radians(90.0))
+    assert docked.distance(0.0) == pytest.approx(2.9)
+    # a gradual turn on the spot: never more than SEEN_FREE_TURN_RAD stale
+    gradual = SeenFreeMemory()
+    gradual.add(0.0, 2.5, 1.1, 0.0)
+    for degrees in range(1, 91):
+        gradual.add(0.0, 1.5, 1.1, math.radians(degrees))
+        assert abs(math.remainder(math.radians(degrees) - gradual.heading, math.tau)) <= \
+            SEEN_FREE_TURN_RAD + 1e-12
+    assert gradual.distance(0.0) == pytest.approx(1.5)
+    # driving along a curve: every frame extends the end, the figures are the straight ones'
+    curve = SeenFreeMemory()
+    for k in range(60):
+        curve.add(0.05 * k, 2.5, 1.1, math.radians(1.0 * k))
+    assert curve.distance(0.05 * 59) == pytest.approx(2.5)
+    # without odometry (heading NaN) the rule is as before: the turn is not followed
+    blind_turn = SeenFreeMemory()
+    blind_turn.add(0.0, 2.5, 1.1)
+    blind_turn.add(0.0, 1.1, 1.1)
+    assert blind_turn.distance(0.0) == pytest.approx(2.5)

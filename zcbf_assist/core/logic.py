@@ -857,7 +857,10 @@ class AssistLogic:
             return
         age = max(capture_age, 0.0) if math.isfinite(capture_age) else 0.0
         self.motion.advance(now)
-        self.free.add(self.motion.position(now - age), float(free), float(free_near))
+        pose = self.pose_at(now - age) if self._pose is not None and \
+            now - self._pose[0] <= self.params.sensor_timeout else None
+        self.free.add(self.motion.position(now - age), float(free), float(free_near),
+                      pose[2] if pose is not None else math.nan)
 
     def on_estimate(self, now: float, velocity: float, converged: bool,
                     capture_age: float = math.nan) -> None:
@@ -878,10 +881,10 @@ class AssistLogic:
         """Take the chair's odometry pose [m, rad] and twist [m/s, rad/s] received at now.
 
         The scan mode's pose: scans are placed in the odometry frame by it and commands are
-        computed at it (pose_at). Returns '' or why it was ignored. Corridor mode: unused.
+        computed at it (pose_at). Both modes: the heading at each seen-free frame's capture
+        (SeenFreeMemory: the floor seen along one heading is not vouched for along another).
+        Returns '' or why it was ignored.
         """
-        if self.params.mode != 'scan':
-            return ''
         values = (x, y, heading, v, omega)
         if not all(math.isfinite(value) for value in values):
             self.sensor_warning = 'odometry pose or twist not finite: ignored'

@@ -73,8 +73,10 @@ class AssistNode(Node):
         self.create_subscription(Range, 'obstacle_range', self._on_range, 10)
         self.create_subscription(Range, 'obstacle_range/free', self._on_free, 10)
         self.create_subscription(Odometry, 'obstacle_estimate', self._on_estimate, 10)
-        # scan mode (AssistParams.mode): the hazard scan and the chair's pose, subscribed only
-        # once the mode is chosen (the corridor mode's node is what it was)
+        # the chair's pose in both modes: the seen-free floor's heading (core/free_space.py)
+        self.create_subscription(Odometry, 'odom', self._on_odom, 10)
+        # scan mode (AssistParams.mode): the hazard scan, subscribed only once the mode is
+        # chosen
         self._scan_subscriptions: list[Any] = []
         self._subscribe_for(self.params.value)
         self.timer = self.create_timer(1.0 / self.params.value.rate, self._watchdog)
@@ -90,8 +92,7 @@ class AssistNode(Node):
     def _subscribe_for(self, params: AssistParams) -> None:
         if params.mode == 'scan' and not self._scan_subscriptions:
             self._scan_subscriptions = [
-                self.create_subscription(LaserScan, 'hazard_scan', self._on_scan, 10),
-                self.create_subscription(Odometry, 'odom', self._on_odom, 10)]
+                self.create_subscription(LaserScan, 'hazard_scan', self._on_scan, 10)]
 
     def _warn_mode(self, params: AssistParams) -> None:
         if params.mode == 'scan':
@@ -181,8 +182,6 @@ class AssistNode(Node):
             self._step()
 
     def _on_odom(self, msg: Odometry) -> None:
-        if self.logic.params.mode != 'scan':
-            return
         reason = self.logic.on_pose(self._now(), float(msg.pose.pose.position.x),
                                     float(msg.pose.pose.position.y),
                                     heading_of(msg.pose.pose.orientation),

@@ -76,7 +76,7 @@ class Dropoff:
     """A drop-off: the floor ends on the line (x0, y0)-(x1, y1) [m].
 
     On the line's left side (seen from the first point towards the second) the ground lies
-    `depth` [m] lower.
+    `depth` [m] lower; `dark`: the lower ground returns no depth (a dark stairwell, water).
     """
 
     x0: float
@@ -84,6 +84,7 @@ class Dropoff:
     x1: float
     y1: float
     depth: float = 0.2
+    dark: bool = False
 
     def beyond(self, x: FloatArray, y: FloatArray) -> NDArray[np.bool_]:
         """Return where the floor points (x, y) lie on the lower side."""
@@ -193,7 +194,8 @@ class WorldCamera:
             for drop in world.dropoffs:
                 reach = z * self._planar
                 beyond = drop.beyond(cx + reach * ux, cy + reach * uy)
-                lower = np.where(self._drop > 0, (height + drop.depth) / self._drop, np.inf)
+                lower = np.where((self._drop > 0) & (not drop.dark),
+                                 (height + drop.depth) / self._drop, np.inf)
                 z = np.where(beyond & (self._drop > 0), lower, z)
             if self.level and not per_pixel:
                 return self._faces_by_column(world.segments_at(t), (cx, cy), ux[0], uy[0],
