@@ -25,7 +25,7 @@ depth_node:
     dropoff_min_columns: 3
     dropoff_max_range: 2.0
     scan_bins: 64                # hazard_scan: bearings across the field of view
-    scan_rate: 15.0              # Hz at most (0: no hazard_scan)
+    scan_rate: 30.0              # Hz at most (0: no hazard_scan)
     scan_frame_id: 'camera_floor_frame'
     floor_fit: 'off'             # quoted: YAML reads a bare off as false
     floor_fit_frames: 30

@@ -132,14 +132,15 @@ def test_a_dropoff_at_the_near_edge_of_the_visible_floor_is_too_close() -> None:
 
 
 def test_the_scan_is_rate_limited_by_the_frame_stamps() -> None:
-    # 90 Hz frames, scan_rate 15 Hz: every sixth frame; 0: none; a stamp that goes back (a
-    # clock step) scans again at once
+    # 90 Hz frames, scan_rate 30 Hz (the default): every third frame; 0: none; a stamp that
+    # goes back (a clock step) scans again at once
     camera, processor = _camera()
+    assert processor.params.scan_rate == 30.0
     raw = RawDepth(camera.render_boxes([], 6.0), 0.001)
     scanner = HazardScanner()
     stamps = [k / 90.0 for k in range(90)]
     scanned = [t for t in stamps if scanner.scan(processor, raw, t) is not None]
-    assert len(scanned) == 15 and scanned[1] - scanned[0] == pytest.approx(6 / 90.0)
+    assert len(scanned) == 30 and scanned[1] - scanned[0] == pytest.approx(3 / 90.0)
     assert scanner.scan(processor, raw, 0.5) is not None
     off = DepthProcessor(DepthParams(scan_rate=0.0))
     off.set_intrinsics(processor.intrinsics)

@@ -62,6 +62,7 @@ def _camera_override(scenario: Scenario, args: argparse.Namespace) -> Scenario:
 def _sim2d(args: argparse.Namespace) -> int:
     from zcbf_assist.core.errors import ZcbfError
     from zcbf_assist.sim.closed_loop_2d import MODES, run_2d, write_2d
+    from zcbf_assist.sim.node_loop_2d import NODE_MODES, run_2d_node
     from zcbf_assist.sim.scenarios2d import load_scenario_2d
 
     try:
@@ -69,17 +70,19 @@ def _sim2d(args: argparse.Namespace) -> int:
     except (ZcbfError, ValueError) as error:
         print(f'zcbf-assist sim2d: {error}', file=sys.stderr)
         return 2
-    modes = MODES if args.mode in ('all', None) else (args.mode,)
-    runs = {mode: run_2d(scenario, mode) for mode in modes}
+    modes = {'all': MODES, None: MODES, 'node': tuple(NODE_MODES)}.get(args.mode, (args.mode,))
+    runs = {mode: run_2d_node(scenario, mode) if mode in NODE_MODES else run_2d(scenario, mode)
+            for mode in modes}
     out = Path(args.out)
     write_2d(out, scenario, runs)
-    print(f'{"mode":<10} {"violations":>10} {"min clearance":>14} {"full stops":>10} '
-          f'{"changed":>8} {"pass [s]":>9}')
+    print(f'{"mode":<13} {"violations":>10} {"min clearance":>14} {"full stops":>10} '
+          f'{"changed":>8} {"pass [s]":>9} {"reverse":>9}')
     for mode, run in runs.items():
         s = run['summary']
         passed = 'n/a' if s['pass_time_s'] is None else f'{s["pass_time_s"]:.2f}'
-        print(f'{mode:<10} {s["violations"]:>10} {s["min_clearance_m"]:>12.3f} m '
-              f'{s["full_stops"]:>10} {100 * s["changed_fraction"]:>7.1f}% {passed:>9}')
+        print(f'{mode:<13} {s["violations"]:>10} {s["min_clearance_m"]:>12.3f} m '
+              f'{s["full_stops"]:>10} {100 * s["changed_fraction"]:>7.1f}% {passed:>9} '
+              f'{1000 * s["reverse_m"]:>6.0f} mm')
     print(f'\nsummary: {(out / "summary.json").resolve()}\nfigure:  '
           f'{(out / "world.png").resolve()}')
     ok, line = _verdict_2d(scenario.pass_x is not None or scenario.pass_y is not None,
@@ -91,8 +94,9 @@ def _sim2d(args: argparse.Namespace) -> int:
 def _verdict_2d(has_pass_line: bool, summaries: dict[str, dict[str, Any]]) -> tuple[bool, str]:
     """Return (ok, line) of a 2-D run: the assist modes' verdict.
 
-    ok: scan and corridor have no violation, and where the scenario has a pass line the scan
-    mode passes it without a full stop. zone-stop is the baseline: reported, not judged.
+    ok: scan and corridor (and the node modes) have no violation, and where the scenario has
+    a pass line the scan mode passes it without a full stop. zone-stop is the baseline:
+    reported, not judged; the node modes' passing is reported (docs/TURNING.md), not judged.
     """
     problems = [f'{mode}: {s["violations"]} violating steps' for mode, s in summaries.items()
                 if mode != 'zone-stop' and s['violations']]
@@ -407,12 +411,15 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument('--list', action='store_true', help='print the IDs and exit')
     rep.set_defaults(func=_reproduce)
     sim2d = sub.add_parser('sim2d', help='run a 2-D scenario (issue 14: turning) offline in '
-                           'the scan, corridor and zone-stop modes')
+                           'the scan, corridor and zone-stop modes (the filters), or through '
+                           "the nodes' logic (node-corridor, node-scan)")
     sim2d.add_argument('--scenario', default='doorway',
                        help='shipped name (config/scenarios2d: doorway, corridor-turn, '
                             'turn-toward-wall, person-crossing) or YAML file')
-    sim2d.add_argument('--mode', choices=('all', 'scan', 'corridor', 'zone-stop'),
-                       default='all')
+    sim2d.add_argument('--mode', choices=('all', 'scan', 'corridor', 'zone-stop', 'node',
+                                          'node-corridor', 'node-scan'), default='all',
+                       help="all: the three filter modes; node: assist_node's logic "
+                            '(GraphLogic) in the corridor and scan modes (default: %(default)s)')
     sim2d.add_argument('--out', default='out/sim2d', help='output folder (default: %(default)s)')
     sim2d.set_defaults(func=_sim2d)
     sim = sub.add_parser('sim', parents=[dds], help='run a scenario through the node graph')

@@ -268,9 +268,12 @@ class DepthParams:
         64, low=8, high=1024,
         description='bearings of hazard_scan across the field of view (sensor_msgs/LaserScan)')
     scan_rate: float = spec(
-        15.0, unit='Hz', low=0.0, high=1000.0,
+        30.0, unit='Hz', low=0.0, high=1000.0,
         description='hazard_scan at most this often, by frame stamps (0: no scan); the scan '
-                    'costs about 0.8 ms per 848x480 frame, the range 0.3 ms')
+                    'costs about 0.8 ms per 848x480 frame, the range 0.3 ms; the scan mode '
+                    "lowers each hazard's range by closing_speed_bound x the scan's age, so "
+                    'a slower scan makes it more cautious (15 Hz: it crawled through the 2-D '
+                    'doorway)')
     scan_frame_id: str = spec(
         'camera_floor_frame',
         description='frame of hazard_scan: on the floor below the camera, x forward, y left')

@@ -18,7 +18,8 @@ Schema (every key checked; an error names the key and the problem):
       doors: [{centre: [x, y], width: 0.9, yaw_deg: 20, reach: 3.0}]   # a wall with a door
       boxes: [{centre: [x, y], length: 1.0, width: 0.5, yaw_deg: 0, height: 0.8}]
       people: [{start: [x, y], velocity: [vx, vy], from: 1.0, until: 6.0}]
-      dropoffs: [{from: [x, y], to: [x, y], depth: 0.2}]   # lower ground left of from -> to
+      dropoffs: [{from: [x, y], to: [x, y], depth: 0.2, dark: false}]   # lower ground left
+                                        # of from -> to; dark: it returns no depth
 
 Expressions (v, omega) are those of the 1-D scenarios (sim/expression.py) in t [s].
 """
@@ -117,13 +118,16 @@ def parse_world(value: Any, key: str = 'world') -> World:
     dropoffs = []
     for k, item in enumerate(_items(data.get('dropoffs'), f'{key}.dropoffs')):
         at = f'{key}.dropoffs[{k}]'
-        item = _mapping(item, at, {'from', 'to', 'depth'})
+        item = _mapping(item, at, {'from', 'to', 'depth', 'dark'})
         (x0, y0), (x1, y1) = _point(item.get('from'), f'{at}.from'), _point(item.get('to'),
                                                                            f'{at}.to')
         if (x0, y0) == (x1, y1):
             raise ScenarioError(f'{at}: from and to must differ')
+        dark = item.get('dark', False)
+        if not isinstance(dark, bool):
+            raise ScenarioError(f'{at}.dark: must be true or false, got {dark!r}')
         dropoffs.append(Dropoff(x0, y0, x1, y1, _number(item.get('depth', 0.2), f'{at}.depth',
-                                                        low=0.03, high=5.0)))
+                                                        low=0.03, high=5.0), dark))
     return World(tuple(faces), tuple(movers), tuple(dropoffs))
 
 
