@@ -48,6 +48,11 @@ TOPICS: dict[str, Topic] = {
     # the corridor floor seen free: range = its far end, min_range = the near edge of the
     # visible floor (m from the chair front; range <= min_range: none seen beyond the near edge)
     'range_free': Topic('/zcbf/obstacle_range/free', 'sensor_msgs/msg/Range', False, True),
+    # the chair's still-world coordinate at each frame's capture: point.x [m] = what its own
+    # motion took off a still world's range, summed frame to frame (core/own_motion.py); NaN:
+    # none for that frame. The observer's chair coordinate where it is known
+    'range_own': Topic('/zcbf/obstacle_range/own_closing', 'geometry_msgs/msg/PointStamped',
+                       False, True),
     'hazard_scan': Topic('/zcbf/hazard_scan', 'sensor_msgs/msg/LaserScan', False, True),
     'estimate': Topic('/zcbf/obstacle_estimate', 'nav_msgs/msg/Odometry', False, True),
     'command_joy': Topic('/whill/controller/joy', 'sensor_msgs/msg/Joy', False, True),
@@ -66,8 +71,10 @@ NODE_TOPICS: dict[str, dict[str, str]] = {
     'depth_node': {'depth': 'depth', 'depth_camera_info': 'camera_info',
                    'obstacle_range': 'range', 'obstacle_range/solid': 'range_solid',
                    'obstacle_range/dropoff': 'range_dropoff', 'obstacle_range/free': 'range_free',
-                   'hazard_scan': 'hazard_scan', 'odom': 'odom'},
-    'observer_node': {'obstacle_range': 'range', 'obstacle_estimate': 'estimate',
+                   'obstacle_range/own_closing': 'range_own', 'hazard_scan': 'hazard_scan',
+                   'odom': 'odom'},
+    'observer_node': {'obstacle_range': 'range', 'obstacle_range/own_closing': 'range_own',
+                      'obstacle_estimate': 'estimate',
                       'odom': 'odom', 'cmd_vel': 'command_twist',
                       'command_joy': 'command_joy'},
     'assist_node': {'joy': 'joy', 'obstacle_range': 'range', 'obstacle_range/free': 'range_free',

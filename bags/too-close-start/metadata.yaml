@@ -11,9 +11,9 @@ rosbag2_bagfile_information:
       0.5, "floor_fit": "off", "floor_fit_frames": 30, "floor_fit_every": 15, "floor_fit_max_tilt":
       0.15, "floor_fit_max_height": 0.1, "window_fraction": 0.4, "close_hold_time":
       1.0, "close_threshold": 0.6, "max_range_rate": 3.0, "dark_hold_fraction": 0.2,
-      "camera_to_front": 0.0, "scan_bins": 64, "scan_rate": 15.0, "scan_frame_id":
-      "camera_floor_frame", "frame_id": "camera_depth_frame", "max_pixels": 921600},
-      "observer": {"alpha1": 3.0, "alpha2": 2.0, "epsilon": 0.5, "jump_threshold":
+      "camera_ahead": 0.5, "camera_to_front": 0.0, "scan_bins": 64, "scan_rate": 30.0,
+      "scan_frame_id": "camera_floor_frame", "frame_id": "camera_depth_frame", "max_pixels":
+      921600}, "observer": {"alpha1": 3.0, "alpha2": 2.0, "epsilon": 0.5, "jump_threshold":
       0.5, "gap_timeout": 0.5, "settle_time": 1.5, "odom_timeout": 0.2, "odom_jump_threshold":
       0.1, "odom_frame": "odom", "obstacle_frame": "obstacle", "initial_state": null},
       "assist": {"eta1": 0.5, "eta2": 0.0, "gamma": 0.0001, "margin": 0.3, "curvature":
@@ -24,20 +24,21 @@ rosbag2_bagfile_information:
       "base_frame": "base_link", "output": "both", "estimate_error_weight": 0.25,
       "docking_error_weight": 0.05, "docking_still_time": 2.0, "robust_range_bound":
       true, "filter_on_lower_bound": false, "closing_speed_bound": 0.4, "range_error_bound":
-      0.03, "actuation_delay": 0.02, "chair_acceleration_limit": 0.0, "max_assist_reverse":
-      0.4, "allow_assist_reverse": true, "step_on_input": true, "mode": "corridor",
-      "camera_ahead": 0.5, "turn_rate_full_scale": 0.8, "hazard_memory_time": 10.0}}'
+      0.03, "actuation_delay": 0.02, "chair_acceleration_limit": 0.0, "chair_braking_limit":
+      0.0, "max_assist_reverse": 0.4, "allow_assist_reverse": true, "step_on_input":
+      true, "mode": "corridor", "camera_ahead": 0.5, "turn_rate_full_scale": 0.8,
+      "hazard_memory_time": 10.0}}'
     zcbf_assist.scenario: too-close-start
   duration:
     nanoseconds: 6000000000
   files:
   - duration:
       nanoseconds: 6000000000
-    message_count: 4427
+    message_count: 4698
     path: bag.mcap
     starting_time:
       nanoseconds_since_epoch: 0
-  message_count: 4427
+  message_count: 4698
   relative_file_paths:
   - bag.mcap
   ros_distro: rosbags
@@ -139,6 +140,29 @@ rosbag2_bagfile_information:
         RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a
   - message_count: 181
     topic_metadata:
+      name: /zcbf/obstacle_range/own_closing
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 0
+          sec: 0
+        depth: 10
+        durability: volatile
+        history: keep_last
+        lifespan:
+          nsec: 0
+          sec: 0
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 0
+          sec: 0
+        reliability: reliable
+      serialization_format: cdr
+      type: geometry_msgs/msg/PointStamped
+      type_description_hash: 
+        RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897
+  - message_count: 181
+    topic_metadata:
       name: /zcbf/obstacle_range
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
@@ -206,7 +230,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/Range
       type_description_hash: 
         RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a
-  - message_count: 91
+  - message_count: 181
     topic_metadata:
       name: /zcbf/hazard_scan
       offered_qos_profiles:

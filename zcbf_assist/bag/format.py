@@ -154,6 +154,13 @@ def point(t_ns: int, x: float, z: float) -> Any:
         header=_header(t_ns, 'odom'), point=_T['geometry_msgs/msg/Point'](x=x, y=0.0, z=z))
 
 
+def own_closing(t_ns: int, coordinate: float) -> Any:
+    """Return obstacle_range/own_closing: a geometry_msgs/PointStamped, x = the coordinate [m]."""
+    return _T['geometry_msgs/msg/PointStamped'](
+        header=_header(t_ns, 'camera_depth_frame'),
+        point=_T['geometry_msgs/msg/Point'](x=coordinate, y=0.0, z=0.0))
+
+
 _DEFERRED_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
@@ -286,10 +293,11 @@ class BagRecorder:
         self.writer.write('truth', to_ns(t), point(to_ns(t), x_o, t))
 
     def range(self, t: float, reading: RangeReading) -> None:
-        """Record obstacle_range, its two kinds (/solid, /dropoff) and the floor seen free."""
+        """Record obstacle_range, its two kinds, the floor seen free and /own_closing."""
         # the floor seen free first, as depth_node publishes it
         self.writer.write('range_free', to_ns(t), range_msg(
             to_ns(t), reading.free, reading.free_near, self.depth.clear_range))
+        self.writer.write('range_own', to_ns(t), own_closing(to_ns(t), reading.own))
         for role, value in (('range', reading.value), ('range_solid', reading.solid),
                             ('range_dropoff', reading.dropoff)):
             # REP 117 limits from the chair's front, as depth_node publishes them

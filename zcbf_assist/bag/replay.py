@@ -76,6 +76,8 @@ def _values(role: str, msg: Any) -> list[float]:
     """Return the compared values of an output message."""
     if role in ('range', 'range_solid', 'range_dropoff', 'range_free'):
         return [float(msg.range)]
+    if role == 'range_own':
+        return [float(msg.point.x)]
     if role == 'hazard_scan':
         return [float(v) for v in msg.ranges]
     if role == 'estimate':

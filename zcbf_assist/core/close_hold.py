@@ -43,6 +43,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from zcbf_assist.core.logic import CLOCK_SKEW_TOLERANCE_S
+from zcbf_assist.core.own_motion import to_floor, to_odom
 
 FloatArray = NDArray[np.float64]
 
@@ -146,21 +147,6 @@ def camera_pose(base: Pose, camera_ahead: float) -> Pose:
     """
     x, y, heading = base
     return (x + camera_ahead * math.cos(heading), y + camera_ahead * math.sin(heading), heading)
-
-
-def to_odom(pose: Pose, forward: FloatArray, right: FloatArray) -> FloatArray:
-    """Return floor-frame points (forward, right [m]) of a camera at pose as odometry (N x 2)."""
-    x, y, heading = pose
-    c, s = math.cos(heading), math.sin(heading)
-    return np.stack([x + c * forward + s * right, y + s * forward - c * right], axis=1)
-
-
-def to_floor(pose: Pose, points: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Return odometry points (N x 2) in the floor frame of a camera at pose (forward, right)."""
-    x, y, heading = pose
-    c, s = math.cos(heading), math.sin(heading)
-    dx, dy = points[:, 0] - x, points[:, 1] - y
-    return c * dx + s * dy, s * dx - c * dy
 
 
 @dataclass(frozen=True)

@@ -31,6 +31,7 @@ from zcbf_assist.core.floor import (
     ray_factors,
 )
 from zcbf_assist.core.free_space import FREE_BIN_M
+from zcbf_assist.core.own_motion import STILL_POINTS_MAX, StillWorldClosing
 from zcbf_assist.core.parameters import spec, validate
 
 FloatArray = NDArray[np.float64]
@@ -463,6 +464,9 @@ class RangeReading:
     dropoff_near: float = 0.0
     free: float = math.nan
     free_near: float = math.nan
+    #: the chair's still-world coordinate at this frame [m] (core/own_motion.py: what its
+    #: own motion took off a still world's range, summed frame to frame; NaN: none)
+    own: float = math.nan
 
     def min_range(self, params: DepthParams) -> float:
         """Return the REP 117 min_range of this reading [m from the chair front].
@@ -478,6 +482,16 @@ def _kth_smallest(values: NDArray[np.float32], k: int) -> float:
     """Return the k-th smallest value (1-based) of a non-empty array."""
     k = min(k, values.size)
     return float(np.partition(values, k - 1)[k - 1])
+
+
+def _mm_interval(low: FloatArray, high: FloatArray, never: NDArray[np.bool_]
+                 ) -> tuple[NDArray[np.uint16], NDArray[np.uint16]]:
+    """Return per-pixel depth bounds [mm] of the metre interval [low, high] (never: empty)."""
+    lo_mm = np.clip(np.ceil(low * 1000.0), 1, 65535)
+    hi_mm = np.clip(np.floor(np.where(np.isfinite(high), high * 1000.0, 65534.0)), 0, 65534)
+    lo_mm[never] = 65535
+    hi_mm[never] = 0
+    return lo_mm.astype(np.uint16), hi_mm.astype(np.uint16)
 
 
 class CorridorGeometry:
@@ -518,6 +532,10 @@ class CorridorGeometry:
         # window: every valid pixel counts, at its depth; no floor is known
         self.lo_mm = np.ones(shape, dtype=np.uint16)
         self.hi_mm = np.full(shape, 65534, dtype=np.uint16)
+        #: the still-world points' grid pixels (flat indices) and their factors
+        self.band_index: NDArray[np.intp] = np.zeros(0, dtype=np.intp)
+        self.band_lo_mm = self.band_hi_mm = np.zeros(0, dtype=np.uint16)
+        self.band_forward_per_mm = self.band_right_per_mm = np.zeros(0, dtype=np.float32)
         self.forward_per_mm = np.full(shape, 0.001, dtype=np.float32)
         self.right_per_mm = np.zeros(shape, dtype=np.float32)
         self.view_tan = math.inf
@@ -596,13 +614,23 @@ class CorridorGeometry:
             # a level ray stays at the camera height: inside for all Z or for none
             camera_in_band = rise_low <= 0.0 <= rise_high
             never = (drop == 0) if not camera_in_band else np.zeros(drop.shape, dtype=bool)
-        lo_mm = np.clip(np.ceil(low * 1000.0), 1, 65535)
-        hi_mm = np.clip(np.floor(np.where(np.isfinite(high), high * 1000.0, 65534.0)), 0, 65534)
-        lo_mm[never] = 65535
-        hi_mm[never] = 0
-        self.lo_mm = lo_mm.astype(np.uint16)
-        self.hi_mm = hi_mm.astype(np.uint16)
+        self.lo_mm, self.hi_mm = _mm_interval(low, high, never)
+        # the height band across the whole view to max_range (no lateral limit): the points a
+        # turn can bring into the corridor (core/own_motion.py, the still-world coordinate)
+        with np.errstate(divide='ignore', invalid='ignore'):
+            far = np.where(self.forward > 0, params.max_range / self.forward, 0.0)
+            band_high = np.where(down, np.minimum(far, rise_high / drop), far)
+            band_high = np.where(up, np.minimum(band_high, rise_low / drop), band_high)
+        band_lo, band_hi = _mm_interval(low, band_high, never)
         self.forward_per_mm = (self.forward.astype(float) * 0.001).astype(np.float32)
+        # at most STILL_POINTS_MAX grid pixels that can be in the band, evenly spread
+        can = np.flatnonzero(band_lo <= band_hi)
+        if can.size > STILL_POINTS_MAX:
+            can = can[np.linspace(0, can.size - 1, STILL_POINTS_MAX).astype(np.intp)]
+        self.band_index = can
+        self.band_lo_mm, self.band_hi_mm = band_lo.ravel()[can], band_hi.ravel()[can]
+        self.band_forward_per_mm = self.forward_per_mm.ravel()[can]
+        self.band_right_per_mm = self.right_per_mm.ravel()[can]
 
     def _floor_bounds(self, params: DepthParams) -> None:
         """Precompute where the floor is expected and the depth [mm] below which it is not."""
@@ -810,6 +838,8 @@ class DepthProcessor:
         self.floor = FloorTracker(self.params)
         self.hold = CloseHold()
         self.odometry = OdomHistory()
+        #: the chair's still-world coordinate (core/own_motion.py), with the odometry
+        self.still = StillWorldClosing()
 
     @property
     def mounting(self) -> Mounting | None:
@@ -902,19 +932,43 @@ class DepthProcessor:
         solid = self._reading(value, support, stamp, now, dark,
                               lambda: self._close_points(geometry, grid, inside, stamp),
                               geometry.view_tan)
-        return self._with_dropoff(solid, geometry, grid)
+        reading, edge_forward, edge_right = self._with_dropoff(solid, geometry, grid)
+        return replace(reading, own=self._own(geometry, grid, stamp, edge_forward, edge_right))
+
+    def _own(self, geometry: CorridorGeometry, grid: NDArray[np.uint16], stamp: float,
+             edge_forward: FloatArray, edge_right: FloatArray) -> float:
+        """Return the still-world chair coordinate of this frame [m] (core/own_motion.py).
+
+        The hazard points: the grid pixels in the corridor's height band across the view (to
+        max_range; at most STILL_POINTS_MAX of the grid, evenly spread) and the drop-off
+        edge's floor points, in the camera floor frame.
+        """
+        pose = None if geometry.window else self._camera_pose(stamp)
+        if pose is None:
+            return self.still.update(None, self.odometry.epoch, edge_forward, edge_right, 0.0)
+        depth = grid.ravel()[geometry.band_index]
+        band = (depth >= geometry.band_lo_mm) & (depth <= geometry.band_hi_mm)
+        depth = depth[band].astype(np.float64)
+        forward = np.concatenate([depth * geometry.band_forward_per_mm[band], edge_forward])
+        right = np.concatenate([depth * geometry.band_right_per_mm[band], edge_right])
+        return self.still.update(pose, self.odometry.epoch, forward, right,
+                                 self.params.corridor_half_width, geometry.view_tan)
 
     def _with_dropoff(self, solid: RangeReading, geometry: CorridorGeometry,
-                      grid: NDArray[np.uint16]) -> RangeReading:
+                      grid: NDArray[np.uint16]) -> tuple[RangeReading, FloatArray, FloatArray]:
         """Return the nearer of the solid reading and the drop-off seen in grid.
 
         A drop-off at the near edge of the visible floor (floor_view_near) may be nearer still:
-        it is -Inf. The solid reading's -Inf and NaN stand (too close / tells nothing).
+        it is -Inf. The solid reading's -Inf and NaN stand (too close / tells nothing). Also
+        returned: the floor points (forward, right [m], camera floor frame) where each grid
+        column's floor ends (none without a drop-off).
         """
         p = self.params
         n_expected = geometry.floor_expected_count
+        no_edge = np.zeros(0)
         if not n_expected:
-            return replace(solid, solid=solid.value, dropoff=math.nan, kind='solid')
+            return (replace(solid, solid=solid.value, dropoff=math.nan, kind='solid'),
+                    no_edge, no_edge)
         rows = geometry.floor_rows
         floor = grid[rows]
         floor_no_data = float(np.count_nonzero(
@@ -922,11 +976,20 @@ class DepthProcessor:
         below = (floor > geometry.below_mm[rows]) & (floor != 0xFFFF)
         count = int(np.count_nonzero(below))
         dropoff, why = math.inf, ''
+        edge_forward = edge_right = no_edge
         if count >= p.dropoff_min_points:
             # each column's nearest below-floor pixel, at the floor point of the row before it
-            column = np.where(below, geometry.floor_near_forward[rows],
-                              np.float32(np.inf)).min(axis=0)
+            edges = np.where(below, geometry.floor_near_forward[rows], np.float32(np.inf))
+            row = edges.argmin(axis=0)
+            columns = np.arange(edges.shape[1])
+            column = edges[row, columns]
             edge = _kth_smallest(column, p.dropoff_min_columns)
+            seen = np.isfinite(column)
+            # the floor point's right offset: forward x (right per forward) of its pixel
+            per = geometry.right_per_mm[rows][row, columns] / \
+                geometry.forward_per_mm[rows][row, columns]
+            edge_forward = column[seen].astype(np.float64)
+            edge_right = (edge_forward * per[seen]).astype(np.float64)
         near_edge = geometry.floor_view_near + DROPOFF_NEAR_EDGE_M
         if count >= p.dropoff_min_points and math.isfinite(edge):
             if edge <= near_edge:
@@ -941,8 +1004,8 @@ class DepthProcessor:
                       dropoff_near=max(near_edge - p.camera_to_front, 0.0)
                       if math.isfinite(near_edge) else 0.0)
         if math.isnan(solid.value) or solid.value == -math.inf or not dropoff < solid.value:
-            return out
-        return replace(out, value=dropoff, reason=why, kind='dropoff')
+            return out, edge_forward, edge_right
+        return replace(out, value=dropoff, reason=why, kind='dropoff'), edge_forward, edge_right
 
     def on_odom(self, stamp: float, x: float, y: float, heading: float, v: float = 0.0,
                 omega: float = 0.0) -> str:

@@ -22,6 +22,7 @@ from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.floor import camera_ahead_spec
 from zcbf_assist.core.free_space import SeenFreeMemory
 from zcbf_assist.core.observer import HighGainObserver, ObserverGains
+from zcbf_assist.core.own_motion import TravelAlongHeading
 from zcbf_assist.core.parameters import spec, validate
 from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse, range_lower_bound
 from zcbf_assist.core.tracks import HazardTracker
@@ -118,6 +119,10 @@ class Estimate:
     reason: str
 
 
+#: depth_node coordinates kept by the observer (a second of frames at 30 Hz).
+OWN_HISTORY = 32
+
+
 class ObserverLogic:
     """High-gain observer (4.69) on x_o = range + x_chair with re-initialisation.
 
@@ -145,6 +150,13 @@ class ObserverLogic:
         self._converged_at = math.inf
         self._odom: tuple[float, float, float] | None = None   # stamp, x (re-anchored), v
         self._odom_offset = 0.0
+        self.travel = TravelAlongHeading()
+        #: depth_node's chair coordinates by capture stamp (obstacle_range/own_closing)
+        self._own: deque[tuple[float, float]] = deque(maxlen=OWN_HISTORY)
+        #: the last range's (stamp, depth_node coordinate, odometry coordinate)
+        self._own_last: tuple[float, float, float] | None = None
+        #: what depth_node's still-world coordinate added beyond odometry's travel [m]
+        self.own_offset = 0.0
         self._model: tuple[float, float, float] = (-math.inf, 0.0, 0.0)  # stamp, x, v
         self.rejected_stamps = 0
         self.future_stamps = 0
@@ -181,6 +193,8 @@ class ObserverLogic:
         jump_threshold) the estimate and its convergence are kept, else it re-initialises.
         """
         self.clock_jumps += 1
+        self._own.clear()                 # its stamps are on the clock that jumped
+        self._own_last = None
         if not self._rebase:
             self._rebase_converged = self._initialised and self._last_stamp >= self._converged_at
         self._rebase = True
@@ -189,15 +203,23 @@ class ObserverLogic:
         t0, x0, v0 = self._model
         self._model = (-math.inf, x0, v0)
 
-    def on_odom(self, stamp: float, position: float, velocity: float) -> str:
-        """Take the chair's odometry x [m], v [m/s]; return '' or what was wrong with it."""
-        if not (math.isfinite(position) and math.isfinite(velocity) and math.isfinite(stamp)):
+    def on_odom(self, stamp: float, position: float, velocity: float, y: float = 0.0,
+                heading: float = 0.0, omega: float = 0.0) -> str:
+        """Take the chair's odometry pose and twist; return '' or what was wrong with it.
+
+        position = x, y [m] and heading [rad] in the odometry frame, velocity [m/s] and omega
+        [rad/s] (omega is checked only: the turn's effect on the range is depth_node's
+        still-world coordinate, on_own). The chair coordinate is the travel along the heading
+        (core/own_motion.py), not the pose's x.
+        """
+        values = (position, velocity, y, heading, omega, stamp)
+        if not all(math.isfinite(value) for value in values):
             self.odom_rejected += 1
             self.odom_note = 'odometry not finite: ignored'
             return self.odom_note
         if self._odom is not None and stamp <= self._odom[0]:
             return ''                                   # duplicate or out of order
-        corrected = position - self._odom_offset
+        corrected = self.travel.add(position, y, heading) - self._odom_offset
         note = ''
         if self._odom is not None:
             jump = corrected - self.chair_position(stamp)
@@ -210,6 +232,32 @@ class ObserverLogic:
         self._model = (stamp, corrected, self._model[2])
         self.odom_note = note
         return note
+
+    def on_own(self, stamp: float, coordinate: float) -> None:
+        """Take depth_node's still-world chair coordinate [m] of the frame captured at stamp.
+
+        NaN: none for that frame (no odometry, a new odometry epoch). Between two ranges whose
+        frames both carry one, with none missing between, the chair coordinate advances by
+        its change instead of odometry's travel (core/own_motion.py: the turn's effect on a
+        still world's range included).
+        """
+        if math.isfinite(stamp):
+            self._own.append((float(stamp), float(coordinate)))
+
+    def _own_change(self, stamp: float) -> float:
+        """Return depth_node's coordinate change since the last range's frame (NaN: unknown)."""
+        last = self._own_last
+        if last is None or not math.isfinite(last[1]):
+            return math.nan
+        chain = [c for t, c in self._own if last[0] <= t <= stamp]
+        ends = [c for t, c in self._own if t == stamp]
+        if not ends or not all(math.isfinite(c) for c in chain):
+            return math.nan
+        return ends[-1] - last[1]
+
+    def _remember_own(self, stamp: float, odometry: float) -> None:
+        coordinate = next((c for t, c in reversed(self._own) if t == stamp), math.nan)
+        self._own_last = (stamp, coordinate, odometry)
 
     def on_command(self, stamp: float, velocity: float) -> None:
         """Take the commanded chair velocity [m/s] (dead reckoning while odometry is silent)."""
@@ -294,7 +342,12 @@ class ObserverLogic:
             return Estimate(stamp, self.observer.position, self.observer.velocity, False,
                             self._health(stamp, 'range NaN or -inf: estimate held, not '
                                          'converged'))
-        measured = value + self.chair_position(stamp)
+        odometry = self.chair_position(stamp)
+        change = self._own_change(stamp)
+        if math.isfinite(change) and self._own_last is not None:
+            self.own_offset += change - (odometry - self._own_last[2])
+        self._remember_own(stamp, odometry)
+        measured = value + odometry + self.own_offset
         if rebase and self._initialised and \
                 abs(measured - self.observer.position) <= self.params.jump_threshold:
             self._last_finite = stamp

@@ -169,13 +169,20 @@ PERCENTILE_STATISTIC = DepthParams(range_statistic='percentile', row_stride=2)
 
 def bench_depth(width: int, height: int, frames: int,
                 params: DepthParams | None = None) -> tuple[float, float]:
-    """Return (median, p99) [ms] of decode + hazard range per frame (default parameters)."""
+    """Return (median, p99) [ms] of decode + hazard range per frame (default parameters).
+
+    With odometry (a chair driving at 0.5 m/s and turning at 0.3 rad/s), as depth_node runs:
+    the close hold's places and the still-world coordinate (core/own_motion.py) included.
+    """
     data, processor = _depth_frames(width, height, min(frames, 50), params)
     times = []
     for k in range(frames):
+        t = k / 90.0
+        processor.on_odom(t, 0.5 * t * math.cos(0.3 * t), 0.5 * t * math.sin(0.3 * t),
+                          0.3 * t, 0.5, 0.3)
         start = time.perf_counter()
         depth = decode_depth_raw('16UC1', width, height, 2 * width, 0, data[k % len(data)])
-        processor.process_raw(depth, k / 90.0)
+        processor.process_raw(depth, t)
         times.append((time.perf_counter() - start) * 1e3)
     return float(np.median(times)), float(np.percentile(times, 99))
 

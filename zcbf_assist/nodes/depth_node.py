@@ -4,7 +4,9 @@
 
 obstacle_range is the nearer of obstacle_range/solid (an object in the corridor) and
 obstacle_range/dropoff (where the floor ends); the diagnostics name the kind, the floor's
-no-data fraction and the floor fit.
+no-data fraction and the floor fit. obstacle_range/free is the floor seen free,
+obstacle_range/own_closing the chair's still-world coordinate for the observer (with odom;
+core/own_motion.py), hazard_scan the nearest hazard per bearing.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from __future__ import annotations
 import math
 import time
 
+from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 import rclpy.qos
@@ -60,6 +63,7 @@ class DepthNode(Node):
         self.kind_publishers = {kind: self.create_publisher(Range, f'obstacle_range/{kind}', 10)
                                 for kind in ('solid', 'dropoff')}
         self.free_pub = self.create_publisher(Range, 'obstacle_range/free', 10)
+        self.own_pub = self.create_publisher(PointStamped, 'obstacle_range/own_closing', 10)
         self.scan_pub = self.create_publisher(LaserScan, 'hazard_scan', 10)
         self.scanner = HazardScanner()
         self.marker_pub = self.create_publisher(MarkerArray, 'depth/markers', 1)
@@ -124,6 +128,9 @@ class DepthNode(Node):
                      field_of_view=out.field_of_view, min_range=float(reading.free_near),
                      max_range=float(p.clear_range), range=float(reading.free))
         self.free_pub.publish(free)
+        own = PointStamped(header=out.header)
+        own.point.x = float(reading.own)
+        self.own_pub.publish(own)
         out.range = float(reading.value)
         self.publisher.publish(out)
         for kind, value in (('solid', reading.solid), ('dropoff', reading.dropoff)):

@@ -2,8 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """observer_node: high-gain observer (4.69) of the obstacle position and velocity.
 
-In: obstacle_range, odom, and the chair command (cmd_vel Twist and command_joy, the WHILL Joy
-output, whichever the assist publishes) for dead reckoning while odometry is silent.
+In: obstacle_range, odom (the chair's travel along its heading), obstacle_range/own_closing
+(depth_node's still-world coordinate, optional: a turn's effect on the range) and the chair
+command (cmd_vel Twist and command_joy, the WHILL Joy output, whichever the assist publishes)
+for dead reckoning while odometry is silent.
 
 Out: obstacle_estimate (nav_msgs/Odometry, frame odom, child obstacle): pose.position.x = z1
 [m], twist.linear.x = z2 [m/s]; twist.covariance[0] = -1 while not converged (REP 145's
@@ -12,12 +14,13 @@ Out: obstacle_estimate (nav_msgs/Odometry, frame odom, child obstacle): pose.pos
 
 from __future__ import annotations
 
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import PointStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Joy, Range
 
 from zcbf_assist.core.logic import ObserverLogic, ObserverParams
+from zcbf_assist.core.unicycle import heading_of
 from zcbf_assist.core.wheelchair import percent_to_velocity
 from zcbf_assist.nodes.common import (
     Diagnostics,
@@ -43,6 +46,7 @@ class ObserverNode(Node):
         self.diagnostics = Diagnostics(self, 'zcbf_assist: observer_node')
         self.publisher = self.create_publisher(Odometry, 'obstacle_estimate', 10)
         self.create_subscription(Range, 'obstacle_range', self._on_range, 10)
+        self.create_subscription(PointStamped, 'obstacle_range/own_closing', self._on_own, 10)
         self.create_subscription(Odometry, 'odom', self._on_odom, 10)
         self.create_subscription(Twist, 'cmd_vel', self._on_cmd, 10)
         self.create_subscription(Joy, 'command_joy', self._on_command_joy, 10)
@@ -64,10 +68,16 @@ class ObserverNode(Node):
     def _on_odom(self, msg: Odometry) -> None:
         note = self.logic.on_odom(stamp_to_seconds(msg.header.stamp),
                                   float(msg.pose.pose.position.x),
-                                  float(msg.twist.twist.linear.x))
+                                  float(msg.twist.twist.linear.x),
+                                  float(msg.pose.pose.position.y),
+                                  heading_of(msg.pose.pose.orientation),
+                                  float(msg.twist.twist.angular.z))
         if note:
             self.diagnostics.publish(1, note, {'odom_jumps': self.logic.odom_jumps,
                                                'odom_rejected': self.logic.odom_rejected})
+
+    def _on_own(self, msg: PointStamped) -> None:
+        self.logic.on_own(stamp_to_seconds(msg.header.stamp), float(msg.point.x))
 
     def _on_cmd(self, msg: Twist) -> None:
         self.logic.on_command(self._ros_now(), float(msg.linear.x))

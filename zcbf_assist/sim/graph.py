@@ -117,6 +117,7 @@ class GraphLogic:
                                         scan.range_max, scan.near, received - stamp, stamp)
         received = stamp if now is None else now
         self.assist.on_free(received, reading.free, reading.free_near, received - stamp)
+        self.observer.on_own(stamp, reading.own)        # obstacle_range/own_closing
         self.range(received, stamp, reading.value, reading.min_range(self.depth.params))
         return reading
 
@@ -158,7 +159,7 @@ class GraphLogic:
 
         position, y [m] and heading [rad] in the odometry frame; velocity [m/s], omega [rad/s].
         """
-        self.observer.on_odom(stamp, position, velocity)
+        self.observer.on_odom(stamp, position, velocity, y, heading, omega)
         self.depth.on_odom(stamp, position, y, heading, velocity, omega)
         self.assist.on_pose(stamp, position, y, heading, velocity, omega)
 
