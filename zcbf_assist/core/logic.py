@@ -540,7 +540,13 @@ class AssistParams:
     chair_acceleration_limit: float = spec(
         0.0, unit='m/s^2', low=0.0, high=20.0,
         description='smallest acceleration the chair reaches toward a lower command '
-                    '(braking and into reverse) assumed by the bound; 0 = at once (4.76)')
+                    '(into reverse; braking too unless chair_braking_limit) assumed by the '
+                    'bound; 0 = at once (4.76)')
+    chair_braking_limit: float = spec(
+        0.0, unit='m/s^2', low=0.0, high=20.0,
+        description='smallest deceleration of forward motion toward a lower command assumed '
+                    'by the bound (a WHILL Model CR brakes at 1.25 m/s^2 but reverses at '
+                    '0.34); 0 = chair_acceleration_limit')
     max_assist_reverse: float = spec(
         0.4, unit='m/s', low=0.05, high=1.25,
         description='the assist never drives the chair backwards faster than this (a rider '
@@ -801,7 +807,8 @@ class AssistLogic:
 
     @staticmethod
     def _response(params: AssistParams) -> ChairResponse:
-        return ChairResponse(params.actuation_delay, params.chair_acceleration_limit)
+        return ChairResponse(params.actuation_delay, params.chair_acceleration_limit,
+                             params.chair_braking_limit)
 
     # -- inputs
     def on_joy(self, now: float, axes: Sequence[float], buttons: Sequence[int]) -> str:
@@ -1310,6 +1317,10 @@ class WhillSimParams:
     rate: float = spec(100.0, unit='Hz', low=1.0, high=1000.0, description='odometry rate')
     acceleration_limit: float = spec(0.0, unit='m/s^2', low=0.0, high=100.0,
                                      description='WHILL acceleration limit, 0 = none')
+    braking_limit: float = spec(
+        0.0, unit='m/s^2', low=0.0, high=100.0,
+        description='deceleration of forward motion toward a lower command (0 = '
+                    'acceleration_limit; the WHILL factory profile: 1.25)')
     command_timeout: float = spec(0.0, unit='s', low=0.0, high=100.0,
                                   description='stop after this silence, 0 = hold like the '
                                               'real driver')
@@ -1323,10 +1334,11 @@ class WhillSimParams:
 
 
 class WhillSimLogic:
-    """WHILL Model CR: eq. (4.76) with |input| <= 100 %, optional acceleration limit and delay.
+    """WHILL Model CR: eq. (4.76) with |input| <= 100 %, optional acceleration limits and delay.
 
     A command arriving at t acts from t + actuation_delay; the velocity then moves toward it at
-    most at acceleration_limit (0: at once, as eq. 4.76).
+    most at acceleration_limit (0: at once, as eq. 4.76), forward motion braked toward a lower
+    command at braking_limit (0: acceleration_limit).
     """
 
     def __init__(self, params: WhillSimParams | None = None) -> None:
@@ -1378,19 +1390,31 @@ class WhillSimLogic:
         if p.command_timeout > 0 and now - self._command_time > p.command_timeout:
             command = 0.0
         target = command * WHILL_GAIN_MPS_PER_PCT
-        accel = p.acceleration_limit
+        if self.velocity > 0.0 and target < self.velocity and p.braking_limit > 0.0:
+            # braking forward motion: at braking_limit down to max(target, 0), then on
+            dt -= self._ramp(max(target, 0.0), dt, p.braking_limit)
+        if dt > 0.0:
+            dt -= self._ramp(target, dt, p.acceleration_limit)
+        self.position += self.velocity * dt      # the rest of the step at the target
+
+    def _ramp(self, target: float, dt: float, accel: float) -> float:
+        """Move the velocity toward target at accel [m/s^2] (0: at once) for at most dt [s].
+
+        Advances the position over the ramp; returns its duration [s] (dt if the target is
+        not reached).
+        """
         if accel <= 0.0:
-            self.position += target * dt
             self.velocity = target
-            return
+            return 0.0
         reach = abs(target - self.velocity) / accel
         if reach >= dt:
             new_velocity = self.velocity + math.copysign(accel * dt, target - self.velocity)
             self.position += 0.5 * (self.velocity + new_velocity) * dt
-        else:
-            self.position += 0.5 * (self.velocity + target) * reach + target * (dt - reach)
-            new_velocity = target
-        self.velocity = new_velocity
+            self.velocity = new_velocity
+            return dt
+        self.position += 0.5 * (self.velocity + target) * reach
+        self.velocity = target
+        return reach
 
 
 # ------------------------------------------------------------------------------- clocks

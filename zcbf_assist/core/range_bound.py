@@ -37,14 +37,19 @@ LIMIT_TOLERANCE = 1e-6
 
 @dataclass(frozen=True)
 class ChairResponse:
-    """How the chair follows a velocity command: delay [s], then acceleration limit [m/s^2].
+    """How the chair follows a velocity command: delay [s], then its slowest decelerations.
 
     The bound assumes the chair's velocity never exceeds W(t), the response of the command
-    delayed by `delay` that rises at once and falls at `acceleration` (0: at once, eq. 4.76).
+    delayed by `delay` that rises at once and falls toward a lower command at `braking` while
+    W > 0 (forward motion braked) and at `acceleration` below 0 (into reverse); 0: at once
+    (eq. 4.76). braking 0 takes `acceleration` (one rate both ways). A WHILL Model CR's
+    factory profile brakes forward motion at 1.25 m/s^2 but accelerates backward at 0.34
+    (config/whill_model_cr.yaml).
     """
 
     delay: float = 0.0
     acceleration: float = 0.0
+    braking: float = 0.0
 
     def __post_init__(self) -> None:
         """Validate."""
@@ -53,20 +58,75 @@ class ChairResponse:
         if not (math.isfinite(self.acceleration) and self.acceleration >= 0.0):
             raise ParameterError('chair_acceleration_limit',
                                  f'must be >= 0 m/s^2, got {self.acceleration!r}')
+        if not (math.isfinite(self.braking) and self.braking >= 0.0):
+            raise ParameterError('chair_braking_limit',
+                                 f'must be >= 0 m/s^2, got {self.braking!r}')
+
+    @property
+    def forward_braking(self) -> float:
+        """Return the deceleration of forward motion [m/s^2] (0: at once)."""
+        return self.braking if self.braking > 0.0 else self.acceleration
 
 
-def _pieces(w0: float, command: float, dt: float, accel: float) -> tuple[float, list[tuple[
-        float, float, float]]]:
-    """Return W after dt and its linear pieces (w_start, w_end, duration) toward command."""
+Piece = tuple[float, float, float]
+
+
+def _ramp(w0: float, target: float, dt: float, rate: float) -> tuple[float, float, list[Piece]]:
+    """Return (W, time used, pieces) of W falling from w0 toward target at rate for dt."""
+    if dt <= 0.0 or w0 <= target:
+        return w0, 0.0, []
+    if rate <= 0.0:
+        return target, 0.0, []
+    reach = (w0 - target) / rate
+    if dt <= reach:
+        w1 = w0 - rate * dt
+        return w1, dt, [(w0, w1, dt)]
+    return target, reach, [(w0, target, reach)]
+
+
+def _pieces(w0: float, command: float, dt: float, response: ChairResponse
+            ) -> tuple[float, list[Piece]]:
+    """Return W after dt and its linear pieces (w_start, w_end, duration) toward command.
+
+    W rises to a higher command at once; toward a lower one it falls at the forward braking
+    rate down to 0 (while forward) and at the acceleration rate below it (ChairResponse).
+    """
     if dt <= 0.0:
         return w0, []
-    if accel <= 0.0 or w0 <= command:
+    if w0 <= command:
         return command, [(command, command, dt)]
-    reach = (w0 - command) / accel
-    if dt <= reach:
-        w1 = w0 - accel * dt
-        return w1, [(w0, w1, dt)]
-    return command, [(w0, command, reach), (command, command, dt - reach)]
+    pieces: list[Piece] = []
+    w, left = w0, dt
+    if w > 0.0:
+        w, used, part = _ramp(w, max(command, 0.0), left, response.forward_braking)
+        pieces += part
+        left -= used
+    if left > 0.0 and w > command:
+        w, used, part = _ramp(w, command, left, response.acceleration)
+        pieces += part
+        left -= used
+    if left > 0.0:
+        pieces.append((w, w, left))
+    return w, pieces
+
+
+def stop_need(speed: float, closing: float, response: ChairResponse) -> float:
+    """Return the integral of max(W + closing, 0) [m] while W falls from speed to -closing.
+
+    The gap a chair at speed [m/s] loses to a hazard closing at `closing` [m/s] until it
+    backs off as fast as the hazard closes, braking and reversing as ChairResponse says (the
+    delay not included).
+    """
+    need = 0.0
+    w = speed
+    brake, accel = response.forward_braking, response.acceleration
+    if w > 0.0:
+        if brake > 0.0:
+            need += (max(w + closing, 0.0) ** 2 - max(closing, 0.0) ** 2) / (2.0 * brake)
+        w = 0.0
+    if accel > 0.0 and w + closing > 0.0:
+        need += 0.5 * (w + closing) ** 2 / accel
+    return need
 
 
 def _integral(pieces: list[tuple[float, float, float]]) -> float:
@@ -149,12 +209,12 @@ class ChairMotionBound:
             return
         if now <= self._frontier:
             return
-        accel = self.response.acceleration
         while True:
             start = self._next_change()
             end = min(now, start) if start is not None else now
             if end > self._frontier:
-                w1, pieces = _pieces(self._w, self._applied, end - self._frontier, accel)
+                w1, pieces = _pieces(self._w, self._applied, end - self._frontier,
+                                     self.response)
                 self._x += _integral(pieces)
                 self._w = w1
                 self._frontier = end
@@ -193,7 +253,7 @@ class ChairMotionBound:
             s0, _, x0, _ = self._samples[0]
             return x0 - self._max_speed() * (s0 - at)
         s, w, x, command = self._samples[k]
-        _, pieces = _pieces(w, command, min(at, self._frontier) - s, self.response.acceleration)
+        _, pieces = _pieces(w, command, min(at, self._frontier) - s, self.response)
         return x + _integral(pieces)
 
     def _max_speed(self) -> float:
@@ -214,24 +274,22 @@ class ChairMotionBound:
         for hold, and from then on the chair goes back at `closing` (reached at the
         acceleration limit): the integral of max(W + closing, 0).
         """
-        accel = self.response.acceleration
+        response = self.response
         w, applied, t = self._w, self._applied, self._frontier
         need = 0.0
         for issued, velocity in self._commands:
             if issued >= now:
                 break                          # superseded by the candidate
-            start = issued + self.response.delay
-            w, pieces = _pieces(w, applied, max(start - t, 0.0), accel)
+            start = issued + response.delay
+            w, pieces = _pieces(w, applied, max(start - t, 0.0), response)
             need += _positive_integral(pieces, closing)
             t, applied = max(start, t), velocity
-        start = now + self.response.delay
-        w, pieces = _pieces(w, applied, max(start - t, 0.0), accel)
+        start = now + response.delay
+        w, pieces = _pieces(w, applied, max(start - t, 0.0), response)
         need += _positive_integral(pieces, closing)
-        w, pieces = _pieces(w, command, hold, accel)
+        w, pieces = _pieces(w, command, hold, response)
         need += _positive_integral(pieces, closing)
-        if accel > 0.0 and w + closing > 0.0:
-            need += 0.5 * (w + closing) ** 2 / accel
-        return need
+        return need + stop_need(w, closing, response)
 
     def command_limit(self, now: float, available: float, hold: float, closing: float,
                       low: float, high: float) -> float:

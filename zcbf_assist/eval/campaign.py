@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 import yaml
 
+from zcbf_assist.core.range_bound import ChairResponse, stop_need
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.output import write_json
 from zcbf_assist.params import load_node_params
@@ -390,7 +391,7 @@ def classify_sound(scenario: Scenario, config: LoopConfig) -> SoundClassificatio
         captures, deliveries = captures[skip:], deliveries[skip:]
     hold = 0.0 if assist.step_on_input else 1.5 / assist.rate
     delay = max(chair.actuation_delay, 0.0)
-    accel = chair.acceleration_limit
+    response = ChairResponse(delay, chair.acceleration_limit, chair.braking_limit)
     appear = np.flatnonzero(np.concatenate([[in_range[0]], in_range[1:] & ~continuous]))
     worst, window_max = math.inf, 0.0
     for k in appear:
@@ -402,8 +403,7 @@ def classify_sound(scenario: Scenario, config: LoopConfig) -> SoundClassificatio
         gap = x_o[k:end + 1] - x_max[k:end + 1]
         gap = np.where(np.isfinite(gap), gap, np.inf)
         speed = forward[end] if end < len(forward) else 0.0
-        need = (speed + cbar) * delay + ((speed + cbar) ** 2 / (2.0 * accel) if accel > 0
-                                          else 0.0)
+        need = (speed + cbar) * delay + stop_need(speed, cbar, response)
         margin_left = float(np.min(gap[:-1], initial=np.inf)) - assist.margin
         margin_left = min(margin_left, float(gap[-1]) - assist.margin - need)
         worst = min(worst, margin_left)

@@ -272,6 +272,16 @@ BELOW_PCT = 2.0
 REST_SPEED = 0.01
 #: How long the chair must rest to count as resting [s].
 REST_TIME_S = 1.0
+#: A command reverses sign when it goes from more than this forward to more than this
+#: backward or back [%] (1 % = 12.5 mm/s): the docking equilibrium's jitter around 0 is not.
+FLIP_BAND_PCT = 1.0
+
+
+def command_sign_flips(total: FloatArray, band: float = FLIP_BAND_PCT) -> int:
+    """Return how often the command [%] reverses between +band and -band (issue 22)."""
+    signs = np.where(total > band, 1, np.where(total < -band, -1, 0))
+    signs = signs[signs != 0]
+    return int(np.count_nonzero(np.diff(signs) != 0))
 
 
 def ideal_command(scenario: Scenario, record: dict[str, FloatArray], assist: AssistParams,
@@ -383,6 +393,8 @@ def summarize(scenario: Scenario, record: dict[str, FloatArray], assist: AssistP
         # how fast the assist itself backed the chair off (the rider's own reverse excluded)
         'max_reverse_mps': float(max(-np.min(total, where=total < np.minimum(
             record['cmd_u_h'], 0.0) - 1e-9, initial=0.0), 0.0)) * WHILL_GAIN_MPS_PER_PCT,
+        # forward-backward reversals of the command beyond FLIP_BAND_PCT (chatter)
+        'command_sign_flips': command_sign_flips(total),
         **comfort_figures(scenario, record, assist),
     }
 
