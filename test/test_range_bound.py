@@ -269,3 +269,49 @@ def test_the_filter_acts_on_the_range_and_the_bound_only_limits_it() -> None:
     on_bound = replace(p, filter_on_lower_bound=True)
     assert _command(on_bound, still, 3.0, 0.9) == pytest.approx(
         float(controller.evaluate_one(0.9 - p.range_error_bound, 0.0, 60.0, 0.05).total))
+
+
+def _silent_camera_run(silence: float, latency: float) -> float:
+    """Return the least true gap beyond the margin [m] of the worst case within the bound.
+
+    An obstacle 2 m ahead closing at cbar (0.4 m/s) throughout; every reading over-reads by
+    delta (0.03 m) and arrives `latency` [s] after its capture (30 Hz); the velocity estimate
+    says the obstacle is still (wrong, the bound is what keeps the margin); the rider at full
+    stick; from 3 s no frame is captured for `silence` [s].
+    """
+    params = AssistParams(range_error_bound=0.03)
+    logic, chair = AssistLogic(params), WhillSimLogic(WhillSimParams())
+    obstacle, dt, frame = 2.0, 0.001, 1.0 / 30.0
+    next_frame, next_step, t, worst, pending = 0.0, 0.0, 0.0, math.inf, []
+    while t < 6.0:
+        obstacle -= 0.4 * dt
+        chair.step(t, dt)
+        gap = obstacle - chair.position
+        worst = min(worst, gap - params.margin)
+        if t >= next_frame - 1e-12:
+            next_frame += frame
+            if not 3.0 <= t < 3.0 + silence:
+                pending.append((t + latency, t, gap + 0.03))
+        while pending and pending[0][0] <= t + 1e-12:
+            _, capture, reading = pending.pop(0)
+            logic.on_range(t, reading, 0.28, t - capture, 2.95)
+            logic.on_estimate(t, 0.0, True, t - capture)
+            chair.on_joy(t, [0.0, logic.step(t).total / 100.0])
+        if t >= next_step - 1e-12:
+            logic.on_joy(t, [0.0, 1.0], [])
+            if logic.due(t):
+                chair.on_joy(t, [0.0, logic.step(t).total / 100.0])
+            next_step += 0.01
+        t += dt
+    return worst
+
+
+def test_the_dead_camera_rule_is_timed_from_the_last_delivery() -> None:
+    # issue 22 (finding 9): no frame for 0.96 s (deliveries 1.0 s apart) with 60 ms latency:
+    # the newest capture was 1.06 s old before the next arrived; timed from the capture the
+    # rule stopped the chair's retreat for the last 60 ms and it ended 6.8 mm inside the
+    # margin. Timed from the delivery the fall-back goes on and the margin holds
+    assert _silent_camera_run(0.96, 0.06) >= -1e-9
+    assert _silent_camera_run(0.5, 0.06) >= -1e-9
+    # a camera silent longer than BOUND_MAX_AGE_S is outside the claim: the chair stops, it
+    # is not backed off blind (test_a_dead_camera_stops_the_chair_and_never_backs_it_blind)

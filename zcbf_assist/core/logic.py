@@ -676,7 +676,8 @@ CLOCK_JUMP_REPORT_S = 1.0
 #: Longest time between two commands, in timer periods (the watchdog steps once the last step
 #: is half a period old): the hold the command limit plans with.
 WATCHDOG_HOLD = 1.5
-#: A range older than this [s] no longer drives the chair back (the fail-safe stops it).
+#: No range delivered for this long [s]: the bound no longer drives the chair back (the
+#: fail-safe stops it). Timed from the newest range's reception (its capture age is in r_lb).
 BOUND_MAX_AGE_S = 1.0
 
 
@@ -759,6 +760,7 @@ class AssistLogic:
         self._range_capture = -math.inf
         self._range_stamp = math.nan
         self._bound_reading = (-math.inf, math.nan)     # capture time, newest non-NaN range
+        self._bound_delivery = -math.inf                # its reception time
         self.motion = ChairMotionBound(self._response(self.params))
         self.range_lower_bound = math.nan
         self.command_limit_pct = math.inf
@@ -902,6 +904,7 @@ class AssistLogic:
                               min_range > self.params.camera_min_depth + 1e-9)
         if not math.isnan(value):
             self._bound_reading = (now - age, value)
+            self._bound_delivery = now
 
     def on_free(self, now: float, free: float, free_near: float,
                 capture_age: float = math.nan) -> None:
@@ -1022,6 +1025,7 @@ class AssistLogic:
         self._estimate = _EstimateState()
         self._range_capture = -math.inf
         self._bound_reading = (-math.inf, math.nan)
+        self._bound_delivery = -math.inf
         self._recent_speed.clear()
         self._pose, self._scan_time = None, -math.inf
         self.scan.reset(HazardMemory(self.params.hazard_memory_time,
@@ -1127,8 +1131,12 @@ class AssistLogic:
         limit = self.motion.command_limit(
             now, bound - p.margin, WATCHDOG_HOLD / p.rate, closing, -reverse,
             total * WHILL_GAIN_MPS_PER_PCT) / WHILL_GAIN_MPS_PER_PCT
-        if now - self._bound_reading[0] > BOUND_MAX_AGE_S:
-            limit = max(limit, 0.0)           # a dead camera stops the chair, never backs it
+        if now - self._bound_delivery > BOUND_MAX_AGE_S:
+            # a dead camera (no reading delivered for BOUND_MAX_AGE_S) stops the chair, never
+            # backs it; timed from the delivery, not the capture: a late reading is still a
+            # bound (its age is in r_lb), and a 0.97 s silence with 60 ms of latency kept
+            # reversing for 27 ms less than the fall-back needed (issue 22)
+            limit = max(limit, 0.0)
         self.command_limit_pct = limit
         return min(total, limit)
 
