@@ -14,8 +14,9 @@ import pytest
 import yaml
 
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import AssistParams, WhillSimLogic, WhillSimParams
+from zcbf_assist.core.logic import AssistParams
 from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse, stop_need
+from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
 from zcbf_assist.interfaces import config_dir
 from zcbf_assist.sim.closed_loop import LoopConfig, command_sign_flips, run_offline, summarize
 from zcbf_assist.sim.scenario import parse_scenario

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from zcbf_assist.core.depth import DepthFormatError, DepthProcessor, decode_depth
-from zcbf_assist.core.logic import AssistLogic, ObserverLogic
+from zcbf_assist.core.logic import AssistLogic
+from zcbf_assist.core.observer_logic import ObserverLogic
 from zcbf_assist.sim.expression import ExpressionError, compile_expression
 from zcbf_assist.sim.scenario import ScenarioError, parse_scenario
 

@@ -8,15 +8,9 @@ import math
 import pytest
 
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import (
-    AssistLogic,
-    AssistParams,
-    Level,
-    ObserverLogic,
-    ObserverParams,
-    WhillSimLogic,
-    WhillSimParams,
-)
+from zcbf_assist.core.logic import AssistLogic, AssistParams, Level
+from zcbf_assist.core.observer_logic import ObserverLogic, ObserverParams
+from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
 from zcbf_assist.params import build, dissertation
 
 RATE = 100.0

@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from zcbf_assist.core.logic import ObserverLogic
+from zcbf_assist.core.observer_logic import ObserverLogic
 from zcbf_assist.core.own_motion import (
     StillWorldClosing,
     TravelAlongHeading,

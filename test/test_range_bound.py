@@ -15,14 +15,10 @@ import numpy as np
 import pytest
 
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import (
-    AssistLogic,
-    AssistParams,
-    ObserverLogic,
-    WhillSimLogic,
-    WhillSimParams,
-)
+from zcbf_assist.core.logic import AssistLogic, AssistParams
+from zcbf_assist.core.observer_logic import ObserverLogic
 from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse, range_lower_bound
+from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
 
 pytestmark = pytest.mark.unit
 GAIN = 1.0 / 80.0

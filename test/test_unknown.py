@@ -11,7 +11,8 @@ import pytest
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.free_space import SEEN_FREE_TURN_RAD, SeenFreeMemory
-from zcbf_assist.core.logic import AssistParams, ObserverParams
+from zcbf_assist.core.logic import AssistParams
+from zcbf_assist.core.observer_logic import ObserverParams
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.sim.camera import Box, SimCameraParams, SimulatedD435i
 from zcbf_assist.sim.graph import GraphLogic

@@ -16,8 +16,10 @@ import yaml
 
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import AssistParams, ObserverParams, WhillSimParams
+from zcbf_assist.core.logic import AssistParams
+from zcbf_assist.core.observer_logic import ObserverParams
 from zcbf_assist.core.parameters import Spec
+from zcbf_assist.core.whill_sim import WhillSimParams
 from zcbf_assist.interfaces import CONFIG_FILES, config_dir
 
 T = TypeVar('T')

@@ -32,7 +32,8 @@ from rosbags.typesys import Stores, get_typestore
 
 from zcbf_assist.core.depth import DepthParams, RangeReading
 from zcbf_assist.core.errors import ZcbfError
-from zcbf_assist.core.logic import STATE_LABELS, AssistCommand, Estimate
+from zcbf_assist.core.logic import STATE_LABELS, AssistCommand
+from zcbf_assist.core.observer_logic import Estimate
 from zcbf_assist.core.scan import HazardScan
 from zcbf_assist.interfaces import TOPICS, Topic  # noqa: F401 - re-exported
 from zcbf_assist.sim.graph import to_ns

@@ -16,8 +16,9 @@ from zcbf_assist.core.filters import (
     szcbf_filter_1d,
     tv_zcbf_filter,
 )
-from zcbf_assist.core.logic import AssistLogic, AssistParams, ObserverLogic, ObserverParams
+from zcbf_assist.core.logic import AssistLogic, AssistParams
 from zcbf_assist.core.observer import HighGainObserver, ObserverGains, observer_step
+from zcbf_assist.core.observer_logic import ObserverLogic, ObserverParams
 from zcbf_assist.core.wheelchair import (
     WHILL_GAIN_MPS_PER_PCT,
     WHILL_INPUT_LIMIT_PCT,

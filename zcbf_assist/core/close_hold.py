@@ -42,7 +42,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from zcbf_assist.core.logic import CLOCK_SKEW_TOLERANCE_S
+from zcbf_assist.core.clocks import CLOCK_SKEW_TOLERANCE_S
 from zcbf_assist.core.own_motion import to_floor, to_odom
 
 FloatArray = NDArray[np.float64]

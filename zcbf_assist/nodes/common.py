@@ -27,8 +27,8 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from zcbf_assist.core.clocks import CLOCK_SKEW_TOLERANCE_S, ClockJumpDetector
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import CLOCK_SKEW_TOLERANCE_S, ClockJumpDetector
 from zcbf_assist.interfaces import DIAGNOSTICS_TOPIC, NODE_TOPICS, TOPICS
 from zcbf_assist.params import FIELD_TO_ROS, build, ros_names, specs
 

@@ -19,7 +19,7 @@ from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Joy, Range
 
-from zcbf_assist.core.logic import ObserverLogic, ObserverParams
+from zcbf_assist.core.observer_logic import ObserverLogic, ObserverParams
 from zcbf_assist.core.unicycle import heading_of
 from zcbf_assist.core.wheelchair import percent_to_velocity
 from zcbf_assist.nodes.common import (

@@ -10,7 +10,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Joy
 
-from zcbf_assist.core.logic import WhillSimLogic, WhillSimParams
+from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
 from zcbf_assist.nodes.common import ValidatedParameters, spin_node
 
 

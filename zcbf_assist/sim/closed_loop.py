@@ -20,16 +20,10 @@ from numpy.typing import NDArray
 
 from zcbf_assist.core.depth import DepthParams, RangeReading
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import (
-    AssistCommand,
-    AssistParams,
-    Estimate,
-    ObserverParams,
-    WhillSimLogic,
-    WhillSimParams,
-    recent_max,
-)
+from zcbf_assist.core.logic import AssistCommand, AssistParams, recent_max
+from zcbf_assist.core.observer_logic import Estimate, ObserverParams
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairBarrier
+from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
 from zcbf_assist.output import write_json
 from zcbf_assist.params import NODES, build, load_node_params
 from zcbf_assist.sim.camera import (

@@ -25,14 +25,8 @@ from zcbf_assist.core.depth import (
     decode_depth_raw,
 )
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import (
-    AssistCommand,
-    AssistLogic,
-    AssistParams,
-    Estimate,
-    ObserverLogic,
-    ObserverParams,
-)
+from zcbf_assist.core.logic import AssistCommand, AssistLogic, AssistParams
+from zcbf_assist.core.observer_logic import Estimate, ObserverLogic, ObserverParams
 from zcbf_assist.core.scan import HazardScan, HazardScanner
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 

@@ -29,7 +29,8 @@ from typing import Any
 import numpy as np
 
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import AssistCommand, AssistParams, ObserverParams
+from zcbf_assist.core.logic import AssistCommand, AssistParams
+from zcbf_assist.core.observer_logic import ObserverParams
 from zcbf_assist.core.unicycle import FULL_SPEED_MPS, unicycle_step
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
