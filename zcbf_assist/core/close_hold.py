@@ -233,12 +233,5 @@ class CloseHold:
                            not bool(np.any(corridor)))
 
 
-def subsample(points: FloatArray, limit: int = HELD_POINTS_MAX) -> FloatArray:
-    """Return at most limit rows of points, evenly spaced (all when fewer)."""
-    if points.shape[0] <= limit:
-        return points
-    return points[np.linspace(0, points.shape[0] - 1, limit).astype(np.intp)]
-
-
-__all__ = ['CloseHold', 'HoldVerdict', 'ODOM_JUMP_M', 'ODOM_JUMP_RAD', 'ODOM_MAX_GAP_S',
-           'OdomHistory', 'camera_pose', 'subsample', 'to_floor', 'to_odom']
+__all__ = ['HELD_POINTS_MAX', 'CloseHold', 'HoldVerdict', 'ODOM_JUMP_M', 'ODOM_JUMP_RAD',
+           'ODOM_MAX_GAP_S', 'OdomHistory', 'camera_pose', 'to_floor', 'to_odom']

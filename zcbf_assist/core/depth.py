@@ -20,7 +20,13 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from zcbf_assist.core.close_hold import CloseHold, OdomHistory, camera_pose, subsample, to_odom
+from zcbf_assist.core.close_hold import (
+    HELD_POINTS_MAX,
+    CloseHold,
+    OdomHistory,
+    camera_pose,
+    to_odom,
+)
 from zcbf_assist.core.errors import ParameterError, ZcbfError
 from zcbf_assist.core.floor import (
     FloorFitError,
@@ -31,7 +37,7 @@ from zcbf_assist.core.floor import (
     ray_factors,
 )
 from zcbf_assist.core.free_space import FREE_BIN_M
-from zcbf_assist.core.own_motion import STILL_POINTS_MAX, StillWorldClosing
+from zcbf_assist.core.own_motion import STILL_POINTS_MAX, StillWorldClosing, subsample
 from zcbf_assist.core.parameters import spec, validate
 
 FloatArray = NDArray[np.float64]
@@ -624,9 +630,7 @@ class CorridorGeometry:
         band_lo, band_hi = _mm_interval(low, band_high, never)
         self.forward_per_mm = (self.forward.astype(float) * 0.001).astype(np.float32)
         # at most STILL_POINTS_MAX grid pixels that can be in the band, evenly spread
-        can = np.flatnonzero(band_lo <= band_hi)
-        if can.size > STILL_POINTS_MAX:
-            can = can[np.linspace(0, can.size - 1, STILL_POINTS_MAX).astype(np.intp)]
+        can = subsample(np.flatnonzero(band_lo <= band_hi), STILL_POINTS_MAX)
         self.band_index = can
         self.band_lo_mm, self.band_hi_mm = band_lo.ravel()[can], band_hi.ravel()[can]
         self.band_forward_per_mm = self.forward_per_mm.ravel()[can]
@@ -1037,7 +1041,7 @@ class DepthProcessor:
         forward = depth * geometry.forward_per_mm[inside]
         close = forward <= self.params.close_threshold
         right = depth[close] * geometry.right_per_mm[inside][close]
-        return subsample(to_odom(pose, forward[close], right))
+        return subsample(to_odom(pose, forward[close], right), HELD_POINTS_MAX)
 
     def _reading(self, value: float, support: int, stamp: float, now: float,
                  dark: Callable[[], float],

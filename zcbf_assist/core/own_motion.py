@@ -40,6 +40,7 @@ odometry's travel otherwise (ObserverLogic). Units: m, rad.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -98,11 +99,11 @@ def corridor_statistic(forward: FloatArray, right: FloatArray, half_width: float
     return float(np.partition(inside, STILL_K - 1)[STILL_K - 1])
 
 
-def _subsample(forward: FloatArray, right: FloatArray) -> tuple[FloatArray, FloatArray]:
-    if forward.size <= STILL_POINTS_MAX:
-        return forward, right
-    keep = np.linspace(0, forward.size - 1, STILL_POINTS_MAX).astype(np.intp)
-    return forward[keep], right[keep]
+def subsample(points: NDArray[Any], limit: int) -> NDArray[Any]:
+    """Return at most limit rows of points, evenly spaced (all when fewer)."""
+    if points.shape[0] <= limit:
+        return points
+    return points[np.linspace(0, points.shape[0] - 1, limit).astype(np.intp)]
 
 
 def to_odom(pose: Pose, forward: FloatArray, right: FloatArray) -> FloatArray:
@@ -158,7 +159,9 @@ class StillWorldClosing:
             self.reset()
             self.how = ''
             return math.nan
-        forward, right = _subsample(np.asarray(forward, float), np.asarray(right, float))
+        forward, right = subsample(np.stack([np.asarray(forward, float),
+                                             np.asarray(right, float)], axis=1),
+                                   STILL_POINTS_MAX).T
         now = corridor_statistic(forward, right, half_width, view_tan)
         value = math.nan
         if self._pose is None or self._points is None or epoch != self._epoch:
@@ -180,4 +183,4 @@ class StillWorldClosing:
 
 
 __all__ = ['STILL_K', 'STILL_POINTS_MAX', 'StillWorldClosing', 'TravelAlongHeading',
-           'corridor_statistic', 'to_floor', 'to_odom', 'travel_along']
+           'corridor_statistic', 'subsample', 'to_floor', 'to_odom', 'travel_along']
