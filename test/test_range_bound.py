@@ -16,7 +16,6 @@ import pytest
 
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.logic import AssistLogic, AssistParams
-from zcbf_assist.core.observer_logic import ObserverLogic
 from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse, range_lower_bound
 from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
 
@@ -317,58 +316,3 @@ def test_the_dead_camera_rule_is_timed_from_the_last_delivery() -> None:
     assert _silent_camera_run(0.5, 0.06) >= -1e-9
     # a camera silent longer than BOUND_MAX_AGE_S is outside the claim: the chair stops, it
     # is not backed off blind (test_a_dead_camera_stops_the_chair_and_never_backs_it_blind)
-
-
-def _docking_rest(noise: float, seed: int) -> float:
-    """Return where the chair rests beyond the margin [m] before a still obstacle 2 m ahead.
-
-    The rider at 60 %; readings at 30 Hz with i.i.d. errors uniform in +-noise [m]; the
-    observer (4.69) on them and on the ideal chair's odometry; the mean gap of the last 3 s.
-    """
-    rng = np.random.default_rng(seed)
-    logic, observer = AssistLogic(), ObserverLogic()
-    chair = WhillSimLogic(WhillSimParams())
-    dt, t, next_frame, next_step, rest = 0.001, 0.0, 0.0, 0.0, []
-    while t < 15.0:
-        chair.step(t, dt)
-        gap = 2.0 - chair.position
-        if t >= next_step - 1e-12:
-            observer.on_odom(t, chair.position, chair.velocity)
-            logic.on_joy(t, [0.0, 0.6], [])
-            if logic.due(t):
-                chair.on_joy(t, [0.0, logic.step(t).total / 100.0])
-            next_step += 0.01
-        if t >= next_frame - 1e-12:
-            next_frame += 1.0 / 30.0
-            reading = gap + rng.uniform(-noise, noise)
-            logic.on_range(t, reading, 0.28, 0.0, 2.95)
-            estimate = observer.on_range(t, reading, t)
-            if estimate is not None:
-                logic.on_estimate(t, estimate.velocity, estimate.converged, 0.0)
-            chair.on_joy(t, [0.0, logic.step(t).total / 100.0])
-        if t > 12.0:
-            rest.append(gap - logic.params.margin)
-        t += dt
-    return float(np.mean(rest))
-
-
-@pytest.mark.parametrize('seed', [0, 1])
-def test_the_chair_docks_under_reading_noise_within_the_bound(seed) -> None:
-    # issue 22: i.i.d. reading errors within +-range_error_bound kept |z2| near 0.02 m/s, which
-    # raised kappa toward the moving obstacle's: the chair rested 0.23-0.24 m beyond the margin
-    # (0.10 m with clean readings); |z2| under still_noise_speed is now the estimate's noise
-    clean = _docking_rest(0.0, seed)
-    noisy = _docking_rest(0.03, seed)
-    assert 0.05 < clean < 0.15 and noisy < 0.15 and abs(noisy - clean) < 0.02
-
-
-def test_the_still_noise_floor_never_hides_a_moving_obstacle() -> None:
-    params = AssistParams()
-    assert params.still_noise_speed == pytest.approx(0.03)
-    assert params.error_weight(0.0) == params.error_weight(0.03) == params.docking_error_weight
-    assert params.error_weight(0.05) == params.error_weight(-0.4) == \
-        params.estimate_error_weight
-    assert params.docking_error_weight < params.error_weight(0.04) < \
-        params.estimate_error_weight
-    # a large range_error_bound cannot lift the floor to the moving speed
-    assert AssistParams(range_error_bound=0.2).still_noise_speed == pytest.approx(0.04)

@@ -66,14 +66,6 @@ SCAN_MODE_LIMIT = ('a moving hazard counts only after 1.25 s of tracking and wit
 #: Obstacle speed [m/s] from which the ISSf weight is estimate_error_weight (AssistParams):
 #: paper-4.3's min clearance 0.4905 m at 0.05, 0.4898 m at 0.1 (docs/RESULTS.md, issue 13).
 MOVING_OBSTACLE_SPEED = 0.05
-#: The observer's (4.69) largest |z2| over 2 s of a still obstacle read with i.i.d. errors
-#: within +-delta, per metre of delta [1/s]: 0.98 at 15 Hz, 0.88 at 30, 0.62 at 60, 0.53 at
-#: 90 (the largest of 3 x 60 s each, delta 0.03 m). Below delta x this the estimate's noise,
-#: not the obstacle, moves |z2|.
-STILL_NOISE_RATE = 1.0
-#: still_noise_speed is at most this share of MOVING_OBSTACLE_SPEED (a moving obstacle is
-#: always told from a still one).
-STILL_NOISE_SHARE = 0.8
 
 
 class RecentMax:
@@ -278,37 +270,22 @@ class AssistParams:
     def error_weight(self, velocity: float) -> float:
         """Return kappa for an obstacle speed |z2| [m/s] (robust_range_bound).
 
-        docking_error_weight up to |z2| = still_noise_speed, linear to estimate_error_weight
-        at |z2| >= MOVING_OBSTACLE_SPEED; without the bound, estimate_error_weight (eq. 4.85).
-        The assist passes the largest |z2| of the last docking_still_time.
+        Linear from docking_error_weight at z2 = 0 to estimate_error_weight at |z2| >=
+        MOVING_OBSTACLE_SPEED; without the bound, estimate_error_weight (eq. 4.85). The
+        assist passes the largest |z2| of the last docking_still_time.
         """
         moving = self.estimate_error_weight
         if not self.robust_range_bound or not math.isfinite(velocity):
             return moving
-        return float(self.error_weights(np.array([velocity]))[0])
-
-    @property
-    def still_noise_speed(self) -> float:
-        """Return the |z2| a still obstacle reaches from reading noise alone [m/s].
-
-        range_error_bound x STILL_NOISE_RATE, at most STILL_NOISE_SHARE x MOVING_OBSTACLE_SPEED:
-        below it kappa stays the docking one (issue 22: under i.i.d. reading errors within
-        the bound the chair rested 0.23 m beyond the margin instead of 0.10 m).
-        """
-        return min(self.range_error_bound * STILL_NOISE_RATE,
-                   STILL_NOISE_SHARE * MOVING_OBSTACLE_SPEED)
+        share = min(abs(velocity) / MOVING_OBSTACLE_SPEED, 1.0)
+        return self.docking_error_weight + (moving - self.docking_error_weight) * share
 
     def error_weights(self, velocity: FloatArray) -> FloatArray:
-        """Return error_weight for each velocity [m/s] of an array.
-
-        Linear in |z2| from still_noise_speed (docking_error_weight) to MOVING_OBSTACLE_SPEED
-        (estimate_error_weight); a non-finite velocity counts as 0.
-        """
+        """Return error_weight for each velocity [m/s] of an array."""
         if not self.robust_range_bound:
             return np.full(np.shape(velocity), self.estimate_error_weight)
-        floor = self.still_noise_speed
-        speed = np.abs(np.where(np.isfinite(velocity), velocity, 0.0))
-        share = np.clip((speed - floor) / (MOVING_OBSTACLE_SPEED - floor), 0.0, 1.0)
+        share = np.minimum(np.abs(np.where(np.isfinite(velocity), velocity, 0.0))
+                           / MOVING_OBSTACLE_SPEED, 1.0)
         out: FloatArray = self.docking_error_weight + (
             self.estimate_error_weight - self.docking_error_weight) * share
         return out
