@@ -11,7 +11,7 @@ import yaml
 
 from zcbf_assist.cli import main
 from zcbf_assist.eval import campaign
-from zcbf_assist.sim.closed_loop import LoopConfig
+from zcbf_assist.sim.closed_loop import LoopConfig, run_offline
 from zcbf_assist.sim.scenario import parse_scenario
 
 CAMPAIGN_N = 500
@@ -78,6 +78,91 @@ def test_sound_classification_counts_the_detection_window_and_the_stop() -> None
     assert not campaign.classify_sound(slow, LoopConfig.from_config(slow)).feasible
 
 
+def test_the_stop_is_sized_from_the_chairs_real_speed() -> None:
+    # a chair limited to 0.3 m/s^2 under full stick has reached 0.3 m/s and 0.15 m at 1 s,
+    # where an obstacle appears 1.85 m ahead of its start: room to stop from 0.3 m/s; sized
+    # from the joystick's 1.25 m/s and 1.25 m it was infeasible (issue 22, finding 9)
+    case = {'name': 'hand', 'duration': 4.0, 'joystick': [{'from': 0.0, 'u': '100'}],
+            'obstacle': [{'from': 0.0, 'x': 'inf'}, {'from': 1.0, 'x': '1.85'}],
+            'camera': {'rate_hz': 30.0},
+            'params': {'whill_sim_node': {'acceleration_limit': 0.3},
+                       'assist_node': {'chair_acceleration_limit': 0.3}}}
+    scenario = parse_scenario(case)
+    config = LoopConfig.from_config(scenario)
+    t = np.arange(0.0, 2.0, 1e-3)
+    x_max, speed = campaign.chair_bound(scenario, config, t)
+    assert speed[1000] == pytest.approx(0.3, abs=1e-3)
+    assert x_max[1000] == pytest.approx(0.15, abs=1e-3)
+    verdict = campaign.classify_sound(scenario, config)
+    assert verdict.feasible, verdict
+
+
+def test_a_camera_silent_past_the_dead_camera_rule_while_the_hazard_closes_is_outside() -> None:
+    # no frame for 1.5 s while the obstacle walks up at 0.3 m/s: the dead-camera rule stops
+    # the chair (it does not back off blind), so the case is outside the claim; 0.8 s is not
+    def scenario(blackout):
+        return parse_scenario({
+            'name': 'hand', 'duration': 6.0, 'joystick': [{'from': 0.0, 'u': '20'}],
+            'obstacle': [{'from': 0.0, 'x': '4 - 0.3*t'}],
+            'camera': {'rate_hz': 30.0, 'width': 212, 'height': 120, 'blackouts': [blackout]}})
+    long, short = scenario([2.0, 3.5]), scenario([2.0, 2.8])
+    verdict = campaign.classify_sound(long, LoopConfig.from_config(long))
+    assert not verdict.feasible and 'no delivery for 1.5' in verdict.reason
+    assert campaign.classify_sound(short, LoopConfig.from_config(short)).feasible
+    record = run_offline(long, LoopConfig.from_config(long))
+    stamps = record['frame_t']
+    assert not np.any((stamps >= 2.0) & (stamps < 3.5))     # nothing captured in it
+    assert np.any(stamps >= 3.5) and np.any(stamps < 2.0)
+
+
+@pytest.mark.parametrize('scale, beyond', [(1.05, True), (1.0, False)])
+def test_a_reading_beyond_delta_is_outside_the_claim(scale, beyond) -> None:
+    # a depth unit 5 % long reads a board 2.5 m ahead about 0.06 m beyond the truth, twice
+    # delta: (A2) of docs/BOUND.md fails, and the campaign says so per case
+    case = {'name': 'hand', 'duration': 6.0, 'joystick': [{'from': 0.0, 'u': '60'}],
+            'obstacle': [{'from': 0.0, 'x': '2.5'}],
+            'camera': {'rate_hz': 30.0, 'width': 212, 'height': 120, 'depth_scale': scale}}
+    scenario = parse_scenario(case)
+    config = LoopConfig.from_config(scenario)
+    overread = campaign.reading_overread(scenario, run_offline(scenario, config), config)
+    assert (overread > config.assist.range_error_bound) is beyond, overread
+
+
+def test_a_dark_drop_off_is_no_overread_the_floor_seen_free_ends_before_it() -> None:
+    # the range reads +Inf over a dark stairwell; what the assist takes as clear is the
+    # floor seen free, which ends before the edge: within (A2), and the chair stops short
+    case = {'name': 'hand', 'duration': 8.0, 'joystick': [{'from': 0.0, 'u': '100'}],
+            'obstacle': [{'from': 0.0, 'x': '3.6'}],
+            'scene': [{'kind': 'dropoff', 'x': '3.0', 'depth': 0.5, 'dark': True}],
+            'camera': {'rate_hz': 30.0, 'width': 212, 'height': 120}}
+    scenario = parse_scenario(case)
+    config = LoopConfig.from_config(scenario)
+    record = run_offline(scenario, config)
+    assert np.any(np.isposinf(record['frame_range']))
+    assert campaign.reading_overread(scenario, record, config) <= \
+        config.assist.range_error_bound
+    gap, _ = campaign.contact_figures(record)
+    assert gap >= config.assist.margin
+
+
+def test_the_families_are_drawn_from_a_stream_of_their_own() -> None:
+    cases = [campaign.generate_case(i, 0) for i in range(200)]
+    families = [c['description'].split('family ')[1].split(',')[0] for c in cases]
+    assert set(families) == {'none', *campaign.FAMILIES}
+    assert 0.25 < 1 - families.count('none') / 200 < 0.55
+    for case, family in zip(cases, families):
+        scene = case.get('scene', [])
+        if family == 'step':
+            assert any(item['kind'] == 'step' for item in scene)
+        if family == 'dark-dropoff':
+            assert any(item.get('dark') for item in scene)
+        if family == 'dropout-burst':
+            assert case['camera']['blackouts']
+        if family == 'reading-error':
+            assert case['camera']['depth_scale'] != 1.0
+        parse_scenario(case)
+
+
 def test_classified_closing_speed_and_acceleration_are_the_analytic_ones() -> None:
     scenario = _scenario([{'from': 0.0, 'x': '2 + 0.5*cos(2*pi/4*t)'}])
     config = LoopConfig.from_config(scenario)
@@ -128,6 +213,12 @@ def test_reduced_campaign_keeps_the_feasible_cases_clear(reduced_campaign) -> No
     assert feasible['violations'] == 0 and feasible['min_h'] > 0.0
     assert all(r['violations'] == 0 for r in rows if r['feasible'])
     assert result['chairs']['limited']['cases'] > CAMPAIGN_N // 10
+    # issue 22's families are run and classified; a case that reads beyond delta is not
+    # counted feasible, whatever its outcome
+    for family in campaign.FAMILIES:
+        assert result['families'][family]['cases'] > CAMPAIGN_N // 40, family
+    assert all(r['within_delta'] for r in rows if r['feasible'])
+    assert result['beyond_delta']['max_overread_within_delta_m'] <= 0.03
     assert result['input_limit_violations'] == 0
     # the assist never backs the chair off faster than max_assist_reverse (0.4 m/s)
     assert result['max_assist_reverse_mps'] <= 0.4 + 1e-9

@@ -81,6 +81,14 @@ def _base() -> dict:
     (lambda d: d.update(unknown=1), 'scenario'),
     (lambda d: d['observer'].update(z0=[1.0]), 'observer.z0'),
     (lambda d: d['obstacle'][0].update(x='nan*t'), 'obstacle'),
+    (lambda d: d['camera'].update(blackouts=[[2.0, 1.0]]), 'camera.blackouts[0]'),
+    (lambda d: d['camera'].update(blackouts=[3.0]), 'camera.blackouts[0]'),
+    (lambda d: d['camera'].update(depth_scale=1.5), 'camera.depth_scale'),
+    (lambda d: d.update(scene=[{'kind': 'dropoff', 'x': '2', 'dark': 'yes'}]),
+     'scene[0].dark'),
+    (lambda d: d.update(scene=[{'kind': 'step', 'x': '2', 'dark': True}]), 'scene[0]'),
+    (lambda d: d.update(scene=[{'kind': 'step', 'x': '2', 'height': -0.1}]),
+     'scene[0].height'),
 ])
 def test_bad_scenarios_name_the_key(mutate, key: str) -> None:
     data = _base()

@@ -21,8 +21,10 @@ import numpy as np
 from numpy.typing import NDArray
 import yaml
 
+from zcbf_assist.core.logic import BOUND_MAX_AGE_S
 from zcbf_assist.core.range_bound import ChairResponse, stop_need
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
+from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
 from zcbf_assist.output import write_json
 from zcbf_assist.params import load_node_params
 from zcbf_assist.sim import closed_loop
@@ -57,6 +59,21 @@ MOUNTING_ERROR = (5.0, 3.0, 0.05)
 LIMITED_CHAIR_FRACTION = 0.25
 CHAIR_ACCELERATION_RANGE = (0.3, 1.5)
 ACTUATION_DELAY_RANGE = (0.0, 0.15)
+#: Issue 22's families, drawn for FAMILY_FRACTION of the cases from a stream of their own
+#: (rng [seed, id, FAMILY_STREAM]), so every other case is the case of the earlier campaigns:
+#: 'reading-error' (a depth-unit calibration error: the true depth x DEPTH_SCALE_RANGE),
+#: 'dropout-burst' (BURSTS blackouts of BURST_LENGTH_S in which no frame is captured),
+#: 'dark-dropoff' (a drop-off whose lower ground returns no depth: a dark stairwell, water)
+#: and 'step' (a step up across the path, STEP_HEIGHT_RANGE high).
+FAMILIES = ('reading-error', 'dropout-burst', 'dark-dropoff', 'step')
+FAMILY_FRACTION = 0.4
+FAMILY_STREAM = 22
+DEPTH_SCALE_RANGE = (0.97, 1.05)
+BURSTS = (1, 3)
+BURST_LENGTH_S = (0.1, 1.5)
+DARK_DROPOFF_DEPTH_RANGE = (0.3, 1.0)
+#: Steps up [m]: a WHILL Model CR climbs 0.05 m (its spec), so lower is not a hazard.
+STEP_HEIGHT_RANGE = (0.06, 0.2)
 #: A command more than this below u_h [percentage points] is an intervention.
 INTERVENTION_PCT = 2.0
 #: Resolution of the campaign's simulated D435i (a quarter of 848x480 per axis, for speed).
@@ -203,6 +220,34 @@ def _joystick(rng: np.random.Generator, kind: str) -> list[dict[str, Any]]:
                                f' + {_fmt(a2)}*sin({_fmt(w2)}*t + {_fmt(p2)}), -100, 100)'}]
 
 
+def _family(rng: np.random.Generator, camera: dict[str, Any], scene: list[dict[str, Any]],
+            obstacle: list[dict[str, Any]]) -> str:
+    """Draw one of FAMILIES (or 'none') into camera and scene; return its name."""
+    if rng.random() >= FAMILY_FRACTION:
+        return 'none'
+    family = FAMILIES[int(rng.integers(len(FAMILIES)))]
+    if family == 'reading-error':
+        camera['depth_scale'] = round(float(rng.uniform(*DEPTH_SCALE_RANGE)), 4)
+    elif family == 'dropout-burst':
+        bursts = []
+        for _ in range(int(rng.integers(BURSTS[0], BURSTS[1] + 1))):
+            start = round(float(rng.uniform(0.5, DURATION_S - 2.0)), 3)
+            bursts.append([start, round(start + float(rng.uniform(*BURST_LENGTH_S)), 3)])
+        camera['blackouts'] = sorted(bursts)
+    else:
+        # things stand on the floor: the edge lies beyond the obstacle's farthest position
+        farthest = max([_farthest_obstacle(obstacle)] +
+                       [_farthest_obstacle(i['x']) for i in scene if isinstance(i['x'], list)])
+        edge = max(float(rng.uniform(*DROPOFF_RANGE)), farthest + 0.5)
+        if family == 'dark-dropoff':
+            scene.append({'kind': 'dropoff', 'x': _fmt(edge), 'dark': True,
+                          'depth': round(float(rng.uniform(*DARK_DROPOFF_DEPTH_RANGE)), 3)})
+        else:
+            scene.append({'kind': 'step', 'x': _fmt(edge),
+                          'height': round(float(rng.uniform(*STEP_HEIGHT_RANGE)), 3)})
+    return family
+
+
 def generate_case(case_id: int, seed: int) -> dict[str, Any]:
     """Return case case_id of the campaign seeded with seed, as a scenario mapping."""
     rng = np.random.default_rng([seed, case_id])
@@ -266,10 +311,12 @@ def generate_case(case_id: int, seed: int) -> dict[str, Any]:
         params['whill_sim_node'] = {'acceleration_limit': accel, 'actuation_delay': delay}
         params['assist_node'].update(chair_acceleration_limit=accel, actuation_delay=delay)
         chair = 'limited'
+    family = _family(np.random.default_rng([seed, case_id, FAMILY_STREAM]), camera, scene,
+                     obstacle)
     case = {'name': f'campaign-{seed}-{case_id}',
             'description': f'campaign case {case_id} (seed {seed}): obstacle {obstacle_kind}, '
-                           f'joystick {joystick_kind}, scene {scene_kind}, chair {chair}, '
-                           f'mounting {mounting}',
+                           f'joystick {joystick_kind}, scene {scene_kind}, family {family}, '
+                           f'chair {chair}, mounting {mounting}',
             'duration': DURATION_S, 'wheelchair': {'x0': 0.0},
             'obstacle': obstacle, 'joystick': joystick,
             'camera': camera, 'params': params}
@@ -355,7 +402,11 @@ class SoundClassification:
 
 
 def _camera_delivery(scenario: Scenario) -> tuple[FloatArray, FloatArray]:
-    """Return (capture, delivery) times [s] of the frames run_offline delivers (no dropout)."""
+    """Return (capture, delivery) times [s] of the frames run_offline delivers.
+
+    Without the frames it drops (camera.dropout, drawn as run_offline draws them) and those
+    captured in a blackout.
+    """
     period = 1.0 / scenario.camera.rate_hz
     count = int(math.floor(scenario.duration / period)) + 1
     captures = np.array([from_ns(to_ns(k * period))
@@ -363,7 +414,57 @@ def _camera_delivery(scenario: Scenario) -> tuple[FloatArray, FloatArray]:
     captures = captures[captures <= scenario.duration]
     rng = np.random.default_rng(scenario.camera.seed + 1)
     kept = np.array([rng.random() >= scenario.camera.dropout for _ in captures], dtype=bool)
+    kept &= np.array([not scenario.camera.blacked_out(float(c)) for c in captures], dtype=bool)
     return captures[kept], captures[kept] + scenario.camera.latency
+
+
+def chair_bound(scenario: Scenario, config: LoopConfig, t: FloatArray
+                ) -> tuple[FloatArray, FloatArray]:
+    """Return the chair's farthest position x_max(t) [m] and its speed there [m/s].
+
+    The simulated chair (WhillSimLogic, with the run's acceleration and braking limits and
+    actuation delay) driven by the rider's forward input max(u_h, 0) alone: the assist never
+    adds forward motion, and the chair's response is monotone in its command, so no run gets
+    farther, and the speed is the chair's real one (an acceleration-limited chair is slower than
+    its joystick; issue 22, finding 9: sizing the stop from the joystick's speed classed 49 of
+    73 within-assumption slow-chair cases infeasible).
+    """
+    whill = config.whill
+    chair = WhillSimLogic(WhillSimParams(
+        acceleration_limit=whill.acceleration_limit, braking_limit=whill.braking_limit,
+        actuation_delay=whill.actuation_delay, x0=scenario.x0))
+    u_h = np.maximum(scenario.joystick(t) * config.assist.scale_linear, 0.0)
+    position, speed = np.empty(t.size), np.empty(t.size)
+    last = float(t[0]) if t.size else 0.0
+    for k, now in enumerate(t.tolist()):
+        chair.step(now, now - last)
+        last = now
+        position[k], speed[k] = chair.position, chair.velocity
+        chair.on_joy(now, [0.0, float(u_h[k]) / 100.0])
+    return position, speed
+
+
+def _dead_camera(t: FloatArray, x_o: FloatArray, in_range: NDArray[np.bool_],
+                 deliveries: FloatArray) -> str:
+    """Return why the dead-camera rule leaves the chair exposed ('' when it does not).
+
+    With no delivery for BOUND_MAX_AGE_S the assist stops instead of backing off blind
+    (docs/BOUND.md: the claim assumes deliveries at most 1 s apart); a hazard that closes in
+    range within such a silence is outside the claim. Before the first delivery (the startup,
+    the floor fit) the chair has not moved: the appearance's detection window covers it.
+    """
+    if not deliveries.size:
+        return ''
+    edges = np.concatenate([deliveries, [t[-1]]])
+    for start, end in zip(edges[:-1], edges[1:]):
+        if end - start <= BOUND_MAX_AGE_S:
+            continue
+        inside = (t >= start + BOUND_MAX_AGE_S) & (t <= end) & in_range
+        window = x_o[inside]
+        if window.size > 1 and np.any(np.diff(window) < -1e-9):
+            return (f'no delivery for {end - start:.2f} s (> {BOUND_MAX_AGE_S:g} s, the '
+                    'dead-camera rule stops the chair) while the hazard closes')
+    return ''
 
 
 def classify_sound(scenario: Scenario, config: LoopConfig) -> SoundClassification:
@@ -372,9 +473,7 @@ def classify_sound(scenario: Scenario, config: LoopConfig) -> SoundClassificatio
     cbar = min(assist.closing_speed, assist.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT)
     t = np.arange(0.0, scenario.duration + CLASSIFY_DT / 2, CLASSIFY_DT)
     x_o = scenario.nearest_hazard(t, depth.corridor_half_width)
-    joystick = scenario.joystick(t) * assist.scale_linear
-    forward = np.maximum(joystick, 0.0) * WHILL_GAIN_MPS_PER_PCT
-    x_max = scenario.x0 + np.concatenate([[0.0], np.cumsum(forward[:-1]) * CLASSIFY_DT])
+    x_max, forward = chair_bound(scenario, config, t)
     sensor_range = depth.max_range - depth.camera_to_front
     with np.errstate(invalid='ignore'):
         in_range = np.isfinite(x_o) & (x_o - x_max <= sensor_range)
@@ -389,6 +488,9 @@ def classify_sound(scenario: Scenario, config: LoopConfig) -> SoundClassificatio
     if depth.floor_fit != 'off':
         skip = min(depth.floor_fit_frames, len(captures))
         captures, deliveries = captures[skip:], deliveries[skip:]
+    silent = _dead_camera(t, x_o, in_range, deliveries)
+    if silent:
+        return SoundClassification(False, silent, max_closing, cbar, math.nan, 0.0)
     hold = 0.0 if assist.step_on_input else 1.5 / assist.rate
     delay = max(chair.actuation_delay, 0.0)
     response = ChairResponse(delay, chair.acceleration_limit, chair.braking_limit)
@@ -402,7 +504,10 @@ def classify_sound(scenario: Scenario, config: LoopConfig) -> SoundClassificatio
         end = int(min(np.searchsorted(t, t_d), len(t) - 1))
         gap = x_o[k:end + 1] - x_max[k:end + 1]
         gap = np.where(np.isfinite(gap), gap, np.inf)
-        speed = forward[end] if end < len(forward) else 0.0
+        # the fastest the chair can go until a command issued at t_d acts (its own pending
+        # commands are the rider's, at most)
+        acts = int(min(np.searchsorted(t, t_d + delay), len(t) - 1))
+        speed = float(np.max(forward[end:acts + 1])) if end < len(forward) else 0.0
         need = (speed + cbar) * delay + stop_need(speed, cbar, response)
         margin_left = float(np.min(gap[:-1], initial=np.inf)) - assist.margin
         margin_left = min(margin_left, float(gap[-1]) - assist.margin - need)
@@ -425,9 +530,18 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
     summary = summarize(scenario, record, config.assist, 'offline')
     min_gap, contact_speed = contact_figures(record)
     error, age = _sensing_figures(scenario, record, config)
+    overread = reading_overread(scenario, record, config)
+    within_delta = overread <= config.assist.range_error_bound
     description = case['description']
-    return {'id': int(case['name'].rsplit('-', 1)[1]), 'feasible': verdict.feasible,
-            'reason': verdict.reason, 'input_limit_feasible': old.feasible,
+    reason = verdict.reason if within_delta or not verdict.feasible else \
+        f'reads up to {overread:.3f} m beyond the truth, more than delta ' \
+        f'{config.assist.range_error_bound:.3f} m'
+    return {'id': int(case['name'].rsplit('-', 1)[1]),
+            'feasible': verdict.feasible and within_delta, 'reason': reason,
+            'feasible_within_sensing': verdict.feasible,
+            'reading_overread_m': overread, 'within_delta': within_delta,
+            'family': description.split('family ')[1].split(',')[0],
+            'input_limit_feasible': old.feasible,
             'input_limit_reason': old.reason,
             'chair': 'limited' if config.whill.acceleration_limit > 0 or
             config.whill.actuation_delay > 0 else 'ideal',
@@ -498,6 +612,37 @@ def false_intervention_fraction(scenario: Scenario, record: dict[str, Any],
     intervened = total < u_h - INTERVENTION_PCT
     needed = ideal < u_h - INTERVENTION_PCT
     return float(np.mean(intervened & ~needed))
+
+
+def reading_overread(scenario: Scenario, record: dict[str, Any], config: LoopConfig) -> float:
+    """Return the most the assist's view read beyond the truth over the run [m] (A2).
+
+    Per delivered frame, what the assist takes as clear ahead at the capture t_c: the nearer of
+    the range and the floor seen free (SeenFreeMemory's end less the travel bound; docs/BOUND.md:
+    the claim holds for a hazard the range reads within delta or that lies beyond the floor
+    seen free), against the true gap x_o(t_c) - x(t_c). -Inf (too close) reads nothing beyond;
+    NaN tells nothing (the fail-safe's); +Inf with a hazard within the sensor's range is a miss
+    (inf). Up to the first contact (the 1-D hazard then passes through the chair). The proof's
+    assumption (A2) is this <= delta (range_error_bound); the campaign checks it per case
+    rather than assuming it (issue 22, finding 9).
+    """
+    stamps = record.get('frame_t', np.zeros(0))
+    gap = record['truth_x_o'] - record['truth_x']
+    contact = np.flatnonzero(np.isfinite(gap) & (gap <= 0.0))
+    if contact.size:                   # the 1-D hazard passes through the chair after it
+        stamps = stamps[stamps < record['truth_t'][contact[0]]]
+    if not stamps.size:
+        return 0.0
+    depth = config.depth
+    truth = scenario.nearest_hazard(stamps, depth.corridor_half_width) - \
+        np.interp(stamps, record['truth_t'], record['truth_x'])
+    seen = np.minimum(record['frame_range'], record['frame_free'])[:stamps.size]
+    sensor_range = depth.max_range - depth.camera_to_front
+    with np.errstate(invalid='ignore'):
+        over = np.where(np.isposinf(seen), np.where(truth < sensor_range, np.inf, -np.inf),
+                        seen - truth)
+    over = over[~np.isnan(over) & np.isfinite(truth)]
+    return float(np.max(over)) if over.size else 0.0
 
 
 def _sensing_figures(scenario: Scenario, record: dict[str, Any],
@@ -668,6 +813,16 @@ def report(rows: list[dict[str, Any]], n: int, seed: int, worst: int = 10) -> di
         'mounting_error': _group([r for r in rows if r.get('mounting_error')]),
         'scenes': {kind: _group([r for r in rows if r.get('scene') == kind])
                    for kind, _ in SCENE_DRAWS},
+        'families': {kind: _group([r for r in rows if r.get('family') == kind])
+                     for kind in ('none', *FAMILIES)},
+        'beyond_delta': {
+            'cases': sum(1 for r in rows if not r['within_delta']),
+            'feasible_within_sensing': sum(1 for r in rows if not r['within_delta']
+                                           and r['feasible_within_sensing']),
+            'violating': sum(1 for r in rows if not r['within_delta'] and r['violations'] > 0),
+            'max_overread_m': max((r['reading_overread_m'] for r in rows), default=0.0),
+            'max_overread_within_delta_m': max((r['reading_overread_m'] for r in rows
+                                                if r['within_delta']), default=0.0)},
         'comfort': comfort,
         'false_interventions': {
             'feasible': _group(feasible)['false_interventions'],
@@ -717,6 +872,15 @@ def table(result: dict[str, Any]) -> str:
         f'{fmt(comfort["median_standoff_m"], "m")}',
         'false interventions (fraction of time): ' + ', '.join(
             f'{k} {100 * v:.2f} %' for k, v in result['false_interventions'].items()),
+        'by family: ' + ', '.join(
+            f'{k} {v["cases"]} cases / feasible {v["feasible"]} / {v["violations"]} violating '
+            f'feasible / min_h {v["min_h"]:.4f} m / false {100 * v["false_interventions"]:.2f} %'
+            for k, v in result['families'].items()),
+        f'reading beyond delta (A2 fails): {result["beyond_delta"]["cases"]} cases, '
+        f'{result["beyond_delta"]["feasible_within_sensing"]} of them otherwise feasible, '
+        f'{result["beyond_delta"]["violating"]} violating; largest over-read '
+        f'{result["beyond_delta"]["max_overread_m"]:.3f} m (within delta: '
+        f'{result["beyond_delta"]["max_overread_within_delta_m"]:.4f} m)',
         'by scene: ' + ', '.join(
             f'{k} {v["cases"]} cases / {v["violations"]} violating feasible / false '
             f'{100 * v["false_interventions"]:.2f} %' for k, v in result['scenes'].items()),

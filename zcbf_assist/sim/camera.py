@@ -78,6 +78,8 @@ class SimCameraParams:
     background_range: float = 8.0
     noise: bool = True
     noise_scale: float = 1.0
+    #: multiplies the true depth before the noise (a depth-unit calibration error)
+    depth_scale: float = 1.0
     hole_fraction: float = 0.005
     seed: int = 0
 
@@ -195,10 +197,13 @@ class SimulatedD435i:
         """Add the D435i's noise and holes to a true depth image [m]; return 16UC1 [mm]."""
         p = self.params
         n = p.width * p.height
+        if p.depth_scale != 1.0:
+            depth = depth * np.float32(p.depth_scale)
         if p.noise:
             offset = int(self._rng.integers(0, n))
             noise = self._noise_bank[offset:offset + n].reshape(p.height, p.width)
-            depth = depth + p.noise_scale * (0.001 + 0.002 * depth * depth) * noise
+            with np.errstate(invalid='ignore'):      # no return (inf) stays no data
+                depth = depth + p.noise_scale * (0.001 + 0.002 * depth * depth) * noise
             holes = self._holes_bank[offset:offset + n].reshape(p.height, p.width)
         else:
             holes = None

@@ -107,7 +107,8 @@ def camera_for(scenario: Scenario, depth: DepthParams | None = None) -> Simulate
         height, pitch, roll = true.height, true.pitch, true.roll
     return SimulatedD435i(SimCameraParams(
         width=spec.width, height=spec.height, camera_height=height, camera_pitch=pitch,
-        camera_roll=roll, noise=spec.noise, noise_scale=spec.noise_scale, seed=spec.seed))
+        camera_roll=roll, noise=spec.noise, noise_scale=spec.noise_scale,
+        depth_scale=spec.depth_scale, seed=spec.seed))
 
 
 def render_scene(camera: SimulatedD435i, scenario: Scenario, t: float,
@@ -118,13 +119,18 @@ def render_scene(camera: SimulatedD435i, scenario: Scenario, t: float,
         return camera.render(x_o - chair_x)
     p = camera.params
     boxes: list[Box] = [board_box(x_o - chair_x, p.obstacle_width, p.obstacle_height)]
-    dropoff, depth = math.inf, 0.2
+    dropoff, depth, dark = math.inf, 0.2, False
     for item in scenario.scene:
         forward = float(item.x(t)) - chair_x
         s = item.sizes
         if item.kind == 'dropoff':
             if forward < dropoff:
-                dropoff, depth = forward, s['depth']
+                dropoff, depth, dark = forward, s['depth'], item.dark
+        elif item.kind == 'step':
+            # its face, and the raised ground beyond
+            boxes.append(Box(forward, -10.0, 10.0, 0.0, s['height']))
+            if forward < dropoff:
+                dropoff, depth, dark = forward, -s['height'], False
         elif item.kind == 'pole':
             boxes.append(pole_box(forward, s['diameter'], s['lateral'], s['height']))
         elif item.kind == 'board':
@@ -132,7 +138,7 @@ def render_scene(camera: SimulatedD435i, scenario: Scenario, t: float,
         else:
             boxes += person_boxes(forward, s['leg_width'], s['leg_gap'], s['trunk_bottom'],
                                   s['trunk_top'], s['lateral'])
-    return camera.render_boxes(boxes, None, dropoff, depth)
+    return camera.render_boxes(boxes, None, dropoff, depth, dark)
 
 
 @dataclass
@@ -191,6 +197,20 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None,
     graph.camera_info([fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0], width, height)
     if recorder:
         recorder.camera_info(0.0, width, height, fx, fy, cx, cy)
+    frames = Record()
+
+    def deliver(stamp: float, frame: NDArray[np.uint16], now: float) -> None:
+        reading = graph.depth_image(stamp, '16UC1', width, height, 2 * width, 0,
+                                    frame.tobytes(), now=now)
+        if reading is None:
+            return
+        # what the assist takes as clear ahead at the capture: the range, and the floor seen
+        # free (SeenFreeMemory: its end less the travel bound at the capture)
+        assist = graph.assist
+        free = assist.free.distance(assist.motion.position(stamp)) if assist.free.received \
+            else math.inf
+        frames.add(t=stamp, range=reading.value, free=free)
+
     dropout = np.random.default_rng(scenario.camera.seed + 1)
     latency = scenario.camera.latency
     periods = {'camera': 1.0 / scenario.camera.rate_hz, 'joy': 1.0 / JOYSTICK_RATE_HZ,
@@ -222,7 +242,7 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None,
         if kind == 'camera':
             if recorder:
                 recorder.truth(now, x_o)
-            if dropout.random() < scenario.camera.dropout:
+            if dropout.random() < scenario.camera.dropout or scenario.camera.blacked_out(now):
                 if latency > 0.0:
                     in_flight.append((now, None))
                 continue
@@ -232,15 +252,14 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None,
                 continue
             if recorder:
                 recorder.image(now, frame)
-            graph.depth_image(now, '16UC1', width, height, 2 * width, 0, frame.tobytes())
+            deliver(now, frame, now)
         elif kind == 'deliver':
             stamp, delayed = in_flight.popleft()
             if delayed is None:
                 continue
             if recorder:
                 recorder.image(stamp, delayed)
-            graph.depth_image(stamp, '16UC1', width, height, 2 * width, 0, delayed.tobytes(),
-                              now=now)
+            deliver(stamp, delayed, now)
         elif kind == 'joy':
             # sensor_msgs/Joy axes are float32, as a live joystick delivers them
             axes = [0.0, float(np.float32(joystick_at[now] / 100.0))]
@@ -256,6 +275,7 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None,
     result = {f'truth_{k}': v for k, v in truth.arrays().items()}
     result.update({f'sensing_{k}': v for k, v in sensing.arrays().items()})
     result.update({f'cmd_{k}': v for k, v in commands.arrays().items()})
+    result.update({f'frame_{k}': v for k, v in frames.arrays().items()})
     return result
 
 

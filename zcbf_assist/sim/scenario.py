@@ -66,7 +66,13 @@ SCENE_KINDS: dict[str, dict[str, float]] = {
     'person': {'lateral': 0.0, 'leg_width': 0.12, 'leg_gap': 0.15, 'trunk_bottom': 0.9,
                'trunk_top': 1.7},
     'dropoff': {'depth': 0.2},
+    'step': {'height': 0.12},
 }
+#: Kinds whose floor ends at x (the ground beyond lies lower, or higher for a step up).
+EDGE_KINDS = ('dropoff', 'step')
+#: Flags (true or false) a kind may carry: a drop-off whose lower ground returns no depth (a
+#: dark stairwell, water).
+SCENE_FLAGS: dict[str, tuple[str, ...]] = {'dropoff': ('dark',)}
 
 
 @dataclass(frozen=True)
@@ -74,18 +80,20 @@ class SceneItem:
     """One thing in the scene: kind (SCENE_KINDS), position x(t) [m] and sizes [m].
 
     x is the forward position in the world, as obstacle.x; for a drop-off, where the floor
-    ends.
+    ends; for a step, its face (the ground beyond lies `height` higher). dark: a drop-off whose
+    lower ground returns no depth.
     """
 
     kind: str
     x: Callable[[ArrayLike], FloatArray]
     sizes: dict[str, float]
     source: str = ''
+    dark: bool = False
 
     def half_width(self) -> float:
         """Return the item's half extent across the corridor [m] (inf: a drop-off)."""
         s = self.sizes
-        if self.kind == 'dropoff':
+        if self.kind in EDGE_KINDS:
             return math.inf
         if self.kind == 'board':
             return s['width'] / 2.0
@@ -110,8 +118,17 @@ class CameraSpec:
     seed: int = 0
     noise_scale: float = 1.0       # multiplies the D435i noise model
     latency: float = 0.0           # s from capture (the header stamp) to delivery
+    #: [from, to) intervals [s] in which no frame is captured (a USB reset, a dropped stream)
+    blackouts: tuple[tuple[float, float], ...] = ()
+    #: multiplies the true depth before the noise: a depth-unit calibration error (the D4xx
+    #: datasheet allows +-2 % at 2 m); above 1 the camera reads farther than the truth
+    depth_scale: float = 1.0
     mounting: MountingSpec | None = None
     configured_mounting: MountingSpec | None = None
+
+    def blacked_out(self, t: float) -> bool:
+        """Return whether a frame captured at t [s] falls in a blackout (is never delivered)."""
+        return any(start <= t < end for start, end in self.blackouts)
 
 
 @dataclass(frozen=True)
@@ -239,6 +256,23 @@ def _mounting(value: Any, key: str) -> MountingSpec | None:
                         angles['pitch'], angles['roll'])
 
 
+def _blackouts(value: Any) -> tuple[tuple[float, float], ...]:
+    """Parse camera.blackouts: [[from, to], ...] [s], 0 <= from < to."""
+    if not isinstance(value, list):
+        raise ScenarioError('camera.blackouts: must be a list of [from, to] [s]')
+    out = []
+    for k, pair in enumerate(value):
+        key = f'camera.blackouts[{k}]'
+        if not (isinstance(pair, list) and len(pair) == 2):
+            raise ScenarioError(f'{key}: must be [from, to] [s], got {pair!r}')
+        start = _number(pair[0], f'{key}[0]', low=0.0)
+        end = _number(pair[1], f'{key}[1]', low=0.0)
+        if not end > start:
+            raise ScenarioError(f'{key}: to must be > from, got {pair!r}')
+        out.append((start, end))
+    return tuple(out)
+
+
 def _scene(value: Any, probe: FloatArray) -> tuple[SceneItem, ...]:
     """Parse scene: [{kind, x: EXPR, sizes...}]."""
     if value is None:
@@ -254,7 +288,12 @@ def _scene(value: Any, probe: FloatArray) -> tuple[SceneItem, ...]:
         kind = raw['kind']
         if kind not in SCENE_KINDS:
             raise ScenarioError(f'{key}.kind: {kind!r} is not one of {sorted(SCENE_KINDS)}')
-        item = _mapping(raw, key, {'kind', 'x', *SCENE_KINDS[kind]})
+        flags = SCENE_FLAGS.get(kind, ())
+        item = _mapping(raw, key, {'kind', 'x', *SCENE_KINDS[kind], *flags})
+        for flag in flags:
+            if not isinstance(item.get(flag, False), bool):
+                raise ScenarioError(f'{key}.{flag}: must be true or false, got '
+                                    f'{item[flag]!r}')
         if 'x' not in item:
             raise ScenarioError(f'{key}.x: missing (forward position [m], an expression of t '
                                 'or pieces [{from, x}] as obstacle)')
@@ -274,7 +313,7 @@ def _scene(value: Any, probe: FloatArray) -> tuple[SceneItem, ...]:
             sizes[name] = _number(item.get(name, default), f'{key}.{name}', low=low, high=10.0)
         if kind == 'person' and not sizes['trunk_top'] > sizes['trunk_bottom']:
             raise ScenarioError(f'{key}.trunk_top: must be > trunk_bottom')
-        items.append(SceneItem(kind, x, sizes, str(item['x'])))
+        items.append(SceneItem(kind, x, sizes, str(item['x']), bool(item.get('dark', False))))
     return tuple(items)
 
 
@@ -310,7 +349,7 @@ def parse_scenario(data: Any) -> Scenario:
         z0 = (_number(raw[0], 'observer.z0[0]'), _number(raw[1], 'observer.z0[1]'))
     cam = _mapping(top.get('camera'), 'camera',
                    {'rate_hz', 'width', 'height', 'noise', 'dropout', 'seed', 'noise_scale',
-                    'latency', 'mounting', 'configured_mounting'})
+                    'latency', 'mounting', 'configured_mounting', 'blackouts', 'depth_scale'})
     noise = cam.get('noise', True)
     if not isinstance(noise, bool):
         raise ScenarioError(f'camera.noise: must be true or false, got {noise!r}')
@@ -326,6 +365,9 @@ def parse_scenario(data: Any) -> Scenario:
         seed=int(_number(cam.get('seed', 0), 'camera.seed', low=0, integer=True)),
         noise_scale=_number(cam.get('noise_scale', 1.0), 'camera.noise_scale', low=0.0,
                             high=20.0),
+        blackouts=_blackouts(cam.get('blackouts', [])),
+        depth_scale=_number(cam.get('depth_scale', 1.0), 'camera.depth_scale', low=0.8,
+                            high=1.2),
         mounting=_mounting(cam.get('mounting'), 'camera.mounting'),
         configured_mounting=_mounting(cam.get('configured_mounting'),
                                       'camera.configured_mounting'))
