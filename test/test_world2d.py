@@ -124,6 +124,25 @@ def test_the_memory_keeps_what_the_camera_no_longer_sees() -> None:
     assert memory.points((0.0, 0.0, 0.0)).shape == (0, 2)
 
 
+def test_the_memory_keeps_a_still_hazard_within_reach_until_it_is_seen_through() -> None:
+    # issue 22: a low box seen 1.2 m ahead, 0.8 m right; the camera drives 1.3 m on (more than
+    # KEEP_DISTANCE_M) and the box is out of view beside it for longer than keep_s: within
+    # KEEP_RADIUS_M (0.81 m from the camera) it is kept, not expired
+    memory = HazardMemory(keep_s=2.0)
+    memory.add_scan(0.0, (0.0, 0.0, 0.0), [math.atan2(-0.8, 1.2)], [math.hypot(1.2, 0.8)],
+                    0.28, 3.0)
+    box = memory.points((0.0, 0.0, 0.0))
+    assert box.shape == (1, 2)
+    memory.add_scan(5.0, (1.3, 0.0, 0.0), [0.0], [np.inf], 0.28, 3.0)
+    memory.add_scan(12.0, (1.3, 0.0, math.pi / 2), [0.0], [np.inf], 0.28, 3.0)
+    kept = memory.points((0.0, 0.0, 0.0))
+    assert kept.shape == (1, 2) and np.allclose(kept[0], box[0])
+    # turned to it and seen through (in view beyond the near limit, nothing there): gone
+    memory.add_scan(12.5, (1.3, 0.0, -math.pi / 2), np.linspace(-0.7, 0.7, 15),
+                    [np.inf] * 15, 0.28, 3.0)
+    assert memory.points((0.0, 0.0, 0.0)).shape == (0, 2)
+
+
 def test_doorway_in_every_mode() -> None:
     """The 0.9 m door at 20 deg: no mode enters the margin; the scan assist never stops."""
     summaries = {mode: run_2d(load_scenario_2d('doorway'), mode)['summary'] for mode in MODES}
@@ -156,7 +175,7 @@ def test_sim2d_command_writes_its_summary_and_figure(tmp_path, capsys) -> None:
 def test_the_shipped_2d_scenarios_and_bad_files_are_named() -> None:
     assert shipped_scenarios_2d() == ['corridor-turn', 'doorway', 'long-wait-beside-post',
                                       'person-crossing', 'turn-away-from-wall',
-                                      'turn-toward-wall']
+                                      'turn-toward-low-box', 'turn-toward-wall']
     turn = load_scenario_2d('corridor-turn')
     assert turn.joystick(6.0) == (0.5, 0.45) and turn.joystick(10.0) == (0.5, 0.0)
     assert turn.pass_y == 2.5 and len(turn.world.faces) == 4 + 4

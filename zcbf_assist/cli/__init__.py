@@ -414,8 +414,8 @@ def build_parser() -> argparse.ArgumentParser:
                            'the scan, corridor and zone-stop modes (the filters), or through '
                            "the nodes' logic (node-corridor, node-scan)")
     sim2d.add_argument('--scenario', default='doorway',
-                       help='shipped name (config/scenarios2d: doorway, corridor-turn, '
-                            'turn-toward-wall, person-crossing) or YAML file')
+                       help='shipped name (a file in config/scenarios2d, without .yaml) or '
+                            'YAML file')
     sim2d.add_argument('--mode', choices=('all', 'scan', 'corridor', 'zone-stop', 'node',
                                           'node-corridor', 'node-scan'), default='all',
                        help="all: the three filter modes; node: assist_node's logic "

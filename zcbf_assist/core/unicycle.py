@@ -257,6 +257,13 @@ class TwoInputAssist:
 #: it was seen: about the chair's length, so a turn on the spot (the camera 0.5 m ahead of the
 #: axle sweeps 0.8 m in a quarter turn) keeps what it saw beside it.
 KEEP_DISTANCE_M = 1.0
+#: ... and only while it is farther than this from the camera [m]: the chair's reach. A turn on
+#: the spot sweeps the look-ahead point (0.5 m ahead of the axle) round a circle; a hazard
+#: within the margin (at most 0.5 m) of that circle is at most 2 x 0.5 + 0.5 m from the camera.
+#: Out of view within reach, a still hazard has nothing to expire for: it is forgotten only
+#: when the scan sees through its place (issue 22: a low box the chair drove 1.5 m past, out of
+#: view beside it for the 10 s of hazard_memory_time, was forgotten as the chair turned to it).
+KEEP_RADIUS_M = 1.5
 
 
 class HazardMemory:
@@ -273,7 +280,9 @@ class HazardMemory:
     points behind it, hence the short keep_s. A point expires by time only once the camera has
     also moved KEEP_DISTANCE_M since it was seen (issue 22, finding 6): a chair that waits
     beside a post and then turns on the spot still knows the post (the floor and what stands
-    on it do not move while the chair stands).
+    on it do not move while the chair stands); and only once it lies beyond KEEP_RADIUS_M of
+    the camera (the chair's reach in a turn on the spot): a still hazard beside the chair is
+    kept until a scan sees through its place.
     """
 
     def __init__(self, keep_s: float = 2.0, keep_near_s: float = 10.0,
@@ -326,8 +335,9 @@ class HazardMemory:
             inside = in_view & ~below & (distance <= range_max)
             age = t - self._times
             unmoved = self._odometer - self._seen_at <= KEEP_DISTANCE_M
+            within_reach = distance <= KEEP_RADIUS_M
             keep = ~inside & ((age <= self.keep_s) | (below & (age <= self.keep_near_s))
-                              | unmoved)
+                              | unmoved | within_reach)
             self._points, self._times = self._points[keep], self._times[keep]
             self._seen_at = self._seen_at[keep]
         self._fresh = fresh
