@@ -9,7 +9,14 @@ import pytest
 
 from zcbf_assist.core.logic import WATCHDOG_HOLD
 from zcbf_assist.params import dissertation
-from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize, verdict
+from zcbf_assist.sim.closed_loop import (
+    LoopConfig,
+    camera_for,
+    capture_frame,
+    run_offline,
+    summarize,
+    verdict,
+)
 from zcbf_assist.sim.scenario import load_scenario, parse_scenario, shipped_scenarios
 
 _CACHE: dict = {}
@@ -50,6 +57,27 @@ def test_scenario_meets_its_expected_outcome(name: str) -> None:
     assert ok and line.startswith('PASS'), line
     # event-driven steps, the watchdog at 100 Hz: never a longer silence than it allows
     assert summary['max_command_gap_s'] <= WATCHDOG_HOLD / 100.0 + 1e-6
+
+
+@pytest.mark.parametrize('name', ['step-up-kerb', 'dark-stairwell', 'covered-lens'])
+def test_what_the_camera_cannot_see_stops_the_chair_in_the_scan_mode_too(name: str) -> None:
+    # issue 22, findings 1-3, as shipped scenarios: the scan mode (hazard_scan and its memory)
+    # keeps the margin as the corridor mode does (the scan mode hit the wall with the lens
+    # covered: its memory cleared every point on the all-NaN scan)
+    scenario = load_scenario(name).with_params({'assist_node': {'mode': 'scan'}})
+    config = LoopConfig.from_config(scenario)
+    assert config.assist.mode == 'scan'
+    summary = summarize(scenario, run_offline(scenario, config), config.assist, 'offline')
+    assert summary['violations'] == 0 and summary['min_clearance_m'] > 0.0, summary
+    assert summary['final_position_m'] > 1.0          # it drove, then stopped: not a crawl
+
+
+def test_a_covered_lens_delivers_frames_without_depth() -> None:
+    scenario = load_scenario('covered-lens')
+    camera = camera_for(scenario)
+    rng = np.random.default_rng(0)
+    assert capture_frame(camera, scenario, 0.5, 0.0, rng).max() > 0
+    assert not capture_frame(camera, scenario, 1.5, 0.0, rng).any()
 
 
 def test_paper_43_matches_the_dissertation_reproduction() -> None:

@@ -961,13 +961,17 @@ class AssistLogic:
             total, turn, h, intervening, failsafe = self._scan_step(now, dt, u_h, turn, notes)
             i_val = j_val = math.nan
             total = max(-p.input_limit, min(p.input_limit, total))
+            limited = total
         else:
             total, h, i_val, j_val, intervening, failsafe = self._corridor_step(now, dt, u_h,
                                                                                 notes)
             total = max(-p.input_limit, min(p.input_limit, total))
+            limited = total
             if p.robust_range_bound:
                 total = self._limit(now, total)
         total = self._free_limit(now, total, notes)
+        # the range bound and the seen-free rule change the rider's input too
+        intervening = intervening or total < limited
         # the assist never reverses faster than its limit; the rider's own reverse stays
         total = max(total, min(u_h, -p.reverse_limit_pct))
         self._last_total = total

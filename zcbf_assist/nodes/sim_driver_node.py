@@ -23,7 +23,7 @@ from sensor_msgs.msg import CameraInfo, Image, Joy
 
 from zcbf_assist.nodes.common import spin_node
 from zcbf_assist.params import load_node_params
-from zcbf_assist.sim.closed_loop import camera_for, render_scene
+from zcbf_assist.sim.closed_loop import camera_for, capture_frame
 from zcbf_assist.sim.scenario import load_scenario
 
 JOYSTICK_RATE_HZ = 50.0
@@ -115,9 +115,9 @@ class SimDriverNode(Node):
         truth.point.x = x_o if math.isfinite(x_o) else float('inf')
         truth.point.z = t
         self.truth_pub.publish(truth)
-        if self.rng.random() < self.scenario.camera.dropout:
+        frame = capture_frame(self.camera, self.scenario, t, self.chair_x, self.rng)
+        if frame is None:
             return
-        frame = render_scene(self.camera, self.scenario, t, self.chair_x)
         image = Image()
         image.header.stamp = stamp
         image.header.frame_id = 'camera_depth_optical_frame'

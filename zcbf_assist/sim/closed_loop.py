@@ -141,6 +141,22 @@ def render_scene(camera: SimulatedD435i, scenario: Scenario, t: float,
     return camera.render_boxes(boxes, None, dropoff, depth, dark)
 
 
+def capture_frame(camera: SimulatedD435i, scenario: Scenario, t: float, chair_x: float,
+                  dropout: np.random.Generator) -> NDArray[np.uint16] | None:
+    """Return the frame [mm] the simulated camera delivers for a capture at t [s], or None.
+
+    None: the frame is lost (camera.dropout, drawn from `dropout`, or inside a blackout); a
+    frame inside a covered interval is all zero (no depth). The offline loop and the ROS-mode
+    sim driver both capture through here.
+    """
+    if dropout.random() < scenario.camera.dropout or scenario.camera.blacked_out(t):
+        return None
+    frame = render_scene(camera, scenario, t, chair_x)
+    if scenario.camera.covered_at(t):
+        return np.zeros_like(frame)
+    return frame
+
+
 @dataclass
 class Record:
     """Signals of one run (lists during the run, arrays after)."""
@@ -242,11 +258,11 @@ def run_offline(scenario: Scenario, config: LoopConfig | None = None,
         if kind == 'camera':
             if recorder:
                 recorder.truth(now, x_o)
-            if dropout.random() < scenario.camera.dropout or scenario.camera.blacked_out(now):
+            frame = capture_frame(camera, scenario, now, chair.position, dropout)
+            if frame is None:
                 if latency > 0.0:
                     in_flight.append((now, None))
                 continue
-            frame = render_scene(camera, scenario, now, chair.position)
             if latency > 0.0:
                 in_flight.append((now, frame))
                 continue

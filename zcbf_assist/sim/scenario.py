@@ -123,12 +123,19 @@ class CameraSpec:
     #: multiplies the true depth before the noise: a depth-unit calibration error (the D4xx
     #: datasheet allows +-2 % at 2 m); above 1 the camera reads farther than the truth
     depth_scale: float = 1.0
+    #: [from, to) intervals [s] in which every frame arrives all zero (no depth: a covered or
+    #: fogged lens, the D4xx's invalid-depth value 0)
+    covered: tuple[tuple[float, float], ...] = ()
     mounting: MountingSpec | None = None
     configured_mounting: MountingSpec | None = None
 
     def blacked_out(self, t: float) -> bool:
         """Return whether a frame captured at t [s] falls in a blackout (is never delivered)."""
         return any(start <= t < end for start, end in self.blackouts)
+
+    def covered_at(self, t: float) -> bool:
+        """Return whether a frame captured at t [s] falls in a covered interval (all zero)."""
+        return any(start <= t < end for start, end in self.covered)
 
 
 @dataclass(frozen=True)
@@ -256,13 +263,13 @@ def _mounting(value: Any, key: str) -> MountingSpec | None:
                         angles['pitch'], angles['roll'])
 
 
-def _blackouts(value: Any) -> tuple[tuple[float, float], ...]:
-    """Parse camera.blackouts: [[from, to], ...] [s], 0 <= from < to."""
+def _intervals(value: Any, name: str) -> tuple[tuple[float, float], ...]:
+    """Parse a list of [from, to) intervals [s] (camera.blackouts, camera.covered)."""
     if not isinstance(value, list):
-        raise ScenarioError('camera.blackouts: must be a list of [from, to] [s]')
+        raise ScenarioError(f'{name}: must be a list of [from, to] [s]')
     out = []
     for k, pair in enumerate(value):
-        key = f'camera.blackouts[{k}]'
+        key = f'{name}[{k}]'
         if not (isinstance(pair, list) and len(pair) == 2):
             raise ScenarioError(f'{key}: must be [from, to] [s], got {pair!r}')
         start = _number(pair[0], f'{key}[0]', low=0.0)
@@ -349,7 +356,8 @@ def parse_scenario(data: Any) -> Scenario:
         z0 = (_number(raw[0], 'observer.z0[0]'), _number(raw[1], 'observer.z0[1]'))
     cam = _mapping(top.get('camera'), 'camera',
                    {'rate_hz', 'width', 'height', 'noise', 'dropout', 'seed', 'noise_scale',
-                    'latency', 'mounting', 'configured_mounting', 'blackouts', 'depth_scale'})
+                    'latency', 'mounting', 'configured_mounting', 'blackouts', 'depth_scale',
+                    'covered'})
     noise = cam.get('noise', True)
     if not isinstance(noise, bool):
         raise ScenarioError(f'camera.noise: must be true or false, got {noise!r}')
@@ -365,7 +373,8 @@ def parse_scenario(data: Any) -> Scenario:
         seed=int(_number(cam.get('seed', 0), 'camera.seed', low=0, integer=True)),
         noise_scale=_number(cam.get('noise_scale', 1.0), 'camera.noise_scale', low=0.0,
                             high=20.0),
-        blackouts=_blackouts(cam.get('blackouts', [])),
+        blackouts=_intervals(cam.get('blackouts', []), 'camera.blackouts'),
+        covered=_intervals(cam.get('covered', []), 'camera.covered'),
         depth_scale=_number(cam.get('depth_scale', 1.0), 'camera.depth_scale', low=0.8,
                             high=1.2),
         mounting=_mounting(cam.get('mounting'), 'camera.mounting'),
