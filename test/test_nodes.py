@@ -457,6 +457,27 @@ def _start_node(args: list[str], marker: bytes):
     return process, output
 
 
+@pytest.mark.parametrize('node, override, key, problem', [
+    ('assist_node', 'margin:=0.1', 'margin', 'out of range Min: 0.2'),
+    ('assist_node', 'margin:=wide', 'margin', "expecting type 'DOUBLE'"),
+    ('assist_node', 'no_such:=1', 'no_such', 'is not a parameter of assist_node'),
+    ('depth_node', 'max_rnge:=2.0', 'max_rnge', 'is not a parameter of depth_node'),
+    ('assist_node', 'closing_speed_bound:=0.6', 'closing_speed_bound', 'reverse limit'),
+])
+def test_a_bad_start_parameter_is_one_line_naming_the_key(node, override, key, problem) -> None:
+    # issue 24: rclpy's range and type errors printed a 24-line traceback; an unknown name
+    # (a typo) was accepted silently and the node ran on its default
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, '-m', f'zcbf_assist.nodes.{node}', '--ros-args', '-p',
+                          override], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2, (run.stdout, run.stderr)
+    lines = run.stderr.strip().splitlines()
+    assert len(lines) == 1 and 'Traceback' not in run.stderr, run.stderr
+    assert lines[0].startswith(f'invalid parameter {key}: ') and problem in lines[0], lines
+
+
 @pytest.mark.parametrize('node', ['assist_node', 'depth_node', 'observer_node'])
 def test_node_answers_help_and_stops_on_sigint_without_a_traceback(node: str) -> None:
     import signal

@@ -545,6 +545,10 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: verbs whose --out is a file (every other verb writes into a folder)
+OUT_IS_A_FILE = frozenset({'calibrate'})
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run `zcbf-assist`; return the exit code."""
     args = build_parser().parse_args(argv)
@@ -554,7 +558,21 @@ def main(argv: list[str] | None = None) -> int:
             print(f'zcbf-assist: --domain-id {domain_id}: must be in [0, 232]', file=sys.stderr)
             return 2
         os.environ['ROS_DOMAIN_ID'] = str(domain_id)
-    return int(args.func(args))
+    verb = ' '.join(str(v) for v in (args.command, getattr(args, 'bag_command', None)) if v)
+    out = getattr(args, 'out', None)
+    if isinstance(out, str) and args.command not in OUT_IS_A_FILE and Path(out).exists() \
+            and not Path(out).is_dir():
+        # before the work, not after it: `--out` is a folder the command writes into
+        print(f'zcbf-assist {verb}: --out {out}: exists and is not a folder', file=sys.stderr)
+        return 2
+    from zcbf_assist.core.errors import ZcbfError
+
+    try:
+        return int(args.func(args))
+    except (ZcbfError, OSError) as error:
+        # a bad file or parameter a verb did not catch itself: one line, not a traceback
+        print(f'zcbf-assist {verb}: {error}', file=sys.stderr)
+        return 2
 
 
 if __name__ == '__main__':

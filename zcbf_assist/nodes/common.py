@@ -22,7 +22,7 @@ from rcl_interfaces.msg import (
 import rclpy
 from rclpy.clock import JumpThreshold
 from rclpy.duration import Duration
-from rclpy.exceptions import ParameterUninitializedException
+from rclpy.exceptions import ParameterException, ParameterUninitializedException
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -236,6 +236,22 @@ def set_thread_priority(priority: int) -> str:
     return f'SCHED_FIFO {priority} on {len(threads)} threads'
 
 
+def unknown_overrides(node: Node) -> list[str]:
+    """Return the names given to node (-p, a params file) that it does not declare."""
+    given = getattr(node, '_parameter_overrides', {})     # rclpy keeps no public accessor
+    return sorted(name for name in given if not node.has_parameter(name))
+
+
+def _rclpy_parameter_error(error: ParameterException) -> str:
+    """Return rclpy's start-time parameter error as 'name: problem' on one line.
+
+    rclpy formats it as 'message: name'; a range error's message ends in 'Reason: ...'.
+    """
+    message, _, name = str(error).splitlines()[0].rpartition(': ')
+    problem = message.split('Reason: ', 1)[-1]
+    return f'{name}: {problem}'
+
+
 def spin_node(factory: Callable[[], Node], args: list[str] | None = None,
               on_start: Callable[[Node], None] | None = None) -> int:
     """Init rclpy, spin the node until Ctrl-C or SIGTERM, and shut down cleanly.
@@ -255,6 +271,11 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None,
     node = None
     try:
         node = factory()
+        unknown = unknown_overrides(node)
+        if unknown:
+            raise ParameterError(unknown[0], f'is not a parameter of {node.get_name()} (given '
+                                 f'by -p or a params file; `{node.get_name()} --help` lists '
+                                 'them)')
         keys = getattr(node, 'KEY_PARAMS', ())
         params = getattr(getattr(node, 'params', None), 'value', None)
         if params is not None:
@@ -266,6 +287,10 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None,
         rclpy.spin(node)
     except ParameterError as error:
         print(f'invalid parameter {error}', file=sys.stderr)
+        return 2
+    except ParameterException as error:
+        # rclpy's own check of a declared range or type at start (-p margin:=0.1, :=wide)
+        print(f'invalid parameter {_rclpy_parameter_error(error)}', file=sys.stderr)
         return 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
