@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: demo test test-fast test-stress lint reproduce bags clean
+.PHONY: demo test test-fast test-stress test-launch lint reproduce bags clean
 
 $(STAMP): requirements.txt setup.py package.xml
 	$(PYTHON) -m venv $(VENV)
@@ -50,8 +50,17 @@ test-stress: $(STAMP)
 	$(PY) test/stress.py --runs $(STRESS_RUNS) --busy $(STRESS_BUSY) --out $(OUT)/stress.json \
 	  -- -m '$(STRESS_TIERS)'
 
+# The launch file through the real `ros2 launch` machinery (issue 24): builds ros2cli, launch,
+# launch_ros and launch_testing from tools/ros2_launch/src once (about 7 min, cached in
+# $(LAUNCH_VENV)), colcon-builds the package into $(LAUNCH_WS), runs test_launch/*_launch.py.
+LAUNCH_VENV ?= .venv-launch
+LAUNCH_WS ?= .launch-ws
+test-launch:
+	tools/ros2_launch/setup.sh $(LAUNCH_VENV) $(LAUNCH_WS)
+	tools/ros2_launch/run_tests.sh $(LAUNCH_VENV) $(LAUNCH_WS) test_launch/test_*_launch.py
+
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 
 clean:
-	rm -rf $(VENV) $(OUT) build install log *.egg-info
+	rm -rf $(VENV) $(OUT) build install log *.egg-info $(LAUNCH_VENV) $(LAUNCH_WS)

@@ -113,6 +113,28 @@ def test_launch_test_catches_a_deleted_remap(monkeypatch, tmp_path: Path) -> Non
     assert resolved != expected
 
 
+def test_the_launch_tests_sources_are_the_ones_their_provenance_names() -> None:
+    # tools/ros2_launch/src: copied jazzy archives (Apache-2.0), each with its LICENSE and the
+    # sha256 recorded in tools/ros2_launch/README.md, the only sources setup.sh builds
+    import hashlib
+    import tarfile
+
+    folder = ROOT / 'tools' / 'ros2_launch'
+    readme = (folder / 'README.md').read_text()
+    archives = sorted((folder / 'src').glob('*.tar.gz'))
+    assert [a.name for a in archives] == ['launch.tar.gz', 'launch_ros.tar.gz',
+                                          'rcl_interfaces.tar.gz', 'ros2cli.tar.gz',
+                                          'rosidl_runtime_py.tar.gz']
+    for archive in archives:
+        digest = hashlib.sha256(archive.read_bytes()).hexdigest()
+        assert f'{digest}  {archive.name}' in readme, archive.name
+        with tarfile.open(archive) as tar:
+            licence = tar.extractfile('LICENSE').read().decode()
+        assert 'Apache License' in licence and 'Version 2.0' in licence, archive.name
+    script = (folder / 'setup.sh').read_text()
+    assert '../shared' not in script and '$here/src/$r.tar.gz' in script
+
+
 def test_package_xml_declares_the_runtime_dependencies() -> None:
     root = ElementTree.parse(ROOT / 'package.xml').getroot()
     assert root.get('format') == '3' and root.findtext('name') == 'zcbf_assist'
