@@ -22,7 +22,14 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from launch import LaunchDescription
-from zcbf_assist.interfaces import CONFIG_FILES, NODE_TOPICS, PARAMS_ARGS, TOPIC_ARGS, TOPICS
+from zcbf_assist.interfaces import (
+    CONFIG_FILES,
+    NODE_TOPICS,
+    PARAMS_ARGS,
+    TOPIC_ARGS,
+    TOPICS,
+    node_topic,
+)
 
 #: nodes of the graph; the simulated chair and camera only with sim:=true
 SIM_ONLY = ('whill_sim_node', 'sim_driver_node')
@@ -34,8 +41,8 @@ def _node(name: str, use_sim_time: LaunchConfiguration, sim: LaunchConfiguration
         parameters.insert(0, LaunchConfiguration(PARAMS_ARGS[name]))
     else:                                   # sim_driver_node
         parameters.append({'scenario': LaunchConfiguration('scenario')})
-    remappings = [(topic, LaunchConfiguration(TOPIC_ARGS[role]))
-                  for topic, role in NODE_TOPICS[name].items()]
+    remappings = [(node_topic(name, short), LaunchConfiguration(TOPIC_ARGS[role]))
+                  for short, role in NODE_TOPICS[name].items()]
     return Node(package='zcbf_assist', executable=name, name=name, parameters=parameters,
                 remappings=remappings, output='screen',
                 condition=IfCondition(sim) if name in SIM_ONLY else None)

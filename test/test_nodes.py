@@ -18,6 +18,7 @@ from test_depth import _d435_frames
 
 from zcbf_assist.core.logic import AssistParams
 from zcbf_assist.core.parameters import spec_of
+from zcbf_assist.interfaces import NODE_TOPICS, node_topic
 from zcbf_assist.nodes.assist_node import AssistNode
 from zcbf_assist.nodes.depth_node import DepthNode
 from zcbf_assist.nodes.observer_node import ObserverNode
@@ -35,6 +36,12 @@ def ros():
     for node in list(executor.get_nodes()):
         node.destroy_node()
     rclpy.try_shutdown()
+
+
+def _t(short: str) -> str:
+    """Return the graph's topic of a node's short topic name (interfaces.NODE_TOPICS)."""
+    return next('/' + node_topic(node, short) for node in NODE_TOPICS
+                if short in NODE_TOPICS[node])
 
 
 #: The longest one executor spin took [s] since the last reset_lateness(): the scheduling delay
@@ -90,8 +97,8 @@ def _image(mm: np.ndarray, stamp, encoding: str = '16UC1') -> Image:
 
 def _camera_into_depth_node(executor, probe):
     """Connect a depth publisher, send the simulated camera's camera_info; return both."""
-    images = probe.create_publisher(Image, 'depth', qos_profile_sensor_data)
-    infos = probe.create_publisher(CameraInfo, 'depth_camera_info', qos_profile_sensor_data)
+    images = probe.create_publisher(Image, _t('depth'), qos_profile_sensor_data)
+    infos = probe.create_publisher(CameraInfo, _t('depth_camera_info'), qos_profile_sensor_data)
     camera = SimulatedD435i(SimCameraParams(seed=11))
     fx, fy, cx, cy = camera.params.intrinsics
     info = CameraInfo(width=848, height=480, k=[fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0])
@@ -105,8 +112,8 @@ def _camera_into_depth_node(executor, probe):
 def test_depth_node_on_synthetic_frames_and_bad_images(ros) -> None:
     executor, probe = ros
     executor.add_node(DepthNode())
-    ranges = _collect(probe, Range, 'obstacle_range')
-    free = _collect(probe, Range, 'obstacle_range/free')
+    ranges = _collect(probe, Range, _t('obstacle_range'))
+    free = _collect(probe, Range, _t('obstacle_range/free'))
     diags = _collect(probe, DiagnosticArray, '/diagnostics')
     images, camera = _camera_into_depth_node(executor, probe)
     stamp = probe.get_clock().now().to_msg()
@@ -143,7 +150,7 @@ def test_depth_node_frame_front_offset_and_markers(ros) -> None:
     node.set_parameters([Parameter('camera_to_front', value=0.1),
                          Parameter('frame_id', value='front_camera')])
     executor.add_node(node)
-    ranges = _collect(probe, Range, 'obstacle_range')
+    ranges = _collect(probe, Range, _t('obstacle_range'))
     markers = _collect(probe, MarkerArray, 'depth/markers', 1)
     assert spin_until(executor, lambda: probe.count_publishers('/depth/markers') > 0)
     images, camera = _camera_into_depth_node(executor, probe)
@@ -165,9 +172,9 @@ def test_depth_node_publishes_each_hazard_kind_and_names_it(ros) -> None:
 
     executor, probe = ros
     executor.add_node(DepthNode())
-    ranges = _collect(probe, Range, 'obstacle_range')
-    solid = _collect(probe, Range, 'obstacle_range/solid')
-    dropoff = _collect(probe, Range, 'obstacle_range/dropoff')
+    ranges = _collect(probe, Range, _t('obstacle_range'))
+    solid = _collect(probe, Range, _t('obstacle_range/solid'))
+    dropoff = _collect(probe, Range, _t('obstacle_range/dropoff'))
     diags = _collect(probe, DiagnosticArray, '/diagnostics')
     images, camera = _camera_into_depth_node(executor, probe)
     frame = camera.render_boxes([pole_box(2.2, 0.05)], dropoff_forward=1.5)
@@ -190,8 +197,8 @@ def test_depth_node_publishes_the_hazard_scan(ros) -> None:
 
     executor, probe = ros
     executor.add_node(DepthNode())
-    scans = _collect(probe, LaserScan, 'hazard_scan')
-    ranges = _collect(probe, Range, 'obstacle_range')
+    scans = _collect(probe, LaserScan, _t('hazard_scan'))
+    ranges = _collect(probe, Range, _t('obstacle_range'))
     images, camera = _camera_into_depth_node(executor, probe)
     stamp = probe.get_clock().now().to_msg()
     images.publish(_image(camera.render_boxes([board_box(1.5, 0.3, 1.0, lateral=-0.6)], 6.0),
@@ -219,8 +226,8 @@ def test_assist_node_in_scan_mode_brakes_for_the_scan_and_stops_when_it_falls_si
 
     executor, probe, node, pubs, joy_out, diags = _assist(ros)
     assert node.set_parameters([Parameter('mode', value='scan')])[0].successful
-    scan_pub = probe.create_publisher(LaserScan, 'hazard_scan', 10)
-    odom_pub = probe.create_publisher(Odometry, 'odom', 10)
+    scan_pub = probe.create_publisher(LaserScan, _t('hazard_scan'), 10)
+    odom_pub = probe.create_publisher(Odometry, _t('odom'), 10)
     assert spin_until(executor, lambda: scan_pub.get_subscription_count() and
                       odom_pub.get_subscription_count())
     bearings = np.linspace(-0.75, 0.75, 64)
@@ -266,8 +273,8 @@ def test_depth_node_on_the_real_d435_recording(ros) -> None:
     node = DepthNode()
     node.set_parameters([Parameter('window_fraction', value=0.1)])
     executor.add_node(node)
-    ranges = _collect(probe, Range, 'obstacle_range')
-    images = probe.create_publisher(Image, 'depth', qos_profile_sensor_data)
+    ranges = _collect(probe, Range, _t('obstacle_range'))
+    images = probe.create_publisher(Image, _t('depth'), qos_profile_sensor_data)
     assert spin_until(executor, lambda: images.get_subscription_count() > 0)
     frames, _info = _d435_frames()
     for frame in frames:
@@ -290,8 +297,8 @@ def test_assist_node_markers_show_rider_and_sent_speed(ros) -> None:
     executor.add_node(node)
     markers = _collect(probe, MarkerArray, 'assist/markers', 1)
     joy_out = _collect(probe, Joy, '/whill/controller/joy')
-    joys = probe.create_publisher(Joy, 'joy', 10)
-    ranges = probe.create_publisher(Range, 'obstacle_range', 10)
+    joys = probe.create_publisher(Joy, _t('joy'), 10)
+    ranges = probe.create_publisher(Range, _t('obstacle_range'), 10)
     assert spin_until(executor, lambda: joys.get_subscription_count() > 0 and
                       ranges.get_subscription_count() > 0)
     end = time.monotonic() + 1.0
@@ -314,9 +321,9 @@ def _assist(ros):
     executor.add_node(node)
     joy_out = _collect(probe, Joy, '/whill/controller/joy')
     diags = _collect(probe, DiagnosticArray, '/diagnostics')
-    pubs = {'joy': probe.create_publisher(Joy, 'joy', 10),
-            'range': probe.create_publisher(Range, 'obstacle_range', 10),
-            'estimate': probe.create_publisher(Odometry, 'obstacle_estimate', 10)}
+    pubs = {'joy': probe.create_publisher(Joy, _t('joy'), 10),
+            'range': probe.create_publisher(Range, _t('obstacle_range'), 10),
+            'estimate': probe.create_publisher(Odometry, _t('obstacle_estimate'), 10)}
     assert spin_until(executor, lambda: all(p.get_subscription_count() for p in pubs.values()))
     return executor, probe, node, pubs, joy_out, diags
 
@@ -400,8 +407,8 @@ def test_assist_node_rejects_invalid_runtime_parameters(ros) -> None:
 def test_observer_node_reinitialises_on_appearance(ros) -> None:
     executor, probe = ros
     executor.add_node(ObserverNode())
-    estimates = _collect(probe, Odometry, 'obstacle_estimate')
-    ranges = probe.create_publisher(Range, 'obstacle_range', 10)
+    estimates = _collect(probe, Odometry, _t('obstacle_estimate'))
+    ranges = probe.create_publisher(Range, _t('obstacle_range'), 10)
     assert spin_until(executor, lambda: ranges.get_subscription_count() > 0)
     t0 = 1000.0
 
@@ -552,7 +559,7 @@ def test_assist_node_says_when_the_seen_free_floor_never_arrives(ros) -> None:
 
     assert spin_until(executor, said_off, timeout=20.0)
     assert joy_out[-1].axes[1] == pytest.approx(0.6)
-    free = node.create_publisher(Range, 'obstacle_range/free', 10)
+    free = node.create_publisher(Range, _t('obstacle_range/free'), 10)
     assert spin_until(executor, lambda: free.get_subscription_count() > 0)
     # the floor seen free to 1.0 m ahead (near edge 0.6 m): the chair stops short of it
     for _ in range(5):
@@ -561,3 +568,45 @@ def test_assist_node_says_when_the_seen_free_floor_never_arrives(ros) -> None:
     assert node.logic.free.received
     _drive(executor, pubs, 3.0, joy=0.6, distance=math.inf)
     assert joy_out[-1].axes[1] == 0.0
+
+
+def test_a_node_names_the_input_nobody_publishes_once(ros) -> None:
+    # issue 24: started alone with `ros2 run`, the observer waited on /odom, /cmd_vel and
+    # /command_joy (nobody's topics) and said nothing; now the defaults are the real stack's
+    # and an input without a publisher is named once
+    from zcbf_assist.nodes.common import UnpublishedInputs
+
+    executor, probe = ros
+    node = AssistNode()
+    executor.add_node(node)
+    ranges = probe.create_publisher(Range, _t('obstacle_range'), 10)
+    assert spin_until(executor, lambda: node.count_publishers(_t('obstacle_range')) > 0)
+    watch = UnpublishedInputs(node, after_s=0.0)
+    lines = watch.check()
+    named = {line.split()[3] for line in lines}
+    assert _t('joy') in named and _t('obstacle_estimate') in named, lines
+    assert _t('obstacle_range') not in named             # published: not named
+    assert '/cmd_vel_in' not in named                     # optional: not named
+    assert all(line.startswith('no publisher on /') and 'remap with -r' in line
+               for line in lines)
+    assert watch.check() == []                            # once
+    ranges.destroy()
+
+
+def test_the_nodes_default_topics_are_the_real_stacks(ros) -> None:
+    # no remaps: the WHILL driver's /whill/odom and /whill/controller/*, realsense-ros's depth,
+    # /joy: each node started alone talks to the others and to the real drivers
+    executor, _probe = ros
+    nodes = [AssistNode(), DepthNode(), ObserverNode()]
+    for node in nodes:
+        executor.add_node(node)
+    subscribed = {name for node in nodes for name, _ in
+                  node.get_subscriber_names_and_types_by_node(node.get_name(), '/')}
+    published = {name for node in nodes for name, _ in
+                 node.get_publisher_names_and_types_by_node(node.get_name(), '/')}
+    assert {'/joy', '/whill/odom', '/camera/camera/depth/image_rect_raw',
+            '/camera/camera/depth/camera_info', '/zcbf/obstacle_range',
+            '/zcbf/obstacle_estimate', '/whill/controller/joy',
+            '/whill/controller/cmd_vel'} <= subscribed
+    assert {'/whill/controller/joy', '/whill/controller/cmd_vel', '/zcbf/obstacle_range',
+            '/zcbf/obstacle_estimate', '/zcbf/assist/state'} <= published

@@ -103,9 +103,9 @@ def test_launch_test_catches_a_deleted_remap(monkeypatch, tmp_path: Path) -> Non
     # the launch test must fail on a graph that would sit in fail-safe for good
     text = (ROOT / 'launch' / 'zcbf_assist.launch.py').read_text()
     broken = tmp_path / 'broken.launch.py'
-    broken.write_text(text.replace('for topic, role in NODE_TOPICS[name].items()]',
-                                   "for topic, role in NODE_TOPICS[name].items()\n"
-                                   "                   if topic != 'obstacle_estimate']"))
+    broken.write_text(text.replace('for short, role in NODE_TOPICS[name].items()]',
+                                   "for short, role in NODE_TOPICS[name].items()\n"
+                                   "                   if short != 'obstacle_estimate']"))
     assert broken.read_text() != text
     arguments, nodes = _launch_parts(monkeypatch, broken)
     resolved = {s: t.resolve(arguments) for s, t in nodes['assist_node']['remappings']}

@@ -19,7 +19,7 @@ import sys
 from zcbf_assist.core.logic import STATE_INDEX, STATE_LABELS
 
 __all__ = ['COMMAND_JOY_TOPIC', 'COMMAND_TWIST_TOPIC', 'CONFIG_FILES', 'DIAGNOSTICS_TOPIC',
-           'DRIVER_REMAPS', 'GRAPH', 'NODE_TOPICS', 'PARAMS_ARGS', 'STATE_INDEX',
+           'DRIVER_REMAPS', 'GRAPH', 'NODE_TOPICS', 'PARAMS_ARGS', 'node_topic', 'STATE_INDEX',
            'STATE_LABELS', 'TOPICS', 'TOPIC_ARGS', 'Topic', 'config_dir', 'remaps']
 
 
@@ -66,7 +66,11 @@ COMMAND_TWIST_TOPIC = TOPICS['command_twist'].name
 DIAGNOSTICS_TOPIC = '/diagnostics'
 
 
-#: Each node's topics (as it names them) -> the role whose topic it is remapped to.
+#: Each node's topics (by the node's own short name) -> the role whose topic it uses. A node
+#: creates each under the role's default name made relative (node_topic: `whill/odom`,
+#: `camera/camera/depth/image_rect_raw`, the real stack's names in the root namespace), so
+#: `ros2 run` of each node alone wires up with no remaps and a namespace still moves them all;
+#: a launch argument or -r NAME:=OTHER moves one.
 NODE_TOPICS: dict[str, dict[str, str]] = {
     'depth_node': {'depth': 'depth', 'depth_camera_info': 'camera_info',
                    'obstacle_range': 'range', 'obstacle_range/solid': 'range_solid',
@@ -84,7 +88,8 @@ NODE_TOPICS: dict[str, dict[str, str]] = {
                     'whill/controller/cmd_vel': 'command_twist'},
     'whill_sim_node': {'whill/controller/joy': 'command_joy',
                        'whill/controller/cmd_vel': 'command_twist', 'whill/odom': 'odom'},
-    'sim_driver_node': {'depth': 'depth', 'depth_camera_info': 'camera_info', 'joy': 'joy'},
+    'sim_driver_node': {'depth': 'depth', 'depth_camera_info': 'camera_info', 'joy': 'joy',
+                        'sim/obstacle': 'truth', 'whill/odom': 'odom'},
 }
 #: Params file of each node in config/.
 CONFIG_FILES = {'depth_node': 'depth.yaml', 'observer_node': 'observer.yaml',
@@ -98,9 +103,19 @@ TOPIC_ARGS = {role: f'{role}_topic' for role in TOPICS}
 PARAMS_ARGS = {node: f'{node.removesuffix("_node")}_params' for node in CONFIG_FILES}
 
 
+def node_topic(node: str, short: str) -> str:
+    """Return the (relative) topic name node creates for its topic `short`."""
+    return TOPICS[NODE_TOPICS[node][short]].name.lstrip('/')
+
+
 def remaps(node: str) -> list[str]:
-    """Return the node's default remaps as --ros-args -r arguments (from:=to)."""
-    return [f'{topic}:={TOPICS[role].name}' for topic, role in NODE_TOPICS[node].items()]
+    """Return the node's topics as --ros-args -r arguments (its name:=topic of the bring-up).
+
+    In the root namespace each maps a name to itself (the bring-ups use the defaults); the
+    list names what a bring-up may move (the launch file's <role>_topic arguments).
+    """
+    return [f'{node_topic(node, short)}:={TOPICS[role].name}'
+            for short, role in NODE_TOPICS[node].items()]
 
 
 #: (executable module, config file, remaps) of every node, as launch/zcbf_assist.launch.py.

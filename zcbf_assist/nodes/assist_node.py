@@ -13,6 +13,7 @@ assist/state is a std_msgs/Float64MultiArray with layout labels STATE_LABELS.
 
 from __future__ import annotations
 
+from functools import partial
 import math
 from typing import Any
 
@@ -27,6 +28,7 @@ from visualization_msgs.msg import MarkerArray
 
 from zcbf_assist.core.logic import SCAN_MODE_LIMIT, STATE_LABELS, AssistLogic, AssistParams
 from zcbf_assist.core.unicycle import heading_of
+from zcbf_assist.interfaces import node_topic
 from zcbf_assist.nodes.common import (
     Diagnostics,
     NodeClock,
@@ -37,11 +39,12 @@ from zcbf_assist.nodes.common import (
 )
 from zcbf_assist.nodes.markers import assist_markers, scan_markers
 
-#: The WHILL driver's inputs, relative names (remappable, and namespaced with the node).
-JOY_OUT = 'whill/controller/joy'
 #: Ranges without a seen-free floor for this long [s]: the node says the rule is off.
 FREE_WAIT_S = 2.0
-TWIST_OUT = 'whill/controller/cmd_vel'
+
+
+#: this node's topic names (zcbf_assist.interfaces.NODE_TOPICS), relative
+topic = partial(node_topic, 'assist_node')
 
 
 class AssistNode(Node):
@@ -49,6 +52,9 @@ class AssistNode(Node):
 
     Corridor mode: obstacle_range and obstacle_estimate; scan mode: hazard_scan and odom.
     """
+
+    #: inputs a stack may leave unpublished: a navigation stack's velocity to filter
+    OPTIONAL_INPUTS = ('cmd_vel_in',)
 
     NAME = 'assist_node'
     PARAMS = AssistParams
@@ -63,18 +69,20 @@ class AssistNode(Node):
         self.diagnostics = Diagnostics(self, 'zcbf_assist: assist_node')
         self.clock = NodeClock(self, self._on_clock_jump)
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        self.joy_pub = self.create_publisher(Joy, JOY_OUT, qos)
-        self.twist_pub = self.create_publisher(Twist, TWIST_OUT, qos)
-        self.state_pub = self.create_publisher(Float64MultiArray, 'assist/state', 10)
+        self.joy_pub = self.create_publisher(Joy, topic('whill/controller/joy'), qos)
+        self.twist_pub = self.create_publisher(Twist, topic('whill/controller/cmd_vel'),
+                                                qos)
+        self.state_pub = self.create_publisher(Float64MultiArray, topic('assist/state'), 10)
         self.marker_pub = self.create_publisher(MarkerArray, 'assist/markers', 1)
         self._steps = 0
-        self.create_subscription(Joy, 'joy', self._on_joy, 10)
+        self.create_subscription(Joy, topic('joy'), self._on_joy, 10)
         self.create_subscription(Twist, 'cmd_vel_in', self._on_twist, 10)
-        self.create_subscription(Range, 'obstacle_range', self._on_range, 10)
-        self.create_subscription(Range, 'obstacle_range/free', self._on_free, 10)
-        self.create_subscription(Odometry, 'obstacle_estimate', self._on_estimate, 10)
+        self.create_subscription(Range, topic('obstacle_range'), self._on_range, 10)
+        self.create_subscription(Range, topic('obstacle_range/free'), self._on_free, 10)
+        self.create_subscription(Odometry, topic('obstacle_estimate'), self._on_estimate,
+                                 10)
         # the chair's pose in both modes: the seen-free floor's heading (core/free_space.py)
-        self.create_subscription(Odometry, 'odom', self._on_odom, 10)
+        self.create_subscription(Odometry, topic('odom'), self._on_odom, 10)
         # scan mode (AssistParams.mode): the hazard scan, subscribed only once the mode is
         # chosen
         self._scan_subscriptions: list[Any] = []
@@ -92,7 +100,7 @@ class AssistNode(Node):
     def _subscribe_for(self, params: AssistParams) -> None:
         if params.mode == 'scan' and not self._scan_subscriptions:
             self._scan_subscriptions = [
-                self.create_subscription(LaserScan, 'hazard_scan', self._on_scan, 10)]
+                self.create_subscription(LaserScan, topic('hazard_scan'), self._on_scan, 10)]
 
     def _warn_mode(self, params: AssistParams) -> None:
         if params.mode == 'scan':

@@ -29,7 +29,7 @@ from rclpy.parameter import Parameter
 
 from zcbf_assist.core.clocks import CLOCK_SKEW_TOLERANCE_S, ClockJumpDetector
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.interfaces import DIAGNOSTICS_TOPIC, NODE_TOPICS, TOPICS
+from zcbf_assist.interfaces import DIAGNOSTICS_TOPIC, NODE_TOPICS, TOPIC_ARGS, TOPICS
 from zcbf_assist.params import FIELD_TO_ROS, build, ros_names, specs
 
 ARRAY_FIELDS = {'initial_state'}
@@ -175,6 +175,48 @@ class Diagnostics:
         self.publisher.publish(msg)
 
 
+#: How long an input may have no publisher before its node names it [s] (issue 24)
+UNPUBLISHED_WARN_S = 5.0
+
+
+class UnpublishedInputs:
+    """Warn once per subscribed topic that has had no publisher for UNPUBLISHED_WARN_S.
+
+    A node started alone (`ros2 run`) whose input nobody publishes otherwise waits in its
+    fail-safe without saying for what. The node's OPTIONAL_INPUTS (short names, e.g. the
+    assist's cmd_vel_in) are not named.
+    """
+
+    def __init__(self, node: Node, after_s: float = UNPUBLISHED_WARN_S) -> None:
+        """Check once after_s [s] from now (a timer on the node's clock, steady time)."""
+        self.node = node
+        self.warned: set[str] = set()
+        optional = getattr(node, 'OPTIONAL_INPUTS', ())
+        self._optional = {node.resolve_topic_name(name) for name in optional}
+        self._timer = node.create_timer(after_s, self._once) if after_s > 0.0 else None
+
+    def _once(self) -> None:
+        for line in self.check():
+            self.node.get_logger().warning(line)
+        if self._timer is not None:
+            self._timer.cancel()
+
+    def check(self) -> list[str]:
+        """Return one line per input without a publisher not named before."""
+        lines = []
+        for subscription in self.node.subscriptions:
+            name = subscription.topic_name
+            if name in self.warned or name in self._optional or \
+                    self.node.count_publishers(name) > 0:
+                continue
+            self.warned.add(name)
+            msgtype = subscription.msg_type
+            type_name = f'{msgtype.__module__.split(".")[0]}/msg/{msgtype.__name__}'
+            lines.append(f'no publisher on {name} ({type_name}): waiting for it (remap with '
+                         f'-r {name.lstrip("/")}:=TOPIC, or the launch file\'s <role>_topic)')
+        return lines
+
+
 def node_help(node_class: type) -> str:
     """Return the --help text of a node: what it does, its topics and its parameters."""
     module = sys.modules[node_class.__module__]
@@ -185,9 +227,10 @@ def node_help(node_class: type) -> str:
              '[--params-file FILE] [-r FROM:=TO]]', '']
     topics = NODE_TOPICS.get(name, {})
     if topics:
-        lines.append('topics (node name -> default remap of the launch file):')
-        lines += [f'  {topic:<20} {TOPICS[role].name:<36} {TOPICS[role].msgtype}'
-                  for topic, role in topics.items()]
+        lines.append("topics (relative names; in the root namespace the real stack's; move one "
+                     'with -r NAME:=OTHER or the launch argument):')
+        lines += [f'  {TOPICS[role].name.lstrip("/"):<40} {TOPICS[role].msgtype:<30} '
+                  f'{TOPIC_ARGS[role]}' for role in topics.values()]
         lines.append('')
     params_class = getattr(node_class, 'PARAMS', None)
     if params_class is not None:
@@ -284,6 +327,7 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None,
             node.get_logger().info('started')
         if on_start is not None:
             on_start(node)
+        UnpublishedInputs(node)           # its timer (and so it) lives with the node
         rclpy.spin(node)
     except ParameterError as error:
         print(f'invalid parameter {error}', file=sys.stderr)

@@ -11,6 +11,7 @@ core/own_motion.py), hazard_scan the nearest hazard per bearing.
 
 from __future__ import annotations
 
+from functools import partial
 import math
 import time
 
@@ -31,6 +32,7 @@ from zcbf_assist.core.depth import (
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.scan import HazardScanner
 from zcbf_assist.core.unicycle import heading_of
+from zcbf_assist.interfaces import node_topic
 from zcbf_assist.nodes.common import (
     Diagnostics,
     NodeClock,
@@ -42,6 +44,10 @@ from zcbf_assist.nodes.markers import depth_markers
 
 #: Period of the RViz/Foxglove markers [s].
 MARKER_PERIOD_S = 0.1
+
+
+#: this node's topic names (zcbf_assist.interfaces.NODE_TOPICS), relative
+topic = partial(node_topic, 'depth_node')
 
 
 class DepthNode(Node):
@@ -59,20 +65,21 @@ class DepthNode(Node):
         self.processor = DepthProcessor(self.params.value)
         self.diagnostics = Diagnostics(self, 'zcbf_assist: depth_node')
         self.clock = NodeClock(self, self._on_clock_jump)
-        self.publisher = self.create_publisher(Range, 'obstacle_range', 10)
-        self.kind_publishers = {kind: self.create_publisher(Range, f'obstacle_range/{kind}', 10)
-                                for kind in ('solid', 'dropoff')}
-        self.free_pub = self.create_publisher(Range, 'obstacle_range/free', 10)
-        self.own_pub = self.create_publisher(PointStamped, 'obstacle_range/own_closing', 10)
-        self.scan_pub = self.create_publisher(LaserScan, 'hazard_scan', 10)
+        self.publisher = self.create_publisher(Range, topic('obstacle_range'), 10)
+        self.kind_publishers = {
+            kind: self.create_publisher(Range, topic(f'obstacle_range/{kind}'), 10)
+            for kind in ('solid', 'dropoff')}
+        self.free_pub = self.create_publisher(Range, topic('obstacle_range/free'), 10)
+        self.own_pub = self.create_publisher(PointStamped, topic('obstacle_range/own_closing'), 10)
+        self.scan_pub = self.create_publisher(LaserScan, topic('hazard_scan'), 10)
         self.scanner = HazardScanner()
         self.marker_pub = self.create_publisher(MarkerArray, 'depth/markers', 1)
         self._next_marker = 0.0
         qos = rclpy.qos.qos_profile_sensor_data
-        self.create_subscription(Image, 'depth', self._on_image, qos)
-        self.create_subscription(CameraInfo, 'depth_camera_info', self._on_info, qos)
+        self.create_subscription(Image, topic('depth'), self._on_image, qos)
+        self.create_subscription(CameraInfo, topic('depth_camera_info'), self._on_info, qos)
         # the chair's motion: the close hold follows it (core/close_hold.py)
-        self.create_subscription(Odometry, 'odom', self._on_odom, 10)
+        self.create_subscription(Odometry, topic('odom'), self._on_odom, 10)
         self.frames = 0
         self._last_reason: tuple[str, str] = ('', '')
         self.bad_frames = 0

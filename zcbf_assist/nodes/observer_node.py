@@ -14,6 +14,8 @@ Out: obstacle_estimate (nav_msgs/Odometry, frame odom, child obstacle): pose.pos
 
 from __future__ import annotations
 
+from functools import partial
+
 from geometry_msgs.msg import PointStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -22,6 +24,7 @@ from sensor_msgs.msg import Joy, Range
 from zcbf_assist.core.observer_logic import ObserverLogic, ObserverParams
 from zcbf_assist.core.unicycle import heading_of
 from zcbf_assist.core.wheelchair import percent_to_velocity
+from zcbf_assist.interfaces import node_topic
 from zcbf_assist.nodes.common import (
     Diagnostics,
     NodeClock,
@@ -29,6 +32,9 @@ from zcbf_assist.nodes.common import (
     spin_node,
     stamp_to_seconds,
 )
+
+#: this node's topic names (zcbf_assist.interfaces.NODE_TOPICS), relative
+topic = partial(node_topic, 'observer_node')
 
 
 class ObserverNode(Node):
@@ -44,12 +50,13 @@ class ObserverNode(Node):
         self.params = ValidatedParameters(self, ObserverParams, self._apply)
         self.logic = ObserverLogic(self.params.value)
         self.diagnostics = Diagnostics(self, 'zcbf_assist: observer_node')
-        self.publisher = self.create_publisher(Odometry, 'obstacle_estimate', 10)
-        self.create_subscription(Range, 'obstacle_range', self._on_range, 10)
-        self.create_subscription(PointStamped, 'obstacle_range/own_closing', self._on_own, 10)
-        self.create_subscription(Odometry, 'odom', self._on_odom, 10)
-        self.create_subscription(Twist, 'cmd_vel', self._on_cmd, 10)
-        self.create_subscription(Joy, 'command_joy', self._on_command_joy, 10)
+        self.publisher = self.create_publisher(Odometry, topic('obstacle_estimate'), 10)
+        self.create_subscription(Range, topic('obstacle_range'), self._on_range, 10)
+        self.create_subscription(PointStamped, topic('obstacle_range/own_closing'),
+                                 self._on_own, 10)
+        self.create_subscription(Odometry, topic('odom'), self._on_odom, 10)
+        self.create_subscription(Twist, topic('cmd_vel'), self._on_cmd, 10)
+        self.create_subscription(Joy, topic('command_joy'), self._on_command_joy, 10)
         self.clock = NodeClock(self, self._on_clock_jump)
         self._last_reason = ''
 

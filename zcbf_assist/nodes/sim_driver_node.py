@@ -11,6 +11,7 @@ when the scenario ends.
 
 from __future__ import annotations
 
+from functools import partial
 import math
 
 from geometry_msgs.msg import PointStamped
@@ -21,12 +22,17 @@ from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image, Joy
 
+from zcbf_assist.interfaces import node_topic
 from zcbf_assist.nodes.common import spin_node
 from zcbf_assist.params import load_node_params
 from zcbf_assist.sim.closed_loop import camera_for, capture_frame
 from zcbf_assist.sim.scenario import load_scenario
 
 JOYSTICK_RATE_HZ = 50.0
+
+
+#: this node's topic names (zcbf_assist.interfaces.NODE_TOPICS), relative
+topic = partial(node_topic, 'sim_driver_node')
 
 
 class SimDriverNode(Node):
@@ -45,12 +51,12 @@ class SimDriverNode(Node):
         self.camera = camera_for(self.scenario)
         self.half_width = load_node_params('depth_node').corridor_half_width
         self.rng = np.random.default_rng(spec.seed + 1)
-        self.image_pub = self.create_publisher(Image, 'depth', qos_profile_sensor_data)
-        self.info_pub = self.create_publisher(CameraInfo, 'depth_camera_info',
+        self.image_pub = self.create_publisher(Image, topic('depth'), qos_profile_sensor_data)
+        self.info_pub = self.create_publisher(CameraInfo, topic('depth_camera_info'),
                                               qos_profile_sensor_data)
-        self.joy_pub = self.create_publisher(Joy, 'joy', 10)
-        self.truth_pub = self.create_publisher(PointStamped, 'sim/obstacle', 10)
-        self.create_subscription(Odometry, 'whill/odom', self._on_odom, 10)
+        self.joy_pub = self.create_publisher(Joy, topic('joy'), 10)
+        self.truth_pub = self.create_publisher(PointStamped, topic('sim/obstacle'), 10)
+        self.create_subscription(Odometry, topic('whill/odom'), self._on_odom, 10)
         self.chair_x: float | None = None
         self.t0: float | None = None
         self.create_timer(1.0 / spec.rate_hz, self._camera)

@@ -4,6 +4,8 @@
 
 from __future__ import annotations
 
+from functools import partial
+
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
@@ -11,7 +13,11 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Joy
 
 from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
+from zcbf_assist.interfaces import node_topic
 from zcbf_assist.nodes.common import ValidatedParameters, spin_node
+
+#: this node's topic names (zcbf_assist.interfaces.NODE_TOPICS), relative
+topic = partial(node_topic, 'whill_sim_node')
 
 
 class WhillSimNode(Node):
@@ -27,9 +33,10 @@ class WhillSimNode(Node):
         self.params = ValidatedParameters(self, WhillSimParams)
         self.logic = WhillSimLogic(self.params.value)
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        self.create_subscription(Joy, 'whill/controller/joy', self._on_joy, qos)
-        self.create_subscription(Twist, 'whill/controller/cmd_vel', self._on_twist, qos)
-        self.publisher = self.create_publisher(Odometry, 'whill/odom', 10)
+        self.create_subscription(Joy, topic('whill/controller/joy'), self._on_joy, qos)
+        self.create_subscription(Twist, topic('whill/controller/cmd_vel'), self._on_twist,
+                                 qos)
+        self.publisher = self.create_publisher(Odometry, topic('whill/odom'), 10)
         self._last = self._now()
         self.create_timer(1.0 / self.params.value.rate, self._step)
 
