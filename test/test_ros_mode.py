@@ -52,3 +52,40 @@ def test_issue_11_scenarios_hold_their_expectations_over_dds(tmp_path: Path, nam
     assert summary['violations'] == 0 and summary['min_clearance_m'] < 10.0
     assert summary['intervention_fraction'] > 0.0
     assert not _leftover_node_processes()
+
+
+def test_ctrl_c_stops_every_node_and_writes_the_partial_summary(tmp_path: Path) -> None:
+    # issue 24: Ctrl-C on `zcbf-assist sim --mode ros` printed a 27-line traceback and wrote
+    # no summary.json
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / 'run'
+    run = subprocess.Popen([sys.executable, '-m', 'zcbf_assist.cli', 'sim', '--scenario',
+                            'paper-4.3', '--mode', 'ros', '--out', str(out)],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                           start_new_session=True, env=dict(os.environ))
+    try:
+        # interrupt once the scenario runs (the nodes' logs show the driver started it)
+        deadline = time.monotonic() + 90.0
+        log = out / 'logs' / 'sim_driver_node.log'
+        while time.monotonic() < deadline and not (
+                log.exists() and 'scenario paper-4.3 started' in log.read_text(errors='replace')):
+            time.sleep(0.2)
+        time.sleep(3.0)
+        os.killpg(run.pid, signal.SIGINT)                # Ctrl-C in its terminal
+        _stdout, stderr = run.communicate(timeout=60)
+    finally:
+        if run.poll() is None:
+            os.killpg(run.pid, signal.SIGKILL)
+            run.communicate()
+    assert run.returncode == 130, stderr
+    assert 'Traceback' not in stderr, stderr
+    lines = [line for line in stderr.splitlines() if line.startswith('zcbf-assist sim:')]
+    assert len(lines) == 1 and 'interrupted at t = ' in lines[0], stderr
+    summary = json.loads((out / 'summary.json').read_text())
+    assert 0.0 < summary['interrupted_at_s'] < 20.0 and summary['violations'] == 0
+    assert _leftover_node_processes() == []

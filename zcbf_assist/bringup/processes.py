@@ -181,6 +181,15 @@ def node_arguments(name: str, config_file: str, remaps: list[str],
     return args
 
 
+class RunInterruptedError(BringupError):
+    """Ctrl-C or SIGTERM stopped a ros-mode run; `record` holds what was recorded so far."""
+
+    def __init__(self, record: dict[str, np.ndarray]) -> None:
+        """Keep the partial record."""
+        super().__init__('interrupted')
+        self.record = record
+
+
 def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
             startup_timeout: float = 30.0, record_to: Path | None = None
             ) -> dict[str, np.ndarray]:
@@ -192,9 +201,14 @@ def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
     env = ros_environment()
     share_environment(env)
     group = ProcessGroup(env, out_dir / 'logs')
-    restore = stop_on_signals(group)
+    # Ctrl-C / SIGTERM only set a flag the loop reads: an exception raised from the handler
+    # inside rclpy's C++ calls arrived as an unrelated RuntimeError
+    requested: list[int] = []
+    previous = {sig: signal.signal(sig, lambda signum, _frame: requested.append(signum))
+                for sig in (signal.SIGINT, signal.SIGTERM)}
     from zcbf_assist.bringup.monitor import Monitor
     monitor = Monitor(scenario)
+    interrupted = False
     try:
         for name, config_file, remaps in GRAPH:
             overrides: dict[str, Any] = node_overrides(scenario, name)
@@ -214,23 +228,30 @@ def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,
                               '-p', f'truth_subscribers:={2 if recorder else 1}',
                               *sum((['-r', r] for r in DRIVER_REMAPS), [])])
         deadline = time.monotonic() + startup_timeout + scenario.duration + 10.0
-        while driver.poll() is None:
+        while driver.poll() is None and not requested:
             monitor.spin_once(0.05)
             failed = group.failed()
-            if failed:
+            if failed and not requested:
                 raise BringupError(f'node(s) {failed} exited with an error; see '
                                    f'{group.log_dir}')
             if time.monotonic() > deadline:
                 raise BringupError(f'scenario did not finish in time; see {group.log_dir}')
-        monitor.spin_for(0.3)
-        if driver.returncode != 0:
-            raise BringupError(f'sim_driver_node exited with {driver.returncode}; see '
-                               f'{group.log_dir}')
+        interrupted = bool(requested)
+        if not interrupted:
+            monitor.spin_for(0.3)
+            if driver.returncode != 0:
+                raise BringupError(f'sim_driver_node exited with {driver.returncode}; see '
+                                   f'{group.log_dir}')
+    except KeyboardInterrupt:
+        interrupted = True
     finally:
         group.stop()
         monitor.close()
-        restore()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     record = monitor.record()
+    if interrupted:
+        raise RunInterruptedError(record)
     if record['cmd_t'].size == 0 or record['truth_t'].size == 0:
         raise BringupError('the monitor received no commands or odometry')
     return record

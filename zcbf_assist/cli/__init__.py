@@ -143,11 +143,24 @@ def _sim(args: argparse.Namespace) -> int:
         else:
             record = closed_loop.run_offline(scenario, config)
     else:
-        from zcbf_assist.bringup.processes import run_ros
+        from zcbf_assist.bringup.processes import RunInterruptedError, run_ros
         from zcbf_assist.core.errors import BringupError
         try:
             record = run_ros(scenario, args.scenario, out,
                              record_to=out / 'bag' if args.record else None)
+        except RunInterruptedError as stop:
+            # Ctrl-C: every node is stopped; what was recorded is summarized, marked partial
+            if not (stop.record['cmd_t'].size and stop.record['truth_t'].size):
+                print('zcbf-assist sim: interrupted before the scenario started; nothing '
+                      'written', file=sys.stderr)
+                return 130
+            summary = closed_loop.summarize(scenario, stop.record, config.assist, args.mode)
+            summary['interrupted_at_s'] = float(stop.record['truth_t'][-1])
+            closed_loop.write_outputs(out, scenario, stop.record, summary)
+            print(f'zcbf-assist sim: interrupted at t = {summary["interrupted_at_s"]:.1f} s '
+                  f'of {scenario.duration:g} s; partial summary: '
+                  f'{(out / "summary.json").resolve()}', file=sys.stderr)
+            return 130
         except BringupError as error:
             print(f'zcbf-assist sim: {error}', file=sys.stderr)
             return 1
