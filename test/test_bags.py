@@ -327,9 +327,11 @@ def test_replay_and_sim_take_a_params_file_over_the_recorded_parameters(
     # the recorded parameters replay bit-identically; the calibration changes what depth sees
     assert main(['replay', str(recorded), '--out', str(tmp_path / 'same')]) == 0
     assert main(['replay', str(recorded), '--out', str(tmp_path / 'calibrated'), '--params',
-                 str(calibration)]) == 1
+                 str(calibration)]) == 0                 # a change, not a failure (issue 24)
     summary = yaml.safe_load((tmp_path / 'calibrated' / 'summary.json').read_text())
     assert not summary['deviation']['/zcbf/obstacle_range']['pass']
+    assert summary['outcome'] == 'changed by the parameters'
+    assert '/zcbf/obstacle_range' in summary['changed_by_params']
     from zcbf_assist.bag.replay import bag_config
     from zcbf_assist.params import load_params_file
     depth, _, _ = bag_config(recorded, load_params_file(calibration))
@@ -349,3 +351,24 @@ def test_replay_and_sim_take_a_params_file_over_the_recorded_parameters(
     assert main(['sim', '--scenario', 'stationary-stop', '--mode', 'offline', '--out',
                  str(tmp_path / 'sim2'), '--params', str(unknown)]) == 2
     assert 'unknown node' in capsys.readouterr().err
+
+
+def test_replay_with_params_reports_what_the_parameters_changed(tmp_path: Path,
+                                                                capsys) -> None:
+    # issue 24: `replay --params FILE` (the documented way to replay with a calibration)
+    # labelled every changed output FAIL and exited 1
+    import json
+
+    bag = Path(__file__).resolve().parents[1] / 'bags' / 'paper-4.3'
+    params = tmp_path / 'wider.yaml'
+    params.write_text('assist_node:\n  ros__parameters:\n    margin: 0.35\n')
+    assert main(['replay', str(bag), '--params', str(params), '--out', str(tmp_path / 'p')]) == 0
+    out = capsys.readouterr().out
+    summary = json.loads((tmp_path / 'p' / 'summary.json').read_text())
+    assert summary['outcome'] == 'changed by the parameters'
+    assert '/whill/controller/joy' in summary['changed_by_params']
+    assert '/zcbf/obstacle_range' not in summary['changed_by_params']   # depth unchanged
+    assert 'FAIL' not in out and 'changed by the parameters' in out
+    # without --params the same bag is a regression check that passes
+    assert main(['replay', str(bag), '--out', str(tmp_path / 'r')]) == 0
+    assert 'matches the recording' in capsys.readouterr().out

@@ -122,6 +122,24 @@ def bag_config(bag: Path, overrides: dict[str, dict[str, Any]] | None = None
             apply_overrides('assist_node', assist, overrides))
 
 
+def judge(summary: dict[str, Any], overrides: dict[str, dict[str, Any]] | None) -> None:
+    """Set the replay summary's outcome (and ok) from its per-topic deviations.
+
+    Without overrides a replay is a regression check: ok when every compared topic is within
+    its tolerance of the recording. With a --params file the outputs are expected to move: the
+    outcome lists the topics the parameters changed, and ok only says the replay ran.
+    """
+    failed = sorted(t for t, d in summary['deviation'].items() if d.get('pass') is False)
+    if overrides:
+        summary['changed_by_params'] = failed
+        summary['outcome'] = 'changed by the parameters' if failed else \
+            'unchanged by the parameters'
+        summary['ok'] = bool(summary['outputs'])
+    else:
+        summary['outcome'] = 'differs from the recording' if failed or not summary['ok'] \
+            else 'matches the recording'
+
+
 def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
                    overrides: dict[str, dict[str, Any]] | None = None) -> dict[str, Any]:
     """Replay bag through the node logic; write out_dir/replay (bag) and summary.json.
@@ -231,6 +249,7 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
                'deviation': deviations, 'bag_duration_s': span_s, 'replay_wall_s': elapsed,
                'x_realtime': span_s / elapsed if elapsed > 0 else math.inf,
                'ok': all(d['pass'] for d in deviations.values()) and bool(outputs)}
+    judge(summary, overrides)
     write_json(out_dir / 'summary.json', summary)
     return summary
 

@@ -23,7 +23,7 @@ from rosgraph_msgs.msg import Clock
 
 from zcbf_assist.bag.format import TYPESTORE, BagError
 from zcbf_assist.bag.record import Recorder, message_class
-from zcbf_assist.bag.replay import bag_config, read_outputs
+from zcbf_assist.bag.replay import bag_config, judge, read_outputs
 from zcbf_assist.bringup.processes import (
     ProcessGroup,
     node_arguments,
@@ -237,5 +237,6 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
                'inputs': {t: sum(1 for i in inputs if i[1] == t) for t in publishers},
                'outputs': counts, 'deviation': deviation,
                'ok': bool(counts) and all(d['pass'] for d in deviation.values() if 'pass' in d)}
+    judge(summary, overrides)
     write_json(out_dir / 'summary.json', summary)
     return summary

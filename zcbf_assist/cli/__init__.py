@@ -202,12 +202,17 @@ def _replay(args: argparse.Namespace) -> int:
     except (ZcbfError, RuntimeError) as error:
         print(f'zcbf-assist replay: {error}', file=sys.stderr)
         return 2
+    changed = summary.get('changed_by_params')
     for topic, count in summary['outputs'].items():
         deviation = summary['deviation'].get(topic)
         check = _deviation_line(deviation)
+        if changed is not None and deviation and 'pass' in deviation:
+            # with --params the recording is a reference, not an expectation
+            verdict = 'changed by the parameters' if topic in changed else 'unchanged'
+            check = f"max |dev| {deviation['max_abs']:.3g} from the recording: {verdict}"
         print(f'{topic:<32} {count:>7}  {check}')
     speed = f"x real time: {summary['x_realtime']:.1f}; " if 'x_realtime' in summary else ''
-    print(f"{speed}ok: {summary['ok']}; "
+    print(f"{speed}{summary['outcome']}; ok: {summary['ok']}; "
           f"summary: {(Path(args.out) / 'summary.json').resolve()}")
     return 0 if summary['ok'] else 1
 
