@@ -610,3 +610,28 @@ def test_the_nodes_default_topics_are_the_real_stacks(ros) -> None:
             '/whill/controller/cmd_vel'} <= subscribed
     assert {'/whill/controller/joy', '/whill/controller/cmd_vel', '/zcbf/obstacle_range',
             '/zcbf/obstacle_estimate', '/zcbf/assist/state'} <= published
+
+
+def test_whill_sim_node_reports_on_diagnostics(ros) -> None:
+    # issue 24: the interface table says every node publishes /diagnostics; the simulated
+    # WHILL published none
+    from zcbf_assist.nodes.whill_sim_node import WhillSimNode
+
+    executor, probe = ros
+    node = WhillSimNode()
+    executor.add_node(node)
+    diags = _collect(probe, DiagnosticArray, '/diagnostics')
+    joys = probe.create_publisher(Joy, _t('whill/controller/joy'), 10)
+
+    def status(message: str) -> bool:
+        return any(s.name == 'whill_sim_node' and message in s.message
+                   for d in diags for s in d.status)
+
+    assert spin_until(executor, lambda: status('no command received yet on '
+                                               '/whill/controller/joy'), timeout=20.0)
+
+    def commanded() -> bool:
+        joys.publish(Joy(axes=[0.0, 0.2]))
+        return status('simulating the WHILL')
+
+    assert spin_until(executor, commanded, timeout=20.0)

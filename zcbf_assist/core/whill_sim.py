@@ -63,6 +63,10 @@ class WhillSimLogic:
             self.command_pct, self.turn = pct, turn
         self._command_time = now
 
+    def command_age(self, now: float) -> float:
+        """Return the time [s] since the last command taken (inf: none yet)."""
+        return now - self._command_time
+
     def on_joy(self, now: float, axes: Sequence[float]) -> bool:
         """Take /whill/controller/joy: axes[1] * 100 % is front, axes[0] the turn."""
         if len(axes) < 2 or not all(math.isfinite(a) for a in axes[:2]):

@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 from functools import partial
+import math
 
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
@@ -14,7 +15,7 @@ from sensor_msgs.msg import Joy
 
 from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
 from zcbf_assist.interfaces import node_topic
-from zcbf_assist.nodes.common import ValidatedParameters, spin_node
+from zcbf_assist.nodes.common import Diagnostics, ValidatedParameters, spin_node
 
 #: this node's topic names (zcbf_assist.interfaces.NODE_TOPICS), relative
 topic = partial(node_topic, 'whill_sim_node')
@@ -39,6 +40,26 @@ class WhillSimNode(Node):
         self.publisher = self.create_publisher(Odometry, topic('whill/odom'), 10)
         self._last = self._now()
         self.create_timer(1.0 / self.params.value.rate, self._step)
+        self.diagnostics = Diagnostics(self, self.NAME)
+        self.create_timer(1.0, self._diagnose)
+
+    def _diagnose(self) -> None:
+        """Publish the simulated chair's state on /diagnostics once a second."""
+        age = self.logic.command_age(self._now())
+        values = {'velocity_m_s': f'{self.logic.velocity:.3f}',
+                  'command_pct': f'{self.logic.command_pct:.1f}',
+                  'command_age_s': f'{age:.2f}' if math.isfinite(age) else 'none yet'}
+        if not math.isfinite(age):
+            self.diagnostics.publish(1, 'no command received yet on '
+                                     f'{self.resolve_topic_name(topic("whill/controller/joy"))}',
+                                     values)
+        elif age > 1.0:
+            held = self.params.value.command_timeout == 0.0
+            self.diagnostics.publish(1, f'no command for {age:.1f} s ('
+                                     + ('holding the last one' if held else 'stopped') + ')',
+                                     values)
+        else:
+            self.diagnostics.publish(0, 'simulating the WHILL', values)
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
