@@ -89,3 +89,34 @@ def test_ctrl_c_stops_every_node_and_writes_the_partial_summary(tmp_path: Path) 
     summary = json.loads((out / 'summary.json').read_text())
     assert 0.0 < summary['interrupted_at_s'] < 20.0 and summary['violations'] == 0
     assert _leftover_node_processes() == []
+
+
+def test_the_monitor_keeps_the_commands_sent_before_the_first_truth_arrived() -> None:
+    # CI at 3e56c1f..0ec97bb: first_command_s 0.695 s with commands 31 ms apart at most: the
+    # monitor dropped every state until the driver's first truth message reached it (its
+    # delivery lagged on the loaded machine), so the record began 0.7 s late
+    from geometry_msgs.msg import PointStamped
+    from nav_msgs.msg import Odometry
+    from std_msgs.msg import Float64MultiArray
+
+    from zcbf_assist.bringup.monitor import Monitor
+    from zcbf_assist.interfaces import STATE_LABELS
+    from zcbf_assist.sim.scenario import load_scenario
+
+    monitor = Monitor(load_scenario('paper-4.3'))
+    try:
+        now = monitor._now()
+        monitor._on_odom(Odometry())
+        state = Float64MultiArray(data=[50.0] + [0.0] * (len(STATE_LABELS) - 1))
+        for _ in range(3):
+            monitor._on_state(state)                  # before any truth: kept
+        truth = PointStamped()
+        start = now - 0.5                             # the scenario started 0.5 s ago
+        truth.header.stamp.sec = int(start)
+        truth.header.stamp.nanosec = int((start - int(start)) * 1e9)
+        truth.point.z = 0.0
+        monitor._on_truth(truth)
+        times = monitor.record()['cmd_t']
+        assert times.size == 3 and 0.4 < times[0] < 1.5, times
+    finally:
+        monitor.close()

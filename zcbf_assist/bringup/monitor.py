@@ -19,6 +19,9 @@ from zcbf_assist.interfaces import STATE_INDEX, STATE_LABELS, TOPICS
 from zcbf_assist.sim.closed_loop import Record
 from zcbf_assist.sim.scenario import Scenario
 
+#: states kept (by reception time) while the first truth message is on its way: 2 s at 100 Hz
+EARLY_STATES_KEPT = 200
+
 
 class Monitor:
     """Subscribe to odometry, truth, range, estimate and assist state; record them."""
@@ -39,6 +42,7 @@ class Monitor:
         # it only after odometry and assist state arrive makes the record start at t = 0.
         self._seen: set[str] = set()
         self._truth_subscription: Any = None
+        self._early_states: list[tuple[float, Float64MultiArray]] = []
         n.create_subscription(Odometry, TOPICS['odom'].name, self._on_odom, 50)
         n.create_subscription(Range, TOPICS['range'].name, self._on_range, 50)
         n.create_subscription(Odometry, TOPICS['estimate'].name, self._on_estimate, 50)
@@ -56,6 +60,11 @@ class Monitor:
         if self.t0 is None:
             stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
             self.t0 = stamp - msg.point.z
+            # the states received before the first truth arrived (its delivery can lag the
+            # scenario's start on a loaded machine) are the run's first commands
+            early, self._early_states = self._early_states, []
+            for received, msg_state in early:
+                self._record_state(received - self.t0, msg_state)
 
     def _saw(self, what: str) -> None:
         if self._truth_subscription is None:
@@ -85,8 +94,15 @@ class Monitor:
     def _on_state(self, msg: Float64MultiArray) -> None:
         self._saw('state')
         t = self._t()
-        if t is None or t < 0 or t > self.scenario.duration or \
-                len(msg.data) < len(STATE_LABELS):
+        if t is None:
+            if self._truth_subscription is not None:
+                self._early_states.append((self._now(), msg))
+                del self._early_states[:-EARLY_STATES_KEPT]
+            return
+        self._record_state(t, msg)
+
+    def _record_state(self, t: float, msg: Float64MultiArray) -> None:
+        if t < 0 or t > self.scenario.duration or len(msg.data) < len(STATE_LABELS):
             return
         value = {label: msg.data[index] for label, index in STATE_INDEX.items()}
         self.commands.add(t=t, total=value['total_pct'], u_h=value['u_h_pct'], u=value['u_pct'],

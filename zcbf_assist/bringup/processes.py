@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from zcbf_assist.core.errors import BringupError
+from zcbf_assist.core.errors import BringupError, RunInterruptedError
 from zcbf_assist.interfaces import DRIVER_REMAPS, GRAPH, TOPICS, config_dir
 from zcbf_assist.sim.closed_loop import node_overrides
 from zcbf_assist.sim.scenario import Scenario
@@ -179,15 +179,6 @@ def node_arguments(name: str, config_file: str, remaps: list[str],
             value = _yaml_scalar(value)
         args += ['-p', f'{key}:={value}']
     return args
-
-
-class RunInterruptedError(BringupError):
-    """Ctrl-C or SIGTERM stopped a ros-mode run; `record` holds what was recorded so far."""
-
-    def __init__(self, record: dict[str, np.ndarray]) -> None:
-        """Keep the partial record."""
-        super().__init__('interrupted')
-        self.record = record
 
 
 def run_ros(scenario: Scenario, scenario_arg: str, out_dir: Path,

@@ -143,8 +143,8 @@ def _sim(args: argparse.Namespace) -> int:
         else:
             record = closed_loop.run_offline(scenario, config)
     else:
-        from zcbf_assist.bringup.processes import RunInterruptedError, run_ros
-        from zcbf_assist.core.errors import BringupError
+        from zcbf_assist.bringup.processes import run_ros
+        from zcbf_assist.core.errors import BringupError, RunInterruptedError
         try:
             record = run_ros(scenario, args.scenario, out,
                              record_to=out / 'bag' if args.record else None)

@@ -2,6 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """Named exceptions of the zcbf_assist core."""
 
+from typing import Any
+
 
 class ZcbfError(Exception):
     """Base class of every error the zcbf_assist core raises."""
@@ -48,6 +50,15 @@ class BringupError(ZcbfError, RuntimeError):
 
     The message says which, and where the node logs are.
     """
+
+
+class RunInterruptedError(BringupError):
+    """Ctrl-C or SIGTERM stopped a ros-mode run; `record` holds what was recorded so far."""
+
+    def __init__(self, record: dict[str, Any]) -> None:
+        """Keep the partial record (Monitor.record(): name -> array)."""
+        super().__init__('interrupted')
+        self.record = record
 
 
 class UnknownNameError(ZcbfError, KeyError):

@@ -211,7 +211,8 @@ class UnpublishedInputs:
                 continue
             self.warned.add(name)
             msgtype = subscription.msg_type
-            type_name = f'{msgtype.__module__.split(".")[0]}/msg/{msgtype.__name__}'
+            type_name = (f'{getattr(msgtype, "__module__", "?").split(".")[0]}/msg/'
+                         f'{getattr(msgtype, "__name__", "?")}')
             lines.append(f'no publisher on {name} ({type_name}): waiting for it (remap with '
                          f'-r {name.lstrip("/")}:=TOPIC, or the launch file\'s <role>_topic)')
         return lines
