@@ -635,3 +635,33 @@ def test_whill_sim_node_reports_on_diagnostics(ros) -> None:
         return status('simulating the WHILL')
 
     assert spin_until(executor, commanded, timeout=20.0)
+
+
+def test_sim_driver_node_lists_its_parameters_and_says_what_it_waits_for(ros) -> None:
+    # issue 24: it logged `started` and waited silently for a subscriber on /sim/obstacle,
+    # which its --help did not mention
+    import subprocess
+    import sys
+
+    from rcl_interfaces.msg import Log
+
+    from zcbf_assist.nodes.sim_driver_node import SimDriverNode
+
+    helped = subprocess.run([sys.executable, '-m', 'zcbf_assist.nodes.sim_driver_node',
+                             '--help'], capture_output=True, text=True, timeout=60)
+    assert 'scenario = ' in helped.stdout and 'truth_subscribers = 1' in helped.stdout
+    executor, probe = ros
+    node = SimDriverNode()
+    node.START_WAIT_WARN_S = 0.5
+    executor.add_node(node)
+    logs = _collect(probe, Log, '/rosout', 100)
+    odom = probe.create_publisher(Odometry, _t('whill/odom'), 10)
+    images = _collect(probe, Image, _t('depth'), qos_profile_sensor_data)
+
+    def warned() -> bool:
+        odom.publish(Odometry())
+        return any(m.name == 'sim_driver_node' and 'waiting to start paper-4.3' in m.msg
+                   and '/sim/obstacle 0 of 1' in m.msg for m in logs)
+
+    assert spin_until(executor, warned, timeout=20.0)
+    assert node.t0 is None and images == []        # no subscriber on the truth: not started

@@ -233,6 +233,10 @@ def node_help(node_class: type) -> str:
         lines += [f'  {TOPICS[role].name.lstrip("/"):<40} {TOPICS[role].msgtype:<30} '
                   f'{TOPIC_ARGS[role]}' for role in topics.values()]
         lines.append('')
+    extra = getattr(node_class, 'HELP_PARAMETERS', ())
+    if extra:
+        lines.append('parameters (default: meaning):')
+        lines += [f'  {name} = {default!r}: {meaning}' for name, default, meaning in extra]
     params_class = getattr(node_class, 'PARAMS', None)
     if params_class is not None:
         lines.append('parameters (default [unit]: meaning; bounds: zcbf-assist params):')

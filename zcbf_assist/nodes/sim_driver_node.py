@@ -39,13 +39,23 @@ class SimDriverNode(Node):
     """Play one scenario into the graph."""
 
     NAME = 'sim_driver_node'
+    #: its parameters, for --help (name, default, meaning)
+    HELP_PARAMETERS = (
+        ('scenario', 'paper-4.3', 'shipped scenario name (config/scenarios) or YAML file'),
+        ('truth_subscribers', 1, 'subscribers of the ground truth (sim/obstacle: a monitor, '
+         'a recorder) and of the joystick to wait for before the scenario starts'),
+    )
+    #: waiting this long for them [s], it says what it waits for (a WARN, once)
+    START_WAIT_WARN_S = 5.0
 
     def __init__(self) -> None:
         """Load the scenario and create the camera, publishers and timers."""
         super().__init__(self.NAME)
-        name = self.declare_parameter('scenario', 'paper-4.3').value
+        defaults = {name: default for name, default, _ in self.HELP_PARAMETERS}
+        name = self.declare_parameter('scenario', defaults['scenario']).value
         # the monitor (and a recorder, when recording) must see the ground truth from t = 0
-        self.truth_subscribers = int(self.declare_parameter('truth_subscribers', 1).value)
+        self.truth_subscribers = int(self.declare_parameter(
+            'truth_subscribers', defaults['truth_subscribers']).value)
         self.scenario = load_scenario(str(name))
         spec = self.scenario.camera
         self.camera = camera_for(self.scenario)
@@ -62,6 +72,8 @@ class SimDriverNode(Node):
         self.create_timer(1.0 / spec.rate_hz, self._camera)
         self.create_timer(1.0 / JOYSTICK_RATE_HZ, self._joy)
         self.create_timer(0.1, self._check_start)
+        self._created = self._now()
+        self._start_warned = False
         self.info = self._camera_info()
         self.finished = False
 
@@ -96,6 +108,15 @@ class SimDriverNode(Node):
         if connected:
             self.t0 = self._now()
             self.get_logger().info(f'scenario {self.scenario.name} started')
+        elif not self._start_warned and self._now() - self._created > self.START_WAIT_WARN_S:
+            self._start_warned = True
+            self.get_logger().warning(
+                f'waiting to start {self.scenario.name}: subscribers on '
+                f'{self.image_pub.topic_name} {self.image_pub.get_subscription_count()} of 1, '
+                f'{self.joy_pub.topic_name} {self.joy_pub.get_subscription_count()} of {wanted}, '
+                f'{self.truth_pub.topic_name} {self.truth_pub.get_subscription_count()} of '
+                f'{wanted} (the ground truth: a monitor such as `zcbf-assist sim --mode ros`; '
+                'truth_subscribers:=0 starts without one)')
 
     def _scenario_time(self) -> float | None:
         if self.t0 is None:
