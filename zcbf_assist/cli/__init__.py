@@ -136,6 +136,7 @@ def _sim(args: argparse.Namespace) -> int:
         print(f'zcbf-assist sim: {error}', file=sys.stderr)
         return 2
     out = Path(args.out)
+    interrupted = False
     if args.mode == 'offline':
         if args.record:
             from zcbf_assist.bag.replay import record_offline
@@ -154,18 +155,19 @@ def _sim(args: argparse.Namespace) -> int:
                 print('zcbf-assist sim: interrupted before the scenario started; nothing '
                       'written', file=sys.stderr)
                 return 130
-            summary = closed_loop.summarize(scenario, stop.record, config.assist, args.mode)
-            summary['interrupted_at_s'] = float(stop.record['truth_t'][-1])
-            closed_loop.write_outputs(out, scenario, stop.record, summary)
-            print(f'zcbf-assist sim: interrupted at t = {summary["interrupted_at_s"]:.1f} s '
-                  f'of {scenario.duration:g} s; partial summary: '
-                  f'{(out / "summary.json").resolve()}', file=sys.stderr)
-            return 130
+            record, interrupted = stop.record, True
         except BringupError as error:
             print(f'zcbf-assist sim: {error}', file=sys.stderr)
             return 1
     summary = closed_loop.summarize(scenario, record, config.assist, args.mode)
+    if interrupted:
+        summary['interrupted_at_s'] = float(record['truth_t'][-1])
     closed_loop.write_outputs(out, scenario, record, summary)
+    if interrupted:
+        print(f'zcbf-assist sim: interrupted at t = {summary["interrupted_at_s"]:.1f} s of '
+              f'{scenario.duration:g} s; partial summary: {(out / "summary.json").resolve()}',
+              file=sys.stderr)
+        return 130
     width = max(len(k) for k in summary)
     for key, value in summary.items():
         shown = f'{value:.4f}' if isinstance(value, float) else value

@@ -960,15 +960,13 @@ class AssistLogic:
         if p.mode == 'scan':
             total, turn, h, intervening, failsafe = self._scan_step(now, dt, u_h, turn, notes)
             i_val = j_val = math.nan
-            total = max(-p.input_limit, min(p.input_limit, total))
-            limited = total
         else:
             total, h, i_val, j_val, intervening, failsafe = self._corridor_step(now, dt, u_h,
                                                                                 notes)
-            total = max(-p.input_limit, min(p.input_limit, total))
-            limited = total
-            if p.robust_range_bound:
-                total = self._limit(now, total)
+        total = max(-p.input_limit, min(p.input_limit, total))
+        limited = total
+        if p.mode != 'scan' and p.robust_range_bound:
+            total = self._limit(now, total)
         total = self._free_limit(now, total, notes)
         # the range bound and the seen-free rule change the rider's input too
         intervening = intervening or total < limited

@@ -29,7 +29,7 @@ from rclpy.parameter import Parameter
 
 from zcbf_assist.core.clocks import CLOCK_SKEW_TOLERANCE_S, ClockJumpDetector
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.interfaces import DIAGNOSTICS_TOPIC, NODE_TOPICS, TOPIC_ARGS, TOPICS
+from zcbf_assist.interfaces import DIAGNOSTICS_TOPIC, NODE_TOPICS, TOPIC_ARGS, TOPICS, node_topic
 from zcbf_assist.params import FIELD_TO_ROS, build, ros_names, specs
 
 ARRAY_FIELDS = {'initial_state'}
@@ -230,8 +230,8 @@ def node_help(node_class: type) -> str:
     if topics:
         lines.append("topics (relative names; in the root namespace the real stack's; move one "
                      'with -r NAME:=OTHER or the launch argument):')
-        lines += [f'  {TOPICS[role].name.lstrip("/"):<40} {TOPICS[role].msgtype:<30} '
-                  f'{TOPIC_ARGS[role]}' for role in topics.values()]
+        lines += [f'  {node_topic(name, short):<40} {TOPICS[role].msgtype:<30} '
+                  f'{TOPIC_ARGS[role]}' for short, role in topics.items()]
         lines.append('')
     extra = getattr(node_class, 'HELP_PARAMETERS', ())
     if extra:

@@ -19,6 +19,8 @@ from zcbf_assist.nodes.common import Diagnostics, ValidatedParameters, spin_node
 
 #: this node's topic names (zcbf_assist.interfaces.NODE_TOPICS), relative
 topic = partial(node_topic, 'whill_sim_node')
+#: no command for longer than this [s]: the diagnostics WARN
+COMMAND_QUIET_WARN_S = 1.0
 
 
 class WhillSimNode(Node):
@@ -53,11 +55,10 @@ class WhillSimNode(Node):
             self.diagnostics.publish(1, 'no command received yet on '
                                      f'{self.resolve_topic_name(topic("whill/controller/joy"))}',
                                      values)
-        elif age > 1.0:
+        elif age > COMMAND_QUIET_WARN_S:
             held = self.params.value.command_timeout == 0.0
-            self.diagnostics.publish(1, f'no command for {age:.1f} s ('
-                                     + ('holding the last one' if held else 'stopped') + ')',
-                                     values)
+            what = 'holding the last one' if held else 'stopped'
+            self.diagnostics.publish(1, f'no command for {age:.1f} s ({what})', values)
         else:
             self.diagnostics.publish(0, 'simulating the WHILL', values)
 

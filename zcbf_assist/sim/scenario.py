@@ -131,11 +131,16 @@ class CameraSpec:
 
     def blacked_out(self, t: float) -> bool:
         """Return whether a frame captured at t [s] falls in a blackout (is never delivered)."""
-        return any(start <= t < end for start, end in self.blackouts)
+        return _within(self.blackouts, t)
 
     def covered_at(self, t: float) -> bool:
         """Return whether a frame captured at t [s] falls in a covered interval (all zero)."""
-        return any(start <= t < end for start, end in self.covered)
+        return _within(self.covered, t)
+
+
+def _within(intervals: tuple[tuple[float, float], ...], t: float) -> bool:
+    """Return whether t [s] lies in one of the [from, to) intervals."""
+    return any(start <= t < end for start, end in intervals)
 
 
 @dataclass(frozen=True)
