@@ -10,7 +10,8 @@ r"""Launch the zcbf_assist graph on a full ROS 2 install (the same graph as `zcb
 
 Every topic of the graph has a launch argument <role>_topic (defaults: zcbf_assist.interfaces,
 `ros2 launch ... --show-args` lists them), every node a <node>_params file argument, and
-use_sim_time applies to all nodes (bag replay with /clock).
+use_sim_time applies to all nodes (bag replay with /clock). autostart:=false leaves the managed
+nodes (depth, observer, assist) unconfigured for a lifecycle manager.
 """
 
 import os
@@ -23,7 +24,9 @@ from launch_ros.actions import Node
 
 from launch import LaunchDescription
 from zcbf_assist.interfaces import (
+    AUTOSTART,
     CONFIG_FILES,
+    MANAGED_NODES,
     NODE_TOPICS,
     PARAMS_ARGS,
     TOPIC_ARGS,
@@ -37,6 +40,8 @@ SIM_ONLY = ('whill_sim_node', 'sim_driver_node')
 
 def _node(name: str, use_sim_time: LaunchConfiguration, sim: LaunchConfiguration) -> Node:
     parameters: list = [{'use_sim_time': use_sim_time}]
+    if name in MANAGED_NODES:               # managed lifecycle nodes (nodes/lifecycle.py)
+        parameters.append({AUTOSTART: LaunchConfiguration(AUTOSTART)})   # 'true' -> bool
     if name in PARAMS_ARGS:
         parameters.insert(0, LaunchConfiguration(PARAMS_ARGS[name]))
     else:                                   # sim_driver_node
@@ -65,6 +70,10 @@ def generate_launch_description() -> LaunchDescription:
                               description='scenario of the simulated chair (sim:=true)'),
         DeclareLaunchArgument('use_sim_time', default_value='false',
                               description='all nodes on /clock (bag replay)'),
+        DeclareLaunchArgument(AUTOSTART, default_value='true',
+                              description='true: depth, observer and assist configure and '
+                                          'activate themselves; false: they wait unconfigured '
+                                          'for a lifecycle manager'),
     ]
     arguments += [DeclareLaunchArgument(arg, default_value=TOPICS[role].name,
                                         description=f'topic of {role} ({TOPICS[role].msgtype})')

@@ -496,11 +496,16 @@ def test_node_answers_help_and_stops_on_sigint_without_a_traceback(node: str) ->
     assert helped.returncode == 0 and node in helped.stdout and 'parameters' in helped.stdout
     # assist_node printed an RCLError traceback on SIGINT in 1 of 4 runs: try it 4 times
     for _ in range(4):
-        process, output = _start_node([f'zcbf_assist.nodes.{node}'], b'started')
-        assert b'started' in output, output          # the one start-up line
-        time.sleep(0.3)
-        process.send_signal(signal.SIGINT)
-        rest, _ = process.communicate(timeout=20)
+        process, output = _start_node([f'zcbf_assist.nodes.{node}'], b': active')
+        try:
+            assert b': configured (' in output and b': active' in output, output  # start-up
+            time.sleep(0.3)
+            process.send_signal(signal.SIGINT)
+            rest, _ = process.communicate(timeout=20)
+        finally:
+            if process.poll() is None:
+                process.kill()
+                process.communicate()
         output += rest
         assert process.returncode == 0, output
         assert b'Traceback' not in output, output
@@ -557,8 +562,15 @@ def test_assist_node_says_when_the_seen_free_floor_never_arrives(ros) -> None:
         return any(v.key == 'seen_free' and v.value.startswith('off')
                    for d in diags for s in d.status for v in s.values)
 
+    from rcl_interfaces.msg import Log
+
+    logs = _collect(_probe, Log, '/rosout', 100)
     assert spin_until(executor, said_off, timeout=20.0)
     assert joy_out[-1].axes[1] == pytest.approx(0.6)
+    # said once (the WARN repeated every second before): 2.5 s more of ranges without it
+    _drive(executor, pubs, 2.5, joy=0.6, distance=math.inf)
+    said = [m for m in logs if m.name == 'assist_node' and 'obstacle_range/free never' in m.msg]
+    assert len(said) <= 1, [m.msg for m in said]
     free = node.create_publisher(Range, _t('obstacle_range/free'), 10)
     assert spin_until(executor, lambda: free.get_subscription_count() > 0)
     # the floor seen free to 1.0 m ahead (near edge 0.6 m): the chair stops short of it

@@ -102,6 +102,12 @@ TOPIC_ARGS = {role: f'{role}_topic' for role in TOPICS}
 #: Launch argument of each node's params file.
 PARAMS_ARGS = {node: f'{node.removesuffix("_node")}_params' for node in CONFIG_FILES}
 
+#: The managed lifecycle nodes (nodes/lifecycle.py); the simulators are plain nodes, as the
+#: drivers they stand in for are.
+MANAGED_NODES = ('depth_node', 'observer_node', 'assist_node')
+#: Their parameter (and the launch argument) that brings them up by themselves.
+AUTOSTART = 'autostart'
+
 
 def node_topic(node: str, short: str) -> str:
     """Return the (relative) topic name node creates for its topic `short`."""

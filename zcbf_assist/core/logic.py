@@ -941,6 +941,11 @@ class AssistLogic:
         return (command.v / WHILL_GAIN_MPS_PER_PCT, command.omega / p.turn_rate_full_scale,
                 command.min_h, command.intervening or not command.feasible, '')
 
+    def stop_sent(self, now: float) -> None:
+        """Record a stop the node sent outside step() (leaving the active state) at now [s]."""
+        self._last_total = 0.0
+        self.motion.record(now, 0.0)
+
     def step(self, now: float) -> AssistCommand:
         """Return the command for time now [s].
 

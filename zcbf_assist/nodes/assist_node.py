@@ -20,7 +20,6 @@ from typing import Any
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 import numpy as np
-from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Joy, LaserScan, Range
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
@@ -37,6 +36,7 @@ from zcbf_assist.nodes.common import (
     spin_node,
     stamp_to_seconds,
 )
+from zcbf_assist.nodes.lifecycle import ManagedNode
 from zcbf_assist.nodes.markers import assist_markers, scan_markers
 
 #: Ranges without a seen-free floor for this long [s]: the node says the rule is off.
@@ -47,7 +47,7 @@ FREE_WAIT_S = 2.0
 topic = partial(node_topic, 'assist_node')
 
 
-class AssistNode(Node):
+class AssistNode(ManagedNode):
     """Subscribe to joy, cmd_vel_in and the sensors of its mode; publish commands.
 
     Corridor mode: obstacle_range and obstacle_estimate; scan mode: hazard_scan and odom.
@@ -62,10 +62,16 @@ class AssistNode(Node):
                   'output')
 
     def __init__(self) -> None:
-        """Declare parameters, topics and the timer."""
+        """Declare the parameters; with autostart (default) configure and activate."""
         super().__init__(self.NAME)
-        self.params = ValidatedParameters(self, AssistParams, self._apply)
-        self.logic = AssistLogic(self.params.value)
+        self.params = ValidatedParameters(self, AssistParams, self._apply, load=False)
+        self._owns_process = False
+        self.scheduling = 'in a host process (thread_priority not applied)'
+        self.start()
+
+    def configure(self) -> None:
+        """Validate the parameters; create the logic, topics and timers (on_configure)."""
+        self.logic = AssistLogic(self.params.load())
         self.diagnostics = Diagnostics(self, 'zcbf_assist: assist_node')
         self.clock = NodeClock(self, self._on_clock_jump)
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -93,14 +99,35 @@ class AssistNode(Node):
         self._last_diag = 0.0
         self._ranges_since: float | None = None
         self._seen_free = 'waiting for obstacle_range/free'
-        self._owns_process = False
-        self.scheduling = 'in a host process (thread_priority not applied)'
         self._warn_mode(self.params.value)
+        if self._owns_process:
+            self._set_priority(self.params.value.thread_priority)
+
+    def unconfigure(self) -> None:
+        """Release the clock's jump callback (cleanup)."""
+        clock = getattr(self, 'clock', None)
+        if clock is not None:
+            clock.close()
+
+    def leaving_active(self) -> None:
+        """Send one stop before the command publishers go quiet (deactivate, shutdown).
+
+        An inactive assist publishes nothing, as Nav2's collision monitor does; but the
+        WHILL (and whill_sim_node with command_timeout 0) holds its last command, so leaving
+        the active state without a stop would leave the chair moving at the last command
+        sent. The stop is the same zero a fail-safe sends; the logic records it, so the
+        command limit after a re-activation starts from a chair commanded to rest.
+        """
+        now = self._now()
+        self._publish_command(0.0, 0.0)
+        self.logic.stop_sent(now)
+        self.get_logger().info('leaving active: sent a stop on '
+                               f'{self.resolve_topic_name(topic("whill/controller/joy"))}')
 
     def _subscribe_for(self, params: AssistParams) -> None:
         if params.mode == 'scan' and not self._scan_subscriptions:
-            self._scan_subscriptions = [
-                self.create_subscription(LaserScan, topic('hazard_scan'), self._on_scan, 10)]
+            self._scan_subscriptions = [self.own('subscription', self.create_subscription(
+                LaserScan, topic('hazard_scan'), self._on_scan, 10))]
 
     def _warn_mode(self, params: AssistParams) -> None:
         if params.mode == 'scan':
@@ -122,10 +149,12 @@ class AssistNode(Node):
         """Apply thread_priority to this process (run as its own process: main()).
 
         Not in the constructor: a node created inside another process (a test, a composed
-        bring-up) leaves that process's scheduling alone.
+        bring-up) leaves that process's scheduling alone. Unconfigured (autostart false), it
+        applies at configure.
         """
         self._owns_process = True
-        self._set_priority(self.logic.params.thread_priority)
+        if self.params.value is not None:
+            self._set_priority(self.params.value.thread_priority)
 
     def _set_priority(self, priority: int) -> None:
         self.scheduling = set_thread_priority(priority)
@@ -142,8 +171,9 @@ class AssistNode(Node):
         self.logic.set_params(params)
         self._subscribe_for(params)
         if rate_changed:
-            self.timer.cancel()
-            self.timer = self.create_timer(1.0 / params.rate, self._watchdog)
+            self.destroy_timer(self.timer)
+            self.timer = self.own('timer', self.create_timer(1.0 / params.rate,
+                                                              self._watchdog))
         if priority_changed and self._owns_process:
             self._set_priority(params.thread_priority)
 
@@ -217,7 +247,7 @@ class AssistNode(Node):
             return
         if self._ranges_since is None or self._now() - self._ranges_since < FREE_WAIT_S:
             return
-        if self._seen_free != 'off':
+        if not self._seen_free.startswith('off'):
             self.get_logger().warning(
                 f'obstacle_range received for {FREE_WAIT_S:g} s, obstacle_range/free never: '
                 'the seen-free rule (unknown is not clear) is off; publish the floor seen free '
@@ -228,23 +258,30 @@ class AssistNode(Node):
         if self.logic.due(self._now()):
             self._step()
 
-    def _step(self) -> None:
-        now = self._now()
-        cmd = self.logic.step(now)
+    def _publish_command(self, total: float, turn: float) -> Any:
+        """Publish total [%] and turn [-1, 1] on the output(s) chosen; return the stamp."""
         stamp = self.get_clock().now().to_msg()
         output = self.logic.params.output
         if output in ('joy', 'both'):
             joy = Joy()
             joy.header.stamp = stamp
             joy.header.frame_id = self.logic.params.base_frame
-            joy.axes = [float(cmd.turn), float(cmd.total) / 100.0]
+            joy.axes = [float(turn), float(total) / 100.0]
             joy.buttons = []
             self.joy_pub.publish(joy)
         if output in ('twist', 'both'):
             twist = Twist()
-            twist.linear.x = float(cmd.total) / 80.0
-            twist.angular.z = float(cmd.turn)
+            twist.linear.x = float(total) / 80.0
+            twist.angular.z = float(turn)
             self.twist_pub.publish(twist)
+        return stamp
+
+    def _step(self) -> None:
+        if not self.active:             # inactive: inputs are kept, nothing is commanded
+            return
+        now = self._now()
+        cmd = self.logic.step(now)
+        stamp = self._publish_command(cmd.total, cmd.turn)
         state = Float64MultiArray()
         state.layout.dim = [MultiArrayDimension(label=','.join(STATE_LABELS),
                                                 size=len(STATE_LABELS), stride=1)]

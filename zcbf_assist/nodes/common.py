@@ -8,6 +8,7 @@ from collections.abc import Callable
 from dataclasses import fields
 import math
 import os
+import signal
 import sys
 import time
 from typing import Any
@@ -23,9 +24,10 @@ import rclpy
 from rclpy.clock import JumpThreshold
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException, ParameterUninitializedException
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
 
 from zcbf_assist.core.clocks import CLOCK_SKEW_TOLERANCE_S, ClockJumpDetector
 from zcbf_assist.core.errors import ParameterError
@@ -51,11 +53,16 @@ def seconds_to_stamp(seconds: float, msg_stamp: Any) -> Any:
 class ValidatedParameters:
     """Declare a parameter dataclass as ROS parameters; validate at start and on every set."""
 
-    def __init__(self, node: Node, cls: type, on_change: Callable[[Any], None] | None = None):
-        """Declare every field with a descriptor; raise ParameterError on a bad start value."""
+    def __init__(self, node: Node, cls: type, on_change: Callable[[Any], None] | None = None,
+                 load: bool = True):
+        """Declare every field with a descriptor; load() them now unless load is False.
+
+        A managed node (nodes/lifecycle.py) declares in its constructor and loads in
+        on_configure: until then `value` is None and a set is checked against the declared
+        values but applied only by the next load().
+        """
         self.node, self.cls, self.on_change = node, cls, on_change
         defaults = cls()
-        values: dict[str, Any] = {}
         spec_by_name = specs(cls)
         for f in fields(cls):
             name = FIELD_TO_ROS.get(f.name, f.name)
@@ -73,20 +80,34 @@ class ValidatedParameters:
                         from_value=float(low), to_value=float(high), step=0.0)]
             if f.name in ARRAY_FIELDS:
                 node.declare_parameter(name, Parameter.Type.DOUBLE_ARRAY, descriptor)
-                try:
-                    value = node.get_parameter(name).value
-                except ParameterUninitializedException:
-                    value = None
-                values[name] = list(value) if value is not None else None
             else:
                 node.declare_parameter(name, default, descriptor)
-                values[name] = node.get_parameter(name).value
-        self.value: Any = build(cls, values)
+        self.value: Any = None
         self._names = set(ros_names(cls))
         self._pending: Any = None
         # as ros2/demos: check in on_set, apply in post_set (after rclpy stored the values)
         node.add_on_set_parameters_callback(self._on_set)
         node.add_post_set_parameters_callback(self._post_set)
+        if load:
+            self.load()
+
+    def declared(self) -> dict[str, Any]:
+        """Return the node's current values of the declared fields (ROS names)."""
+        values: dict[str, Any] = {}
+        for name in self._names:
+            try:
+                value = self.node.get_parameter(name).value
+            except ParameterUninitializedException:
+                value = None
+            if name in ARRAY_FIELDS or isinstance(value, (list, tuple)):
+                value = list(value) if value is not None else None
+            values[name] = value
+        return values
+
+    def load(self) -> Any:
+        """Build the parameters from the declared values; raise ParameterError naming a key."""
+        self.value = build(self.cls, self.declared())
+        return self.value
 
     def _changes(self, parameters: list[Parameter]) -> dict[str, Any]:
         return {p.name: (list(p.value) if isinstance(p.value, (list, tuple)) or
@@ -98,6 +119,9 @@ class ValidatedParameters:
         if not changes:
             return SetParametersResult(successful=True)
         try:
+            if self.value is None:                 # not loaded yet (unconfigured)
+                build(self.cls, {**self.declared(), **changes})
+                return SetParametersResult(successful=True)
             self._pending = build(self.cls, changes, base=self.value)
         except ParameterError as error:
             self._pending = None
@@ -133,6 +157,10 @@ class NodeClock:
                                       CLOCK_SKEW_TOLERANCE_S * 1e9)), on_clock_change=False)
         self.jump_handle = node.get_clock().create_jump_callback(
             threshold, post_callback=self._on_rcl_jump)
+
+    def close(self) -> None:
+        """Unregister the jump callback (a managed node's cleanup)."""
+        self.jump_handle.unregister()
 
     def _on_rcl_jump(self, jump: Any) -> None:
         self.on_jump(jump.delta.nanoseconds * 1e-9)
@@ -248,10 +276,10 @@ def node_help(node_class: type) -> str:
     return '\n'.join(lines)
 
 
-def startup_line(node: Node, params: Any, keys: tuple[str, ...]) -> None:
+def startup_line(node: Node, params: Any, keys: tuple[str, ...], what: str = 'started') -> None:
     """Log the one start-up line of a node: its name, domain and key parameters."""
     values = ', '.join(f'{FIELD_TO_ROS.get(k, k)}={getattr(params, k)!r}' for k in keys)
-    node.get_logger().info(f'started (ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID", "0")}, '
+    node.get_logger().info(f'{what} (ROS_DOMAIN_ID={os.environ.get("ROS_DOMAIN_ID", "0")}, '
                            f'use_sim_time={node.get_parameter("use_sim_time").value}): '
                            f'{values}')
 
@@ -290,6 +318,14 @@ def unknown_overrides(node: Node) -> list[str]:
     return sorted(name for name in given if not node.has_parameter(name))
 
 
+def refuse_unknown(node: Node) -> None:
+    """Raise ParameterError for the first name given to node that it does not declare."""
+    unknown = unknown_overrides(node)
+    if unknown:
+        raise ParameterError(unknown[0], f'is not a parameter of {node.get_name()} (given by '
+                             f'-p or a params file; `{node.get_name()} --help` lists them)')
+
+
 def _rclpy_parameter_error(error: ParameterException) -> str:
     """Return rclpy's start-time parameter error as 'name: problem' on one line.
 
@@ -306,34 +342,38 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None,
 
     --help / -h (before --ros-args) prints node_help() and exits without starting anything.
     on_start(node) runs once the node exists, before spinning: what a node does only when it
-    owns its process (the scheduling of assist_node's threads). An error raised while the
-    context is shutting down (a timer that publishes during Ctrl-C) ends the node quietly; any
-    other error propagates.
+    owns its process (the scheduling of assist_node's threads). SIGINT and SIGTERM end the
+    spin with the context still valid, so a managed node leaves the active state through its
+    shutdown transition (assist_node's stop to the WHILL) before rclpy shuts down. An error
+    raised while the context is shutting down ends the node quietly; any other propagates.
     """
     argv = list(args if args is not None else sys.argv)
     own = argv[1:argv.index('--ros-args')] if '--ros-args' in argv else argv[1:]
     if '--help' in own or '-h' in own:
         print(node_help(factory))  # type: ignore[arg-type]
         return 0
-    rclpy.init(args=argv)
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    stop = _StopOnSignal()
     node = None
     try:
         node = factory()
-        unknown = unknown_overrides(node)
-        if unknown:
-            raise ParameterError(unknown[0], f'is not a parameter of {node.get_name()} (given '
-                                 f'by -p or a params file; `{node.get_name()} --help` lists '
-                                 'them)')
-        keys = getattr(node, 'KEY_PARAMS', ())
+        refuse_unknown(node)
+        managed = hasattr(node, 'trigger_configure')
         params = getattr(getattr(node, 'params', None), 'value', None)
-        if params is not None:
-            startup_line(node, params, keys)
-        else:
-            node.get_logger().info('started')
+        if not managed:
+            if params is not None:
+                startup_line(node, params, getattr(node, 'KEY_PARAMS', ()))
+            else:
+                node.get_logger().info('started')
+            UnpublishedInputs(node)           # its timer (and so it) lives with the node
         if on_start is not None:
             on_start(node)
-        UnpublishedInputs(node)           # its timer (and so it) lives with the node
-        rclpy.spin(node)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while not stop.signal and rclpy.ok():
+            executor.spin_once(timeout_sec=SPIN_WAKE_S)
+        if managed and rclpy.ok():
+            node.trigger_shutdown()           # type: ignore[attr-defined]
     except ParameterError as error:
         print(f'invalid parameter {error}', file=sys.stderr)
         return 2
@@ -347,6 +387,7 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None,
         if rclpy.ok():
             raise
     finally:
+        stop.restore()
         if node is not None:
             try:
                 node.destroy_node()
@@ -355,3 +396,26 @@ def spin_node(factory: Callable[[], Node], args: list[str] | None = None,
         if rclpy.ok():
             rclpy.try_shutdown()
     return 0
+
+
+#: The longest a SIGINT or SIGTERM waits for the spin to notice it [s].
+SPIN_WAKE_S = 0.1
+
+
+class _StopOnSignal:
+    """SIGINT and SIGTERM set `signal` (the spin loop ends) instead of killing the context."""
+
+    def __init__(self) -> None:
+        self.signal = 0
+        self._previous = {number: signal.signal(number, self._on_signal)
+                          for number in (signal.SIGINT, signal.SIGTERM)}
+
+    def _on_signal(self, number: int, _frame: Any) -> None:
+        if self.signal:                   # a second one: stop waiting for a clean exit
+            raise KeyboardInterrupt
+        self.signal = number
+
+    def restore(self) -> None:
+        """Put the previous handlers back."""
+        for number, handler in self._previous.items():
+            signal.signal(number, handler)

@@ -17,7 +17,6 @@ import time
 
 from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
-from rclpy.node import Node
 import rclpy.qos
 from sensor_msgs.msg import CameraInfo, Image, LaserScan, Range
 from visualization_msgs.msg import MarkerArray
@@ -40,6 +39,7 @@ from zcbf_assist.nodes.common import (
     spin_node,
     stamp_to_seconds,
 )
+from zcbf_assist.nodes.lifecycle import ManagedNode
 from zcbf_assist.nodes.markers import depth_markers
 
 #: Period of the RViz/Foxglove markers [s].
@@ -50,7 +50,7 @@ MARKER_PERIOD_S = 0.1
 topic = partial(node_topic, 'depth_node')
 
 
-class DepthNode(Node):
+class DepthNode(ManagedNode):
     """Subscribe to depth (+ optional camera_info), publish obstacle_range."""
 
     NAME = 'depth_node'
@@ -59,10 +59,20 @@ class DepthNode(Node):
                   'corridor_half_width', 'min_range', 'max_range')
 
     def __init__(self) -> None:
-        """Declare parameters and topics."""
+        """Declare the parameters; with autostart (default) configure and activate."""
         super().__init__(self.NAME)
-        self.params = ValidatedParameters(self, DepthParams, self._apply)
-        self.processor = DepthProcessor(self.params.value)
+        self.params = ValidatedParameters(self, DepthParams, self._apply, load=False)
+        self.start()
+
+    def unconfigure(self) -> None:
+        """Release the clock's jump callback (cleanup)."""
+        clock = getattr(self, 'clock', None)
+        if clock is not None:
+            clock.close()
+
+    def configure(self) -> None:
+        """Validate the parameters; create the processor and the topics (on_configure)."""
+        self.processor = DepthProcessor(self.params.load())
         self.diagnostics = Diagnostics(self, 'zcbf_assist: depth_node')
         self.clock = NodeClock(self, self._on_clock_jump)
         self.publisher = self.create_publisher(Range, topic('obstacle_range'), 10)
@@ -110,6 +120,8 @@ class DepthNode(Node):
             self.diagnostics.publish(1, f'camera_info unusable ({error}): central window')
 
     def _on_image(self, msg: Image) -> None:
+        if not self.active:             # inactive: frames are not processed
+            return
         stamp = stamp_to_seconds(msg.header.stamp)
         try:
             depth = decode_depth_raw(msg.encoding, int(msg.width), int(msg.height),

@@ -18,7 +18,6 @@ from functools import partial
 
 from geometry_msgs.msg import PointStamped, Twist
 from nav_msgs.msg import Odometry
-from rclpy.node import Node
 from sensor_msgs.msg import Joy, Range
 
 from zcbf_assist.core.observer_logic import ObserverLogic, ObserverParams
@@ -32,12 +31,13 @@ from zcbf_assist.nodes.common import (
     spin_node,
     stamp_to_seconds,
 )
+from zcbf_assist.nodes.lifecycle import ManagedNode
 
 #: this node's topic names (zcbf_assist.interfaces.NODE_TOPICS), relative
 topic = partial(node_topic, 'observer_node')
 
 
-class ObserverNode(Node):
+class ObserverNode(ManagedNode):
     """Subscribe to obstacle_range, odom and the command; publish obstacle_estimate."""
 
     NAME = 'observer_node'
@@ -45,10 +45,20 @@ class ObserverNode(Node):
     KEY_PARAMS = ('alpha1', 'alpha2', 'epsilon', 'settle_time')
 
     def __init__(self) -> None:
-        """Declare parameters and topics."""
+        """Declare the parameters; with autostart (default) configure and activate."""
         super().__init__(self.NAME)
-        self.params = ValidatedParameters(self, ObserverParams, self._apply)
-        self.logic = ObserverLogic(self.params.value)
+        self.params = ValidatedParameters(self, ObserverParams, self._apply, load=False)
+        self.start()
+
+    def unconfigure(self) -> None:
+        """Release the clock's jump callback (cleanup)."""
+        clock = getattr(self, 'clock', None)
+        if clock is not None:
+            clock.close()
+
+    def configure(self) -> None:
+        """Validate the parameters; create the observer and the topics (on_configure)."""
+        self.logic = ObserverLogic(self.params.load())
         self.diagnostics = Diagnostics(self, 'zcbf_assist: observer_node')
         self.publisher = self.create_publisher(Odometry, topic('obstacle_estimate'), 10)
         self.create_subscription(Range, topic('obstacle_range'), self._on_range, 10)
