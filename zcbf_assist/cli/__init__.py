@@ -289,7 +289,11 @@ def _record(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from zcbf_assist.eval import bench
 
-    results = bench.run(Path(args.out), quick=args.quick, soak_min=args.soak or 0.0)
+    if args.soak or args.flood:
+        results = bench.run_load(Path(args.out), args.soak or args.flood, args.busy,
+                                 flood=bool(args.flood))
+    else:
+        results = bench.run(Path(args.out), quick=args.quick)
     print(bench.table(results))
     print(f'bench.json: {(Path(args.out) / "bench.json").resolve()}')
     return 0
@@ -482,8 +486,15 @@ def build_parser() -> argparse.ArgumentParser:
     ben = sub.add_parser('bench', parents=[dds],
                          help='measure speed against the usual alternatives')
     ben.add_argument('--quick', action='store_true', help='fewer samples (under 3 minutes)')
-    ben.add_argument('--soak', type=float, metavar='MIN',
-                     help='run the end-to-end part for MIN minutes: RSS and latency growth')
+    load = ben.add_mutually_exclusive_group()
+    load.add_argument('--soak', type=float, metavar='MIN',
+                      help='only the graph over DDS for MIN minutes: command gap p99 / p99.9 / '
+                      'max, RSS and latency growth per hour')
+    load.add_argument('--flood', type=float, metavar='MIN',
+                      help='as --soak with a 5 kHz joystick and a 20,000-bin scan (scan mode)')
+    ben.add_argument('--busy', type=int, default=0, metavar='N',
+                     help='N processes spinning a core each beside the graph (with --soak or '
+                     '--flood; default: %(default)s)')
     ben.add_argument('--out', default='out/bench', help='output folder (default: %(default)s)')
     ben.set_defaults(func=_bench)
     # the options of both campaigns' case runner (eval/campaign.py run_jobs)

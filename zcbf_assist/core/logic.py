@@ -410,6 +410,58 @@ class _EstimateState:
     converged: bool = False
 
 
+#: The shortest spacing of joystick-driven steps [s] (200 Hz; a joystick is 50-100 Hz).
+JOY_STEP_MIN_S = 0.005
+#: A joystick faster than this [Hz] is a flood: the node says so once (WARN).
+JOY_FLOOD_HZ = 1000.0
+
+
+class MessageRate:
+    """Messages per second over the last whole second [Hz]."""
+
+    def __init__(self) -> None:
+        """Start with no message."""
+        self._window_start = -math.inf
+        self._count = 0
+        self.hz = 0.0
+
+    def add(self, now: float) -> None:
+        """Count a message received at now [s]."""
+        if now - self._window_start >= 1.0:
+            elapsed = now - self._window_start
+            self.hz = self._count / elapsed if math.isfinite(elapsed) and elapsed < 2.0 \
+                else 0.0
+            self._window_start, self._count = now, 0
+        self._count += 1
+
+
+#: The most bins of a hazard scan the assist takes (issue 24: a 20k-bin scan stalled the scan
+#: mode); a longer scan is reduced by decimate_scan. 2048 bins of a full turn are 3.1 mrad
+#: apart: 12 mm at 4 m, under the memory's 2 cm cell, so the reduction moves no hazard out of
+#: the cell it would have been remembered in beyond that.
+MAX_SCAN_BINS = 2048
+
+
+def decimate_scan(bearings: FloatArray, ranges: FloatArray, near: FloatArray, bins: int
+                  ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Reduce a scan to `bins` groups of consecutive bins: the nearest hazard of each.
+
+    Each group keeps its nearest finite range at that range's own bearing (-Inf, closer than
+    range_min, is the nearest of all), and the largest of its `near` limits (so no remembered
+    point is cleared that a bin of the group would have kept). A group without a finite
+    range keeps a NaN bin if it has one (no data is not clear), else +Inf. near may be one
+    value.
+    """
+    count = ranges.size
+    edges = np.linspace(0, count, bins + 1).astype(int)
+    group = np.searchsorted(edges, np.arange(count), side='right') - 1
+    key = np.where(np.isnan(ranges), np.finfo(float).max, ranges)   # NaN before +Inf
+    order = np.lexsort((key, group))            # by group, then nearest first (stable)
+    pick = order[np.searchsorted(group[order], np.arange(bins))]
+    limits = near if near.size == 1 else np.maximum.reduceat(near, edges[:-1])
+    return bearings[pick], ranges[pick], limits
+
+
 @dataclass
 class AssistLogic:
     """Timer-driven assist: joystick and sensors in, one command per step, always.
@@ -458,6 +510,10 @@ class AssistLogic:
         self._pending_scan: tuple[Any, ...] | None = None
         self._scan_time = -math.inf
         self.scan_command: ScanCommand | None = None
+        #: scans reduced to MAX_SCAN_BINS bins so far
+        self.scan_bins_decimated = 0
+        #: joystick messages per second (a flood is said once, by the node)
+        self.joy_rate = MessageRate()
 
     def set_params(self, params: AssistParams) -> None:
         """Apply new (validated) parameters; inputs and the fail-safe ramp state are kept.
@@ -508,7 +564,17 @@ class AssistLogic:
         self._joy = _Human(now, 100.0 * p.scale_linear * max(-1.0, min(1.0, linear)),
                            p.scale_angular * max(-1.0, min(1.0, turn)))
         self.input_warning = ''
+        self.joy_rate.add(now)
         return ''
+
+    def joy_step_due(self, now: float) -> bool:
+        """Return whether a joystick message at now should step (step_on_input).
+
+        At most one joystick-driven step per JOY_STEP_MIN_S: a joystick faster than that (a
+        5 kHz flood made the node CPU-bound) is taken, newest first, by the next step (the
+        watchdog's, half a period later at most, or a range's).
+        """
+        return self.params.step_on_input and now - self._last_step >= JOY_STEP_MIN_S
 
     def on_twist(self, now: float, linear_x: float, angular_z: float) -> str:
         """Take a geometry_msgs/Twist human input (v [m/s] -> % through eq. 4.76).
@@ -688,6 +754,9 @@ class AssistLogic:
             return self.sensor_warning
         assert pose is not None
         limits = np.where(np.isnan(limits), 0.0, limits)
+        if values.size > MAX_SCAN_BINS:
+            angles, values, limits = decimate_scan(angles, values, limits, MAX_SCAN_BINS)
+            self.scan_bins_decimated += 1
         self.scan.add_scan(now - age, pose, angles, values, range_min, range_max,
                            limits if limits.size > 1 else float(limits[0]))
         self._scan_time = now

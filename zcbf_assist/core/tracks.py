@@ -48,6 +48,9 @@ TRACK_SETTLE_S = 1.25
 TRACK_MOVING_SPEED = 0.2
 #: A track not seen for this long is dropped [s].
 TRACK_LOST_S = 0.5
+#: The most clusters tracked per scan, the nearest to the camera (and so the most tracks:
+#: new ones start only from these): the association is at most MAX_TRACKS^2 pairs.
+MAX_TRACKS = 64
 #: The observer of (4.69) per track (the dissertation's gains, as observer_node's).
 TRACK_GAINS = ObserverGains(3.0, 2.0, 0.5)
 
@@ -87,6 +90,20 @@ def clusters(points: ArrayLike, gap: float = CLUSTER_GAP_M) -> list[FloatArray]:
     return np.split(p, np.flatnonzero(jumps) + 1)
 
 
+def nearest_of_clusters(points: ArrayLike, camera: FloatArray,
+                        gap: float = CLUSTER_GAP_M) -> FloatArray:
+    """Return each cluster's point nearest to camera (K, 2) [m], clusters in scan order."""
+    p = np.asarray(points, float).reshape(-1, 2)
+    if not len(p):
+        return np.zeros((0, 2))
+    label = np.concatenate([[0], np.cumsum(np.hypot(*(np.diff(p, axis=0).T)) > gap)])
+    distance = np.hypot(*((p - camera).T))
+    order = np.lexsort((distance, label))        # by cluster, nearest first
+    first = np.searchsorted(label[order], np.arange(label[-1] + 1))
+    out: FloatArray = p[order[first]]
+    return out
+
+
 @dataclass
 class HazardTracker:
     """Tracks of the scan's small clusters, each with the observer (4.69) on its centroid."""
@@ -99,13 +116,13 @@ class HazardTracker:
         points: (N, 2) [m], odometry frame, in bearing order.
         """
         where = np.asarray(camera, float)
-        measured = []
-        for cluster in clusters(points):
-            nearest = int(np.argmin(np.hypot(*((cluster - where).T))))
-            measured.append(cluster[nearest])
-        pairs = sorted(
-            (float(np.hypot(*(point - track.predicted(t)))), ci, ti)
-            for ci, point in enumerate(measured) for ti, track in enumerate(self.tracks))
+        measured = nearest_of_clusters(points, where)
+        if len(measured) > MAX_TRACKS:
+            # the nearest clusters first: the ones the chair can reach (issue 24: 20k
+            # one-point clusters made the association 4e8 pairs)
+            order = np.argsort(np.hypot(*((measured - where).T)), kind='stable')
+            measured = measured[np.sort(order[:MAX_TRACKS])]
+        pairs = self._pairs(t, measured)
         used_c: set[int] = set()
         used_t: set[int] = set()
         for distance, ci, ti in pairs:
@@ -121,6 +138,16 @@ class HazardTracker:
             if ci not in used_c:
                 self.tracks.append(Track(np.column_stack([point, np.zeros(2)]), t, t))
         self.tracks = [track for track in self.tracks if t - track.seen <= TRACK_LOST_S]
+
+    def _pairs(self, t: float, measured: FloatArray) -> list[tuple[float, int, int]]:
+        """Return (distance, cluster, track) within TRACK_GATE_M, nearest first."""
+        if not len(measured) or not self.tracks:
+            return []
+        predicted = np.array([track.predicted(t) for track in self.tracks])
+        distance = np.hypot(measured[:, None, 0] - predicted[None, :, 0],
+                            measured[:, None, 1] - predicted[None, :, 1])
+        ci, ti = np.nonzero(distance <= TRACK_GATE_M)
+        return sorted(zip(distance[ci, ti].tolist(), ci.tolist(), ti.tolist()))
 
     def moving(self, t: float) -> tuple[FloatArray, FloatArray]:
         """Return the moving tracks' points moved on to t [s] and their velocities [m/s].
@@ -144,5 +171,5 @@ class HazardTracker:
         self.tracks = []
 
 
-__all__ = ['CLUSTER_GAP_M', 'HazardTracker', 'TRACK_GATE_M', 'TRACK_LOST_S',
-           'TRACK_MOVING_SPEED', 'TRACK_SETTLE_S', 'Track', 'clusters']
+__all__ = ['CLUSTER_GAP_M', 'HazardTracker', 'MAX_TRACKS', 'TRACK_GATE_M', 'TRACK_LOST_S',
+           'TRACK_MOVING_SPEED', 'TRACK_SETTLE_S', 'Track', 'clusters', 'nearest_of_clusters']

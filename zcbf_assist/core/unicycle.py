@@ -264,6 +264,9 @@ KEEP_DISTANCE_M = 1.0
 #: when the scan sees through its place (issue 22: a low box the chair drove 1.5 m past, out of
 #: view beside it for the 10 s of hazard_memory_time, was forgotten as the chair turned to it).
 KEEP_RADIUS_M = 1.5
+#: The most points the memory keeps (issue 24: a 20k-bin scan left 11k points and stalled
+#: the scan mode): 2 cm cells of 160 m of wall; beyond it the nearest to the camera are kept.
+MAX_REMEMBERED_POINTS = 4096
 
 
 class HazardMemory:
@@ -303,6 +306,8 @@ class HazardMemory:
         self._odometer = 0.0
         self._camera: tuple[float, float] | None = None
         self._seen_at = np.zeros(0)
+        #: points left out by the MAX_REMEMBERED_POINTS cap so far
+        self.dropped = 0
 
     def add_scan(self, t: float, camera: tuple[float, float, float], bearings: ArrayLike,
                  ranges: ArrayLike, range_min: float, range_max: float,
@@ -329,7 +334,7 @@ class HazardMemory:
             bearing = (bearing + np.pi) % (2.0 * np.pi) - np.pi
             distance = np.hypot(rel[:, 0], rel[:, 1])
             limits = np.broadcast_to(np.asarray(near, float), angle.shape)
-            nearest_bin = np.abs(bearing[:, None] - angle[None, :]).argmin(axis=1)
+            nearest_bin = nearest_index(angle, bearing)
             in_view = (bearing >= angle.min()) & (bearing <= angle.max())
             below = in_view & (distance < limits[nearest_bin])
             inside = in_view & ~below & (distance <= range_max)
@@ -350,6 +355,13 @@ class HazardMemory:
         key = cells[:, 0] * (1 << 32) + (cells[:, 1] + (1 << 31))
         _, first = np.unique(key, return_index=True)
         first.sort()
+        if len(first) > MAX_REMEMBERED_POINTS:
+            # the cap on the step's cost: the points nearest the camera are kept (a hazard
+            # farther away is seen again before the chair can reach it, or not at all)
+            rel = points[first] - np.array([x, y])
+            nearest = np.argsort(np.hypot(rel[:, 0], rel[:, 1]), kind='stable')
+            self.dropped += len(first) - MAX_REMEMBERED_POINTS
+            first = np.sort(first[nearest[:MAX_REMEMBERED_POINTS]])
         self._points, self._times = points[first], times[first]
         self._seen_at = seen_at[first]
 
@@ -368,6 +380,19 @@ class HazardMemory:
         What Nav2's collision monitor acts on: its sources' latest data, no memory.
         """
         return to_chair_frame(self._fresh, pose)
+
+
+def nearest_index(values: ArrayLike, queries: ArrayLike) -> NDArray[np.intp]:
+    """Return, per query, the index of the nearest of values (any order): O((N + M) log N)."""
+    v = np.asarray(values, float)
+    q = np.asarray(queries, float)
+    order = np.argsort(v, kind='stable')
+    ordered = v[order]
+    right = np.clip(np.searchsorted(ordered, q), 0, len(v) - 1)
+    left = np.clip(right - 1, 0, len(v) - 1)
+    nearer_left = np.abs(q - ordered[left]) <= np.abs(ordered[right] - q)
+    out: NDArray[np.intp] = order[np.where(nearer_left, left, right)]
+    return out
 
 
 def heading_of(orientation: Any) -> float:

@@ -345,7 +345,8 @@ def e2e_latencies(frames_ns: list[int], ranges: list[list[int]], commands: list[
 
 def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
               sample_every_s: float = 10.0, assist_rate_hz: float | None = None,
-              step_on_input: bool | None = None, thread_priority: int | None = None
+              step_on_input: bool | None = None, thread_priority: int | None = None,
+              busy: int = 0, joy_rate_hz: float = 50.0, scan_bins: int = 0,
               ) -> dict[str, Any]:
     """Depth frame stamp -> command over DDS, nodes as processes, 848x480 at rate_hz.
 
@@ -360,11 +361,16 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
     the wait of a range for its command when the assist is timer-driven (step_on_input
     false; default: config, event-driven); thread_priority that of the assist and the probe
     (default: AssistParams').
+
+    The defined load (issue 24 item 6): `busy` processes spinning a core each beside the
+    graph; the joystick at joy_rate_hz (a flood: 5000); with scan_bins, the assist in scan
+    mode and a scan of that many bins at SCAN_FLOOD_HZ beside depth_node's. The command gap
+    (e2e_command_gap_ms_*) is the time between two commands reaching the chair probe.
     """
     from nav_msgs.msg import Odometry
     import rclpy
     from rclpy.qos import qos_profile_sensor_data
-    from sensor_msgs.msg import CameraInfo, Image, Joy
+    from sensor_msgs.msg import CameraInfo, Image, Joy, LaserScan
 
     from zcbf_assist.bringup.processes import (
         ProcessGroup,
@@ -393,8 +399,17 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
                     overrides['step_on_input'] = step_on_input
                 if thread_priority is not None:
                     overrides['thread_priority'] = thread_priority
+                if scan_bins:
+                    overrides['mode'] = 'scan'
             group.start(name, f'zcbf_assist.nodes.{name}',
                         node_arguments(name, config, remaps, overrides))
+    for k in range(busy):
+        group.start_command(f'busy{k}', [sys.executable, '-c', 'while True: pass'])
+    flood_file = log_dir / 'joy_flood.json'
+    flood_file.unlink(missing_ok=True)
+    if joy_rate_hz > FLOOD_PROCESS_HZ:          # a flood: from a process of its own
+        group.start_command('joy_flood', [sys.executable, '-m', 'zcbf_assist.eval.joy_flood',
+                                          str(joy_rate_hz), str(flood_file)])
     group.start_command('chair_probe', [
         sys.executable, '-m', 'zcbf_assist.eval.latency_probe', str(probe_file),
         str(AssistParams().thread_priority if thread_priority is None else thread_priority)])
@@ -407,6 +422,15 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
                                       qos_profile_sensor_data)
         joys = node.create_publisher(Joy, TOPICS['joy'].name, 10)
         odoms = node.create_publisher(Odometry, TOPICS['odom'].name, 10)
+        scans = node.create_publisher(LaserScan, TOPICS['hazard_scan'].name, 1)
+        flood_scan = LaserScan(angle_min=-math.pi, angle_max=math.pi, range_min=0.2,
+                               range_max=4.0)
+        if scan_bins:
+            flood_scan.angle_increment = 2.0 * math.pi / scan_bins
+            flood_scan.ranges = np.random.default_rng(5).uniform(
+                1.5, 3.9, scan_bins).tolist()
+            flood_scan.header.frame_id = 'camera'
+        joys_sent = 0
         commands: list[float] = []
         node.create_subscription(Joy, TOPICS['command_joy'].name,
                                  lambda m: commands.append(time.time()), 10)
@@ -429,10 +453,18 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
         rss_samples: list[tuple[float, dict[str, float]]] = []
         sent: list[int] = []
         start = time.monotonic()
-        next_frame = next_input = next_sample = start
+        next_frame = next_input = next_sample = next_joy = next_scan = start
         period = 1.0 / rate_hz
         while time.monotonic() - start < duration_s:
             now = time.monotonic()
+            if now >= next_joy and joy_rate_hz <= FLOOD_PROCESS_HZ:
+                next_joy += 1.0 / joy_rate_hz
+                joys.publish(Joy(axes=[0.0, 0.3]))
+                joys_sent += 1
+            if scan_bins and now >= next_scan:
+                next_scan += 1.0 / SCAN_FLOOD_HZ
+                flood_scan.header.stamp = node.get_clock().now().to_msg()
+                scans.publish(flood_scan)
             if now >= next_frame:
                 next_frame += period
                 stamp = node.get_clock().now()
@@ -445,13 +477,12 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
                 sent.append(stamp.nanoseconds)
             if now >= next_input:
                 next_input += 0.02
-                joys.publish(Joy(axes=[0.0, 0.3]))
                 odoms.publish(Odometry())
             if now >= next_sample:
                 next_sample += sample_every_s
                 rss_samples.append((now - start, {n: _proc_rss_mb(p) for n, p in pids.items()}))
-            rclpy.spin_once(node, timeout_sec=max(min(next_frame, next_input) - time.monotonic(),
-                                                  0.0))
+            rclpy.spin_once(node, timeout_sec=max(min(next_frame, next_input, next_joy) -
+                                                  time.monotonic(), 0.0))
         elapsed = time.monotonic() - start
         end = time.monotonic() + 0.5
         while time.monotonic() < end:
@@ -469,6 +500,12 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
         probe = json.loads(probe_file.read_text())
     except (OSError, ValueError) as error:
         raise BringupError(f'the chair probe wrote no {probe_file}: {error}') from error
+    joy_rate = joys_sent / elapsed
+    if joy_rate_hz > FLOOD_PROCESS_HZ:
+        try:
+            joy_rate = float(json.loads(flood_file.read_text())['rate_hz'])
+        except (OSError, ValueError, KeyError) as error:
+            raise BringupError(f'the joystick flood wrote no {flood_file}: {error}') from error
     per_frame = e2e_latencies(sent, probe['ranges'], probe['commands'], probe['states'])
     latencies, range_latencies = per_frame['command'], per_frame['range']
     latency_times, hops = per_frame['at_s'], per_frame['hop']
@@ -487,6 +524,11 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
             t = np.array([s[0] for s in late])
             values = np.array([s[1][name] for s in late])
             growth[name] = float(np.polyfit(t / 3600.0, values, 1)[0])
+    received = np.sort(np.array([c[0] for c in probe['commands']], dtype=np.int64))
+    gaps = np.diff(received) * 1e-6 if received.size > 1 else np.zeros(0)
+    gap = {f'e2e_command_gap_ms_{name}': float(np.percentile(gaps, q)) if gaps.size
+           else math.nan for name, q in (('p50', 50), ('p99', 99), ('p99_9', 99.9),
+                                         ('max', 100))}
     latency_growth = math.nan
     times = np.asarray(latency_times)
     keep = times >= warmup
@@ -506,12 +548,20 @@ def bench_e2e(duration_s: float, log_dir: Path, rate_hz: float = 90.0,
         'e2e_frames_sent': len(sent), 'e2e_frames_dropped': len(sent) - len(range_latencies),
         'e2e_frames_without_command': len(range_latencies) - len(latencies),
         'e2e_achieved_rate_hz': len(sent) / elapsed,
+        **gap, 'e2e_busy_processes': busy, 'e2e_joy_rate_hz': joy_rate,
+        'e2e_scan_bins': scan_bins,
         'node_cpu_pct_one_core': cpu, 'stack_cpu_pct_one_core': float(sum(cpu.values())),
         'node_rss_mb': rss, 'rss_growth_mb_per_hour': growth,
         'e2e_latency_growth_ms_per_hour': latency_growth,
         'rss_samples_mb': [[round(t, 1), {k: round(v, 2) for k, v in sample.items()}]
                            for t, sample in rss_samples],
     }
+
+
+#: A joystick faster than this [Hz] is published by a process of its own (eval/joy_flood.py).
+FLOOD_PROCESS_HZ = 200.0
+#: The rate of the bench's flood scan [Hz] (a 2-D lidar's).
+SCAN_FLOOD_HZ = 15.0
 
 
 def bench_replay_848(work: Path, duration_s: float, compress: bool = True) -> dict[str, Any]:
@@ -592,7 +642,30 @@ def bench_scan_fallback(steps: int) -> dict[str, float]:
             'scan_fallback_p99_us': float(np.percentile(times, 99) * 1e6)}
 
 
-def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, Any]:
+#: The e2e keys a soak or a flood reports (the rest of its run's figures stay in bench.json).
+LOAD_KEYS = ('e2e_command_gap', 'e2e_latency', 'e2e_range_latency', 'e2e_assist_hop',
+             'e2e_frames', 'e2e_duration', 'e2e_joy_rate', 'e2e_scan_bins', 'e2e_busy',
+             'stack_cpu', 'node_rss', 'rss_growth', 'e2e_latency_growth')
+
+
+def run_load(out_dir: Path, minutes: float, busy: int, flood: bool) -> dict[str, Any]:
+    """Run only the graph over DDS for `minutes` beside `busy` spinning processes.
+
+    flood: the joystick at 5 kHz and a 20,000-bin scan at SCAN_FLOOD_HZ (the assist in scan
+    mode); otherwise the normal inputs (bench --soak). Write out_dir/bench.json.
+    """
+    results: dict[str, Any] = {'load': 'flood' if flood else 'soak', 'minutes': minutes}
+    run_result = bench_e2e(60.0 * minutes, out_dir / 'logs', busy=busy,
+                           sample_every_s=10.0, joy_rate_hz=5000.0 if flood else 50.0,
+                           scan_bins=20_000 if flood else 0)
+    results.update({k: v for k, v in run_result.items() if k.startswith(LOAD_KEYS)})
+    results['machine'] = machine()
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_json(out_dir / 'bench.json', results)
+    return results
+
+
+def run(out_dir: Path, quick: bool = True) -> dict[str, Any]:
     """Run every benchmark, write out_dir/bench.json and return it."""
     n = 10_000 if quick else 50_000
     frames = 200 if quick else 2000
@@ -622,28 +695,27 @@ def run(out_dir: Path, quick: bool = True, soak_min: float = 0.0) -> dict[str, A
     with tempfile.TemporaryDirectory() as tmp:
         # uncompressed, as `ros2 bag record` writes by default
         results.update(bench_replay_848(Path(tmp), 5.0 if quick else 20.0, compress=False))
-        e2e_s = 60.0 * soak_min if soak_min else (30.0 if quick else 60.0)
+        e2e_s = 30.0 if quick else 60.0
         results.update(bench_e2e(e2e_s, out_dir / 'logs',
-                                 sample_every_s=10.0 if soak_min else 5.0))
+                                 sample_every_s=5.0))
         results['e2e_command_minus_range_p99_ms'] = (results['e2e_latency_ms_p99'] -
                                                      results['e2e_range_latency_ms_p99'])
-        if not soak_min:
-            # the same run, timer-driven (issue 13 item 5: side by side)
-            timer = bench_e2e(e2e_s, out_dir / 'logs-timer', step_on_input=False)
-            results['e2e_timer_driven'] = {k: v for k, v in timer.items()
-                                           if k.startswith(('e2e_latency', 'e2e_range_latency',
-                                                            'e2e_assist_hop', 'stack_cpu'))}
-            results['e2e_timer_driven']['e2e_command_minus_range_p99_ms'] = (
-                timer['e2e_latency_ms_p99'] - timer['e2e_range_latency_ms_p99'])
-            # event-driven under the normal scheduler: what thread_priority buys
-            normal = bench_e2e(e2e_s, out_dir / 'logs-normal-scheduler', thread_priority=0)
-            results['e2e_normal_scheduler'] = {
-                k: v for k, v in normal.items()
-                if k.startswith(('e2e_latency', 'e2e_range_latency', 'e2e_assist_hop',
-                                 'stack_cpu'))}
-            results['e2e_normal_scheduler']['e2e_command_minus_range_p99_ms'] = (
-                normal['e2e_latency_ms_p99'] - normal['e2e_range_latency_ms_p99'])
-        if not quick and not soak_min:
+        # the same run, timer-driven (issue 13 item 5: side by side)
+        timer = bench_e2e(e2e_s, out_dir / 'logs-timer', step_on_input=False)
+        results['e2e_timer_driven'] = {k: v for k, v in timer.items()
+                                       if k.startswith(('e2e_latency', 'e2e_range_latency',
+                                                        'e2e_assist_hop', 'stack_cpu'))}
+        results['e2e_timer_driven']['e2e_command_minus_range_p99_ms'] = (
+            timer['e2e_latency_ms_p99'] - timer['e2e_range_latency_ms_p99'])
+        # event-driven under the normal scheduler: what thread_priority buys
+        normal = bench_e2e(e2e_s, out_dir / 'logs-normal-scheduler', thread_priority=0)
+        results['e2e_normal_scheduler'] = {
+            k: v for k, v in normal.items()
+            if k.startswith(('e2e_latency', 'e2e_range_latency', 'e2e_assist_hop',
+                             'stack_cpu'))}
+        results['e2e_normal_scheduler']['e2e_command_minus_range_p99_ms'] = (
+            normal['e2e_latency_ms_p99'] - normal['e2e_range_latency_ms_p99'])
+        if not quick:
             fast = bench_e2e(e2e_s, out_dir / 'logs-1khz', assist_rate_hz=1000.0)
             results['e2e_assist_1khz'] = {k: v for k, v in fast.items()
                                           if k.startswith(('e2e_latency', 'stack_cpu'))}
@@ -663,6 +735,7 @@ TARGETS = {
     'e2e_command_minus_range_p99_ms': ('<= 1.5', lambda v: v <= 1.5),
     'e2e_frames_dropped': ('0', lambda v: v == 0),
     'stack_cpu_pct_one_core': ('<= 60', lambda v: v <= 60.0),
+    'e2e_command_gap_ms_p99': ('<= 20', lambda v: v <= 20.0),
 }
 
 

@@ -25,7 +25,14 @@ from sensor_msgs.msg import Joy, LaserScan, Range
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from visualization_msgs.msg import MarkerArray
 
-from zcbf_assist.core.logic import SCAN_MODE_LIMIT, STATE_LABELS, AssistLogic, AssistParams
+from zcbf_assist.core.logic import (
+    JOY_FLOOD_HZ,
+    JOY_STEP_MIN_S,
+    SCAN_MODE_LIMIT,
+    STATE_LABELS,
+    AssistLogic,
+    AssistParams,
+)
 from zcbf_assist.core.unicycle import heading_of
 from zcbf_assist.interfaces import node_topic
 from zcbf_assist.nodes.common import (
@@ -81,7 +88,9 @@ class AssistNode(ManagedNode):
         self.state_pub = self.create_publisher(Float64MultiArray, topic('assist/state'), 10)
         self.marker_pub = self.create_publisher(MarkerArray, 'assist/markers', 1)
         self._steps = 0
-        self.create_subscription(Joy, topic('joy'), self._on_joy, 10)
+        # depth 1: the newest joystick state wins (a flood drops the older ones)
+        self.create_subscription(Joy, topic('joy'), self._on_joy, 1)
+        self._joy_flood_said = False
         self.create_subscription(Twist, 'cmd_vel_in', self._on_twist, 10)
         self.create_subscription(Range, topic('obstacle_range'), self._on_range, 10)
         self.create_subscription(Range, topic('obstacle_range/free'), self._on_free, 10)
@@ -127,7 +136,7 @@ class AssistNode(ManagedNode):
     def _subscribe_for(self, params: AssistParams) -> None:
         if params.mode == 'scan' and not self._scan_subscriptions:
             self._scan_subscriptions = [self.own('subscription', self.create_subscription(
-                LaserScan, topic('hazard_scan'), self._on_scan, 10))]
+                LaserScan, topic('hazard_scan'), self._on_scan, 1))]   # the newest wins
 
     def _warn_mode(self, params: AssistParams) -> None:
         if params.mode == 'scan':
@@ -178,10 +187,17 @@ class AssistNode(ManagedNode):
             self._set_priority(params.thread_priority)
 
     def _on_joy(self, msg: Joy) -> None:
-        reason = self.logic.on_joy(self._now(), list(msg.axes), list(msg.buttons))
+        now = self._now()
+        reason = self.logic.on_joy(now, list(msg.axes), list(msg.buttons))
         if reason:
             self.diagnostics.publish(1, f'joy rejected: {reason}')
-        if self.logic.params.step_on_input:
+        if self.logic.joy_rate.hz > JOY_FLOOD_HZ and not self._joy_flood_said:
+            self._joy_flood_said = True
+            self.get_logger().warning(
+                f'{self.resolve_topic_name(topic("joy"))} at {self.logic.joy_rate.hz:.0f} Hz: '
+                f'stepping on it at most every {1e3 * JOY_STEP_MIN_S:g} ms, the newest message '
+                'wins (a joystick is 50-100 Hz)')
+        if self.logic.joy_step_due(now):
             self._step()
 
     def _on_twist(self, msg: Twist) -> None:
