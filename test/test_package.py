@@ -186,15 +186,37 @@ def test_colcon_build_installs_every_executable(tmp_path: Path) -> None:
     assert str(share) in probe.stdout and int(probe.stdout.split()[-1]) >= 6
 
 
-def test_readme_parameter_table_is_generated_from_the_definitions() -> None:
+def test_the_docs_parameter_table_is_generated_from_the_definitions() -> None:
     from zcbf_assist.params import parameter_table
 
-    text = (ROOT / 'README.md').read_text()
+    text = (ROOT / 'docs' / 'PARAMETERS.md').read_text()
     begin = text.index('<!-- parameter-table:begin')
     begin = text.index('\n', begin) + 1
     end = text.index('<!-- parameter-table:end -->')
     assert text[begin:end].strip() == parameter_table().strip(), \
-        'README parameter table is stale: paste the output of `zcbf-assist params`'
+        'docs/PARAMETERS.md table is stale: paste the output of `zcbf-assist params`'
+
+
+def test_the_docs_name_exactly_the_shipped_scenarios() -> None:
+    import re
+
+    from zcbf_assist.sim.scenario import shipped_scenarios
+
+    text = (ROOT / 'docs' / 'TOOLS.md').read_text()
+    shipped = text[text.index('Shipped: '):]
+    shipped = shipped[:shipped.index('\n\n')]
+    named = set(re.findall(r'`([a-z0-9.-]+)`', shipped))
+    assert named == set(shipped_scenarios()), named ^ set(shipped_scenarios())
+
+
+def test_the_readme_names_the_nodes_that_exist() -> None:
+    from zcbf_assist.interfaces import MANAGED_NODES, NODE_TOPICS
+
+    text = (ROOT / 'README.md').read_text()
+    assert len(NODE_TOPICS) == 5 and 'Five nodes' in text
+    assert all(f'`{name}`' in text for name in NODE_TOPICS)
+    assert all(name in EXECUTABLES for name in NODE_TOPICS)
+    assert 'managed lifecycle nodes' in text and len(MANAGED_NODES) == 3
 
 
 def test_bring_ups_honour_the_users_domain_id(monkeypatch) -> None:

@@ -12,10 +12,10 @@ import os
 import sys
 import unittest
 
-from lifecycle_msgs.msg import Transition
-from lifecycle_msgs.srv import ChangeState, GetState
 import launch_testing
 import launch_testing.asserts
+from lifecycle_msgs.msg import Transition
+from lifecycle_msgs.srv import ChangeState, GetState
 import pytest
 import rclpy
 

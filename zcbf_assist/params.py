@@ -48,7 +48,7 @@ def _bound(value: float | None) -> str:
 
 
 def parameter_table() -> str:
-    """Return the README's parameter table (markdown), generated from the specs."""
+    """Return the docs/PARAMETERS.md's table (markdown), generated from the specs."""
     lines = ['| node | parameter | default | bounds | meaning (reason for the bounds) |',
              '|---|---|---|---|---|']
     for node, cls in NODES.items():

@@ -558,7 +558,7 @@ def build_parser() -> argparse.ArgumentParser:
                      '%(default)s)')
     per.set_defaults(func=_perception)
     par = sub.add_parser('params', help="print every node's parameters, defaults and bounds "
-                         '(the README table, markdown)')
+                         '(docs/PARAMETERS.md, markdown)')
     par.set_defaults(func=_params)
     bag = sub.add_parser('bag', help='bag tools').add_subparsers(dest='bag_command',
                                                                  required=True)

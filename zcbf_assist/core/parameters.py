@@ -3,8 +3,8 @@
 """One definition per parameter: default, unit, bounds, meaning and the reason for the bounds.
 
 The core's parameter dataclasses declare each field with spec(); validate() checks an instance
-against those declarations, the nodes build their ROS ParameterDescriptors from them and the
-README's parameter table is generated from them (zcbf_assist.params.parameter_table), so a
+against those declarations, the nodes build their ROS ParameterDescriptors from them and
+docs/PARAMETERS.md's table is generated from them (zcbf_assist.params.parameter_table), so a
 bound is written once. Bounds are inclusive. A bound that keeps safety on says why in `reason`.
 """
 
