@@ -85,3 +85,12 @@ def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> 
     assert set(data['node_rss_mb']) == {'depth_node', 'observer_node', 'assist_node'}
     assert all(v > 10.0 for v in data['node_rss_mb'].values())   # a Python + rclpy process
     assert 'filter_speedup' in capsys.readouterr().out
+
+
+def test_the_bench_prints_no_solver_chatter(capfd) -> None:
+    # issue 24: thousands of OSQP 'Polishing not needed' lines from its C code
+    from zcbf_assist.eval.bench import bench_multi_barrier
+
+    result = bench_multi_barrier(30)
+    out, _err = capfd.readouterr()
+    assert 'Polishing' not in out and result['multi_barrier_feasible_compared'] > 0

@@ -9,6 +9,10 @@ they are never asserted in the tests.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+import contextlib
+import ctypes
+import io
 import json
 import math
 import os
@@ -90,6 +94,24 @@ def bench_filter(n: int, seed: int = 0) -> dict[str, float]:
 BENCH_SECTORS = 32
 
 
+@contextlib.contextmanager
+def quiet_c_stdout() -> Iterator[None]:
+    """Drop what C code writes to stdout inside the block (fd 1 and sys.stdout)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    libc = ctypes.CDLL(None)
+    try:
+        os.dup2(devnull, 1)
+        with contextlib.redirect_stdout(io.StringIO()):   # PySys_WriteStdout, OSQP's way
+            yield
+    finally:
+        libc.fflush(None)         # C stdio's buffer goes to /dev/null too, not after it
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
+
+
 def multi_barrier_problems(n: int, sectors: int = BENCH_SECTORS, seed: int = 0
                            ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Return n random (u_h, a, c) of a unicycle chair among `sectors` hazards.
@@ -134,14 +156,15 @@ def bench_multi_barrier(n: int) -> dict[str, float]:
                  eps_abs=1e-9, eps_rel=1e-9, polishing=True, warm_starting=True,
                  max_iter=100000)
     qp_us, differences = [], []
-    for (u_h, a, c), mine in zip(problems, ours):
-        values = np.vstack([a, np.eye(2)]).T.reshape(-1)       # CSC order of the pattern
-        start = time.perf_counter()
-        solver.update(q=-2.0 * weights * u_h, Ax=values, l=np.concatenate([c, lower]))
-        result = solver.solve(raise_error=False)
-        qp_us.append((time.perf_counter() - start) * 1e6)
-        if result.info.status == 'solved' and mine.feasible:
-            differences.append(float(np.max(np.abs(result.x - mine.total))))
+    with quiet_c_stdout():        # OSQP's C code prints 'Polishing not needed' whatever verbose
+        for (u_h, a, c), mine in zip(problems, ours):
+            values = np.vstack([a, np.eye(2)]).T.reshape(-1)       # CSC order of the pattern
+            start = time.perf_counter()
+            solver.update(q=-2.0 * weights * u_h, Ax=values, l=np.concatenate([c, lower]))
+            result = solver.solve(raise_error=False)
+            qp_us.append((time.perf_counter() - start) * 1e6)
+            if result.info.status == 'solved' and mine.feasible:
+                differences.append(float(np.max(np.abs(result.x - mine.total))))
     return {'multi_barrier_sectors': BENCH_SECTORS, 'multi_barrier_problems': n,
             'multi_barrier_median_us': float(np.median(ours_us)),
             'multi_barrier_p99_us': float(np.percentile(ours_us, 99)),
