@@ -26,7 +26,7 @@ def pytest_addoption(parser) -> None:
 #: Test tiers by file (one place): `make test-fast` runs the unit tier, `make test` all of them.
 TIERS = {
     'ros': {'test_nodes', 'test_ros_mode', 'test_faults', 'test_replay_ros', 'test_nothing_lost',
-            'test_recorder', 'test_bench'},
+            'test_recorder', 'test_bench', 'test_lifecycle'},
     'slow': {'test_campaign', 'test_reproduce', 'test_faults', 'test_bench', 'test_ros_mode'},
     'linter': {'test_lint'},
 }

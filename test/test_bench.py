@@ -66,8 +66,12 @@ def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> 
                 'multi_barrier_median_us', 'multi_barrier_p99_us',
                 'multi_barrier_osqp_median_us', 'multi_barrier_max_abs_difference',
                 'scan_848x480_median_ms', 'scan_assist_step_median_us',
-                'scan_assist_step_p99_us'):
+                'scan_assist_step_p99_us', 'replay_limit_x_realtime',
+                'replay_fraction_of_limit', 'e2e_command_gap_ms_p99', 'e2e_command_gap_ms_max'):
         assert key in data, key
+    # the limit (read, decode, depth steps) is what no replay of the same bag can beat
+    assert 0.0 < data['replay_fraction_of_limit'] <= 1.0
+    assert 0.0 < data['e2e_command_gap_ms_p50'] <= data['e2e_command_gap_ms_max']
     assert data['scan_assist_points'] > 64            # the memory holds more than one scan
     # event- and timer-driven side by side (issue 13 item 5), and the normal scheduler
     assert data['e2e_timer_driven']['e2e_latency_ms_p99'] > 0.0
@@ -94,3 +98,13 @@ def test_the_bench_prints_no_solver_chatter(capfd) -> None:
     result = bench_multi_barrier(30)
     out, _err = capfd.readouterr()
     assert 'Polishing' not in out and result['multi_barrier_feasible_compared'] > 0
+
+
+def test_bench_soak_runs_only_the_graph_beside_busy_processes(tmp_path: Path) -> None:
+    # issue 24: `bench --soak MIN --busy N` reports the command gap under a defined load
+    assert main(['bench', '--soak', '0.1', '--busy', '1', '--out', str(tmp_path)]) == 0
+    data = json.loads((tmp_path / 'bench.json').read_text())
+    assert data['load'] == 'soak' and data['e2e_busy_processes'] == 1
+    assert 0.0 < data['e2e_command_gap_ms_p99'] <= data['e2e_command_gap_ms_max']
+    assert 'filter_speedup' not in data                  # only the graph ran
+    assert (tmp_path / 'logs' / 'busy0.log').exists()

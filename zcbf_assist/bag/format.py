@@ -9,7 +9,7 @@ offered QoS of each topic. Times are nanoseconds.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 import math
 from pathlib import Path
@@ -193,6 +193,56 @@ def signals_deferred() -> Iterator[None]:
             signal.raise_signal(signum)
 
 
+class SignalGate:
+    """Hold SIGINT and SIGTERM while `writing` is set; deliver them at once otherwise.
+
+    signals_deferred() swaps the handlers around every block: 36 us a write, 11 % of an
+    offline replay that writes ten messages per depth frame. A gate installs its handler once
+    (open) and restores the previous ones once (close); a signal that arrives inside a write
+    is delivered right after it, one that arrives between writes at once. In a thread other
+    than the main one, or with a handler installed outside Python, it does nothing.
+    """
+
+    def __init__(self) -> None:
+        """Install the gate's handler (main thread only)."""
+        self.writing = False
+        self._pending: list[int] = []
+        self._previous: dict[int, Any] = {}
+        if threading.current_thread() is not threading.main_thread():
+            return
+        previous: dict[int, Any] = {sig: signal.getsignal(sig) for sig in _DEFERRED_SIGNALS}
+        if any(handler is None for handler in previous.values()):
+            return
+        self._previous = previous
+        for sig in _DEFERRED_SIGNALS:
+            signal.signal(sig, self._on_signal)
+
+    def _on_signal(self, signum: int, _frame: Any) -> None:
+        self._pending.append(signum)
+        if not self.writing:
+            self.deliver()
+
+    def deliver(self) -> None:
+        """Deliver the signals held so far to the handlers that were there before the gate."""
+        while self._pending:
+            signum = self._pending.pop(0)
+            signal.signal(signum, self._previous[signum])
+            try:
+                signal.raise_signal(signum)       # runs (or raises from) the previous handler
+            finally:
+                if self._previous:
+                    signal.signal(signum, self._on_signal)
+
+    def close(self) -> None:
+        """Restore the previous handlers, then deliver what is held."""
+        previous, self._previous = self._previous, {}
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        for signum in self._pending:
+            signal.raise_signal(signum)
+        self._pending = []
+
+
 class BagWriter:
     """Write messages by role or topic into a new rosbag2 MCAP bag (a context manager).
 
@@ -216,6 +266,10 @@ class BagWriter:
         self.connections: dict[str, Any] = {}
         self.counts: dict[str, int] = {}
         self.closed = False
+        self._gate: SignalGate | None = None
+        #: called as tap(role, topic, t_ns, message) after each write by role (the offline
+        #: replay compares what it wrote without reading the bag back)
+        self.tap: Callable[[str, str, int, Any], None] | None = None
 
     def __enter__(self) -> BagWriter:
         """Open the bag (a signal during the opening closes it again before it is raised)."""
@@ -225,6 +279,7 @@ class BagWriter:
         except BaseException:
             self.close()
             raise
+        self._gate = SignalGate()
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -233,10 +288,15 @@ class BagWriter:
 
     def close(self) -> None:
         """Close the bag unless it is closed."""
-        with signals_deferred():
-            if self.writer.storage is not None and not self.closed:
-                self.closed = True
-                self.writer.close()
+        gate, self._gate = self._gate, None
+        try:
+            with signals_deferred():
+                if self.writer.storage is not None and not self.closed:
+                    self.closed = True
+                    self.writer.close()
+        finally:
+            if gate is not None:
+                gate.close()
 
     def connection(self, topic: str, msgtype: str, sensor_qos: bool = False) -> Any:
         """Return the connection of topic, adding it on first use."""
@@ -250,15 +310,32 @@ class BagWriter:
         spec = TOPICS[role]
         name = topic or spec.name
         data = TYPESTORE.serialize_cdr(message, spec.msgtype)
-        with signals_deferred():
+        with self._held():
             connection = self.connection(name, spec.msgtype, spec.sensor_qos)
             self.writer.write(connection, int(t_ns), data)
             self.counts[name] = self.counts.get(name, 0) + 1
+        if self.tap is not None:
+            self.tap(role, name, int(t_ns), message)
+
+    @contextmanager
+    def _held(self) -> Iterator[None]:
+        """Hold SIGINT/SIGTERM for one write (the gate; signals_deferred outside a with)."""
+        gate = self._gate
+        if gate is None:
+            with signals_deferred():
+                yield
+            return
+        gate.writing = True
+        try:
+            yield
+        finally:
+            gate.writing = False
+            gate.deliver()
 
     def write_raw(self, topic: str, msgtype: str, t_ns: int, data: bytes,
                   sensor_qos: bool = False) -> None:
         """Write an already serialized (CDR) message."""
-        with signals_deferred():
+        with self._held():
             self.writer.write(self.connection(topic, msgtype, sensor_qos), int(t_ns), data)
             self.counts[topic] = self.counts.get(topic, 0) + 1
 

@@ -52,7 +52,9 @@ def _bag_config(bag: Path) -> tuple[DepthParams, ObserverParams, AssistParams]:
     if bag.is_dir():
         path = bag / 'metadata.yaml'
         try:
-            meta = yaml.safe_load(path.read_text())
+            # libyaml's loader where PyYAML has it: 0.1 s less per replay of a 9-topic bag
+            meta = yaml.load(path.read_text(),  # noqa: S506 - a safe loader either way
+                             Loader=getattr(yaml, 'CSafeLoader', yaml.SafeLoader))
         except FileNotFoundError:
             raise BagError(f'{path}: missing. A bag whose writer was killed has none: '
                            f'`zcbf-assist bag recover {bag} --out NEW` rewrites it') from None
@@ -76,7 +78,7 @@ def _bag_config(bag: Path) -> tuple[DepthParams, ObserverParams, AssistParams]:
 def _values(role: str, msg: Any) -> list[float]:
     """Return the compared values of an output message."""
     if role in ('range', 'range_solid', 'range_dropoff', 'range_free'):
-        return [float(msg.range)]
+        return [float(np.float32(msg.range))]      # float32 on the wire
     if role == 'range_own':
         return [float(msg.point.x)]
     if role == 'hazard_scan':
@@ -157,10 +159,10 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
     if out_bag.exists():
         raise BagError(f'{out_bag}: already exists')
     inputs: dict[str, int] = {}
-    events: list[tuple[int, int, int, str, Any]] = []
-    tick_times: list[int] = []
     recorded: dict[str, list[tuple[int, list[float]]]] = {}
+    replayed: dict[str, list[tuple[int, list[float]]]] = {}
     state_labels: dict[str, list[str]] = {}
+    span: list[int | None] = [None, None]      # first and last input [ns]
     start = time.perf_counter()
     try:
         reader_cm = AnyReader([bag], default_typestore=TYPESTORE)
@@ -170,66 +172,82 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
                        f'MCAP), `zcbf-assist bag recover {bag} --out NEW` keeps what it '
                        'holds') from None
     try:
-        seq = 0
-        for connection, t_ns, raw in reader.messages():
-            topic = remaps.get(connection.topic, connection.topic)
-            role = by_topic.get(topic)
-            if role is None:
-                continue
+        roles = {by_topic.get(remaps.get(c.topic, c.topic)) for c in reader.connections}
+        if not roles & {role for role in ORDER if role != 'tick'}:
+            raise BagError(f'{bag}: no input topics (depth, camera_info, joy, odom); use '
+                           '--remap FROM:=TO for other names')
+        # the assist's steps: at the recorded commands' log times, else at its rate from the
+        # first input to the last
+        recorded_ticks = 'command_joy' in roles
+        period = int(round(1e9 / assist.rate))
+
+        def written(role: str, topic: str, t_ns: int, msg: Any) -> None:
             if TOPICS[role].output:
-                # the recorded outputs, kept from this one pass for the comparison below
-                if role == 'command_joy':
-                    tick_times.append(t_ns)
-                out_msg = reader.deserialize(raw, connection.msgtype)
-                stamp = stamp_ns(out_msg.header) if hasattr(out_msg, 'header') else t_ns
-                recorded.setdefault(topic, []).append((stamp, _values(role, out_msg)))
-                if role == 'state' and topic not in state_labels:
-                    state_labels[topic] = _labels(out_msg)
-                continue
-            if role == 'truth':
-                continue
-            msg = reader.deserialize(raw, connection.msgtype)
-            inputs[connection.topic] = inputs.get(connection.topic, 0) + 1
-            events.append((t_ns, ORDER[role], seq, role, msg))
-            seq += 1
+                stamp = stamp_ns(msg.header) if hasattr(msg, 'header') else t_ns
+                replayed.setdefault(topic, []).append((stamp, _values(role, msg)))
+
+        with BagWriter(out_bag) as writer:
+            writer.tap = written
+            writer.writer.set_custom_data(CONFIG_KEY, config_json(depth, observer, assist))
+            recorder = BagRecorder(writer, depth)
+            graph = GraphLogic(depth, observer, assist, GraphOutputs(
+                on_range=recorder.range, on_scan=recorder.scan, on_estimate=recorder.estimate,
+                on_command=recorder.command))
+            # one pass in log time, a message at a time (the bag is never held in memory:
+            # a 20 s bag at 848x480 and 90 Hz is 1.5 GB); what shares a log time runs in
+            # ORDER, then in the bag's order, as a sort of the whole bag would
+            group: list[tuple[int, int, str, Any]] = []
+            group_t = -1
+            seq = 0
+            next_tick: int | None = None
+
+            def flush() -> None:
+                group.sort(key=lambda e: (e[0], e[1]))
+                for _order, _seq, role, msg in group:
+                    _apply(graph, role, group_t, msg)
+                group.clear()
+
+            for connection, t_ns, raw in reader.messages():
+                topic = remaps.get(connection.topic, connection.topic)
+                role = by_topic.get(topic)
+                if role is None or role == 'truth':
+                    continue
+                if t_ns != group_t:
+                    flush()
+                    group_t = t_ns
+                if TOPICS[role].output:
+                    # the recorded outputs, kept from this one pass for the comparison below
+                    out_msg = reader.deserialize(raw, connection.msgtype)
+                    stamp = stamp_ns(out_msg.header) if hasattr(out_msg, 'header') else t_ns
+                    recorded.setdefault(topic, []).append((stamp, _values(role, out_msg)))
+                    if role == 'state' and topic not in state_labels:
+                        state_labels[topic] = _labels(out_msg)
+                    if role == 'command_joy':
+                        group.append((ORDER['tick'], seq, 'tick', None))
+                        seq += 1
+                    continue
+                msg = reader.deserialize(raw, connection.msgtype)
+                inputs[connection.topic] = inputs.get(connection.topic, 0) + 1
+                if span[0] is None:
+                    span[0] = t_ns
+                span[1] = t_ns
+                if not recorded_ticks:
+                    if next_tick is None:
+                        next_tick = t_ns
+                    while next_tick < t_ns:   # steps between the last log time and this one
+                        _apply(graph, 'tick', next_tick, None)
+                        next_tick += period
+                    if next_tick == t_ns:
+                        group.append((ORDER['tick'], seq, 'tick', None))
+                        seq += 1
+                        next_tick += period
+                group.append((ORDER[role], seq, role, msg))
+                seq += 1
+            flush()
+            outputs = dict(writer.counts)
     finally:
         reader_cm.__exit__(None, None, None)
-    if not events:
-        raise BagError(f'{bag}: no input topics (depth, camera_info, joy, odom); use --remap '
-                       'FROM:=TO for other names')
-    if not tick_times:
-        first, last = events[0][0], events[-1][0]
-        period = int(round(1e9 / assist.rate))
-        tick_times = list(range(first, last + 1, period))
-    for k, t_ns in enumerate(tick_times):
-        events.append((t_ns, ORDER['tick'], k, 'tick', None))
-    events.sort(key=lambda e: (e[0], e[1], e[2]))
-    with BagWriter(out_bag) as writer:
-        writer.writer.set_custom_data(CONFIG_KEY, config_json(depth, observer, assist))
-        recorder = BagRecorder(writer, depth)
-        graph = GraphLogic(depth, observer, assist, GraphOutputs(
-            on_range=recorder.range, on_scan=recorder.scan, on_estimate=recorder.estimate,
-            on_command=recorder.command))
-        for t_ns, _order, _seq, role, msg in events:
-            now = from_ns(t_ns)
-            if role == 'depth':
-                graph.depth_image(from_ns(stamp_ns(msg.header)), msg.encoding, int(msg.width),
-                                  int(msg.height), int(msg.step), int(msg.is_bigendian),
-                                  np.asarray(msg.data, dtype=np.uint8).tobytes())
-            elif role == 'camera_info':
-                graph.camera_info([float(v) for v in msg.k], int(msg.width), int(msg.height))
-            elif role == 'joy':
-                graph.joy(now, [float(a) for a in msg.axes], [int(b) for b in msg.buttons])
-            elif role == 'odom':
-                pose = msg.pose.pose
-                graph.odom(from_ns(stamp_ns(msg.header)), float(pose.position.x),
-                           float(msg.twist.twist.linear.x), float(pose.position.y),
-                           heading_of(pose.orientation), float(msg.twist.twist.angular.z))
-            else:
-                graph.watchdog(now)
-        outputs = dict(writer.counts)
     elapsed = time.perf_counter() - start
-    replayed = read_outputs(out_bag)
     deviations = {}
     for topic, messages in recorded.items():
         rows = [v for _t, v in replayed.get(topic, [])]
@@ -244,7 +262,7 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
         if labels is not None:
             deviation['labels'] = list(labels)       # what was compared
         deviations[topic] = deviation
-    span_s = (events[-1][0] - events[0][0]) * 1e-9
+    span_s = ((span[1] or 0) - (span[0] or 0)) * 1e-9
     summary = {'bag': str(bag), 'mode': 'offline', 'inputs': inputs, 'outputs': outputs,
                'deviation': deviations, 'bag_duration_s': span_s, 'replay_wall_s': elapsed,
                'x_realtime': span_s / elapsed if elapsed > 0 else math.inf,
@@ -252,6 +270,26 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
     judge(summary, overrides)
     write_json(out_dir / 'summary.json', summary)
     return summary
+
+
+def _apply(graph: GraphLogic, role: str, t_ns: int, msg: Any) -> None:
+    """Deliver one bag message of an input role (or an assist step) to the graph at t_ns."""
+    now = from_ns(t_ns)
+    if role == 'depth':
+        graph.depth_image(from_ns(stamp_ns(msg.header)), msg.encoding, int(msg.width),
+                          int(msg.height), int(msg.step), int(msg.is_bigendian),
+                          np.ascontiguousarray(msg.data, dtype=np.uint8).data)
+    elif role == 'camera_info':
+        graph.camera_info([float(v) for v in msg.k], int(msg.width), int(msg.height))
+    elif role == 'joy':
+        graph.joy(now, [float(a) for a in msg.axes], [int(b) for b in msg.buttons])
+    elif role == 'odom':
+        pose = msg.pose.pose
+        graph.odom(from_ns(stamp_ns(msg.header)), float(pose.position.x),
+                   float(msg.twist.twist.linear.x), float(pose.position.y),
+                   heading_of(pose.orientation), float(msg.twist.twist.angular.z))
+    else:
+        graph.watchdog(now)
 
 
 def read_outputs(bag: Path, remaps: dict[str, str] | None = None

@@ -602,10 +602,49 @@ def bench_replay_848(work: Path, duration_s: float, compress: bool = True) -> di
     bag = work / 'paper-4.3-848x480-90'
     record_offline(scenario, config, bag, compress)
     summary = replay_offline(bag, work / 'replay')
+    limit_s = replay_limit_s(bag)
+    limit_x = summary['bag_duration_s'] / limit_s
     return {'replay_offline_x_realtime': summary['x_realtime'],
+            'replay_limit_x_realtime': limit_x,
+            'replay_fraction_of_limit': summary['x_realtime'] / limit_x,
             'replay_bag': f'paper-4.3, first {scenario.duration:g} s, 848x480 at 90 Hz, noise on, '
                           f'{"zstd chunks" if compress else "uncompressed"}',
             'replay_bag_mb': sum(f.stat().st_size for f in bag.iterdir()) / 1e6}
+
+
+def replay_limit_s(bag: Path) -> float:
+    """Return what no replay of bag can beat [s]: read and decode it, and run its depth steps.
+
+    The bag opened and every message the replay takes (its inputs and recorded outputs)
+    deserialized, as replay_offline does; then the depth node's step (decode_depth_raw and
+    DepthProcessor.process_raw) on every depth frame. What the replay adds beyond it is the
+    observer, the assist, the hazard scan and writing the replay's bag.
+    """
+    from rosbags.highlevel import AnyReader
+
+    from zcbf_assist.bag.format import TYPESTORE, stamp_ns
+    from zcbf_assist.bag.replay import bag_config
+
+    depth_params, _observer, _assist = bag_config(bag)
+    wanted = {spec.name for role, spec in TOPICS.items() if role != 'truth'}
+    processor = DepthProcessor(depth_params)
+    start = time.perf_counter()
+    with AnyReader([bag], default_typestore=TYPESTORE) as reader:
+        for connection, _t, raw in reader.messages():    # one pass, a frame at a time
+            if connection.topic not in wanted:
+                continue
+            msg: Any = reader.deserialize(raw, connection.msgtype)
+            if connection.topic == TOPICS['camera_info'].name:     # as the replay
+                k = [float(v) for v in msg.k]
+                processor.set_intrinsics(Intrinsics(k[0], k[4], k[2], k[5], int(msg.width),
+                                                    int(msg.height)))
+            elif connection.topic == TOPICS['depth'].name:
+                depth = decode_depth_raw(msg.encoding, int(msg.width), int(msg.height),
+                                         int(msg.step), int(msg.is_bigendian),
+                                         np.ascontiguousarray(msg.data, dtype=np.uint8).data,
+                                         depth_params.max_pixels)
+                processor.process_raw(depth, stamp_ns(msg.header) * 1e-9)
+    return time.perf_counter() - start
 
 
 def machine() -> dict[str, Any]:
@@ -754,6 +793,7 @@ TARGETS = {
     'multi_barrier_max_abs_difference': ('<= 1e-6', lambda v: v <= 1e-6),
     'depth_848x480_median_ms': ('<= 0.5', lambda v: v <= 0.5),
     'replay_offline_x_realtime': ('>= 50', lambda v: v >= 50),
+    'replay_fraction_of_limit': ('>= 0.5', lambda v: v >= 0.5),
     'e2e_latency_ms_p99': ('<= 3', lambda v: v <= 3.0),
     'e2e_command_minus_range_p99_ms': ('<= 1.5', lambda v: v <= 1.5),
     'e2e_frames_dropped': ('0', lambda v: v == 0),
