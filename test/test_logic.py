@@ -192,11 +192,44 @@ def test_bypass_publisher_is_an_error() -> None:
 
 
 def test_twist_input_through_the_model() -> None:
+    # REP 103: angular.z in rad/s; the turn is the Joy's axis, omega / turn_rate_full_scale
+    # (issue 23 finding 5: 0.3 rad/s was taken as 0.3 of a full turn, 0.24 rad/s)
     logic = AssistLogic()
     logic.on_twist(0.0, 0.25, 0.3)
     logic.on_range(0.0, math.inf)
     cmd = logic.step(0.0)
-    assert cmd.total == pytest.approx(20.0) and cmd.turn == pytest.approx(0.3)
+    assert cmd.total == pytest.approx(20.0)
+    assert cmd.turn == pytest.approx(0.3 / logic.params.turn_rate_full_scale)
+
+
+def test_the_simulated_whill_takes_cmd_vel_in_rad_per_s() -> None:
+    from zcbf_assist.core.unicycle import WHILL_TURN_RATE_LIMIT
+    from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
+
+    chair = WhillSimLogic(WhillSimParams())
+    assert chair.on_cmd_vel(0.0, 0.5, 0.4)
+    assert chair.turn == pytest.approx(0.4 / WHILL_TURN_RATE_LIMIT)
+    assert chair.on_joy(0.1, [0.5, 0.4])
+    assert chair.turn == pytest.approx(0.5)                # the Joy's axis as it is
+
+
+def test_recorded_twist_commands_are_in_rad_per_s(tmp_path) -> None:
+    from rosbags.highlevel import AnyReader
+
+    from zcbf_assist.bag.format import TYPESTORE, BagRecorder, BagWriter
+    from zcbf_assist.core.depth import DepthParams
+
+    logic = AssistLogic()
+    logic.on_joy(0.0, [0.5, 0.2], [])
+    logic.on_range(0.0, math.inf)
+    cmd = logic.step(0.0)
+    with BagWriter(tmp_path / 'bag', compress=False) as writer:
+        BagRecorder(writer, DepthParams(), logic.params.turn_rate_full_scale).command(0.0, cmd)
+    with AnyReader([tmp_path / 'bag'], default_typestore=TYPESTORE) as reader:
+        twists = [reader.deserialize(raw, c.msgtype) for c, _t, raw in reader.messages()
+                  if c.topic == '/whill/controller/cmd_vel']
+    assert twists[0].angular.z == pytest.approx(0.5 * logic.params.turn_rate_full_scale)
+    assert twists[0].linear.x == pytest.approx(0.2 * 100.0 / 80.0)
 
 
 @pytest.mark.parametrize('name,value', [('eta1', 0.0), ('gamma', -1.0), ('input_limit', 150.0),

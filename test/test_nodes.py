@@ -347,6 +347,23 @@ def _drive(executor, pubs, seconds: float, **feed) -> None:
         spin_for(executor, 0.02)
 
 
+def test_assist_node_twist_output_is_in_rad_per_s(ros) -> None:
+    # REP 103 (issue 23 finding 5): angular.z carried the normalised turn, so a half turn of
+    # the stick (0.4 rad/s) went out as 0.5
+    from geometry_msgs.msg import Twist
+
+    executor, probe, node, pubs, _joy_out, _d = _assist(ros)
+    twists = _collect(probe, Twist, '/whill/controller/cmd_vel')
+
+    def turned() -> bool:
+        pubs['joy'].publish(Joy(axes=[0.5, 0.2]))
+        _feed(pubs, None, math.inf)
+        return bool(twists) and twists[-1].angular.z != 0.0
+
+    assert spin_until(executor, turned)
+    assert twists[-1].angular.z == pytest.approx(0.5 * node.logic.params.turn_rate_full_scale)
+
+
 def test_assist_node_passes_through_then_times_out_the_joystick(ros) -> None:
     executor, _probe, _node, pubs, joy_out, _d = _assist(ros)
     _drive(executor, pubs, 0.5, joy=0.6, distance=math.inf)

@@ -35,6 +35,7 @@ from zcbf_assist.core.errors import ZcbfError
 from zcbf_assist.core.logic import STATE_LABELS, AssistCommand
 from zcbf_assist.core.observer_logic import Estimate
 from zcbf_assist.core.scan import HazardScan
+from zcbf_assist.core.unicycle import WHILL_TURN_RATE_LIMIT
 from zcbf_assist.interfaces import TOPICS, Topic  # noqa: F401 - re-exported
 from zcbf_assist.sim.graph import to_ns
 
@@ -343,10 +344,12 @@ class BagWriter:
 class BagRecorder:
     """Write the graph's inputs and outputs, as the live topics carry them, into a bag."""
 
-    def __init__(self, writer: BagWriter, depth: DepthParams) -> None:
-        """Record into an open BagWriter."""
+    def __init__(self, writer: BagWriter, depth: DepthParams,
+                 turn_rate: float = WHILL_TURN_RATE_LIMIT) -> None:
+        """Record into an open BagWriter; turn_rate [rad/s] of a full turn (Twist: REP 103)."""
         self.writer = writer
         self.depth = depth
+        self.turn_rate = turn_rate
 
     def image(self, t: float, frame: np.ndarray) -> None:
         """Record a 16UC1 depth frame [mm]."""
@@ -397,5 +400,6 @@ class BagRecorder:
         """Record the WHILL commands and the assist internals."""
         self.writer.write('command_joy', to_ns(t),
                           joy(to_ns(t), [cmd.turn, cmd.total / 100.0], 'base_link'))
-        self.writer.write('command_twist', to_ns(t), twist_msg(cmd.total / 80.0, cmd.turn))
+        self.writer.write('command_twist', to_ns(t), twist_msg(cmd.total / 80.0,
+                                                               cmd.turn * self.turn_rate))
         self.writer.write('state', to_ns(t), state(cmd.vector()))

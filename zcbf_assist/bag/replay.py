@@ -189,7 +189,7 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
         with BagWriter(out_bag) as writer:
             writer.tap = written
             writer.writer.set_custom_data(CONFIG_KEY, config_json(depth, observer, assist))
-            recorder = BagRecorder(writer, depth)
+            recorder = BagRecorder(writer, depth, assist.turn_rate_full_scale)
             graph = GraphLogic(depth, observer, assist, GraphOutputs(
                 on_range=recorder.range, on_scan=recorder.scan, on_estimate=recorder.estimate,
                 on_command=recorder.command))
@@ -351,4 +351,5 @@ def record_offline(scenario: Scenario, config: LoopConfig, bag: Path,
         writer.writer.set_custom_data(
             CONFIG_KEY, config_json(config.depth, config.observer, config.assist))
         writer.writer.set_custom_data('zcbf_assist.scenario', scenario.name)
-        return run_offline(scenario, config, BagRecorder(writer, config.depth))
+        return run_offline(scenario, config, BagRecorder(writer, config.depth,
+                                                         config.assist.turn_rate_full_scale))

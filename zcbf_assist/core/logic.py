@@ -244,8 +244,9 @@ class AssistParams:
     camera_ahead: float = camera_ahead_spec()
     turn_rate_full_scale: float = spec(
         WHILL_TURN_RATE_LIMIT, unit='rad/s', low=0.1, high=3.0,
-        description='scan mode: the turn rate of a full turn command (1.0, counter-clockwise '
-                    'positive; WHILL speed profile)')
+        description='the turn rate of a full turn command (1.0, counter-clockwise positive; '
+                    "WHILL speed profile): the scan mode's turn, and angular.z of cmd_vel_in "
+                    'and the Twist output = turn x this (REP 103)')
     hazard_memory_time: float = spec(
         10.0, unit='s', low=1.0, high=60.0,
         description='scan mode: hazards out of the camera view (beside the chair, or below '
@@ -580,7 +581,8 @@ class AssistLogic:
         """Take a geometry_msgs/Twist human input (v [m/s] -> % through eq. 4.76).
 
         The scales apply as to the joystick: u_h = scale_linear v / 0.0125 %, turn =
-        scale_angular angular_z (each clipped to full scale). It drives only while the
+        scale_angular angular_z / turn_rate_full_scale (angular_z in rad/s, REP 103; each
+        clipped to full scale). It drives only while the
         joystick is silent (INPUT_SOURCES) and never with require_enable_button.
         """
         p = self.params
@@ -588,7 +590,8 @@ class AssistLogic:
             return self._reject('cmd_vel_in not finite')
         pct = max(-100.0, min(100.0, linear_x / WHILL_GAIN_MPS_PER_PCT))
         self._twist = _Human(now, p.scale_linear * pct,
-                             p.scale_angular * max(-1.0, min(1.0, angular_z)))
+                             p.scale_angular * max(-1.0, min(1.0, angular_z /
+                                                         p.turn_rate_full_scale)))
         if p.require_enable_button:
             return self._reject('cmd_vel_in ignored: require_enable_button is set and only '
                                 'the joystick can hold the enable button')

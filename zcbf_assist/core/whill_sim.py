@@ -12,6 +12,7 @@ import math
 from typing import Sequence
 
 from zcbf_assist.core.parameters import spec, validate
+from zcbf_assist.core.unicycle import WHILL_TURN_RATE_LIMIT
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 
 
@@ -75,10 +76,14 @@ class WhillSimLogic:
         return True
 
     def on_cmd_vel(self, now: float, linear_x: float, angular_z: float) -> bool:
-        """Take /whill/controller/cmd_vel: v [m/s] -> % through eq. (4.76)."""
+        """Take /whill/controller/cmd_vel: v [m/s] -> % through eq. (4.76), omega [rad/s].
+
+        The turn is kept as the Joy's axis: omega / WHILL_TURN_RATE_LIMIT, clipped to 1.
+        """
         if not (math.isfinite(linear_x) and math.isfinite(angular_z)):
             return False
-        self._take(now, max(-100.0, min(100.0, linear_x / WHILL_GAIN_MPS_PER_PCT)), angular_z)
+        self._take(now, max(-100.0, min(100.0, linear_x / WHILL_GAIN_MPS_PER_PCT)),
+                   max(-1.0, min(1.0, angular_z / WHILL_TURN_RATE_LIMIT)))
         return True
 
     def step(self, now: float, dt: float) -> None:

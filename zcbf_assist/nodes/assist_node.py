@@ -288,7 +288,7 @@ class AssistNode(ManagedNode):
         if output in ('twist', 'both'):
             twist = Twist()
             twist.linear.x = float(total) / 80.0
-            twist.angular.z = float(turn)
+            twist.angular.z = float(turn) * self.logic.params.turn_rate_full_scale   # rad/s
             self.twist_pub.publish(twist)
         return stamp
 
