@@ -43,3 +43,13 @@ def test_calibrate_may_overwrite_its_params_file(tmp_path, capsys) -> None:
     code = main(['calibrate', str(tmp_path / 'no_bag'), '--out', str(out)])
     assert 'exists and is not a folder' not in capsys.readouterr().err
     assert code != 0                                    # the bag is missing: its own error
+
+
+@pytest.mark.parametrize('flag', [['--record'], ['--params', 'x.yaml'],
+                                  ['--camera-profile', '424x240@30'], ['--depth-noise', 'off']])
+def test_a_2d_world_refuses_what_its_loop_cannot_do(flag, tmp_path, capsys) -> None:
+    # issue 23 finding 3: `sim --scenario doorway --record` ran and silently wrote no bag
+    assert main(['sim', '--scenario', 'doorway', *flag, '--out', str(tmp_path / 'o')]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f'no {flag[0]} yet' in err[0], err
+    assert not (tmp_path / 'o' / 'bag').exists()

@@ -120,7 +120,17 @@ def _sim(args: argparse.Namespace) -> int:
     from zcbf_assist.sim.scenarios2d import shipped_scenarios_2d
 
     if args.scenario in shipped_scenarios_2d() and args.scenario not in shipped_scenarios():
-        # a 2-D world: the offline 2-D loop (there is no 2-D node graph yet)
+        # a 2-D world: the offline 2-D loop (there is no 2-D node graph yet); what it cannot
+        # do is refused, not ignored (a --record wrote no bag and said nothing)
+        unsupported = [flag for flag, given in (
+            ('--record', args.record), ('--params', bool(args.params)),
+            ('--camera-profile', bool(args.camera_profile)),
+            ('--depth-noise', bool(args.depth_noise))) if given]
+        if unsupported:
+            print(f'zcbf-assist sim: {args.scenario} is a 2-D world, run offline by the 2-D '
+                  f'loop, which has no {", ".join(unsupported)} yet (issue 23)',
+                  file=sys.stderr)
+            return 2
         print(f'{args.scenario} is a 2-D scenario: run offline in the scan, corridor and '
               'zone-stop modes (as `zcbf-assist sim2d`)', file=sys.stderr)
         return _sim2d(argparse.Namespace(scenario=args.scenario, mode='all', out=args.out))
