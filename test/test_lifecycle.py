@@ -16,7 +16,7 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import Joy, Range
-from test_nodes import _collect, _feed, _t, spin_for, spin_until
+from test_nodes import _collect, _feed, _t, ros_session, spin_for, spin_until
 
 from zcbf_assist.nodes.assist_node import AssistNode
 from zcbf_assist.nodes.depth_node import DepthNode
@@ -28,17 +28,10 @@ def unstarted():
     """Start rclpy with autostart:=false for every node (as a lifecycle manager's)."""
     # the nodes renamed: a node of an earlier test in this process (same name) may linger in
     # the graph for a while, and the checks below ask the graph about this one
-    rclpy.init(args=['--ros-args', '-p', 'autostart:=false',
-                     *[arg for name in ('assist', 'depth', 'observer')
-                       for arg in ('-r', f'{name}_node:__node:={name}_lifecycle')]])
-    executor = SingleThreadedExecutor()
-    probe = rclpy.create_node('zcbf_lifecycle_probe')
-    executor.add_node(probe)
-    yield executor, probe
-    executor.shutdown()
-    for node in list(executor.get_nodes()):
-        node.destroy_node()
-    rclpy.try_shutdown()
+    yield from ros_session(['--ros-args', '-p', 'autostart:=false',
+                            *[arg for name in ('assist', 'depth', 'observer')
+                              for arg in ('-r', f'{name}_node:__node:={name}_lifecycle')]],
+                           'zcbf_lifecycle_probe')
 
 
 def _call(executor, client, request):

@@ -25,17 +25,22 @@ from zcbf_assist.nodes.observer_node import ObserverNode
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 
 
-@pytest.fixture()
-def ros():
-    rclpy.init()
+def ros_session(args: list[str] | None = None, probe_name: str = 'zcbf_test_probe'):
+    """Yield (executor, probe) on an rclpy initialised with args; end every node after."""
+    rclpy.init(args=args)
     executor = SingleThreadedExecutor()
-    probe = rclpy.create_node('zcbf_test_probe')
+    probe = rclpy.create_node(probe_name)
     executor.add_node(probe)
     yield executor, probe
     executor.shutdown()
     for node in list(executor.get_nodes()):
         node.destroy_node()
     rclpy.try_shutdown()
+
+
+@pytest.fixture()
+def ros():
+    yield from ros_session()
 
 
 def _t(short: str) -> str:

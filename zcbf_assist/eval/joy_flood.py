@@ -13,18 +13,17 @@ from __future__ import annotations
 import json
 from pathlib import Path
 import signal
-import sys
 import time
+
+from zcbf_assist.eval.latency_probe import split_arguments
 
 
 def main(argv: list[str] | None = None) -> int:
     """Flood until SIGINT / SIGTERM, then write OUT; return 0."""
-    args = list(sys.argv[1:] if argv is None else argv)
-    own = args[:args.index('--ros-args')] if '--ros-args' in args else args
-    if len(own) != 2:
-        print('usage: python -m zcbf_assist.eval.joy_flood RATE OUT [--ros-args ...]',
-              file=sys.stderr)
+    split = split_arguments(argv, 'joy_flood', 'RATE OUT')
+    if split is None:
         return 2
+    own, ros_args = split
     rate, out = float(own[0]), Path(own[1])
     import rclpy
     from rclpy.signals import SignalHandlerOptions
@@ -32,7 +31,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from zcbf_assist.interfaces import TOPICS
 
-    rclpy.init(args=['joy_flood', *args[len(own):]],
+    rclpy.init(args=['joy_flood', *ros_args],
                signal_handler_options=SignalHandlerOptions.NO)
     stop = []
     for number in (signal.SIGINT, signal.SIGTERM):

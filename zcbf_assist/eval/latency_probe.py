@@ -20,14 +20,27 @@ import sys
 from typing import Any
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Record until SIGINT / SIGTERM, then write OUT; return 0."""
+def split_arguments(argv: list[str] | None, module: str, names: str
+                    ) -> tuple[list[str], list[str]] | None:
+    """Return (own arguments, ROS arguments) of a bench helper process, or None (usage said).
+
+    names: the own arguments' names, e.g. 'OUT PRIORITY': that many are expected.
+    """
     args = list(sys.argv[1:] if argv is None else argv)
     own = args[:args.index('--ros-args')] if '--ros-args' in args else args
-    if len(own) != 2:
-        print('usage: python -m zcbf_assist.eval.latency_probe OUT PRIORITY [--ros-args ...]',
+    if len(own) != len(names.split()):
+        print(f'usage: python -m zcbf_assist.eval.{module} {names} [--ros-args ...]',
               file=sys.stderr)
+        return None
+    return own, args[len(own):]
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Record until SIGINT / SIGTERM, then write OUT; return 0."""
+    split = split_arguments(argv, 'latency_probe', 'OUT PRIORITY')
+    if split is None:
         return 2
+    own, ros_args = split
     out, priority = Path(own[0]), int(own[1])
     import rclpy
     from rclpy.executors import ExternalShutdownException
@@ -37,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
     from zcbf_assist.interfaces import STATE_INDEX, TOPICS
     from zcbf_assist.nodes.common import set_thread_priority
 
-    rclpy.init(args=['latency_probe', *args[len(own):]])
+    rclpy.init(args=['latency_probe', *ros_args])
     node = rclpy.create_node('zcbf_bench_chair_probe')
     scheduling = set_thread_priority(priority)
     ranges: list[list[int]] = []       # frame stamp, received, source [ns]

@@ -20,6 +20,7 @@ from typing import Any
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 import numpy as np
+from rclpy.duration import Duration
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Joy, LaserScan, Range
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
@@ -46,6 +47,8 @@ from zcbf_assist.nodes.common import (
 from zcbf_assist.nodes.lifecycle import ManagedNode
 from zcbf_assist.nodes.markers import assist_markers, scan_markers
 
+#: How long leaving the active state waits for the stop to be acknowledged [s].
+STOP_ACK_WAIT_S = 0.5
 #: Ranges without a seen-free floor for this long [s]: the node says the rule is off.
 FREE_WAIT_S = 2.0
 
@@ -112,12 +115,6 @@ class AssistNode(ManagedNode):
         if self._owns_process:
             self._set_priority(self.params.value.thread_priority)
 
-    def unconfigure(self) -> None:
-        """Release the clock's jump callback (cleanup)."""
-        clock = getattr(self, 'clock', None)
-        if clock is not None:
-            clock.close()
-
     def leaving_active(self) -> None:
         """Send one stop before the command publishers go quiet (deactivate, shutdown).
 
@@ -130,8 +127,14 @@ class AssistNode(ManagedNode):
         now = self._now()
         self._publish_command(0.0, 0.0)
         self.logic.stop_sent(now)
-        self.get_logger().info('leaving active: sent a stop on '
-                               f'{self.resolve_topic_name(topic("whill/controller/joy"))}')
+        # reliable: wait (briefly) until every matched reader has it, so a process that exits
+        # next does not take the stop down with it
+        acked = all(publisher.wait_for_all_acked(Duration(seconds=STOP_ACK_WAIT_S))
+                    for publisher in (self.joy_pub, self.twist_pub))
+        self.get_logger().info(
+            'leaving active: sent a stop on '
+            f'{self.resolve_topic_name(topic("whill/controller/joy"))}' +
+            ('' if acked else f' (not acknowledged by every reader within {STOP_ACK_WAIT_S} s)'))
 
     def _subscribe_for(self, params: AssistParams) -> None:
         if params.mode == 'scan' and not self._scan_subscriptions:

@@ -155,12 +155,14 @@ class NodeClock:
         threshold = JumpThreshold(min_forward=Duration(seconds=1.0),
                                   min_backward=Duration(nanoseconds=-int(
                                       CLOCK_SKEW_TOLERANCE_S * 1e9)), on_clock_change=False)
-        self.jump_handle = node.get_clock().create_jump_callback(
+        self.jump_handle: Any = node.get_clock().create_jump_callback(
             threshold, post_callback=self._on_rcl_jump)
 
     def close(self) -> None:
-        """Unregister the jump callback (a managed node's cleanup)."""
-        self.jump_handle.unregister()
+        """Unregister the jump callback (a managed node's cleanup); again: nothing."""
+        if self.jump_handle is not None:
+            self.jump_handle.unregister()
+            self.jump_handle = None
 
     def _on_rcl_jump(self, jump: Any) -> None:
         self.on_jump(jump.delta.nanoseconds * 1e-9)

@@ -64,12 +64,6 @@ class DepthNode(ManagedNode):
         self.params = ValidatedParameters(self, DepthParams, self._apply, load=False)
         self.start()
 
-    def unconfigure(self) -> None:
-        """Release the clock's jump callback (cleanup)."""
-        clock = getattr(self, 'clock', None)
-        if clock is not None:
-            clock.close()
-
     def configure(self) -> None:
         """Validate the parameters; create the processor and the topics (on_configure)."""
         self.processor = DepthProcessor(self.params.load())

@@ -105,7 +105,10 @@ class ManagedNode(LifecycleNode):
         raise NotImplementedError
 
     def unconfigure(self) -> None:
-        """Release what configure() holds besides its entities (clock callbacks)."""
+        """Release what configure() holds besides its entities: the clock's jump callback."""
+        clock = getattr(self, 'clock', None)
+        if clock is not None:
+            clock.close()
 
     def leaving_active(self) -> None:
         """Act before the publishers are disabled (deactivate, shutdown from active)."""

@@ -50,12 +50,6 @@ class ObserverNode(ManagedNode):
         self.params = ValidatedParameters(self, ObserverParams, self._apply, load=False)
         self.start()
 
-    def unconfigure(self) -> None:
-        """Release the clock's jump callback (cleanup)."""
-        clock = getattr(self, 'clock', None)
-        if clock is not None:
-            clock.close()
-
     def configure(self) -> None:
         """Validate the parameters; create the observer and the topics (on_configure)."""
         self.logic = ObserverLogic(self.params.load())
