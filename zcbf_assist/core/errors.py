@@ -19,6 +19,10 @@ class ParameterError(ZcbfError, ValueError):
         self.problem = problem
 
 
+class ConfigureError(ZcbfError):
+    """A managed node's configure transition failed; the message is the line it logged."""
+
+
 class InvalidBarrierError(ZcbfError):
     """The barrier candidate is not valid at a state: L_g h = 0 while I < J (Remark 3.3)."""
 

@@ -21,16 +21,12 @@ from typing import Any
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 
-from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.errors import ConfigureError, ParameterError, ZcbfError
 from zcbf_assist.interfaces import AUTOSTART
 from zcbf_assist.nodes.common import UnpublishedInputs, refuse_unknown, startup_line
 
 AUTOSTART_HELP = (AUTOSTART, True, 'configure and activate at start (false: wait for a '
                   'lifecycle manager or `ros2 lifecycle set`)')
-
-
-class ConfigureError(RuntimeError):
-    """on_configure failed; the message is the one line the node logged."""
 
 
 class ManagedNode(LifecycleNode):
@@ -102,7 +98,7 @@ class ManagedNode(LifecycleNode):
     # -- what a node implements -------------------------------------------------------------
     def configure(self) -> None:
         """Load the parameters and create the node's entities (raise ParameterError)."""
-        raise NotImplementedError
+        raise ConfigureError(f'{type(self).__name__} does not implement configure()')
 
     def unconfigure(self) -> None:
         """Release what configure() holds besides its entities: the clock's jump callback."""
@@ -131,7 +127,10 @@ class ManagedNode(LifecycleNode):
         finally:
             self._starting = False
         if configured != TransitionCallbackReturn.SUCCESS:
-            raise self._error or ConfigureError(self.configure_error)
+            if isinstance(self._error, ZcbfError):
+                error = self._error
+                raise error
+            raise ConfigureError(self.configure_error) from self._error
         self.trigger_activate()
 
     def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
