@@ -172,10 +172,10 @@ def test_the_joystick_at_rest_has_priority_over_cmd_vel_in() -> None:
 
 def test_scales_apply_to_cmd_vel_in() -> None:
     logic = AssistLogic(AssistParams(scale_linear=0.5, scale_angular=0.25))
-    logic.on_twist(0.0, 1.0, 0.8)
+    logic.on_twist(0.0, 1.0, 0.4)              # 0.4 rad/s: half of turn_rate_full_scale
     logic.on_range(0.0, math.inf)
     cmd = logic.step(0.0)
-    assert cmd.total == pytest.approx(40.0) and cmd.turn == pytest.approx(0.2)
+    assert cmd.total == pytest.approx(40.0) and cmd.turn == pytest.approx(0.25 * 0.5)
 
 
 # ------------------------------------------------------------------- 5: odometry health
