@@ -93,6 +93,11 @@ def _values(role: str, msg: Any) -> list[float]:
     return [float(v) for v in msg.data]
 
 
+def _row(role: str, msg: Any, t_ns: int) -> tuple[int, list[float]]:
+    """Return (stamp [ns]: the header's, else the log time, compared values) of an output."""
+    return (stamp_ns(msg.header) if hasattr(msg, 'header') else t_ns), _values(role, msg)
+
+
 def _labels(msg: Any) -> list[str]:
     """Return the labels of an assist/state message (its layout's first dimension)."""
     dims = getattr(getattr(msg, 'layout', None), 'dim', None) or []
@@ -183,8 +188,7 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
 
         def written(role: str, topic: str, t_ns: int, msg: Any) -> None:
             if TOPICS[role].output:
-                stamp = stamp_ns(msg.header) if hasattr(msg, 'header') else t_ns
-                replayed.setdefault(topic, []).append((stamp, _values(role, msg)))
+                replayed.setdefault(topic, []).append(_row(role, msg, t_ns))
 
         with BagWriter(out_bag) as writer:
             writer.tap = written
@@ -218,8 +222,7 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
                 if TOPICS[role].output:
                     # the recorded outputs, kept from this one pass for the comparison below
                     out_msg = reader.deserialize(raw, connection.msgtype)
-                    stamp = stamp_ns(out_msg.header) if hasattr(out_msg, 'header') else t_ns
-                    recorded.setdefault(topic, []).append((stamp, _values(role, out_msg)))
+                    recorded.setdefault(topic, []).append(_row(role, out_msg, t_ns))
                     if role == 'state' and topic not in state_labels:
                         state_labels[topic] = _labels(out_msg)
                     if role == 'command_joy':
@@ -307,8 +310,7 @@ def read_outputs(bag: Path, remaps: dict[str, str] | None = None
             role = by_topic.get(topic)
             if role:
                 msg = reader.deserialize(raw, connection.msgtype)
-                stamp = stamp_ns(msg.header) if hasattr(msg, 'header') else t_ns
-                out.setdefault(topic, []).append((stamp, _values(role, msg)))
+                out.setdefault(topic, []).append(_row(role, msg, t_ns))
     return out
 
 

@@ -13,7 +13,7 @@ in the chair's forward direction.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 import math
 
@@ -871,6 +871,19 @@ class DepthProcessor:
         if intrinsics != self.intrinsics:
             self.intrinsics = intrinsics
             self._geometry = None
+
+    def set_camera_info(self, k: Sequence[float], width: int, height: int) -> str:
+        """Take a sensor_msgs/CameraInfo K (row-major 3x3) [px]; '' or why it is unusable.
+
+        fx = K[0], fy = K[4], cx = K[2], cy = K[5]; an unusable one leaves the central window.
+        """
+        try:
+            self.set_intrinsics(Intrinsics(float(k[0]), float(k[4]), float(k[2]),
+                                           float(k[5]), int(width), int(height)))
+        except (ParameterError, IndexError) as error:
+            self.set_intrinsics(None)
+            return str(error) or type(error).__name__
+        return ''
 
     def _geometry_for(self, width: int, height: int,
                       mounting: Mounting | None = None) -> CorridorGeometry:

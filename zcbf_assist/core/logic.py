@@ -513,8 +513,10 @@ class AssistLogic:
         self.scan_command: ScanCommand | None = None
         #: scans reduced to MAX_SCAN_BINS bins so far
         self.scan_bins_decimated = 0
-        #: joystick messages per second (a flood is said once, by the node)
+        #: joystick messages per second (a flood is said once, by the node), and the time
+        #: between the last two [s]
         self.joy_rate = MessageRate()
+        self._joy_gap = math.inf
 
     def set_params(self, params: AssistParams) -> None:
         """Apply new (validated) parameters; inputs and the fail-safe ramp state are kept.
@@ -562,6 +564,7 @@ class AssistLogic:
             pressed = 0 <= p.enable_button < len(buttons) and buttons[p.enable_button]
             if not pressed:
                 linear, turn = 0.0, 0.0
+        self._joy_gap = now - self._joy.time
         self._joy = _Human(now, 100.0 * p.scale_linear * max(-1.0, min(1.0, linear)),
                            p.scale_angular * max(-1.0, min(1.0, turn)))
         self.input_warning = ''
@@ -571,11 +574,14 @@ class AssistLogic:
     def joy_step_due(self, now: float) -> bool:
         """Return whether a joystick message at now should step (step_on_input).
 
-        At most one joystick-driven step per JOY_STEP_MIN_S: a joystick faster than that (a
-        5 kHz flood made the node CPU-bound) is taken, newest first, by the next step (the
-        watchdog's, half a period later at most, or a range's).
+        A joystick message that follows the previous one by JOY_STEP_MIN_S or more (a
+        joystick's 50-100 Hz) always steps. Faster ones (a 5 kHz flood made the node
+        CPU-bound) step only once the last step is JOY_STEP_MIN_S old; the rest are taken,
+        newest first, by the next step (the watchdog's, half a period later at most, or a
+        range's).
         """
-        return self.params.step_on_input and now - self._last_step >= JOY_STEP_MIN_S
+        return self.params.step_on_input and (self._joy_gap >= JOY_STEP_MIN_S or
+                                              now - self._last_step >= JOY_STEP_MIN_S)
 
     def on_twist(self, now: float, linear_x: float, angular_z: float) -> str:
         """Take a geometry_msgs/Twist human input (v [m/s] -> % through eq. 4.76).

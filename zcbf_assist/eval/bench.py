@@ -635,9 +635,7 @@ def replay_limit_s(bag: Path) -> float:
                 continue
             msg: Any = reader.deserialize(raw, connection.msgtype)
             if connection.topic == TOPICS['camera_info'].name:     # as the replay
-                k = [float(v) for v in msg.k]
-                processor.set_intrinsics(Intrinsics(k[0], k[4], k[2], k[5], int(msg.width),
-                                                    int(msg.height)))
+                processor.set_camera_info(list(msg.k), int(msg.width), int(msg.height))
             elif connection.topic == TOPICS['depth'].name:
                 depth = decode_depth_raw(msg.encoding, int(msg.width), int(msg.height),
                                          int(msg.step), int(msg.is_bigendian),

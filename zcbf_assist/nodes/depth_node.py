@@ -25,10 +25,8 @@ from zcbf_assist.core.depth import (
     DepthFormatError,
     DepthParams,
     DepthProcessor,
-    Intrinsics,
     decode_depth_raw,
 )
-from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.scan import HazardScanner
 from zcbf_assist.core.unicycle import heading_of
 from zcbf_assist.interfaces import node_topic
@@ -105,13 +103,9 @@ class DepthNode(ManagedNode):
         self.processor.set_params(params)
 
     def _on_info(self, msg: CameraInfo) -> None:
-        k = list(msg.k)
-        try:
-            self.processor.set_intrinsics(Intrinsics(k[0], k[4], k[2], k[5], int(msg.width),
-                                                     int(msg.height)))
-        except (ParameterError, IndexError) as error:
-            self.processor.set_intrinsics(None)
-            self.diagnostics.publish(1, f'camera_info unusable ({error}): central window')
+        problem = self.processor.set_camera_info(list(msg.k), int(msg.width), int(msg.height))
+        if problem:
+            self.diagnostics.publish(1, f'camera_info unusable ({problem}): central window')
 
     def _on_image(self, msg: Image) -> None:
         if not self.active:             # inactive: frames are not processed

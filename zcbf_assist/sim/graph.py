@@ -20,11 +20,9 @@ from zcbf_assist.core.depth import (
     DepthFormatError,
     DepthParams,
     DepthProcessor,
-    Intrinsics,
     RangeReading,
     decode_depth_raw,
 )
-from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.logic import AssistCommand, AssistLogic, AssistParams
 from zcbf_assist.core.observer_logic import Estimate, ObserverLogic, ObserverParams
 from zcbf_assist.core.scan import HazardScan, HazardScanner
@@ -72,13 +70,7 @@ class GraphLogic:
 
     def camera_info(self, k: Sequence[float], width: int, height: int) -> bool:
         """Take a CameraInfo K matrix [px]; return False (window fallback) if unusable."""
-        try:
-            self.depth.set_intrinsics(Intrinsics(float(k[0]), float(k[4]), float(k[2]),
-                                                 float(k[5]), int(width), int(height)))
-        except (ParameterError, IndexError):
-            self.depth.set_intrinsics(None)
-            return False
-        return True
+        return not self.depth.set_camera_info(k, width, height)
 
     def depth_image(self, stamp: float, encoding: str, width: int, height: int, step: int,
                     is_bigendian: int, data: bytes | memoryview,
@@ -136,9 +128,13 @@ class GraphLogic:
 
     def joy(self, now: float, axes: Sequence[float], buttons: Sequence[int]) -> \
             AssistCommand | None:
-        """Deliver a sensor_msgs/Joy to the assist (a step with step_on_input)."""
+        """Deliver a sensor_msgs/Joy to the assist (a step when due: AssistLogic.joy_step_due).
+
+        As assist_node's joystick callback: with step_on_input, at most one step per
+        JOY_STEP_MIN_S.
+        """
         self.assist.on_joy(now, list(axes), list(buttons))
-        return self._event_step(now)
+        return self.tick(now) if self.assist.joy_step_due(now) else None
 
     def _event_step(self, now: float) -> AssistCommand | None:
         return self.tick(now) if self.assist.params.step_on_input else None
