@@ -1,6 +1,6 @@
 # Copyright 2026 The zcbf_assist Authors
 # SPDX-License-Identifier: Apache-2.0
-"""The 2-D worlds through assist_node's own logic (sim/node_loop_2d.py: GraphLogic)."""
+"""The 2-D worlds through assist_node's own logic (sim/closed_loop_2d.py on GraphLogic)."""
 
 import json
 import math
@@ -8,12 +8,12 @@ import math
 import pytest
 
 from zcbf_assist.cli import main
-from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.sim.closed_loop_2d import Scenario2D
-from zcbf_assist.sim.node_loop_2d import NODE_MODES, run_2d_node
+from zcbf_assist.sim.closed_loop_2d import Scenario2D, run_2d
 from zcbf_assist.sim.scenarios2d import load_scenario_2d, parse_scenario_2d, scenario_dir_2d
 
 SHIPPED_2D = sorted(path.stem for path in scenario_dir_2d().glob('*.yaml'))
+#: assist_node's modes
+NODE_MODES = ('corridor', 'scan')
 
 
 @pytest.mark.slow
@@ -22,25 +22,19 @@ SHIPPED_2D = sorted(path.stem for path in scenario_dir_2d().glob('*.yaml'))
 def test_the_nodes_logic_keeps_the_margin_in_every_shipped_2d_world(name, mode) -> None:
     # the look-ahead point (the camera) never comes within the margin of a face or a
     # drop-off edge, whatever the node's fail-safes, range bound and seen-free rule do
-    summary = run_2d_node(load_scenario_2d(name), mode)['summary']
+    summary = run_2d(load_scenario_2d(name), mode)['summary']
     assert summary['violations'] == 0, summary
     assert summary['min_clearance_m'] > 0.0
 
 
-def test_a_mode_that_is_not_a_node_mode_is_refused_by_name() -> None:
-    with pytest.raises(ParameterError, match='mode'):
-        run_2d_node(load_scenario_2d('doorway'), 'scan')
-
-
-def test_sim2d_node_runs_both_node_modes_and_reports_the_reverse(tmp_path, capsys) -> None:
-    assert main(['sim2d', '--scenario', 'turn-away-from-wall', '--mode', 'node', '--out',
-                 str(tmp_path)]) == 0
+def test_sim2d_runs_every_mode_and_reports_the_reverse(tmp_path, capsys) -> None:
+    assert main(['sim2d', '--scenario', 'turn-away-from-wall', '--out', str(tmp_path)]) == 0
     summary = json.loads((tmp_path / 'summary.json').read_text())
-    assert set(summary) == set(NODE_MODES)
+    assert set(summary) == {'corridor', 'scan', 'zone-stop'}
     for run in summary.values():
         assert run['violations'] == 0
         assert {'reverse_m', 'failsafe_s', 'seen_free_s'} <= set(run)
-    assert 'node-corridor' in capsys.readouterr().out
+    assert 'zone-stop' in capsys.readouterr().out
 
 
 def _turn_toward_a_dark_drop_off(dark: bool) -> Scenario2D:
@@ -64,9 +58,9 @@ def test_a_turn_toward_a_dark_drop_off_beside_the_path_stops_before_it(mode) -> 
     # every frame saw no floor (dark) and the end seen along the old heading stayed: the
     # chair drove 0.85 m over the edge in both modes. Judged for its own heading the turned
     # frame vouches nothing ahead: the chair stops after the turn, the margin kept
-    dark = run_2d_node(_turn_toward_a_dark_drop_off(True), mode)['summary']
+    dark = run_2d(_turn_toward_a_dark_drop_off(True), mode)['summary']
     assert dark['violations'] == 0, dark
     assert dark['seen_free_s'] > 1.0              # the seen-free rule held it, not the range
     # with the lower ground visible the range sees the edge: the margin kept as well
-    visible = run_2d_node(_turn_toward_a_dark_drop_off(False), mode)['summary']
+    visible = run_2d(_turn_toward_a_dark_drop_off(False), mode)['summary']
     assert visible['violations'] == 0, visible

@@ -2,7 +2,6 @@
 # SPDX-License-Identifier: Apache-2.0
 """The assist's scan mode (issue 14 item 3): hazard_scan and odometry in, (v, turn) filtered."""
 
-from dataclasses import fields
 import math
 
 import numpy as np
@@ -11,7 +10,6 @@ import pytest
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.logic import AssistLogic, AssistParams, Level
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
-from zcbf_assist.sim.closed_loop_2d import Loop2DConfig
 
 BEARINGS = np.linspace(-0.75, 0.75, 61)       # about the D435i's 87 deg, as hazard_scan
 SCAN = AssistParams(mode='scan')
@@ -183,18 +181,6 @@ def test_a_hazard_creeping_up_through_over_reading_scans_stays_beyond_the_margin
         pose = unicycle_step(pose, command.v, command.omega, 0.01)
         worst = min(worst, wall - pose[0] - lookahead - margin)
     assert worst > 0.0
-
-
-def test_the_2d_simulation_runs_the_assist_nodes_defaults() -> None:
-    # what docs/TURNING.md and the 2-D campaign measure is the scan mode as shipped
-    sim, node = Loop2DConfig(), SCAN.two_input_assist()
-    assert (sim.eta1, sim.gamma, sim.error_weight, sim.max_reverse, sim.lookahead) == (
-        SCAN.eta1, SCAN.gamma, node.error_weight, node.max_reverse, node.lookahead)
-    assert sim.memory_s == sim.memory_near_s == SCAN.hazard_memory_time
-    shipped = SCAN.scan_assist()
-    assert (sim.range_error_bound, sim.closing_speed) == (shipped.range_error_bound,
-                                                          shipped.closing_speed) != (0.0, 0.0)
-    assert {f.name for f in fields(Loop2DConfig)} >= {'eta1', 'gamma', 'error_weight'}
 
 
 @pytest.mark.parametrize('name', ['stationary-stop', 'dropoff-ahead', 'thin-pole', 'paper-4.3',

@@ -153,12 +153,6 @@ def test_doorway_in_every_mode() -> None:
     assert scan['infeasible_steps'] == 0
 
 
-@pytest.mark.parametrize('name', sorted(set(shipped_scenarios_2d()) - {'doorway'}))
-def test_the_scan_assist_keeps_every_2d_scenario_clear(name) -> None:
-    summary = run_2d(load_scenario_2d(name), 'scan')['summary']
-    assert summary['violations'] == 0 and summary['min_clearance_m'] > 0.0, summary
-
-
 def test_sim2d_command_writes_its_summary_and_figure(tmp_path, capsys) -> None:
     import json
 
@@ -194,3 +188,14 @@ def test_an_unknown_mode_is_refused_by_name() -> None:
     from zcbf_assist.core.errors import ParameterError
     with pytest.raises(ParameterError, match='mode'):
         run_2d(load_scenario_2d('doorway'), 'bumper')
+
+
+def test_the_zone_stop_baseline_stops_slows_and_passes_by_its_polygons() -> None:
+    from zcbf_assist.core.zone_stop import ZONE_MIN_POINTS, zone_stop_command
+    few = [[0.2, 0.0]] * (ZONE_MIN_POINTS - 1)
+    assert zone_stop_command(few, 1.0, 0.5) == (1.0, 0.5)          # under min_points
+    assert zone_stop_command([[0.3, 0.25]] * ZONE_MIN_POINTS, 1.0, 0.5) == (0.0, 0.0)
+    # in the slowdown polygon only (beyond 0.4 m ahead, or beside the stop one)
+    assert zone_stop_command([[0.5, 0.0], [0.55, 0.1], [0.2, 0.35], [0.1, -0.38]],
+                             1.0, 0.5) == pytest.approx((0.3, 0.15))
+    assert zone_stop_command([[0.7, 0.0]] * 10 + [[-0.1, 0.0]] * 10, 1.0, 0.5) == (1.0, 0.5)

@@ -62,7 +62,6 @@ def _camera_override(scenario: Scenario, args: argparse.Namespace) -> Scenario:
 def _sim2d(args: argparse.Namespace) -> int:
     from zcbf_assist.core.errors import ZcbfError
     from zcbf_assist.sim.closed_loop_2d import MODES, run_2d, write_2d
-    from zcbf_assist.sim.node_loop_2d import NODE_MODES, run_2d_node
     from zcbf_assist.sim.scenarios2d import load_scenario_2d
 
     try:
@@ -70,9 +69,8 @@ def _sim2d(args: argparse.Namespace) -> int:
     except (ZcbfError, ValueError) as error:
         print(f'zcbf-assist sim2d: {error}', file=sys.stderr)
         return 2
-    modes = {'all': MODES, None: MODES, 'node': tuple(NODE_MODES)}.get(args.mode, (args.mode,))
-    runs = {mode: run_2d_node(scenario, mode) if mode in NODE_MODES else run_2d(scenario, mode)
-            for mode in modes}
+    modes = MODES if args.mode in ('all', None) else (args.mode,)
+    runs = {mode: run_2d(scenario, mode) for mode in modes}
     out = Path(args.out)
     write_2d(out, scenario, runs)
     print(f'{"mode":<13} {"violations":>10} {"min clearance":>14} {"full stops":>10} '
@@ -94,9 +92,8 @@ def _sim2d(args: argparse.Namespace) -> int:
 def _verdict_2d(has_pass_line: bool, summaries: dict[str, dict[str, Any]]) -> tuple[bool, str]:
     """Return (ok, line) of a 2-D run: the assist modes' verdict.
 
-    ok: scan and corridor (and the node modes) have no violation, and where the scenario has
-    a pass line the scan mode passes it without a full stop. zone-stop is the baseline:
-    reported, not judged; the node modes' passing is reported (docs/TURNING.md), not judged.
+    ok: scan and corridor have no violation, and where the scenario has a pass line the scan
+    mode passes it without a full stop. zone-stop is the baseline: reported, not judged.
     """
     problems = [f'{mode}: {s["violations"]} violating steps' for mode, s in summaries.items()
                 if mode != 'zone-stop' and s['violations']]
@@ -444,16 +441,14 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument('--out', default='out/reproduce', help='output folder (default: %(default)s)')
     rep.add_argument('--list', action='store_true', help='print the IDs and exit')
     rep.set_defaults(func=_reproduce)
-    sim2d = sub.add_parser('sim2d', help='run a 2-D scenario (issue 14: turning) offline in '
-                           'the scan, corridor and zone-stop modes (the filters), or through '
-                           "the nodes' logic (node-corridor, node-scan)")
+    sim2d = sub.add_parser('sim2d', help='run a 2-D scenario (issue 14: turning) offline '
+                           "through the nodes' logic (GraphLogic) in assist_node's scan and "
+                           'corridor modes, beside the zone-stop baseline')
     sim2d.add_argument('--scenario', default='doorway',
                        help='shipped name (a file in config/scenarios2d, without .yaml) or '
                             'YAML file')
-    sim2d.add_argument('--mode', choices=('all', 'scan', 'corridor', 'zone-stop', 'node',
-                                          'node-corridor', 'node-scan'), default='all',
-                       help="all: the three filter modes; node: assist_node's logic "
-                            '(GraphLogic) in the corridor and scan modes (default: %(default)s)')
+    sim2d.add_argument('--mode', choices=('all', 'scan', 'corridor', 'zone-stop'), default='all',
+                       help='all: the three modes (default: %(default)s)')
     sim2d.add_argument('--out', default='out/sim2d', help='output folder (default: %(default)s)')
     sim2d.set_defaults(func=_sim2d)
     sim = sub.add_parser('sim', parents=[dds], help='run a scenario through the node graph')

@@ -1,29 +1,29 @@
 # Copyright 2026 The zcbf_assist Authors
 # SPDX-License-Identifier: Apache-2.0
-"""The unicycle chair in a 2-D world, through the depth pipeline, in three assist modes.
+"""The unicycle chair in a 2-D world, through the nodes' own logic, in three modes.
 
-Issue 14 items 3-4. Each camera frame (rate_hz) is rendered from the chair's pose
-(sim/world2d.py), decoded by the depth node's DepthProcessor and HazardScanner exactly as
-depth_node does, and the assist steps at 100 Hz on the newest frame:
+Issue 14 items 3-4, issue 23 item 1 (one assist, driven everywhere). The loop is a plant,
+simulated sensors and message-level inputs around GraphLogic (sim/graph.py), which runs
+depth_node's DepthProcessor and HazardScanner, the observer (4.69) and AssistLogic with every
+fail-safe, the range bound and the seen-free rule, as the live nodes do:
 
-* `scan`: every finite bearing of hazard_scan is a hazard point, fixed in the world and kept
-  by HazardMemory while out of view (the chair's motion since the frame is known from
-  odometry; moving hazards are not tracked yet), and TwoInputAssist (core/unicycle.py)
-  filters (v, omega);
-* `corridor`: the 1-D filter (4.83)-(4.85) on obstacle_range, predicted over its age by the
-  chair's own travel, the turn passed through (today's assist_node);
-* `zone-stop`: the rider's command stopped when hazard points of the newest scan enter a stop
-  polygon and scaled when they enter a slowdown polygon, as Nav2's collision monitor does
-  (its tutorial's polygons and ratio, below; its sources' latest data, no memory), for
-  comparison.
+* camera frames at the scenario's rate, rendered from the chair's pose (sim/world2d.py) and
+  delivered as 16UC1 images (sensor_msgs/Image content) at their capture time;
+* /whill/odom every step (100 Hz: pose and twist), the rider's Joy at JOYSTICK_RATE_HZ
+  (axes[axis_linear] = v_h / 1.25 m/s, axes[axis_angular] = omega_h / turn_rate_full_scale),
+  the assist's watchdog every step;
+* the chair follows the newest command at once (eq. 4.76 and turn x turn_rate_full_scale).
 
-The chair follows (v, omega) at once (eq. 4.76 and a turn rate); the true clearance is the
-distance from the look-ahead point (the camera) to the nearest face or drop-off edge.
+Modes: `scan` and `corridor` are assist_node's modes (AssistParams.mode); `zone-stop` is the
+Nav2-style baseline (core/zone_stop.py) on the newest scan the scan-mode node holds, for
+comparison. The true clearance is the distance from the look-ahead point (the camera) to the
+nearest face or drop-off edge.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+import dataclasses
 from dataclasses import dataclass, field
 import math
 from pathlib import Path
@@ -32,36 +32,31 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
-from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
+from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import MOVING_OBSTACLE_SPEED, WATCHDOG_HOLD, AssistParams
-from zcbf_assist.core.scan import HazardScanner
-from zcbf_assist.core.tracks import HazardTracker
-from zcbf_assist.core.unicycle import HazardMemory, ScanAssist, TwoInputAssist, unicycle_step
-from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist
+from zcbf_assist.core.logic import AssistCommand, AssistParams
+from zcbf_assist.core.observer_logic import ObserverParams
+from zcbf_assist.core.unicycle import FULL_SPEED_MPS, unicycle_step
+from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
+from zcbf_assist.core.zone_stop import zone_stop_command
 from zcbf_assist.output import write_json
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
+from zcbf_assist.sim.closed_loop import JOYSTICK_RATE_HZ
+from zcbf_assist.sim.graph import GraphLogic, GraphOutputs
 from zcbf_assist.sim.world2d import World, WorldCamera, true_clearance
 
 FloatArray = NDArray[np.float64]
 
-#: Assist modes of the 2-D loop.
+#: Modes of the 2-D loop: assist_node's two and the zone-stop baseline.
 MODES = ('scan', 'corridor', 'zone-stop')
-#: Nav2 collision monitor's tutorial zones in the base frame [m] (docs.nav2.org, "Using
-#: Collision Monitor"): stop within x in [0, 0.4], |y| <= 0.3; slow down to 30 % within
-#: x in [0, 0.6], |y| <= 0.4 (ours: from the look-ahead point, where the camera is); both
-#: trigger on 4 points or more (min_points).
-ZONE_STOP = (0.0, 0.4, 0.3)
-ZONE_SLOW = (0.0, 0.6, 0.4)
-ZONE_SLOWDOWN_RATIO = 0.3
-ZONE_MIN_POINTS = 4
-#: Step of the assist and of the chair's integration [s].
+#: Step of the loop (odometry, watchdog) and of the chair's integration [s].
 STEP_S = 0.01
 #: A command this far below the rider's, on either axis, is a change [m/s, rad/s]: 2 % of
 #: full scale.
 CHANGED_V = 0.02 * 1.25
 CHANGED_OMEGA = 0.02 * 0.8
+#: What a command's reason starts with when the seen-free rule limits it (AssistLogic).
+SEEN_FREE_NOTE = 'seen-free floor ends'
 
 
 @dataclass(frozen=True)
@@ -84,129 +79,106 @@ class Scenario2D:
     description: str = ''
 
 
-#: The shipped assist's parameters (the 2-D loop's defaults that the node has too).
-_SHIPPED = AssistParams()
-
-
 @dataclass(frozen=True)
 class Loop2DConfig:
-    """The chair, camera and assist of the 2-D loop (defaults: the shipped assist's)."""
+    """The simulated camera, the nodes' parameters and the message-level inputs of a run.
 
-    lookahead: float = _SHIPPED.camera_ahead          # m from the drive axle to the camera
+    width, height [px], noise, seed: the simulated D435i; depth: depth_node's parameters;
+    assist: assist_node's (its mode is set by the run's mode); depth_odometry: depth_node
+    receives /whill/odom (False: started without it, its close hold as without odometry).
+    """
+
     width: int = 212
     height: int = 120
     noise: bool = True
     seed: int = 0
-    eta1: float = _SHIPPED.eta1
-    gamma: float = _SHIPPED.gamma
-    error_weight: float = _SHIPPED.docking_error_weight   # still hazards
-    max_reverse: float = _SHIPPED.max_assist_reverse
-    # the longest time a scan-mode command is held [s] (the node's, >= this loop's STEP_S):
-    # the conditions relaxed toward the nearest point's (TwoInputAssist.held_conditions)
-    command_hold: float = WATCHDOG_HOLD / _SHIPPED.rate
-    memory_s: float = _SHIPPED.hazard_memory_time      # HazardMemory: hazards out of view
-    memory_near_s: float = _SHIPPED.hazard_memory_time  # ... and below it (nearer than its floor)
-    track: bool = True                # moving hazards tracked (core/tracks.py), as the node
-    moving_error_weight: float = _SHIPPED.estimate_error_weight   # their kappa
-    # the measurement-robust bound per hazard (ScanAssist; AssistParams with
-    # robust_range_bound: range_error_bound, closing_speed_bound); 0 and 0: the design alone
-    range_error_bound: float = _SHIPPED.range_error_bound
-    closing_speed: float = _SHIPPED.closing_speed_bound
     depth: DepthParams = field(default_factory=DepthParams)
-    # the depth step's close hold follows the chair's motion (odometry, core/close_hold.py)
-    odometry_hold: bool = True
+    assist: AssistParams = field(default_factory=AssistParams)
+    depth_odometry: bool = True
 
-
-def _in_box(points: FloatArray, box: tuple[float, float, float]) -> int:
-    near, far, half = box
-    return int(np.count_nonzero((points[:, 0] >= near) & (points[:, 0] <= far)
-                                & (np.abs(points[:, 1]) <= half)))
+    @property
+    def lookahead(self) -> float:
+        """Return the look-ahead point's distance ahead of the drive axle [m] (the camera)."""
+        return self.assist.camera_ahead
 
 
 def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
            ) -> dict[str, Any]:
-    """Run the scenario in a mode; return the record (arrays) and its summary."""
+    """Run the scenario in a mode through GraphLogic; return the record and its summary.
+
+    The record holds per step t, the pose (x, y, theta), the chair's (v, omega), the rider's
+    (v_h, omega_h), the true clearance and whether the scan filter found a feasible command.
+    The summary is summarize_2d's plus failsafe_s (time with a fail-safe command) and
+    seen_free_s (time the seen-free rule limited the command) [s].
+    """
     if mode not in MODES:
         raise ParameterError('mode', f'must be one of {MODES}, got {mode!r}')
     cfg = config or Loop2DConfig()
+    params = dataclasses.replace(cfg.assist, mode='corridor' if mode == 'corridor' else 'scan')
     camera = SimulatedD435i(SimCameraParams(width=cfg.width, height=cfg.height,
                                             noise=cfg.noise, seed=cfg.seed,
                                             camera_height=cfg.depth.camera_height))
+    commands: list[AssistCommand] = []     # every command the assist publishes, in order
+    graph = GraphLogic(cfg.depth, ObserverParams(), params,
+                       GraphOutputs(on_command=lambda _now, cmd: commands.append(cmd)),
+                       depth_odometry=cfg.depth_odometry)
     fx, fy, cx, cy = camera.params.intrinsics
-    processor = DepthProcessor(cfg.depth)
-    processor.set_intrinsics(Intrinsics(fx, fy, cx, cy, cfg.width, cfg.height))
-    scanner = HazardScanner()
-    eye = WorldCamera(camera, cfg.lookahead)
-    alpha, beta = QuadraticClassK(cfg.eta1, 0.0), ReciprocalBeta(cfg.gamma)
-    two = TwoInputAssist(alpha=alpha, beta=beta, error_weight=cfg.error_weight,
-                         lookahead=cfg.lookahead, max_reverse=cfg.max_reverse,
-                         command_hold=cfg.command_hold)
-    one = WheelchairAssist(barrier=two.barrier, alpha=alpha, beta=beta,
-                           estimate_error_weight=cfg.error_weight)
-    pose = scenario.start
-    memory = HazardMemory(cfg.memory_s, cfg.memory_near_s)
-    scan_assist = ScanAssist(two, memory, HazardTracker() if cfg.track else None,
-                             cfg.moving_error_weight, MOVING_OBSTACLE_SPEED,
-                             cfg.range_error_bound, cfg.closing_speed)
-    corridor_range, corridor_pose = math.inf, pose
-    frame_period = 1.0 / scenario.camera_rate_hz
-    next_frame = 0.0
-    steps = int(round(scenario.duration / STEP_S))
-    v = omega = 0.0
+    graph.camera_info([fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0], cfg.width, cfg.height)
+    eye = WorldCamera(camera, params.camera_ahead)
+    frame_period, joy_period = 1.0 / scenario.camera_rate_hz, 1.0 / JOYSTICK_RATE_HZ
+    next_frame = next_joy = 0.0
+    pose, v, omega = scenario.start, 0.0, 0.0
+    command: AssistCommand | None = None
+    failsafe_steps = seen_free_steps = 0
     rows: dict[str, list[float]] = {k: [] for k in (
         't', 'x', 'y', 'theta', 'v', 'omega', 'v_h', 'omega_h', 'clearance', 'feasible')}
-    for k in range(steps + 1):
+    heights = (cfg.depth.corridor_min_height, cfg.depth.corridor_max_height)
+    for k in range(int(round(scenario.duration / STEP_S)) + 1):
         t = k * STEP_S
+        graph.odom(t, pose[0], v, pose[1], pose[2], omega)
         if t + 1e-9 >= next_frame:
             next_frame += frame_period
-            raw = RawDepth(eye.render(scenario.world, pose, t), 0.001)
-            if cfg.odometry_hold:            # depth_node's odometry: the chair's own pose
-                processor.on_odom(t, pose[0], pose[1], pose[2], v, omega)
-            reading = processor.process_raw(raw, t)
-            corridor_range, corridor_pose = reading.value, pose
-            scan = scanner.scan(processor, raw)
-            if scan is not None:
-                bearing = scan.angle_min + scan.angle_increment * np.arange(scan.ranges.size)
-                scan_assist.add_scan(t, pose, bearing, scan.ranges, scan.range_min,
-                                     scan.range_max, scanner.view_near)
+            frame = eye.render(scenario.world, pose, t)
+            graph.depth_image(t, '16UC1', cfg.width, cfg.height, 2 * cfg.width, 0,
+                              frame.astype('<u2').tobytes())
         v_h, omega_h = scenario.joystick(t)
+        if t + 1e-9 >= next_joy:
+            next_joy += joy_period
+            axes = [0.0, 0.0]
+            axes[params.axis_angular] = float(np.float32(omega_h / params.turn_rate_full_scale))
+            axes[params.axis_linear] = float(np.float32(v_h / FULL_SPEED_MPS))
+            graph.joy(t, axes, [])
+        graph.watchdog(t)
+        # the newest command of this step (a range, a Joy or the watchdog stepped the assist)
+        if commands:
+            command = commands[-1]
+            commands.clear()
         feasible = 1.0
-        if mode == 'scan':
-            command = scan_assist.command(pose, v_h, omega_h, t)
-            v, omega, feasible = command.v, command.omega, float(command.feasible)
-        elif mode == 'corridor':
-            travelled = (pose[0] - corridor_pose[0]) * math.cos(corridor_pose[2]) + \
-                (pose[1] - corridor_pose[1]) * math.sin(corridor_pose[2])
-            if math.isnan(corridor_range):
-                v = 0.0
-            else:
-                r = max(corridor_range - travelled, 0.0) if math.isfinite(corridor_range) \
-                    else corridor_range
-                if r == -math.inf:
-                    r = 0.0
-                out = one.evaluate_one(r, 0.0, v_h / WHILL_GAIN_MPS_PER_PCT)
-                v = max(float(out.total) * WHILL_GAIN_MPS_PER_PCT, min(v_h, -cfg.max_reverse))
-            omega = omega_h
-        else:
-            ahead = memory.newest_points(pose) - np.array([cfg.lookahead, 0.0])
-            if _in_box(ahead, ZONE_STOP) >= ZONE_MIN_POINTS:
-                v, omega = 0.0, 0.0
-            elif _in_box(ahead, ZONE_SLOW) >= ZONE_MIN_POINTS:
-                v, omega = ZONE_SLOWDOWN_RATIO * v_h, ZONE_SLOWDOWN_RATIO * omega_h
-            else:
-                v, omega = v_h, omega_h
-        eye_x = pose[0] + cfg.lookahead * math.cos(pose[2])
-        eye_y = pose[1] + cfg.lookahead * math.sin(pose[2])
+        if mode == 'zone-stop':
+            ahead = graph.assist.scan.memory.newest_points(pose) - \
+                np.array([params.camera_ahead, 0.0])
+            v, omega = zone_stop_command(ahead, v_h, omega_h)
+        elif command is not None:
+            v = command.total * WHILL_GAIN_MPS_PER_PCT
+            omega = command.turn * params.turn_rate_full_scale
+            failsafe_steps += int(command.failsafe)
+            seen_free_steps += int(SEEN_FREE_NOTE in command.reason)
+            scan_command = graph.assist.scan_command
+            feasible = float(scan_command is None or scan_command.feasible)
+        eye_x = pose[0] + params.camera_ahead * math.cos(pose[2])
+        eye_y = pose[1] + params.camera_ahead * math.sin(pose[2])
         for key, value in (('t', t), ('x', pose[0]), ('y', pose[1]), ('theta', pose[2]),
                            ('v', v), ('omega', omega), ('v_h', v_h), ('omega_h', omega_h),
                            ('clearance', true_clearance(scenario.world, (eye_x, eye_y), t,
-                                                        (cfg.depth.corridor_min_height,
-                                                         cfg.depth.corridor_max_height))),
+                                                        heights)),
                            ('feasible', feasible)):
             rows[key].append(value)
         pose = unicycle_step(pose, v, omega, STEP_S)
-    record = {k: np.asarray(v, float) for k, v in rows.items()}
-    return {'record': record, 'summary': summarize_2d(scenario, mode, record, cfg)}
+    record = {key: np.asarray(values, float) for key, values in rows.items()}
+    summary = summarize_2d(scenario, mode, record, cfg)
+    summary['failsafe_s'] = failsafe_steps * STEP_S
+    summary['seen_free_s'] = seen_free_steps * STEP_S
+    return {'record': record, 'summary': summary}
 
 
 def summarize_2d(scenario: Scenario2D, mode: str, record: dict[str, FloatArray],
@@ -238,8 +210,10 @@ def summarize_2d(scenario: Scenario2D, mode: str, record: dict[str, FloatArray],
                 record['feasible'] < 0.5))}
 
 
-def write_2d(out_dir: Path, scenario: Scenario2D, runs: dict[str, dict[str, Any]]) -> None:
+def write_2d(out_dir: Path, scenario: Scenario2D, runs: dict[str, dict[str, Any]],
+             config: Loop2DConfig | None = None) -> None:
     """Write out_dir/summary.json ({mode: summary}) and world.png (the paths and the world)."""
+    lookahead = (config or Loop2DConfig()).lookahead
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json(out_dir / 'summary.json', {mode: run['summary'] for mode, run in runs.items()})
     import matplotlib
@@ -254,8 +228,8 @@ def write_2d(out_dir: Path, scenario: Scenario2D, runs: dict[str, dict[str, Any]
         ax.plot(path[:, 0], path[:, 1], 'm:', label='person (centre)')
     for mode, run in runs.items():
         rec = run['record']
-        eye_x = rec['x'] + 0.5 * np.cos(rec['theta'])
-        eye_y = rec['y'] + 0.5 * np.sin(rec['theta'])
+        eye_x = rec['x'] + lookahead * np.cos(rec['theta'])
+        eye_y = rec['y'] + lookahead * np.sin(rec['theta'])
         ax.plot(eye_x, eye_y, label=f'{mode}: look-ahead point')
         speed.plot(rec['t'], rec['v'], label=f'{mode}: v')
     speed.plot(runs[next(iter(runs))]['record']['t'],

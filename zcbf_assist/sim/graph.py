@@ -60,8 +60,13 @@ class GraphLogic:
     """depth_node + observer_node + assist_node logic with instantaneous message passing."""
 
     def __init__(self, depth: DepthParams, observer: ObserverParams, assist: AssistParams,
-                 outputs: GraphOutputs | None = None) -> None:
-        """Create the three nodes' logic."""
+                 outputs: GraphOutputs | None = None, depth_odometry: bool = True) -> None:
+        """Create the three nodes' logic.
+
+        depth_odometry: depth_node subscribes /whill/odom (its close hold follows the chair's
+        motion); False is a depth_node started without that remap.
+        """
+        self.depth_odometry = depth_odometry
         self.depth = DepthProcessor(depth)
         self.scanner = HazardScanner()
         self.observer = ObserverLogic(observer)
@@ -150,7 +155,8 @@ class GraphLogic:
         position, y [m] and heading [rad] in the odometry frame; velocity [m/s], omega [rad/s].
         """
         self.observer.on_odom(stamp, position, velocity, y, heading, omega)
-        self.depth.on_odom(stamp, position, y, heading, velocity, omega)
+        if self.depth_odometry:
+            self.depth.on_odom(stamp, position, y, heading, velocity, omega)
         self.assist.on_pose(stamp, position, y, heading, velocity, omega)
 
     def tick(self, now: float) -> AssistCommand:
