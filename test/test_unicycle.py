@@ -2,6 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """The unicycle chair's per-hazard barriers and the two-input assist (issue 14 item 2)."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -191,3 +193,21 @@ def test_with_no_command_meeting_every_condition_the_chair_closes_in_on_nothing(
     assert not result.feasible
     assert result.total[0] == pytest.approx(-chair.max_reverse, abs=1e-4)
     assert result.total[1] <= 1e-9
+
+
+def test_the_travel_to_the_margin_is_where_the_disc_first_touches_a_point() -> None:
+    from zcbf_assist.core.unicycle import travel_to_margin
+    lookahead, margin = 0.5, 0.3
+    assert travel_to_margin(np.zeros((0, 2)), lookahead, margin) == math.inf
+    # dead ahead 2 m from the look-ahead point: 2 - 0.3; 0.18 m aside: 2 - sqrt(0.09 - 0.0324)
+    assert travel_to_margin([[2.5, 0.0]], lookahead, margin) == pytest.approx(1.7)
+    assert travel_to_margin([[2.5, -0.18]], lookahead, margin) == pytest.approx(1.76)
+    # beside the travel line (0.31 m), behind the look-ahead point, or the nearer of two
+    assert travel_to_margin([[2.5, 0.31], [0.4, 0.0]], lookahead, margin) == math.inf
+    assert travel_to_margin([[2.5, 0.0], [1.0, 0.1]], lookahead, margin) == pytest.approx(
+        0.5 - math.sqrt(0.08))
+    # already inside the disc, ahead: negative (the fall-back must back off)
+    assert travel_to_margin([[0.6, 0.0]], lookahead, margin) == pytest.approx(-0.2)
+    # the straight path: at that travel the disc touches the point, before it, it does not
+    travelled = travel_to_margin([[2.5, -0.18]], lookahead, margin)
+    assert math.hypot(2.5 - (lookahead + travelled), 0.18) == pytest.approx(margin)

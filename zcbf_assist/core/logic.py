@@ -877,18 +877,41 @@ class AssistLogic:
         The fall-back: hold the command until the next step (at most 1/rate), then go back at
         cbar (ChairMotionBound.fallback_need). Where nothing was read yet the limit is off.
         """
-        p = self.params
         bound = self._lower_bound(now)
         self.range_lower_bound = bound
-        if bound == math.inf:
+        return self._command_limit(now, total, bound - self.params.margin,
+                                   self._bound_delivery)
+
+    def _scan_limit(self, now: float, total: float) -> float:
+        """Return total [%] limited so the fall-back keeps the scan's hazards beyond the margin.
+
+        The corridor mode's command limit (_limit) on the distance the look-ahead point can
+        travel straight ahead before its margin disc meets the nearest remembered or tracked
+        hazard, lowered by delta + cbar x the scan's age (ScanCommand.travel). The turn is
+        the filter's; this bounds only how fast the chair may close in on what lies ahead,
+        given how slowly it follows a command (actuation_delay, the acceleration limits).
+        """
+        command = self.scan_command
+        travel = command.travel if command is not None else math.inf
+        return self._command_limit(now, total, travel, self._scan_time)
+
+    def _command_limit(self, now: float, total: float, available: float,
+                       delivered: float) -> float:
+        """Return total [%] limited so the fall-back needs at most available [m].
+
+        available: the distance left to the margin (+Inf: the limit is off); delivered [s]:
+        when the reading it comes from was received.
+        """
+        p = self.params
+        if available == math.inf:
             self.command_limit_pct = math.inf
             return total
         reverse = p.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT
         closing = min(p.closing_speed, reverse)
         limit = self.motion.command_limit(
-            now, bound - p.margin, WATCHDOG_HOLD / p.rate, closing, -reverse,
+            now, available, WATCHDOG_HOLD / p.rate, closing, -reverse,
             total * WHILL_GAIN_MPS_PER_PCT) / WHILL_GAIN_MPS_PER_PCT
-        if now - self._bound_delivery > BOUND_MAX_AGE_S:
+        if now - delivered > BOUND_MAX_AGE_S:
             # a dead camera (no reading delivered for BOUND_MAX_AGE_S) stops the chair, never
             # backs it; timed from the delivery, not the capture: a late reading is still a
             # bound (its age is in r_lb), and a 0.97 s silence with 60 ms of latency kept
@@ -1048,8 +1071,11 @@ class AssistLogic:
                                                                                 notes)
         total = max(-p.input_limit, min(p.input_limit, total))
         limited = total
-        if p.mode != 'scan' and p.robust_range_bound:
-            total = self._limit(now, total)
+        if p.robust_range_bound:
+            # the fall-back with the chair's response (docs/BOUND.md): on the corridor range,
+            # or in the scan mode on the travel ahead to the first remembered hazard (the
+            # scan filter plans as if the chair followed its command at once)
+            total = self._scan_limit(now, total) if p.mode == 'scan' else self._limit(now, total)
         total = self._free_limit(now, total, notes)
         # the range bound and the seen-free rule change the rider's input too
         intervening = intervening or total < limited

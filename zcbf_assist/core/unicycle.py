@@ -446,6 +446,26 @@ class ScanCommand:
     inside: int
     min_h: float = math.inf    # smallest barrier value at the range lower bounds [m]
     moving: int = 0            # points of moving tracks among the hazards
+    #: how far the look-ahead point may travel straight ahead before its margin disc meets a
+    #: hazard, at the range lower bounds [m] (travel_to_margin; +Inf: nothing on the way)
+    travel: float = math.inf
+
+
+def travel_to_margin(points: ArrayLike, lookahead: float, margin: float) -> float:
+    """Return the straight travel [m] of the look-ahead point until its margin disc meets one.
+
+    The disc has radius margin [m]; points: hazards in the chair frame [m] (x ahead of the
+    axle, y left); the look-ahead point is (lookahead, 0). A point q = p - (lookahead, 0)
+    ahead of it (q_x > 0) within the margin of the travel line (|q_y| <= margin) is met
+    after q_x - sqrt(margin^2 - q_y^2): negative when it is already inside the disc. +Inf
+    when no point lies on the way.
+    """
+    pts = np.asarray(points, float).reshape(-1, 2)
+    qx, qy = pts[:, 0] - lookahead, pts[:, 1]
+    ahead = (qx > 0.0) & (np.abs(qy) <= margin)
+    if not np.any(ahead):
+        return math.inf
+    return float(np.min(qx[ahead] - np.sqrt(margin * margin - qy[ahead] ** 2)))
 
 
 class ScanAssist:
@@ -568,11 +588,12 @@ class ScanAssist:
         else:
             result, found = self.assist.filter(points, [v_h, omega_h], shrink=shrink)
         v, omega = float(result.total[0]), float(result.total[1])
+        travel = travel_to_margin(points, self.assist.lookahead, self.assist.barrier.margin)
         return ScanCommand(v, omega, bool(result.feasible), bool(result.intervening),
                            int(found.index.size), int(found.inside.size), found.min_h,
-                           len(moving))
+                           len(moving), travel - shrink)
 
 
 __all__ = ['FULL_SPEED_MPS', 'HazardMemory', 'LEAST_VIOLATION_TOLERANCE', 'ScanAssist',
            'ScanCommand', 'SectorConstraints', 'TwoInputAssist', 'WHILL_TURN_RATE_LIMIT',
-           'heading_of', 'to_chair_frame', 'unicycle_step']
+           'heading_of', 'to_chair_frame', 'travel_to_margin', 'unicycle_step']
