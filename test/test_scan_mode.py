@@ -228,3 +228,37 @@ def test_the_scan_mode_plans_for_the_chairs_dynamics_against_the_papers_obstacle
     assert config.assist.mode == 'scan' and config.assist.actuation_delay == 0.1
     summary = summarize(scenario, run_offline(scenario, config), config.assist, 'offline')
     assert summary['violations'] == 0 and summary['min_clearance_m'] > 0.0, summary
+
+
+def test_an_odometry_jump_moves_the_remembered_hazards_with_the_frame() -> None:
+    # issue 23 item 4: the memory holds hazards in the odometry frame; odometry that jumps
+    # (a reset, a localisation correction: the chair cannot move 1 m in 10 ms) left them
+    # where the old frame had them, so a post beside the chair seemed 1 m behind it and a
+    # turn on the spot swept the look-ahead point into it. They keep their place relative to
+    # the chair across the jump now, and the command names the jump.
+    logic = AssistLogic(SCAN)
+    bearings = np.linspace(-0.75, 0.75, 1201)           # 1.25 mrad: the post one bin wide
+    post = (0.5, 0.75)                        # odometry frame, beside the camera (left)
+    t = 0.0
+    for k in range(31):                       # drive up from x = -1 m, the post in view
+        t, x = k / 30.0, -1.0 + k / 30.0
+        logic.on_pose(t, x, 0.0, 0.0, 1.0, 0.0)
+        rel = (post[0] - x - SCAN.camera_ahead, post[1])
+        bearing, distance = math.atan2(rel[1], rel[0]), math.hypot(*rel)
+        ranges = np.full(bearings.size, np.inf)
+        if abs(bearing) <= bearings[-1]:
+            ranges[np.argmin(np.abs(bearings - bearing))] = distance
+        logic.on_scan(t, bearings, ranges, 0.28, 6.0, near=0.2)
+    logic.on_pose(t + 0.01, 0.0, 0.0, 0.0, 0.0, 0.0)
+    before = logic.scan.memory.points(logic.pose_at(t + 0.01))
+    assert len(before) and np.min(np.hypot(*(before - [0.5, 0.75]).T)) < 0.03
+    assert logic.odometry_jumps == 0          # driving at 1 m/s with its twist is no jump
+    logic.on_pose(t + 0.02, 1.0, 0.0, 0.0, 0.0, 0.0)          # odometry jumps +1 m
+    assert logic.odometry_jumps == 1
+    logic.on_scan(t + 0.02, bearings, np.full(bearings.size, np.inf), 0.28, 6.0, near=0.2)
+    after = logic.scan.memory.points(logic.pose_at(t + 0.02))
+    assert np.min(np.hypot(*(after - [0.5, 0.75]).T)) < 0.03      # still beside the chair
+    logic.on_joy(t + 0.02, [1.0, 0.0], [])                     # full turn left, on the spot
+    command = logic.step(t + 0.02)
+    assert command.turn < 0.9                 # the post 0.75 m to the camera's left counts
+    assert 'odometry jumped 1.00 m' in command.reason and command.level >= Level.WARN

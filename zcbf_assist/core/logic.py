@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.clocks import CLOCK_SKEW_TOLERANCE_S
+from zcbf_assist.core.close_hold import ODOM_JUMP_M, ODOM_JUMP_RAD, ODOM_MAX_GAP_S
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.floor import camera_ahead_spec
 from zcbf_assist.core.free_space import SeenFreeMemory
@@ -353,6 +354,8 @@ STATE_INDEX = {label: index for index, label in enumerate(STATE_LABELS)}
 INPUT_SOURCES = ('joy', 'cmd_vel_in')
 #: How long the assist reports a clock jump after it happened [s].
 CLOCK_JUMP_REPORT_S = 1.0
+#: How long the assist reports an odometry jump after it happened [s].
+ODOM_JUMP_REPORT_S = 1.0
 #: Longest time between two commands, in timer periods (the watchdog steps once the last step
 #: is half a period old): the hold the command limit plans with.
 WATCHDOG_HOLD = 1.5
@@ -501,6 +504,10 @@ class AssistLogic:
         self.free_distance = math.nan
         self._jump_time = -math.inf
         self._jump_note = ''
+        self._odom_jump_time = -math.inf
+        self._odom_jump_note = ''
+        #: odometry jumps seen so far (_check_odometry_jump)
+        self.odometry_jumps = 0
         self.clock_jumps = 0
         self.bypass_publishers = 0
         self.input_warning = ''
@@ -707,11 +714,34 @@ class AssistLogic:
             self.sensor_warning = 'odometry pose or twist not finite: ignored'
             return self.sensor_warning
         first = self._pose is None
+        if not first and now - self._pose[0] <= ODOM_MAX_GAP_S:
+            self._check_odometry_jump(now, (float(x), float(y), float(heading)))
         self._pose = (now, float(x), float(y), float(heading), float(v), float(omega))
         pending, self._pending_scan = self._pending_scan, None
         if first and pending is not None:          # the scan that came before any odometry
             self.on_scan(*pending)
         return ''
+
+    def _check_odometry_jump(self, now: float, pose: tuple[float, float, float]) -> None:
+        """Re-anchor the remembered hazards if odometry jumped (ODOM_JUMP_M, ODOM_JUMP_RAD).
+
+        The last pose moved on by its twist predicts the new one; a chair cannot leave that
+        prediction by 0.1 m or 0.1 rad within ODOM_MAX_GAP_S (5 m/s), so the frame moved: a
+        reset or a localisation correction. The memory and the tracks move with it
+        (ScanAssist.move_frame) and the commands say so for ODOM_JUMP_REPORT_S.
+        """
+        predicted = self.pose_at(now)
+        assert predicted is not None
+        moved = math.hypot(pose[0] - predicted[0], pose[1] - predicted[1])
+        turned = (pose[2] - predicted[2] + math.pi) % (2.0 * math.pi) - math.pi
+        if moved <= ODOM_JUMP_M and abs(turned) <= ODOM_JUMP_RAD:
+            return
+        self.scan.move_frame(predicted, pose)
+        self.odometry_jumps += 1
+        self._odom_jump_time = now
+        self._odom_jump_note = (f'odometry jumped {moved:.2f} m / {math.degrees(turned):+.0f} '
+                                'deg: the remembered hazards kept their place relative to '
+                                'the chair')
 
     def pose_at(self, t: float) -> tuple[float, float, float] | None:
         """Return the chair's pose at t [s]: the last odometry moved on by its twist.
@@ -1089,6 +1119,9 @@ class AssistLogic:
         if failsafe:
             level = Level.ERROR
             notes.insert(0, 'fail-safe: ' + failsafe)
+        if 0.0 <= now - self._odom_jump_time <= ODOM_JUMP_REPORT_S:
+            level = max(level, Level.WARN)
+            notes.append(self._odom_jump_note)
         if now - self._jump_time <= CLOCK_JUMP_REPORT_S:
             level = Level.ERROR
             notes.insert(0, self._jump_note)

@@ -110,6 +110,16 @@ class HazardTracker:
 
     tracks: list[Track] = field(default_factory=list)
 
+    def move(self, rotation: FloatArray, offset: FloatArray) -> None:
+        """Move every track by p -> rotation p + offset (its velocity turns with it).
+
+        The odometry frame changed (HazardMemory.move); the tracks keep their place relative
+        to the chair.
+        """
+        for track in self.tracks:
+            track.state[:, 0] = rotation @ track.state[:, 0] + offset
+            track.state[:, 1] = rotation @ track.state[:, 1]
+
     def update(self, t: float, points: ArrayLike, camera: tuple[float, float]) -> None:
         """Take a scan's hazard points taken at t [s] from the camera at (x, y) [m].
 

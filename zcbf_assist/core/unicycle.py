@@ -365,6 +365,19 @@ class HazardMemory:
         self._points, self._times = points[first], times[first]
         self._seen_at = seen_at[first]
 
+    def move(self, rotation: FloatArray, offset: FloatArray) -> None:
+        """Move every point [m] by p -> rotation p + offset: the odometry frame changed.
+
+        An odometry jump (a reset, a localisation correction) moves the frame, not the chair:
+        each remembered hazard keeps its place relative to the chair, and the camera's path
+        length does not count the jump.
+        """
+        self._points = self._points @ rotation.T + offset
+        self._fresh = self._fresh @ rotation.T + offset
+        if self._camera is not None:
+            moved = rotation @ np.asarray(self._camera, float) + offset
+            self._camera = (float(moved[0]), float(moved[1]))
+
     @property
     def fresh(self) -> FloatArray:
         """Return the newest scan's points [m], odometry frame, in bearing order."""
@@ -535,6 +548,21 @@ class ScanAssist:
         self.scan_time = float(t)
         if self.tracker is not None:
             self.tracker.update(t, self.memory.fresh, camera)
+
+    def move_frame(self, old: tuple[float, float, float], new: tuple[float, float, float]
+                   ) -> None:
+        """Re-anchor the memory and the tracks after an odometry jump.
+
+        The chair at old (x, y, heading) [m, rad] in the odometry frame is at new after the
+        jump; what it remembers stays put relative to it.
+        """
+        turn = new[2] - old[2]
+        rotation = np.array([[math.cos(turn), -math.sin(turn)],
+                             [math.sin(turn), math.cos(turn)]])
+        offset = np.array(new[:2]) - rotation @ np.array(old[:2])
+        self.memory.move(rotation, offset)
+        if self.tracker is not None:
+            self.tracker.move(rotation, offset)
 
     def reset(self, memory: HazardMemory, tracker: HazardTracker | None) -> None:
         """Start afresh with an empty memory and tracker (a new time base)."""
