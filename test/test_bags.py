@@ -17,7 +17,7 @@ from zcbf_assist.bag import replay as replay_module
 from zcbf_assist.bag.format import TOPICS, BagError
 from zcbf_assist.bag.replay import replay_offline
 from zcbf_assist.cli import main
-from zcbf_assist.core.logic import AssistParams
+from zcbf_assist.core.assist_params import AssistParams
 
 D435_BAG = Path(__file__).parent / 'data' / 'd435_depth_ros2'
 SCENARIO = """

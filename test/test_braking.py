@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 import yaml
 
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import AssistParams
 from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse, stop_need
 from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
 from zcbf_assist.interfaces import config_dir

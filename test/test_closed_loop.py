@@ -7,7 +7,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from zcbf_assist.core.logic import WATCHDOG_HOLD
+from zcbf_assist.core.assist_params import WATCHDOG_HOLD
 from zcbf_assist.params import dissertation
 from zcbf_assist.sim.closed_loop import (
     LoopConfig,

@@ -7,7 +7,7 @@ import json
 import pytest
 
 from zcbf_assist.cli import main
-from zcbf_assist.core.logic import AssistParams
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.eval import faults
 
 ASSIST = AssistParams()

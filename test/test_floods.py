@@ -12,7 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from zcbf_assist.core.logic import MAX_SCAN_BINS, AssistLogic, AssistParams, decimate_scan
+from zcbf_assist.core.assist_params import AssistParams
+from zcbf_assist.core.logic import MAX_SCAN_BINS, AssistLogic, decimate_scan
 from zcbf_assist.core.tracks import MAX_TRACKS, HazardTracker, nearest_of_clusters
 from zcbf_assist.core.unicycle import MAX_REMEMBERED_POINTS, HazardMemory, nearest_index
 

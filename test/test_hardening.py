@@ -18,9 +18,9 @@ from zcbf_assist.core import (
     ObserverLogic,
     ObserverParams,
 )
+from zcbf_assist.core.assist_command import Level
 from zcbf_assist.core.depth import DepthFormatError, Intrinsics, RawDepth, decode_depth_raw
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import Level
 from zcbf_assist.params import build
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 from zcbf_assist.sim.graph import GraphLogic, GraphOutputs

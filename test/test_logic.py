@@ -7,8 +7,10 @@ import math
 
 import pytest
 
+from zcbf_assist.core.assist_command import Level
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import AssistLogic, AssistParams, Level
+from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.observer_logic import ObserverLogic, ObserverParams
 from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
 from zcbf_assist.params import build, dissertation
@@ -250,7 +252,7 @@ def test_unknown_and_mistyped_parameters() -> None:
 
 
 def test_each_command_names_the_frame_of_the_range_it_used() -> None:
-    from zcbf_assist.core.logic import STATE_INDEX
+    from zcbf_assist.core.assist_command import STATE_INDEX
 
     logic = AssistLogic()
     logic.on_joy(0.0, [0.0, 0.4], [])

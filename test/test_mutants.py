@@ -15,10 +15,11 @@ import math
 import numpy as np
 import pytest
 
+from zcbf_assist.core.assist_params import WATCHDOG_HOLD, AssistParams
 from zcbf_assist.core.clocks import CLOCK_SKEW_TOLERANCE_S
 from zcbf_assist.core.close_hold import CloseHold
 from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
-from zcbf_assist.core.logic import WATCHDOG_HOLD, AssistLogic, AssistParams
+from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairBarrier
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 

@@ -16,7 +16,7 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import CameraInfo, Image, Joy, Range
 from test_depth import _d435_frames
 
-from zcbf_assist.core.logic import AssistParams
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.parameters import spec_of
 from zcbf_assist.interfaces import NODE_TOPICS, node_topic
 from zcbf_assist.nodes.assist_node import AssistNode

@@ -13,7 +13,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from zcbf_assist.core.logic import AssistCommand, AssistLogic, AssistParams
+from zcbf_assist.core.assist_command import AssistCommand
+from zcbf_assist.core.assist_params import AssistParams
+from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.sim.closed_loop_2d import Loop2DConfig, run_2d
 from zcbf_assist.sim.scenarios2d import parse_scenario_2d

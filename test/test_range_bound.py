@@ -14,8 +14,9 @@ from hypothesis import strategies as st
 import numpy as np
 import pytest
 
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import AssistLogic, AssistParams
+from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse, range_lower_bound
 from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
 
@@ -216,7 +217,7 @@ def test_a_burst_of_commands_stays_bounded_and_still_bounds_the_travel() -> None
 
 
 def test_recent_max_is_the_largest_value_of_the_window() -> None:
-    from zcbf_assist.core.logic import RecentMax, recent_max
+    from zcbf_assist.core.recent import RecentMax, recent_max
     keeper = RecentMax(2.0)
     assert math.isnan(keeper.value(0.0))
     for t, value in [(0.0, 0.3), (0.5, 0.1), (1.0, 0.2), (2.1, 0.0)]:

@@ -8,7 +8,7 @@ from procs import domain_processes, own_domain
 
 from zcbf_assist.bag.replay import read_outputs
 from zcbf_assist.cli import main
-from zcbf_assist.core.logic import AssistParams
+from zcbf_assist.core.assist_params import AssistParams
 
 BAGS = Path(__file__).parents[1] / 'bags'
 

@@ -9,7 +9,7 @@ from procs import domain_processes, own_domain
 import pytest
 
 from zcbf_assist.cli import main
-from zcbf_assist.core.logic import AssistParams
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.parameters import spec_of
 
 #: The largest admissible sensor_timeout [s]: the longest the command stream may stall before

@@ -7,8 +7,10 @@ import math
 import numpy as np
 import pytest
 
+from zcbf_assist.core.assist_command import Level
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import AssistLogic, AssistParams, Level
+from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 
 BEARINGS = np.linspace(-0.75, 0.75, 61)       # about the D435i's 87 deg, as hazard_scan

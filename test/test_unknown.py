@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.free_space import SEEN_FREE_TURN_RAD, SeenFreeMemory
-from zcbf_assist.core.logic import AssistParams
 from zcbf_assist.core.observer_logic import ObserverParams
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.sim.camera import Box, SimCameraParams, SimulatedD435i

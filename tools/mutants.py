@@ -38,8 +38,8 @@ class Mutant:
 
 MUTANTS = (
     Mutant('command limit held for 1.0/rate', 'zcbf_assist/core/logic.py',
-           'now, bound - p.margin, WATCHDOG_HOLD / p.rate, closing, -reverse,',
-           'now, bound - p.margin, 1.0 / p.rate, closing, -reverse,'),
+           'now, available, WATCHDOG_HOLD / p.rate, closing, -reverse,',
+           'now, available, 1.0 / p.rate, closing, -reverse,'),
     Mutant('drop-off range + camera_to_front', 'zcbf_assist/core/depth.py',
            'dropoff = max(edge - p.camera_to_front, 0.0)',
            'dropoff = max(edge + p.camera_to_front, 0.0)'),

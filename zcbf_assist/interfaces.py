@@ -16,7 +16,7 @@ import os
 from pathlib import Path
 import sys
 
-from zcbf_assist.core.logic import STATE_INDEX, STATE_LABELS
+from zcbf_assist.core.assist_command import STATE_INDEX, STATE_LABELS
 
 __all__ = ['COMMAND_JOY_TOPIC', 'COMMAND_TWIST_TOPIC', 'CONFIG_FILES', 'DIAGNOSTICS_TOPIC',
            'DRIVER_REMAPS', 'GRAPH', 'NODE_TOPICS', 'PARAMS_ARGS', 'node_topic', 'STATE_INDEX',

@@ -14,9 +14,9 @@ from typing import Any, TypeVar
 
 import yaml
 
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import AssistParams
 from zcbf_assist.core.observer_logic import ObserverParams
 from zcbf_assist.core.parameters import Spec
 from zcbf_assist.core.whill_sim import WhillSimParams

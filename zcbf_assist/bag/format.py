@@ -30,9 +30,9 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
 from rosbags.typesys import Stores, get_typestore
 
+from zcbf_assist.core.assist_command import STATE_LABELS, AssistCommand
 from zcbf_assist.core.depth import DepthParams, RangeReading
 from zcbf_assist.core.errors import ZcbfError
-from zcbf_assist.core.logic import STATE_LABELS, AssistCommand
 from zcbf_assist.core.observer_logic import Estimate
 from zcbf_assist.core.scan import HazardScan
 from zcbf_assist.core.unicycle import WHILL_TURN_RATE_LIMIT

@@ -22,8 +22,8 @@ from rosbags.highlevel import AnyReader
 import yaml
 
 from zcbf_assist.bag.format import TYPESTORE, BagError, BagRecorder, BagWriter, stamp_ns
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.depth import DepthParams
-from zcbf_assist.core.logic import AssistParams
 from zcbf_assist.core.observer_logic import ObserverParams
 from zcbf_assist.core.unicycle import heading_of
 from zcbf_assist.interfaces import STATE_LABELS, TOPICS

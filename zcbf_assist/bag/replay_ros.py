@@ -30,8 +30,8 @@ from zcbf_assist.bringup.processes import (
     ros_environment,
     share_environment,
 )
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.errors import BringupError
-from zcbf_assist.core.logic import AssistParams
 from zcbf_assist.interfaces import GRAPH, TOPICS
 from zcbf_assist.output import write_json
 from zcbf_assist.params import FIELD_TO_ROS

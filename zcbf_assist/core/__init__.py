@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Pure numerical core of zcbf_assist (numpy only, no rclpy)."""
 
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta, linear_class_k
 from zcbf_assist.core.depth import DepthParams, DepthProcessor
 from zcbf_assist.core.errors import InvalidBarrierError, ParameterError, ZcbfError
@@ -16,7 +17,7 @@ from zcbf_assist.core.filters import (
     szcbf_filter_1d,
     tv_zcbf_filter,
 )
-from zcbf_assist.core.logic import AssistLogic, AssistParams
+from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.observer import HighGainObserver, ObserverGains, observer_step
 from zcbf_assist.core.observer_logic import ObserverLogic, ObserverParams
 from zcbf_assist.core.wheelchair import (

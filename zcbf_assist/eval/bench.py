@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.depth import (
     DepthParams,
     DepthProcessor,
@@ -32,7 +33,7 @@ from zcbf_assist.core.depth import (
     decode_depth_raw,
 )
 from zcbf_assist.core.errors import BringupError
-from zcbf_assist.core.logic import AssistLogic, AssistParams
+from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.observer import HighGainObserver
 from zcbf_assist.core.scan import HazardScanner
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist

@@ -26,14 +26,9 @@ from sensor_msgs.msg import Joy, LaserScan, Range
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from visualization_msgs.msg import MarkerArray
 
-from zcbf_assist.core.logic import (
-    JOY_FLOOD_HZ,
-    JOY_STEP_MIN_S,
-    SCAN_MODE_LIMIT,
-    STATE_LABELS,
-    AssistLogic,
-    AssistParams,
-)
+from zcbf_assist.core.assist_command import STATE_LABELS
+from zcbf_assist.core.assist_params import SCAN_MODE_LIMIT, AssistParams
+from zcbf_assist.core.logic import JOY_FLOOD_HZ, JOY_STEP_MIN_S, AssistLogic
 from zcbf_assist.core.unicycle import heading_of
 from zcbf_assist.interfaces import node_topic
 from zcbf_assist.nodes.common import (

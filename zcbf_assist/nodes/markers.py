@@ -20,9 +20,9 @@ import numpy as np
 from numpy.typing import NDArray
 from visualization_msgs.msg import Marker, MarkerArray
 
+from zcbf_assist.core.assist_command import AssistCommand
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.floor import Mounting
-from zcbf_assist.core.logic import AssistCommand
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 
 #: markers vanish this long after their last update [s] (a node that stops leaves nothing)

@@ -18,10 +18,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from zcbf_assist.core.assist_command import AssistCommand
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.depth import DepthParams, RangeReading
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import AssistCommand, AssistParams, recent_max
 from zcbf_assist.core.observer_logic import Estimate, ObserverParams
+from zcbf_assist.core.recent import recent_max
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairBarrier
 from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
 from zcbf_assist.output import write_json

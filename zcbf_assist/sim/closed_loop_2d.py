@@ -32,9 +32,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from zcbf_assist.core.assist_command import AssistCommand
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.core.logic import AssistCommand, AssistParams
 from zcbf_assist.core.observer_logic import ObserverParams
 from zcbf_assist.core.unicycle import FULL_SPEED_MPS, unicycle_step
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT

@@ -16,6 +16,8 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
+from zcbf_assist.core.assist_command import AssistCommand
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.depth import (
     DepthFormatError,
     DepthParams,
@@ -23,7 +25,7 @@ from zcbf_assist.core.depth import (
     RangeReading,
     decode_depth_raw,
 )
-from zcbf_assist.core.logic import AssistCommand, AssistLogic, AssistParams
+from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.observer_logic import Estimate, ObserverLogic, ObserverParams
 from zcbf_assist.core.scan import HazardScan, HazardScanner
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT

@@ -22,10 +22,12 @@ import math
 
 import numpy as np
 
+from zcbf_assist.core.assist_command import AssistCommand
+from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.clocks import ClockJumpDetector
 from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, decode_depth_raw
 from zcbf_assist.core.errors import UnknownNameError
-from zcbf_assist.core.logic import AssistCommand, AssistLogic, AssistParams
+from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.observer_logic import ObserverLogic, ObserverParams
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i

@@ -1,0 +1,286 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""assist_node's parameters (AssistParams), validated, and the filters built from them.
+
+The corridor mode's ISCSf-ZCBF controller (4.83)-(4.85) and the scan mode's two-input filter
+with its memory and tracker are built here (controller, two_input_assist, scan_assist), so
+every user of the parameters gets the same filter.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
+from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.floor import camera_ahead_spec
+from zcbf_assist.core.parameters import spec, validate
+from zcbf_assist.core.tracks import HazardTracker
+from zcbf_assist.core.unicycle import (
+    WHILL_TURN_RATE_LIMIT,
+    HazardMemory,
+    ScanAssist,
+    TwoInputAssist,
+)
+from zcbf_assist.core.wheelchair import (
+    WHILL_GAIN_MPS_PER_PCT,
+    WheelchairAssist,
+    WheelchairBarrier,
+)
+
+FloatArray = NDArray[np.float64]
+
+#: Why the ISSf weights kappa of (4.75) are bounded below.
+KAPPA_REASON = 'kappa -> 0 makes the ISSf margin |d|^2/(4 kappa) unbounded'
+#: assist_node modes (AssistParams.mode).
+ASSIST_MODES = ('corridor', 'scan')
+#: What the scan mode does not do (logged when it is chosen; docs/TURNING.md).
+SCAN_MODE_LIMIT = ('a moving hazard counts only after 1.25 s of tracking and without the '
+                   "corridor mode's range bound (docs/BOUND.md): less to spare against an "
+                   'obstacle walking up (docs/TURNING.md)')
+#: Obstacle speed [m/s] from which the ISSf weight is estimate_error_weight (AssistParams):
+#: paper-4.3's min clearance 0.4905 m at 0.05, 0.4898 m at 0.1 (docs/RESULTS.md, issue 13).
+MOVING_OBSTACLE_SPEED = 0.05
+
+
+#: Longest time between two commands, in timer periods (the watchdog steps once the last step
+#: is half a period old): the hold the command limit plans with.
+WATCHDOG_HOLD = 1.5
+
+
+@dataclass(frozen=True)
+class AssistParams:
+    """assist_node parameters (dissertation section 4.3 values as defaults)."""
+
+    eta1: float = spec(0.5, unit='1/s', low=1e-3, high=100.0,
+                       description='alpha(h) = eta1 h + eta2 h|h|, eq. (4.85)')
+    eta2: float = spec(0.0, unit='1/(m s)', low=0.0, high=100.0,
+                       description='quadratic class-K gain, eq. (4.85)')
+    gamma: float = spec(1e-4, unit='m^2/s', low=1e-9, high=10.0,
+                        description='beta(h) = gamma/h, eqs. (4.81)-(4.82)')
+    margin: float = spec(
+        0.3, unit='m', low=0.2, high=5.0, description='safe set x + margin < x_o, eq. (4.77)',
+        reason='closer than ~0.2 m the D435i (0.28 m minimum depth) no longer measures the '
+               'obstacle and stopping errors eat the rest')
+    curvature: float = spec(0.01, unit='1/m^2', low=1e-6, high=10.0,
+                            description='L of the barrier (4.79)')
+    simplified_barrier: bool = spec(False, description='use the p = 1 approximation (4.80) '
+                                    'instead of (4.79)')
+    input_limit: float = spec(100.0, unit='%', low=1.0, high=100.0,
+                              description='|u + u_h| limit, eq. (4.76)')
+    rate: float = spec(100.0, unit='Hz', low=10.0, high=1000.0,
+                       description='timer / publish rate',
+                       reason='below 10 Hz the command interval alone is 0.1 s of travel')
+    thread_priority: int = spec(
+        50, low=0, high=99,
+        description="assist_node run as its own process (ros2 run): SCHED_FIFO priority of "
+                    "its threads, DDS's included (0 = the normal scheduler); not permitted "
+                    "(no CAP_SYS_NICE or rtprio limit): logged, normal scheduling (as "
+                    "ros2_control's controller_manager thread_priority)",
+        reason='SCHED_FIFO priorities are 1-99')
+    joy_timeout: float = spec(
+        0.5, unit='s', low=0.05, high=1.0,
+        description='human input silent longer than this -> u_h = 0',
+        reason='a disconnected joystick must not hold full speed (1.25 m/s) for more than '
+               '1.25 m')
+    sensor_timeout: float = spec(
+        0.2, unit='s', low=0.05, high=0.5,
+        description='range or estimate silent (since reception or capture) longer than this '
+                    '-> fail-safe',
+        reason='blind for 0.5 s at full speed is 0.63 m, more than the margin')
+    failsafe_deceleration: float = spec(
+        1.33, unit='m/s^2', low=1.0, high=10.0,
+        description='fail-safe ramp of the forward command (WHILL speed profile)',
+        reason='at 1 m/s^2 the chair stops from full speed within 1.25 s and 0.78 m')
+    camera_min_depth: float = spec(
+        0.28, unit='m', low=0.0, high=1.0,
+        description='the bound behind -Inf: a range "closer than min_range" is taken at '
+                    'min(Range.min_range, this) (D435i minimum depth)',
+        reason='a Range message must not widen what -Inf allows')
+    axis_linear: int = spec(1, low=0, high=64,
+                            description='Joy axis of the forward command '
+                                        '(u_h = 100 scale_linear axes[i] %)')
+    scale_linear: float = spec(1.0, low=0.0, high=1.0,
+                               description='scale of the forward command, every input source')
+    axis_angular: int = spec(0, low=0, high=64, description='Joy axis of the turn command')
+    scale_angular: float = spec(1.0, low=0.0, high=1.0,
+                                description='scale of the turn command, every input source')
+    enable_button: int = spec(-1, low=-1, high=64,
+                              description='Joy button that enables motion '
+                                          '(with require_enable_button)')
+    require_enable_button: bool = spec(
+        False, description='zero every human input unless enable_button is held on a fresh '
+                           'Joy (cmd_vel_in cannot hold it: it never drives then)')
+    base_frame: str = spec('base_link', description="frame of the WHILL Joy command's header "
+                                                    'and of the assist markers (the chair)')
+    output: str = spec('both', choices=('joy', 'twist', 'both'),
+                       description='command outputs: joy (/whill/controller/joy), twist '
+                                   '(cmd_vel) or both')
+    estimate_error_weight: float = spec(
+        0.25, low=0.01, high=1.0,
+        description='kappa of kappa (dh/dx_o)^2 in J, the 1/4 of (4.75)/(4.85): robustness to '
+                    'the velocity estimate error, for a moving obstacle',
+        reason=KAPPA_REASON)
+    docking_error_weight: float = spec(
+        0.05, low=0.01, high=1.0,
+        description='kappa for a still obstacle (|z2| -> 0; estimate_error_weight from |z2| >= '
+                    'MOVING_OBSTACLE_SPEED on): the chair rests near h = kappa/eta1 '
+                    '(robust_range_bound only)',
+        reason=KAPPA_REASON)
+    docking_still_time: float = spec(
+        2.0, unit='s', low=0.0, high=10.0,
+        description='kappa follows the largest |z2| of this window: an obstacle is docked at '
+                    'once it has been still this long (0: the newest z2)')
+    robust_range_bound: bool = spec(
+        True, description='limit the command so the guaranteed range lower bound r_lb stays '
+                          "above the margin (docs/BOUND.md); scan mode: every hazard point's "
+                          "barrier at its range lowered by delta + cbar x the scan's age; "
+                          'false: the dissertation design on the newest range')
+    filter_on_lower_bound: bool = spec(
+        False, description='robust_range_bound: evaluate the filter (4.83)-(4.85) at r_lb; '
+                           'false: at the newest range predicted over its age, the bound '
+                           'acting through the command limit only (docs/BOUND.md)')
+    closing_speed_bound: float = spec(
+        0.4, unit='m/s', low=0.0, high=1.25,
+        description='cbar, the fastest an obstacle closes in on the chair (at most '
+                    'max_assist_reverse; a faster one is infeasible)',
+        reason='above the reverse limit no command keeps the margin (the bound is refused)')
+    range_error_bound: float = spec(
+        0.03, unit='m', low=0.0, high=0.5,
+        description='delta, the most a range reads beyond the truth (docs/BOUND.md: 0.013 m '
+                    'measured in the campaign)')
+    actuation_delay: float = spec(
+        0.02, unit='s', low=0.0, high=1.0,
+        description='command -> chair response delay assumed by the bound (transport and '
+                    'WHILL driver)')
+    chair_acceleration_limit: float = spec(
+        0.0, unit='m/s^2', low=0.0, high=20.0,
+        description='smallest acceleration the chair reaches toward a lower command '
+                    '(into reverse; braking too unless chair_braking_limit) assumed by the '
+                    'bound; 0 = at once (4.76)')
+    chair_braking_limit: float = spec(
+        0.0, unit='m/s^2', low=0.0, high=20.0,
+        description='smallest deceleration of forward motion toward a lower command assumed '
+                    'by the bound (a WHILL Model CR brakes at 1.25 m/s^2 but reverses at '
+                    '0.34); 0 = chair_acceleration_limit')
+    max_assist_reverse: float = spec(
+        0.4, unit='m/s', low=0.05, high=1.25,
+        description='the assist never drives the chair backwards faster than this (a rider '
+                    'reversing with the joystick is not limited)')
+    allow_assist_reverse: bool = spec(
+        True, description='false: a stop-only assist (it never reverses the chair itself)')
+    step_on_input: bool = spec(
+        True, description='compute a command on every range and joystick message (the timer '
+                          'at rate stays as a watchdog); false: timer only')
+    mode: str = spec(
+        'corridor', choices=ASSIST_MODES,
+        description='corridor: the 1-D filter (4.83)-(4.85) on obstacle_range, the turn passed '
+                    'through (the dissertation design); scan: the two-input filter on '
+                    'hazard_scan and odometry (v and turn filtered, still hazards remembered, '
+                    'moving ones tracked with the observer (4.69) per track; docs/TURNING.md)')
+    camera_ahead: float = camera_ahead_spec()
+    turn_rate_full_scale: float = spec(
+        WHILL_TURN_RATE_LIMIT, unit='rad/s', low=0.1, high=3.0,
+        description='the turn rate of a full turn command (1.0, counter-clockwise positive; '
+                    "WHILL speed profile): the scan mode's turn, and angular.z of cmd_vel_in "
+                    'and the Twist output = turn x this (REP 103)')
+    hazard_memory_time: float = spec(
+        10.0, unit='s', low=1.0, high=60.0,
+        description='scan mode: hazards out of the camera view (beside the chair, or below '
+                    'the view) are kept this long',
+        reason='a chair turning through a door must remember the frame it no longer sees')
+
+    def __post_init__(self) -> None:
+        """Validate every field; ParameterError names it."""
+        validate(self)
+        reverse = self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT
+        if self.allow_assist_reverse and self.closing_speed_bound > reverse + 1e-12:
+            limit = ('max_assist_reverse' if reverse >= self.max_assist_reverse else
+                     f'input_limit {self.input_limit:g} % (eq. 4.76)')
+            raise ParameterError('closing_speed_bound', f'must be <= the reverse limit '
+                                 f'{reverse:g} m/s (min of max_assist_reverse '
+                                 f'{self.max_assist_reverse:g} m/s and input_limit '
+                                 f'{self.input_limit:g} %, here {limit}), got '
+                                 f'{self.closing_speed_bound!r}: no command keeps the margin '
+                                 'against an obstacle closing faster than the chair reverses; '
+                                 'lower closing_speed_bound with the input limit')
+
+    def error_weight(self, velocity: float) -> float:
+        """Return kappa for an obstacle speed |z2| [m/s] (robust_range_bound).
+
+        Linear from docking_error_weight at z2 = 0 to estimate_error_weight at |z2| >=
+        MOVING_OBSTACLE_SPEED; without the bound, estimate_error_weight (eq. 4.85). The
+        assist passes the largest |z2| of the last docking_still_time.
+        """
+        moving = self.estimate_error_weight
+        if not self.robust_range_bound or not math.isfinite(velocity):
+            return moving
+        share = min(abs(velocity) / MOVING_OBSTACLE_SPEED, 1.0)
+        return self.docking_error_weight + (moving - self.docking_error_weight) * share
+
+    def error_weights(self, velocity: FloatArray) -> FloatArray:
+        """Return error_weight for each velocity [m/s] of an array."""
+        if not self.robust_range_bound:
+            return np.full(np.shape(velocity), self.estimate_error_weight)
+        share = np.minimum(np.abs(np.where(np.isfinite(velocity), velocity, 0.0))
+                           / MOVING_OBSTACLE_SPEED, 1.0)
+        out: FloatArray = self.docking_error_weight + (
+            self.estimate_error_weight - self.docking_error_weight) * share
+        return out
+
+    @property
+    def reverse_limit_pct(self) -> float:
+        """Return how fast the assist may reverse the chair [%, >= 0] (eq. 4.76)."""
+        if not self.allow_assist_reverse:
+            return 0.0
+        return min(self.max_assist_reverse / WHILL_GAIN_MPS_PER_PCT, self.input_limit)
+
+    @property
+    def closing_speed(self) -> float:
+        """Return cbar [m/s] (closing_speed_bound)."""
+        return self.closing_speed_bound
+
+    def two_input_assist(self) -> TwoInputAssist:
+        """Return the scan mode's two-input filter (core/unicycle.py) with these parameters.
+
+        The barrier, alpha and beta of (4.79)-(4.85) as the corridor mode's; kappa the docking
+        weight (the scan mode keeps still hazards only); speed within input_limit and the
+        reverse limit, turn within turn_rate_full_scale.
+        """
+        return TwoInputAssist(
+            barrier=WheelchairBarrier(self.margin, self.curvature, self.simplified_barrier),
+            alpha=QuadraticClassK(self.eta1, self.eta2), beta=ReciprocalBeta(self.gamma),
+            error_weight=self.docking_error_weight, lookahead=self.camera_ahead,
+            max_speed=self.input_limit * WHILL_GAIN_MPS_PER_PCT,
+            max_reverse=max(self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT, 1e-3),
+            max_turn_rate=self.turn_rate_full_scale,
+            command_hold=WATCHDOG_HOLD / self.rate)
+
+    def scan_assist(self) -> ScanAssist:
+        """Return the scan mode's filter, memory and tracker (core/unicycle.py), empty.
+
+        Moving tracks' kappa is estimate_error_weight; with robust_range_bound every
+        hazard's barrier is evaluated at its range lower bound (range_error_bound,
+        closing_speed_bound: ScanAssist), without it at the newest points.
+        """
+        robust = self.robust_range_bound
+        return ScanAssist(self.two_input_assist(),
+                          HazardMemory(self.hazard_memory_time, self.hazard_memory_time),
+                          HazardTracker(), self.estimate_error_weight, MOVING_OBSTACLE_SPEED,
+                          self.range_error_bound if robust else 0.0,
+                          self.closing_speed if robust else 0.0)
+
+    def controller(self) -> WheelchairAssist:
+        """Return the ISCSf-ZCBF controller (4.83)-(4.85) with these parameters."""
+        return WheelchairAssist(
+            WheelchairBarrier(self.margin, self.curvature, self.simplified_barrier),
+            QuadraticClassK(self.eta1, self.eta2), ReciprocalBeta(self.gamma), self.input_limit,
+            self.estimate_error_weight)
+
+
+__all__ = ['ASSIST_MODES', 'AssistParams', 'KAPPA_REASON', 'MOVING_OBSTACLE_SPEED',
+           'SCAN_MODE_LIMIT', 'WATCHDOG_HOLD']
