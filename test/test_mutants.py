@@ -98,3 +98,20 @@ def test_the_retreat_row_acts_on_the_range_lower_bound() -> None:
     v, omega = (float(x) for x in result.total)
     assert v == pytest.approx(-params.eta1 * (params.margin - 0.22), abs=2e-3)
     assert omega == pytest.approx(0.0, abs=1e-3) and math.isfinite(v)
+
+
+def test_every_hand_mutant_still_names_one_line_of_the_package() -> None:
+    # tools/mutants.py edits a line by its text; a refactor that moves or rewrites the line
+    # would leave the mutant testing nothing (it would be reported "survived")
+    import importlib.util
+    from pathlib import Path
+    import sys
+
+    root = Path(__file__).resolve().parents[1]
+    spec = importlib.util.spec_from_file_location('mutants', root / 'tools' / 'mutants.py')
+    assert spec is not None and spec.loader is not None
+    mutants = importlib.util.module_from_spec(spec)
+    sys.modules['mutants'] = mutants              # its dataclass looks itself up there
+    spec.loader.exec_module(mutants)
+    for mutant in mutants.MUTANTS:
+        assert (root / mutant.path).read_text().count(mutant.line) == 1, mutant

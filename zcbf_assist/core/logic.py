@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from zcbf_assist.core.assist_command import AssistCommand, Level
+from zcbf_assist.core.assist_modes import MODE_CLASSES, AssistMode
 from zcbf_assist.core.assist_params import (
     WATCHDOG_HOLD,
     AssistParams,
@@ -26,7 +27,7 @@ from zcbf_assist.core.assist_params import (
 from zcbf_assist.core.clocks import CLOCK_SKEW_TOLERANCE_S
 from zcbf_assist.core.close_hold import ODOM_JUMP_M, ODOM_JUMP_RAD, ODOM_MAX_GAP_S
 from zcbf_assist.core.free_space import SeenFreeMemory
-from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse, range_lower_bound
+from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse
 from zcbf_assist.core.recent import MessageRate, RecentMax
 from zcbf_assist.core.tracks import HazardTracker
 from zcbf_assist.core.unicycle import (
@@ -36,8 +37,6 @@ from zcbf_assist.core.unicycle import (
 )
 from zcbf_assist.core.wheelchair import (
     WHILL_GAIN_MPS_PER_PCT,
-    AssistOutput,
-    AssistStatus,
 )
 
 FloatArray = NDArray[np.float64]
@@ -157,6 +156,8 @@ class AssistLogic:
         self.sensor_warning = ''
         # scan mode: hazard points in the odometry frame, and the chair's pose
         self.scan = self.params.scan_assist()
+        #: the mode's step and command limit (core/assist_modes.py)
+        self.mode: AssistMode = MODE_CLASSES[self.params.mode](self)
         self._pose: tuple[float, float, float, float, float, float] | None = None
         self._pending_scan: tuple[Any, ...] | None = None
         self._scan_time = -math.inf
@@ -186,6 +187,8 @@ class AssistLogic:
                     self._range = _Stamped()
                 if now - self._estimate.time > old.sensor_timeout:
                     self._estimate = _EstimateState()
+        if params.mode != old.mode:
+            self.mode = MODE_CLASSES[params.mode](self)
         self.params = params
         self.controller = params.controller()
         self.scan.assist = params.two_input_assist()
@@ -276,10 +279,10 @@ class AssistLogic:
         the obstacle is at most min(min_range, camera_min_depth) away, and the guard of step()
         uses that bound. With +Inf nothing is nearer than max_range [m] (the bound's r_m then).
         capture_age [s] is the receiving clock minus header.stamp: the range lower bound ages
-        from the capture (robust_range_bound), else step() predicts the range forward (see
-        _predicted_range). A range stamped in the future or older than sensor_timeout tells
-        nothing now (taken as NaN). stamp [s] (header.stamp) is only passed on, as the
-        commands' range_stamp.
+        from the capture (robust_range_bound), else step() predicts the range forward
+        (CorridorMode.predicted_range). A range stamped in the future or older than
+        sensor_timeout tells nothing now (taken as NaN). stamp [s] (header.stamp) is only
+        passed on, as the commands' range_stamp.
         """
         value = float(value)
         self._range_stamp = float(stamp)
@@ -357,7 +360,7 @@ class AssistLogic:
             self.sensor_warning = 'odometry pose or twist not finite: ignored'
             return self.sensor_warning
         first = self._pose is None
-        if not first and now - self._pose[0] <= ODOM_MAX_GAP_S:
+        if self._pose is not None and now - self._pose[0] <= ODOM_MAX_GAP_S:
             self._check_odometry_jump(now, (float(x), float(y), float(heading)))
         self._pose = (now, float(x), float(y), float(heading), float(v), float(omega))
         pending, self._pending_scan = self._pending_scan, None
@@ -491,85 +494,17 @@ class AssistLogic:
         return 0.0, 0.0, '', 'joystick silent: u_h = 0'
 
     # -- output
-    def _guard(self, now: float, value: float, command: float) -> AssistOutput | None:
-        """Return the filter of the fail-safe command [%] on what is still known, or None.
+    def failsafe_ramp(self, u_h: float, dt: float) -> float:
+        """Return the fail-safe command [%]: the last one ramped down to 0 over dt [s].
 
-        Two fail-safes keep a usable bound on the obstacle: an observer that is settling after
-        a re-initialisation (range and a rough velocity estimate, eq. 4.69, still fresh) and
-        an obstacle closer than min_range (-Inf: the range is at most min(Range.min_range,
-        camera_min_depth); the held estimate, or 0 m/s when stale). The fail-safe ramp stays an
-        upper bound: the guard can only take the command further back, never forward.
+        At failsafe_deceleration, never forward of the rider's u_h [%], never reversing.
         """
         p = self.params
-        fresh = (now - self._estimate.time <= p.sensor_timeout
-                 and math.isfinite(self._estimate.velocity))
-        if value == -math.inf:
-            velocity = self._estimate.velocity if fresh else 0.0
-            return self.controller.evaluate_one(self._min_range, velocity, command)
-        if (math.isfinite(value) and fresh and not self._estimate.converged
-                and now - self._range.time <= p.sensor_timeout):
-            return self.controller.evaluate_one(self._predicted_range(now, value),
-                                                self._estimate.velocity, command)
-        return None
+        ramp = max(self._last_total - p.failsafe_deceleration / WHILL_GAIN_MPS_PER_PCT * dt, 0.0)
+        return min(u_h, ramp)
 
-    def _predicted_range(self, now: float, value: float) -> float:
-        """Return the range [m] predicted from its capture time to now, never larger.
-
-        Between frames (and over the camera-to-node latency) the range shrinks by
-        (chair velocity - obstacle velocity) * age; the chair velocity is the last command
-        through eq. (4.76), the obstacle's the observer estimate (4.69). Only a shrinking range
-        is applied, so the prediction can only make the filter more careful.
-        """
-        age = min(max(now - self._range_capture, 0.0), self.params.sensor_timeout)
-        closing = self._last_total * WHILL_GAIN_MPS_PER_PCT - self._estimate.velocity
-        if not (math.isfinite(closing) and closing > 0.0):
-            return value
-        return max(value - closing * age, 0.0)
-
-    def _lower_bound(self, now: float) -> float:
-        """Return r_lb [m] from the newest non-NaN range (-inf: none, or -Inf read).
-
-        r_lb = r_m - delta - [x(now) - x(t_c)] - cbar (now - t_c) (docs/BOUND.md); +Inf
-        stands for max_range (nothing nearer), -Inf for 'anywhere closer than min_range'.
-        """
-        p = self.params
-        capture, value = self._bound_reading
-        if value == math.inf:
-            value = self._max_range
-        if value == -math.inf:
-            return -math.inf
-        if not (math.isfinite(value) and math.isfinite(capture)):
-            return math.inf                   # nothing read yet: the silence fail-safe acts
-        return range_lower_bound(value, p.range_error_bound,
-                                 self.motion.displacement(capture, now), now - capture,
-                                 p.closing_speed)
-
-    def _limit(self, now: float, total: float) -> float:
-        """Return total [%] limited so the fall-back keeps r_lb above the margin.
-
-        The fall-back: hold the command until the next step (at most 1/rate), then go back at
-        cbar (ChairMotionBound.fallback_need). Where nothing was read yet the limit is off.
-        """
-        bound = self._lower_bound(now)
-        self.range_lower_bound = bound
-        return self._command_limit(now, total, bound - self.params.margin,
-                                   self._bound_delivery)
-
-    def _scan_limit(self, now: float, total: float) -> float:
-        """Return total [%] limited so the fall-back keeps the scan's hazards beyond the margin.
-
-        The corridor mode's command limit (_limit) on the distance the look-ahead point can
-        travel straight ahead before its margin disc meets the nearest remembered or tracked
-        hazard, lowered by delta + cbar x the scan's age (ScanCommand.travel). The turn is
-        the filter's; this bounds only how fast the chair may close in on what lies ahead,
-        given how slowly it follows a command (actuation_delay, the acceleration limits).
-        """
-        command = self.scan_command
-        travel = command.travel if command is not None else math.inf
-        return self._command_limit(now, total, travel, self._scan_time)
-
-    def _command_limit(self, now: float, total: float, available: float,
-                       delivered: float) -> float:
+    def command_limit(self, now: float, total: float, available: float,
+                      delivered: float) -> float:
         """Return total [%] limited so the fall-back needs at most available [m].
 
         available: the distance left to the margin (+Inf: the limit is off); delivered [s]:
@@ -628,93 +563,6 @@ class AssistLogic:
         p = self.params
         return not p.step_on_input or now - self._last_step >= 0.5 / p.rate - 1e-9
 
-    def _corridor_step(self, now: float, dt: float, u_h: float, notes: list[str]
-                       ) -> tuple[float, float, float, float, bool, str]:
-        """Return the corridor mode's (total [%], h, I, J, intervening, failsafe), (4.83)-(4.85).
-
-        The dissertation's filter on obstacle_range with the fail-safes around it.
-        """
-        p = self.params
-        failsafe = ''
-        value = self._range.value
-        if now - self._range.time > p.sensor_timeout:
-            failsafe = 'range silent longer than sensor_timeout'
-        elif math.isnan(value):
-            failsafe = 'range NaN (the frame told nothing)'
-        elif value == -math.inf:
-            failsafe = 'obstacle closer than min_range'
-        elif value != math.inf:
-            if now - self._estimate.time > p.sensor_timeout:
-                failsafe = 'obstacle estimate silent longer than sensor_timeout'
-            elif not math.isfinite(self._estimate.velocity):
-                failsafe = 'obstacle estimate not finite'
-            elif not self._estimate.converged and not p.robust_range_bound:
-                failsafe = 'observer not yet converged'
-        h = i_val = j_val = math.nan
-        intervening = False
-        if failsafe:
-            ramp = max(self._last_total - p.failsafe_deceleration / WHILL_GAIN_MPS_PER_PCT * dt,
-                       0.0)
-            total = min(u_h, ramp)
-            guard = self._guard(now, value, total)
-            if guard is not None and guard.total < total:
-                # the filter on the best bound still known asks for more: back off
-                total = float(guard.total)
-                h, i_val, j_val = float(guard.h), float(guard.I), float(guard.J)
-                intervening = True
-        elif value == math.inf:
-            total = max(-p.input_limit, min(p.input_limit, u_h))
-            h = math.inf
-        else:
-            distance = self._lower_bound(now) if p.robust_range_bound and \
-                p.filter_on_lower_bound else self._predicted_range(now, value)
-            velocity = self._estimate.velocity
-            # still = slower than MOVING_OBSTACLE_SPEED over the whole docking_still_time
-            speed = self._recent_speed.value(now)
-            weight = p.error_weight(abs(velocity) if math.isnan(speed) else speed) \
-                if self._dockable else p.estimate_error_weight
-            out = self.controller.evaluate_one(distance, velocity, u_h, weight)
-            total = float(out.total)
-            h, i_val, j_val = float(out.h), float(out.I), float(out.J)
-            intervening = bool(out.intervening)
-            if int(out.status) == int(AssistStatus.OUTSIDE_SAFE_SET):
-                notes.append('inside the safety margin: full retreat')
-            elif int(out.status) == int(AssistStatus.INVALID_INPUT):
-                failsafe = 'filter input invalid'
-        return total, h, i_val, j_val, intervening, failsafe
-
-    def _scan_step(self, now: float, dt: float, u_h: float, turn: float, notes: list[str]
-                   ) -> tuple[float, float, float, bool, str]:
-        """Return the scan mode's (total [%], turn [-1, 1], min h [m], intervening, failsafe).
-
-        The rider's (u_h, turn) as (v, omega) through eq. (4.76) and turn_rate_full_scale,
-        filtered by ScanAssist at the chair's pose now (odometry, extrapolated). Without a
-        fresh scan or pose the forward command ramps down as in the corridor mode and the
-        turn stops (blind, a turn may sweep the chair into what it cannot see).
-        """
-        p = self.params
-        failsafe = ''
-        if now - self._scan_time > p.sensor_timeout:
-            failsafe = 'hazard scan silent longer than sensor_timeout'
-        elif self._pose is None or now - self._pose[0] > p.sensor_timeout:
-            failsafe = 'odometry silent longer than sensor_timeout (the scan mode needs the pose)'
-        if failsafe:
-            self.scan_command = None
-            ramp = max(self._last_total - p.failsafe_deceleration / WHILL_GAIN_MPS_PER_PCT * dt,
-                       0.0)
-            return min(u_h, ramp), 0.0, math.nan, False, failsafe
-        pose = self.pose_at(now)
-        assert pose is not None
-        command = self.scan.command(pose, u_h * WHILL_GAIN_MPS_PER_PCT,
-                                    turn * p.turn_rate_full_scale, now)
-        self.scan_command = command
-        if not command.feasible:
-            notes.append('no command keeps every hazard of the scan: closing in on none')
-        elif command.inside:
-            notes.append(f'{command.inside} hazard point(s) inside the safety margin: retreat')
-        return (command.v / WHILL_GAIN_MPS_PER_PCT, command.omega / p.turn_rate_full_scale,
-                command.min_h, command.intervening or not command.feasible, '')
-
     def stop_sent(self, now: float) -> None:
         """Record a stop the node sent outside step() (leaving the active state) at now [s]."""
         self._last_total = 0.0
@@ -736,19 +584,14 @@ class AssistLogic:
         u_h, turn, source, note = self._human(now)
         if note:
             notes.append(note)
-        if p.mode == 'scan':
-            total, turn, h, intervening, failsafe = self._scan_step(now, dt, u_h, turn, notes)
-            i_val = j_val = math.nan
-        else:
-            total, h, i_val, j_val, intervening, failsafe = self._corridor_step(now, dt, u_h,
-                                                                                notes)
+        total, turn, h, i_val, j_val, intervening, failsafe = self.mode.step(now, dt, u_h, turn,
+                                                                           notes)
         total = max(-p.input_limit, min(p.input_limit, total))
         limited = total
         if p.robust_range_bound:
-            # the fall-back with the chair's response (docs/BOUND.md): on the corridor range,
-            # or in the scan mode on the travel ahead to the first remembered hazard (the
-            # scan filter plans as if the chair followed its command at once)
-            total = self._scan_limit(now, total) if p.mode == 'scan' else self._limit(now, total)
+            # the fall-back with the chair's response (docs/BOUND.md), each mode on its own
+            # distance (the scan filter plans as if the chair followed its command at once)
+            total = self.mode.limit(now, total)
         total = self._free_limit(now, total, notes)
         # the range bound and the seen-free rule change the rider's input too
         intervening = intervening or total < limited
