@@ -45,10 +45,11 @@ def test_calibrate_may_overwrite_its_params_file(tmp_path, capsys) -> None:
     assert code != 0                                    # the bag is missing: its own error
 
 
-@pytest.mark.parametrize('flag', [['--record'], ['--params', 'x.yaml'],
-                                  ['--camera-profile', '424x240@30'], ['--depth-noise', 'off']])
+@pytest.mark.parametrize('flag', [['--params', 'x.yaml'], ['--camera-profile', '424x240@30'],
+                                  ['--depth-noise', 'off']])
 def test_a_2d_world_refuses_what_its_loop_cannot_do(flag, tmp_path, capsys) -> None:
     # issue 23 finding 3: `sim --scenario doorway --record` ran and silently wrote no bag
+    # (it writes the bags now: test_node_loop_2d.py)
     assert main(['sim', '--scenario', 'doorway', *flag, '--out', str(tmp_path / 'o')]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and f'no {flag[0]} yet' in err[0], err

@@ -64,3 +64,27 @@ def test_a_turn_toward_a_dark_drop_off_beside_the_path_stops_before_it(mode) -> 
     # with the lower ground visible the range sees the edge: the margin kept as well
     visible = run_2d(_turn_toward_a_dark_drop_off(False), mode)['summary']
     assert visible['violations'] == 0, visible
+
+
+def test_a_recorded_2d_run_replays_through_the_nodes_logic(tmp_path, capsys) -> None:
+    # issue 23 item 1: `sim2d --record` (and `sim --scenario <2-D world> --record`) wrote no
+    # bag; now each node mode's run is a bag of the live topics, and the offline replay
+    # reproduces every output: the commands exactly, the rest to float rounding (the heading
+    # goes through the Odometry quaternion)
+    from zcbf_assist.bag.replay import replay_offline
+
+    out = tmp_path / 'run'
+    assert main(['sim', '--scenario', 'turn-away-from-wall', '--record', '--out', str(out)]) == 0
+    assert 'bag (scan)' in capsys.readouterr().out
+    for mode in NODE_MODES:
+        replay = replay_offline(out / f'bag-{mode}', tmp_path / f'replay-{mode}')
+        assert replay['ok'], replay
+        assert replay['inputs']['/whill/odom'] == 701 and replay['inputs']['/joy'] == 350
+        for topic, check in replay['deviation'].items():
+            assert check['max_abs'] <= 1e-12, (topic, check)
+        for topic in ('/whill/controller/joy', '/zcbf/obstacle_range', '/zcbf/hazard_scan'):
+            assert replay['deviation'][topic]['max_abs'] == 0.0, topic
+    assert not (out / 'bag-zone-stop').exists()      # the baseline publishes no command
+    assert main(['sim2d', '--scenario', 'turn-away-from-wall', '--record', '--out',
+                 str(out)]) == 2                     # the bags are there: refused, not mixed
+    assert 'already exist' in capsys.readouterr().err

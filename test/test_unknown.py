@@ -200,3 +200,17 @@ def test_the_seen_free_end_holds_only_for_the_heading_it_was_seen_at() -> None:
     blind_turn.add(0.0, 2.5, 1.1)
     blind_turn.add(0.0, 1.1, 1.1)
     assert blind_turn.distance(0.0) == pytest.approx(2.5)
+
+
+def test_a_frame_before_the_first_odometry_does_not_switch_the_heading_rule_off() -> None:
+    # found when the 2-D loop delivered odometry after the frame of the same instant, as the
+    # replay does: the first frame, before any odometry, set the end with heading NaN; no
+    # later frame joined it (a wall hides the floor), so the heading stayed NaN and the chair
+    # that turned away from the wall could not drive off (3 s held at the wall). The first
+    # frame with a heading is now judged for its own heading.
+    docked = SeenFreeMemory()
+    docked.add(0.0, 0.45, 1.1)                       # before odometry: the wall, no heading
+    docked.add(0.0, 0.45, 1.1, 0.0)                  # odometry now: the same wall
+    assert docked.distance(0.0) == pytest.approx(0.0)
+    docked.add(0.0, 2.9, 1.1, math.radians(90.0))    # turned away: the floor along the wall
+    assert docked.distance(0.0) == pytest.approx(2.9)

@@ -35,7 +35,7 @@ from zcbf_assist.core.depth import DepthParams, RangeReading
 from zcbf_assist.core.errors import ZcbfError
 from zcbf_assist.core.observer_logic import Estimate
 from zcbf_assist.core.scan import HazardScan
-from zcbf_assist.core.unicycle import WHILL_TURN_RATE_LIMIT
+from zcbf_assist.core.unicycle import WHILL_TURN_RATE_LIMIT, yaw_quaternion
 from zcbf_assist.interfaces import TOPICS, Topic  # noqa: F401 - re-exported
 from zcbf_assist.sim.graph import to_ns
 
@@ -100,10 +100,16 @@ def joy(t_ns: int, axes: Sequence[float], frame_id: str = '') -> Any:
 
 
 def odometry(t_ns: int, position: float, velocity: float, child: str = 'base_link',
-             converged: bool | None = None) -> Any:
-    """Return nav_msgs/Odometry along x (twist.covariance[0] = -1: not converged)."""
-    point = _T['geometry_msgs/msg/Point'](x=float(position), y=0.0, z=0.0)
-    quaternion = _T['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0)
+             converged: bool | None = None, y: float = 0.0, heading: float = 0.0,
+             omega: float = 0.0) -> Any:
+    """Return nav_msgs/Odometry (twist.covariance[0] = -1: not converged).
+
+    position, y [m] and heading [rad] (about z) in the odometry frame; velocity [m/s] along
+    the heading and omega [rad/s] in the twist (REP 103).
+    """
+    point = _T['geometry_msgs/msg/Point'](x=float(position), y=float(y), z=0.0)
+    yaw = yaw_quaternion(heading)
+    quaternion = _T['geometry_msgs/msg/Quaternion'](x=yaw.x, y=yaw.y, z=yaw.z, w=yaw.w)
     pose = _T['geometry_msgs/msg/PoseWithCovariance'](
         pose=_T['geometry_msgs/msg/Pose'](position=point, orientation=quaternion),
         covariance=np.zeros(36))
@@ -111,7 +117,7 @@ def odometry(t_ns: int, position: float, velocity: float, child: str = 'base_lin
     if converged is False:
         twist_cov[0] = -1.0
     twist = _T['geometry_msgs/msg/TwistWithCovariance'](
-        twist=twist_msg(float(velocity), 0.0), covariance=twist_cov)
+        twist=twist_msg(float(velocity), float(omega)), covariance=twist_cov)
     return _T['nav_msgs/msg/Odometry'](header=_header(t_ns, 'odom'), child_frame_id=child,
                                        pose=pose, twist=twist)
 
@@ -365,9 +371,11 @@ class BagRecorder:
         """Record the joystick."""
         self.writer.write('joy', to_ns(t), joy(to_ns(t), axes))
 
-    def odom(self, t: float, position: float, velocity: float) -> None:
-        """Record /whill/odom."""
-        self.writer.write('odom', to_ns(t), odometry(to_ns(t), position, velocity))
+    def odom(self, t: float, position: float, velocity: float, y: float = 0.0,
+             heading: float = 0.0, omega: float = 0.0) -> None:
+        """Record /whill/odom: pose [m, rad] and twist [m/s, rad/s] (GraphLogic.odom's)."""
+        self.writer.write('odom', to_ns(t), odometry(to_ns(t), position, velocity, y=y,
+                                                     heading=heading, omega=omega))
 
     def truth(self, t: float, x_o: float) -> None:
         """Record the ground-truth obstacle position [m] (inf: nothing in view)."""

@@ -30,6 +30,7 @@ from zcbf_assist.interfaces import STATE_LABELS, TOPICS
 from zcbf_assist.output import write_json
 from zcbf_assist.params import apply_overrides, load_node_params
 from zcbf_assist.sim.closed_loop import FloatArray, LoopConfig, run_offline
+from zcbf_assist.sim.closed_loop_2d import Loop2DConfig, Scenario2D, node_params_2d, run_2d
 from zcbf_assist.sim.graph import GraphLogic, GraphOutputs, from_ns
 from zcbf_assist.sim.scenario import Scenario
 
@@ -355,3 +356,29 @@ def record_offline(scenario: Scenario, config: LoopConfig, bag: Path,
         writer.writer.set_custom_data('zcbf_assist.scenario', scenario.name)
         return run_offline(scenario, config, BagRecorder(writer, config.depth,
                                                          config.assist.turn_rate_full_scale))
+
+
+#: The 2-D modes a bag can hold: assist_node's (the zone-stop baseline moves the chair by
+#: commands no node publishes).
+RECORDED_2D_MODES = ('scan', 'corridor')
+
+
+def record_offline_2d(scenario: Scenario2D, mode: str, bag: Path,
+                      config: Loop2DConfig | None = None, compress: bool = True
+                      ) -> dict[str, Any]:
+    """Run a 2-D scenario in an assist mode and write every topic into the bag folder.
+
+    Returns run_2d's record and summary. The bag carries the node parameters (CONFIG_KEY) and
+    the scenario name, so `zcbf-assist replay` uses the parameters it was recorded with.
+    """
+    if mode not in RECORDED_2D_MODES:
+        raise BagError(f'mode {mode!r} cannot be recorded: a bag holds what the nodes publish '
+                       f'({", ".join(RECORDED_2D_MODES)})')
+    cfg = config or Loop2DConfig()
+    params = node_params_2d(cfg, mode)
+    with BagWriter(bag, compress=compress) as writer:
+        writer.writer.set_custom_data(CONFIG_KEY, config_json(cfg.depth, ObserverParams(),
+                                                              params))
+        writer.writer.set_custom_data('zcbf_assist.scenario', scenario.name)
+        return run_2d(scenario, mode, cfg, BagRecorder(writer, cfg.depth,
+                                                      params.turn_rate_full_scale))

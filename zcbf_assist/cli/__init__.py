@@ -70,8 +70,29 @@ def _sim2d(args: argparse.Namespace) -> int:
         print(f'zcbf-assist sim2d: {error}', file=sys.stderr)
         return 2
     modes = MODES if args.mode in ('all', None) else (args.mode,)
-    runs = {mode: run_2d(scenario, mode) for mode in modes}
     out = Path(args.out)
+    record = getattr(args, 'record', False)
+    if record:
+        from zcbf_assist.bag.format import BagError
+        from zcbf_assist.bag.replay import RECORDED_2D_MODES, record_offline_2d
+        bags = {mode: out / f'bag-{mode}' for mode in modes if mode in RECORDED_2D_MODES}
+        taken = [str(bag) for bag in bags.values() if bag.exists()]
+        if taken or not bags:
+            why = (f'{", ".join(taken)} already exist(s)' if taken else
+                   f'--mode {args.mode} has no node mode to record '
+                   f'({", ".join(RECORDED_2D_MODES)})')
+            print(f'zcbf-assist sim2d: --record: {why}', file=sys.stderr)
+            return 2
+        runs = {}
+        for mode in modes:
+            try:
+                runs[mode] = record_offline_2d(scenario, mode, bags[mode]) if mode in bags \
+                    else run_2d(scenario, mode)
+            except BagError as error:
+                print(f'zcbf-assist sim2d: {error}', file=sys.stderr)
+                return 2
+    else:
+        runs = {mode: run_2d(scenario, mode) for mode in modes}
     write_2d(out, scenario, runs)
     print(f'{"mode":<13} {"violations":>10} {"min clearance":>14} {"full stops":>10} '
           f'{"changed":>8} {"pass [s]":>9} {"reverse":>9}')
@@ -83,6 +104,9 @@ def _sim2d(args: argparse.Namespace) -> int:
               f'{1000 * s["reverse_m"]:>6.0f} mm')
     print(f'\nsummary: {(out / "summary.json").resolve()}\nfigure:  '
           f'{(out / "world.png").resolve()}')
+    if record:
+        for mode, bag in bags.items():
+            print(f'bag ({mode}): {bag.resolve()}  (replay: zcbf-assist replay {bag})')
     ok, line = _verdict_2d(scenario.pass_x is not None or scenario.pass_y is not None,
                            {mode: run['summary'] for mode, run in runs.items()})
     print(line)
@@ -120,7 +144,7 @@ def _sim(args: argparse.Namespace) -> int:
         # a 2-D world: the offline 2-D loop (there is no 2-D node graph yet); what it cannot
         # do is refused, not ignored (a --record wrote no bag and said nothing)
         unsupported = [flag for flag, given in (
-            ('--record', args.record), ('--params', bool(args.params)),
+            ('--params', bool(args.params)),
             ('--camera-profile', bool(args.camera_profile)),
             ('--depth-noise', bool(args.depth_noise))) if given]
         if unsupported:
@@ -130,7 +154,8 @@ def _sim(args: argparse.Namespace) -> int:
             return 2
         print(f'{args.scenario} is a 2-D scenario: run offline in the scan, corridor and '
               'zone-stop modes (as `zcbf-assist sim2d`)', file=sys.stderr)
-        return _sim2d(argparse.Namespace(scenario=args.scenario, mode='all', out=args.out))
+        return _sim2d(argparse.Namespace(scenario=args.scenario, mode='all', out=args.out,
+                                         record=args.record))
 
     try:
         scenario = load_scenario(args.scenario)
@@ -450,6 +475,9 @@ def build_parser() -> argparse.ArgumentParser:
     sim2d.add_argument('--mode', choices=('all', 'scan', 'corridor', 'zone-stop'), default='all',
                        help='all: the three modes (default: %(default)s)')
     sim2d.add_argument('--out', default='out/sim2d', help='output folder (default: %(default)s)')
+    sim2d.add_argument('--record', action='store_true',
+                       help="also write each node mode's run as a bag (OUT/bag-MODE: the "
+                            'topics as the live nodes carry them), for `zcbf-assist replay`')
     sim2d.set_defaults(func=_sim2d)
     sim = sub.add_parser('sim', parents=[dds], help='run a scenario through the node graph')
     sim.add_argument('--scenario', default='paper-4.3', help='shipped name or YAML file')

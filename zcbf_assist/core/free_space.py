@@ -98,7 +98,10 @@ class SeenFreeMemory:
         if math.isnan(self.end):
             self.end = far if seen else x_capture
             self.heading = heading
-        elif turn > SEEN_FREE_TURN_RAD:          # NaN on either side: False
+        elif turn > SEEN_FREE_TURN_RAD or (math.isnan(self.heading) and
+                                           not math.isnan(heading)):
+            # turned, or the first frame with a heading after frames without one (before the
+            # first odometry): judged for its own heading. NaN now: the rule stays off
             self.end = far if seen else x_capture
             self.heading = heading
         elif joins and far > self.end:

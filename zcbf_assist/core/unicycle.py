@@ -46,7 +46,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -408,6 +408,30 @@ def nearest_index(values: ArrayLike, queries: ArrayLike) -> NDArray[np.intp]:
     return out
 
 
+class YawQuaternion(NamedTuple):
+    """A rotation about z as a geometry_msgs/Quaternion holds it (REP 103)."""
+
+    x: float
+    y: float
+    z: float
+    w: float
+
+
+def yaw_quaternion(heading: float) -> YawQuaternion:
+    """Return the quaternion of a yaw heading [rad] (CCW about z)."""
+    return YawQuaternion(0.0, 0.0, math.sin(heading / 2.0), math.cos(heading / 2.0))
+
+
+def message_heading(heading: float) -> float:
+    """Return the heading [rad] a node reads from an Odometry message carrying heading.
+
+    heading_of(yaw_quaternion(heading)): equal to heading within float rounding; a
+    simulation hands the node this value so that a replay of its bag, which reads the
+    quaternion, computes exactly what the live run computed.
+    """
+    return heading_of(yaw_quaternion(heading))
+
+
 def heading_of(orientation: Any) -> float:
     """Return the yaw [rad] of a quaternion (x, y, z, w attributes; REP 103: CCW about z)."""
     q = orientation
@@ -624,4 +648,5 @@ class ScanAssist:
 
 __all__ = ['FULL_SPEED_MPS', 'HazardMemory', 'LEAST_VIOLATION_TOLERANCE', 'ScanAssist',
            'ScanCommand', 'SectorConstraints', 'TwoInputAssist', 'WHILL_TURN_RATE_LIMIT',
-           'heading_of', 'to_chair_frame', 'travel_to_margin', 'unicycle_step']
+           'YawQuaternion', 'heading_of', 'message_heading', 'to_chair_frame',
+           'travel_to_margin', 'unicycle_step', 'yaw_quaternion']

@@ -12,7 +12,9 @@ fail-safe, the range bound and the seen-free rule, as the live nodes do:
 * /whill/odom every step (100 Hz: pose and twist), the rider's Joy at JOYSTICK_RATE_HZ
   (axes[axis_linear] = v_h / 1.25 m/s, axes[axis_angular] = omega_h / turn_rate_full_scale),
   the assist's watchdog every step;
-* the chair follows the newest command at once (eq. 4.76 and turn x turn_rate_full_scale).
+* the chair follows the newest command at once (eq. 4.76 and turn x turn_rate_full_scale);
+* each step delivers, as a replay of its bag does: the frame, the Joy, the odometry, the
+  watchdog; odometry starts one step before the camera and the joystick.
 
 Modes: `scan` and `corridor` are assist_node's modes (AssistParams.mode); `zone-stop` is the
 Nav2-style baseline (core/zone_stop.py) on the newest scan the scan-mode node holds, for
@@ -37,13 +39,13 @@ from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.observer_logic import ObserverParams
-from zcbf_assist.core.unicycle import FULL_SPEED_MPS, unicycle_step
+from zcbf_assist.core.unicycle import FULL_SPEED_MPS, message_heading, unicycle_step
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.core.zone_stop import zone_stop_command
 from zcbf_assist.output import write_json
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 from zcbf_assist.sim.closed_loop import JOYSTICK_RATE_HZ
-from zcbf_assist.sim.graph import GraphLogic, GraphOutputs
+from zcbf_assist.sim.graph import GraphLogic, GraphOutputs, GraphRecorder, from_ns, to_ns
 from zcbf_assist.sim.world2d import World, WorldCamera, true_clearance
 
 FloatArray = NDArray[np.float64]
@@ -103,52 +105,87 @@ class Loop2DConfig:
         return self.assist.camera_ahead
 
 
-def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None
-           ) -> dict[str, Any]:
+def node_params_2d(config: Loop2DConfig, mode: str) -> AssistParams:
+    """Return the assist_node parameters a run in mode uses (zone-stop: the scan mode's).
+
+    Raises:
+        ParameterError: mode is not one of MODES.
+    """
+    if mode not in MODES:
+        raise ParameterError('mode', f'must be one of {MODES}, got {mode!r}')
+    return dataclasses.replace(config.assist, mode='corridor' if mode == 'corridor' else 'scan')
+
+
+def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None,
+           recorder: GraphRecorder | None = None) -> dict[str, Any]:
     """Run the scenario in a mode through GraphLogic; return the record and its summary.
+
+    With a recorder (bag.format.BagRecorder) every input and output message is written as
+    the live topics carry them, in the order a replay delivers them (depth, Joy, odometry,
+    the watchdog), so `zcbf-assist replay` reproduces the run.
 
     The record holds per step t, the pose (x, y, theta), the chair's (v, omega), the rider's
     (v_h, omega_h), the true clearance and whether the scan filter found a feasible command.
     The summary is summarize_2d's plus failsafe_s (time with a fail-safe command) and
     seen_free_s (time the seen-free rule limited the command) [s].
     """
-    if mode not in MODES:
-        raise ParameterError('mode', f'must be one of {MODES}, got {mode!r}')
     cfg = config or Loop2DConfig()
-    params = dataclasses.replace(cfg.assist, mode='corridor' if mode == 'corridor' else 'scan')
+    params = node_params_2d(cfg, mode)
     camera = SimulatedD435i(SimCameraParams(width=cfg.width, height=cfg.height,
                                             noise=cfg.noise, seed=cfg.seed,
                                             camera_height=cfg.depth.camera_height))
     commands: list[AssistCommand] = []     # every command the assist publishes, in order
-    graph = GraphLogic(cfg.depth, ObserverParams(), params,
-                       GraphOutputs(on_command=lambda _now, cmd: commands.append(cmd)),
-                       depth_odometry=cfg.depth_odometry)
+
+    def on_command(now: float, cmd: AssistCommand) -> None:
+        commands.append(cmd)
+        if recorder:
+            recorder.command(now, cmd)
+
+    graph = GraphLogic(cfg.depth, ObserverParams(), params, GraphOutputs(
+        on_command=on_command, on_range=recorder.range if recorder else None,
+        on_scan=recorder.scan if recorder else None,
+        on_estimate=recorder.estimate if recorder else None), depth_odometry=cfg.depth_odometry)
     fx, fy, cx, cy = camera.params.intrinsics
     graph.camera_info([fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0], cfg.width, cfg.height)
+    if recorder:
+        recorder.camera_info(0.0, cfg.width, cfg.height, fx, fy, cx, cy)
     eye = WorldCamera(camera, params.camera_ahead)
     frame_period, joy_period = 1.0 / scenario.camera_rate_hz, 1.0 / JOYSTICK_RATE_HZ
-    next_frame = next_joy = 0.0
+    # the chair's odometry runs before the camera and the joystick start (one step, 10 ms):
+    # a frame or a Joy before any odometry would get the scan mode's and the corridor mode's
+    # start-up fail-safe, which a chair switched on before the ride never shows
+    next_frame = next_joy = STEP_S
     pose, v, omega = scenario.start, 0.0, 0.0
+    v_h = omega_h = 0.0
     command: AssistCommand | None = None
     failsafe_steps = seen_free_steps = 0
     rows: dict[str, list[float]] = {k: [] for k in (
         't', 'x', 'y', 'theta', 'v', 'omega', 'v_h', 'omega_h', 'clearance', 'feasible')}
     heights = (cfg.depth.corridor_min_height, cfg.depth.corridor_max_height)
     for k in range(int(round(scenario.duration / STEP_S)) + 1):
-        t = k * STEP_S
-        graph.odom(t, pose[0], v, pose[1], pose[2], omega)
+        t = from_ns(to_ns(k * STEP_S))       # the times a bag holds (int ns), as the replay
         if t + 1e-9 >= next_frame:
             next_frame += frame_period
             frame = eye.render(scenario.world, pose, t)
             graph.depth_image(t, '16UC1', cfg.width, cfg.height, 2 * cfg.width, 0,
                               frame.astype('<u2').tobytes())
-        v_h, omega_h = scenario.joystick(t)
+            if recorder:
+                recorder.image(t, frame.astype('<u2'))
         if t + 1e-9 >= next_joy:
             next_joy += joy_period
+            # the rider's command as the node gets it: held between Joy messages, none before
+            # the first one (the record's v_h, omega_h)
+            v_h, omega_h = scenario.joystick(t)
             axes = [0.0, 0.0]
             axes[params.axis_angular] = float(np.float32(omega_h / params.turn_rate_full_scale))
             axes[params.axis_linear] = float(np.float32(v_h / FULL_SPEED_MPS))
             graph.joy(t, axes, [])
+            if recorder:
+                recorder.joy(t, axes)
+        # /whill/odom: the heading as its quaternion carries it (the replay reads that)
+        graph.odom(t, pose[0], v, pose[1], message_heading(pose[2]), omega)
+        if recorder:
+            recorder.odom(t, pose[0], v, pose[1], pose[2], omega)
         graph.watchdog(t)
         # the newest command of this step (a range, a Joy or the watchdog stepped the assist)
         if commands:
@@ -248,4 +285,5 @@ def write_2d(out_dir: Path, scenario: Scenario2D, runs: dict[str, dict[str, Any]
     plt.close(fig)
 
 
-__all__ = ['Loop2DConfig', 'MODES', 'Scenario2D', 'run_2d', 'summarize_2d', 'write_2d']
+__all__ = ['Loop2DConfig', 'MODES', 'Scenario2D', 'node_params_2d', 'run_2d', 'summarize_2d',
+           'write_2d']

@@ -38,7 +38,8 @@ class GraphRecorder(Protocol):
     def camera_info(self, t: float, width: int, height: int, fx: float, fy: float,  # noqa: D102
                     cx: float, cy: float) -> None: ...
     def joy(self, t: float, axes: Sequence[float]) -> None: ...  # noqa: D102
-    def odom(self, t: float, position: float, velocity: float) -> None: ...  # noqa: D102
+    def odom(self, t: float, position: float, velocity: float, y: float = 0.0,  # noqa: D102
+             heading: float = 0.0, omega: float = 0.0) -> None: ...
     def truth(self, t: float, x_o: float) -> None: ...  # noqa: D102
     def range(self, t: float, reading: RangeReading) -> None: ...  # noqa: D102
     def scan(self, t: float, scan: HazardScan) -> None: ...  # noqa: D102
