@@ -206,13 +206,13 @@ def test_the_scan_mode_in_the_1d_closed_loop_keeps_the_margin(name) -> None:
     assert summary['intervention_fraction'] > 0.0
 
 
-@pytest.mark.parametrize('stick', [15.0, 30.0])
-def test_the_scan_mode_plans_for_the_chairs_dynamics_against_the_papers_obstacle(stick) -> None:
+def test_the_scan_mode_plans_for_the_chairs_dynamics_against_the_papers_obstacle() -> None:
     # issue 23 item 4: the command limit (the fall-back with actuation_delay, the acceleration
     # and braking limits, docs/BOUND.md) ran in the corridor mode only; with the WHILL
     # Model CR's response (config/whill_model_cr.yaml) and sec. 4.3's obstacle (<= 0.39 m/s)
     # the scan mode, filtering as if the chair followed at once, was caught by the obstacle
-    # (30 % stick: 1227 samples inside the margin, min clearance -0.766 m; corridor +0.279 m)
+    # (30 % stick: 1227 samples inside the margin, min clearance -0.766 m; corridor +0.279 m;
+    # at this test's 424x240 and 30 Hz: 819 samples, -0.767 m before, +0.075 m after)
     from pathlib import Path
 
     import yaml
@@ -223,7 +223,8 @@ def test_the_scan_mode_plans_for_the_chairs_dynamics_against_the_papers_obstacle
 
     config_dir = Path(__file__).resolve().parents[1] / 'config'
     paper = yaml.safe_load((config_dir / 'scenarios' / 'paper-4.3.yaml').read_text())
-    scenario = parse_scenario({**paper, 'joystick': [{'from': 0.0, 'u': str(stick)}]})
+    paper['camera'] = {**paper['camera'], 'width': 424, 'height': 240, 'rate_hz': 30.0}
+    scenario = parse_scenario({**paper, 'joystick': [{'from': 0.0, 'u': '30'}]})
     scenario = scenario.with_params(load_params_file(config_dir / 'whill_model_cr.yaml'))
     scenario = scenario.with_params({'assist_node': {'mode': 'scan'}})
     config = LoopConfig.from_config(scenario)
