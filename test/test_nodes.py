@@ -369,6 +369,36 @@ def test_assist_node_twist_output_is_in_rad_per_s(ros) -> None:
     assert twists[-1].angular.z == pytest.approx(0.5 * node.logic.params.turn_rate_full_scale)
 
 
+def test_a_cmd_vel_in_turn_reaches_the_whill_in_rad_per_s_and_the_joy_normalised(ros) -> None:
+    # issue 23 item 5, across the node: the WHILL driver (ros2_whill, WHILL inc.: README,
+    # "Subscribed Topics") takes /whill/controller/cmd_vel as geometry_msgs/Twist, whose
+    # angular.z is rad/s (REP 103), and /whill/controller/joy as a virtual joystick, axes in
+    # [-1, 1]. A stack's cmd_vel_in of 0.5 rad/s must reach it as at most 0.5 rad/s. Before
+    # stop 33 angular.z was read as the normalised turn both ways: the Joy went out with
+    # axes[0] 0.5 (0.4 rad/s on the chair) and this check fails there
+    from geometry_msgs.msg import Twist
+
+    executor, probe, node, pubs, joy_out, _d = _assist(ros)
+    twists = _collect(probe, Twist, '/whill/controller/cmd_vel')
+    cmd_vel_in = probe.create_publisher(Twist, '/cmd_vel_in', 10)
+    request = Twist()
+    request.linear.x, request.angular.z = 0.25, 0.5
+
+    def turned() -> bool:
+        cmd_vel_in.publish(request)
+        _feed(pubs, None, math.inf)
+        return bool(twists) and twists[-1].angular.z != 0.0 and bool(joy_out) and \
+            joy_out[-1].axes[0] != 0.0
+
+    assert spin_until(executor, turned)
+    rate = node.logic.params.turn_rate_full_scale
+    assert 0.0 < twists[-1].angular.z <= 0.5 + 1e-9
+    assert twists[-1].angular.z == pytest.approx(0.5)
+    assert twists[-1].linear.x == pytest.approx(0.25)
+    assert joy_out[-1].axes[0] == pytest.approx(0.5 / rate) and abs(joy_out[-1].axes[0]) <= 1.0
+    assert joy_out[-1].axes[1] == pytest.approx(0.25 / 1.25)
+
+
 def test_assist_node_passes_through_then_times_out_the_joystick(ros) -> None:
     executor, _probe, _node, pubs, joy_out, _d = _assist(ros)
     _drive(executor, pubs, 0.5, joy=0.6, distance=math.inf)
