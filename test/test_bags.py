@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Recording rosbag2 MCAP bags and replaying them through the node logic (offline)."""
 
+import json
 import os
 from pathlib import Path
 import signal
@@ -372,3 +373,26 @@ def test_replay_with_params_reports_what_the_parameters_changed(tmp_path: Path,
     # without --params the same bag is a regression check that passes
     assert main(['replay', str(bag), '--out', str(tmp_path / 'r')]) == 0
     assert 'matches the recording' in capsys.readouterr().out
+
+
+def test_several_bags_replay_on_several_workers_as_each_alone(tmp_path: Path, capsys) -> None:
+    # issue 24 item 8: the replay scales over bags with --workers; each bag's replay is the
+    # one it gets alone (the node logic holds nothing across bags)
+    from zcbf_assist.cli import main
+
+    shipped = Path(__file__).resolve().parents[1] / 'bags'
+    bags = [str(shipped / 'too-close-start'), str(shipped / 'stationary-stop')]
+    assert main(['replay', *bags, '--workers', '2', '--out', str(tmp_path / 'both')]) == 0
+    out = capsys.readouterr().out
+    assert '2 bags on 2 worker(s)' in out and out.count('matches the recording') == 2
+    alone = replay_offline(Path(bags[1]), tmp_path / 'alone')
+    together = json.loads((tmp_path / 'both' / 'stationary-stop' / 'summary.json').read_text())
+    assert together['ok'] and together['outputs'] == alone['outputs']
+    assert together['deviation'] == alone['deviation']
+    a = next((tmp_path / 'alone' / 'replay').glob('*.mcap')).read_bytes()
+    b = next((tmp_path / 'both' / 'stationary-stop' / 'replay').glob('*.mcap')).read_bytes()
+    assert a == b
+    # two bags of one folder name would write into one place; 0 workers is no plan
+    assert main(['replay', bags[0], bags[0], '--out', str(tmp_path / 'x')]) == 2
+    assert main(['replay', bags[0], '--workers', '0', '--out', str(tmp_path / 'y')]) == 2
+    assert 'folder name' in capsys.readouterr().err

@@ -276,6 +276,56 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
     return summary
 
 
+def _replay_one(job: tuple[Path, Path, dict[str, str], dict[str, dict[str, Any]]]
+                ) -> dict[str, Any]:
+    """Replay one bag (a worker process's job); a BagError becomes the summary's error."""
+    bag, out_dir, remaps, overrides = job
+    try:
+        return replay_offline(bag, out_dir, remaps, overrides)
+    except BagError as error:
+        return {'bag': str(bag), 'ok': False, 'outcome': f'error: {error}', 'outputs': {},
+                'deviation': {}}
+
+
+def replay_many(bags: list[Path], out_dir: Path, remaps: dict[str, str] | None = None,
+                overrides: dict[str, dict[str, Any]] | None = None, workers: int = 1
+                ) -> dict[str, Any]:
+    """Replay several bags offline, each into out_dir/<bag folder name>, on workers processes.
+
+    Each replay is replay_offline's, independent of the others (the node logic holds no state
+    across bags), so the bags replay in parallel, one process each at a time. Returns
+    {'bags': [summary, ...] in the given order, 'ok', 'wall_s', 'bag_s_per_wall_s'}: the
+    bag-seconds replayed per wall-clock second over all of them.
+
+    Raises:
+        BagError: two bags share a folder name (their outputs would collide), or workers < 1.
+    """
+    if workers < 1:
+        raise BagError(f'--workers must be >= 1, got {workers}')
+    names = [Path(bag).name for bag in bags]
+    shared = sorted({name for name in names if names.count(name) > 1})
+    if shared:
+        raise BagError(f'bags share the folder name {", ".join(shared)}: their replays would '
+                       'be written to the same place')
+    jobs = [(Path(bag), Path(out_dir) / name, remaps or {}, overrides or {})
+            for bag, name in zip(bags, names)]
+    start = time.perf_counter()
+    if workers == 1 or len(jobs) == 1:
+        summaries = [_replay_one(job) for job in jobs]
+    else:
+        import concurrent.futures
+        import multiprocessing
+
+        context = multiprocessing.get_context('spawn')      # no rclpy state is forked
+        with concurrent.futures.ProcessPoolExecutor(min(workers, len(jobs)),
+                                                    mp_context=context) as pool:
+            summaries = list(pool.map(_replay_one, jobs))
+    wall = time.perf_counter() - start
+    replayed = sum(float(s.get('bag_duration_s', 0.0)) for s in summaries)
+    return {'bags': summaries, 'ok': all(s['ok'] for s in summaries), 'wall_s': wall,
+            'bag_s_per_wall_s': replayed / wall if wall > 0 else math.inf, 'workers': workers}
+
+
 def _apply(graph: GraphLogic, role: str, t_ns: int, msg: Any) -> None:
     """Deliver one bag message of an input role (or an assist step) to the graph at t_ns."""
     now = from_ns(t_ns)

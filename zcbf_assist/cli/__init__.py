@@ -227,11 +227,17 @@ def _replay(args: argparse.Namespace) -> int:
         if args.params:
             from zcbf_assist.params import load_params_file
             overrides = load_params_file(Path(args.params))
+        if len(args.bag) > 1 or args.workers != 1:
+            if args.mode != 'offline':
+                print('zcbf-assist replay: several bags or --workers: offline mode only',
+                      file=sys.stderr)
+                return 2
+            return _replay_many(args, remaps, overrides)
         if args.mode == 'offline':
-            summary = replay_offline(Path(args.bag), Path(args.out), remaps, overrides)
+            summary = replay_offline(Path(args.bag[0]), Path(args.out), remaps, overrides)
         else:
             from zcbf_assist.bag.replay_ros import replay_ros
-            summary = replay_ros(Path(args.bag), Path(args.out), remaps, args.rate,
+            summary = replay_ros(Path(args.bag[0]), Path(args.out), remaps, args.rate,
                                  overrides=overrides)
     except (ZcbfError, RuntimeError) as error:
         print(f'zcbf-assist replay: {error}', file=sys.stderr)
@@ -249,6 +255,23 @@ def _replay(args: argparse.Namespace) -> int:
     print(f"{speed}{summary['outcome']}; ok: {summary['ok']}; "
           f"summary: {(Path(args.out) / 'summary.json').resolve()}")
     return 0 if summary['ok'] else 1
+
+
+def _replay_many(args: argparse.Namespace, remaps: dict[str, str],
+                 overrides: dict[str, dict[str, Any]]) -> int:
+    """Replay every bag of args offline on args.workers processes; one line per bag."""
+    from zcbf_assist.bag.replay import replay_many
+
+    result = replay_many([Path(bag) for bag in args.bag], Path(args.out), remaps, overrides,
+                         args.workers)
+    for summary in result['bags']:
+        speed = f"{summary['x_realtime']:7.1f}x" if 'x_realtime' in summary else '      -'
+        print(f"{Path(summary['bag']).name:<28} {speed}  {summary['outcome']}; "
+              f"ok: {summary['ok']}")
+    print(f"{len(result['bags'])} bags on {args.workers} worker(s): "
+          f"{result['wall_s']:.1f} s, {result['bag_s_per_wall_s']:.1f} bag-s per s; "
+          f"ok: {result['ok']}; summaries: {Path(args.out).resolve()}/<bag>/summary.json")
+    return 0 if result['ok'] else 1
 
 
 def _deviation_line(deviation: dict[str, Any] | None) -> str:
@@ -497,8 +520,12 @@ def build_parser() -> argparse.ArgumentParser:
     sim.set_defaults(func=_sim)
     rep_bag = sub.add_parser('replay', parents=[dds],
                              help='replay a bag through the node logic')
-    rep_bag.add_argument('bag', help='rosbag2 folder (metadata.yaml + .mcap)')
+    rep_bag.add_argument('bag', nargs='+', help='rosbag2 folder (metadata.yaml + .mcap); '
+                         'several: each replays into OUT/<its folder name> (offline)')
     rep_bag.add_argument('--out', required=True, help='output folder')
+    rep_bag.add_argument('--workers', type=int, default=1,
+                         help='offline: replay the bags on this many processes at once '
+                         '(default: %(default)s)')
     rep_bag.add_argument('--mode', choices=('offline', 'ros'), default='offline',
                          help='offline: node logic in bag-time order; ros: a player over DDS '
                          'with /clock into the node processes (use_sim_time)')
