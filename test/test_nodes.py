@@ -645,6 +645,13 @@ def test_a_node_names_the_input_nobody_publishes_once(ros) -> None:
     executor.add_node(node)
     ranges = probe.create_publisher(Range, _t('obstacle_range'), 10)
     assert spin_until(executor, lambda: node.count_publishers(_t('obstacle_range')) > 0)
+    # the run's earlier tests share its ROS_DOMAIN_ID: a node process they ended can stay in
+    # the DDS graph for its participant's lease (Fast DDS: 20 s) and look like a publisher
+    # (the fresh-clone CI of 2370fac met an observer's obstacle_estimate so); wait it out
+    unpublished = (_t('joy'), _t('obstacle_estimate'))
+    assert spin_until(executor, lambda: not any(node.count_publishers(topic)
+                                                for topic in unpublished), timeout=45.0), \
+        {topic: node.get_publishers_info_by_topic(topic) for topic in unpublished}
     watch = UnpublishedInputs(node, after_s=0.0)
     lines = watch.check()
     named = {line.split()[3] for line in lines}
