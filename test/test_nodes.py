@@ -268,9 +268,15 @@ def test_assist_node_in_scan_mode_brakes_for_the_scan_and_stops_when_it_falls_si
     reset_lateness()
     assert spin_until(executor, lambda: (feed(None) or joy_out[-1].axes[1] == 0.0),
                       timeout=3.0)
-    # sensor_timeout 0.2 s, then the ramp (0.6 s from 80 %), with room for the load met
+    # sensor_timeout 0.2 s, then the ramp (0.6 s from 80 %), with room for the load met; the
+    # scan mode's command limit (stop 34) may stop it sooner, on the silent scan's growing age
+    # (cbar x age against the wall 0.7 m ahead), before the fail-safe is due
     assert time.monotonic() - silent_at <= 1.5 + lateness()
-    assert any('hazard scan silent' in status.message for d in diags for status in d.status)
+    # the fail-safe then names the silence (waited for: the diagnostics follow the steps)
+    assert spin_until(executor, lambda: (feed(None) or any(
+        'hazard scan silent' in status.message for d in diags for status in d.status)),
+        timeout=3.0)
+    assert joy_out[-1].axes[1] == 0.0
 
 
 def test_depth_node_on_the_real_d435_recording(ros) -> None:
