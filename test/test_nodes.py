@@ -3,6 +3,7 @@
 """The nodes with real rclpy over DDS (no mocks): depth, assist and observer."""
 
 import math
+import os
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -640,30 +641,44 @@ def test_assist_node_says_when_the_seen_free_floor_never_arrives(ros) -> None:
     assert joy_out[-1].axes[1] == 0.0
 
 
-def test_a_node_names_the_input_nobody_publishes_once(ros) -> None:
+@pytest.fixture()
+def private_ros():
+    """Like ros, every node of the test in a namespace no other process on the domain uses.
+
+    A test that asserts an input has *no* publisher cannot share the graph: the run's other
+    processes, and other runs on a shared machine, may publish the stack's topics on the same
+    ROS_DOMAIN_ID (the fresh-clone CIs of 2370fac and 4058b0e met a publisher on
+    /zcbf/obstacle_estimate that outlived a 45 s wait).
+    """
+    namespace = f'/unpublished_{os.getpid()}_{time.monotonic_ns()}'
+    yield from ros_session(['--ros-args', '-r', f'__ns:={namespace}'])
+
+
+def test_a_node_names_the_input_nobody_publishes_once(private_ros) -> None:
     # issue 24: started alone with `ros2 run`, the observer waited on /odom, /cmd_vel and
     # /command_joy (nobody's topics) and said nothing; now the defaults are the real stack's
     # and an input without a publisher is named once
     from zcbf_assist.nodes.common import UnpublishedInputs
 
-    executor, probe = ros
+    executor, probe = private_ros
     node = AssistNode()
     executor.add_node(node)
-    ranges = probe.create_publisher(Range, _t('obstacle_range'), 10)
-    assert spin_until(executor, lambda: node.count_publishers(_t('obstacle_range')) > 0)
-    # the run's earlier tests share its ROS_DOMAIN_ID: a node process they ended can stay in
-    # the DDS graph for its participant's lease (Fast DDS: 20 s) and look like a publisher
-    # (the fresh-clone CI of 2370fac met an observer's obstacle_estimate so); wait it out
-    unpublished = (_t('joy'), _t('obstacle_estimate'))
-    assert spin_until(executor, lambda: not any(node.count_publishers(topic)
-                                                for topic in unpublished), timeout=45.0), \
-        {topic: node.get_publishers_info_by_topic(topic) for topic in unpublished}
+    topic = {short: node.resolve_topic_name(node_topic('assist_node', short))
+             for short in ('joy', 'obstacle_estimate', 'obstacle_range')}
+    topic['cmd_vel_in'] = node.resolve_topic_name('cmd_vel_in')
+    assert topic['joy'].startswith('/unpublished_')      # the test's own graph
+    ranges = probe.create_publisher(Range, topic['obstacle_range'], 10)
+    assert spin_until(executor, lambda: node.count_publishers(topic['obstacle_range']) > 0)
+    foreign = {name: [f'{info.node_namespace}/{info.node_name}'
+                      for info in node.get_publishers_info_by_topic(topic[name])]
+               for name in ('joy', 'obstacle_estimate')}
+    assert not any(foreign.values()), foreign
     watch = UnpublishedInputs(node, after_s=0.0)
     lines = watch.check()
     named = {line.split()[3] for line in lines}
-    assert _t('joy') in named and _t('obstacle_estimate') in named, lines
-    assert _t('obstacle_range') not in named             # published: not named
-    assert '/cmd_vel_in' not in named                     # optional: not named
+    assert topic['joy'] in named and topic['obstacle_estimate'] in named, lines
+    assert topic['obstacle_range'] not in named           # published: not named
+    assert topic['cmd_vel_in'] not in named               # optional: not named
     assert all(line.startswith('no publisher on /') and 'remap with -r' in line
                for line in lines)
     assert watch.check() == []                            # once
