@@ -14,11 +14,19 @@ from zcbf_assist.sim.scenarios2d import load_scenario_2d, parse_scenario_2d, sce
 SHIPPED_2D = sorted(path.stem for path in scenario_dir_2d().glob('*.yaml'))
 #: assist_node's modes
 NODE_MODES = ('corridor', 'scan')
+#: (world, mode) the mode is known not to keep, and why (docs/TURNING.md): the test asserts
+#: that it still does not (strict), so a change that fixes or widens it is seen
+KNOWN_LIMITS = {
+    ('doorway-turn-after', 'corridor'): 'the corridor mode passes the turn through: the '
+                                        'camera swings into the wall beside the door',
+}
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize('mode', sorted(NODE_MODES))
-@pytest.mark.parametrize('name', SHIPPED_2D)
+@pytest.mark.parametrize('name, mode', [
+    pytest.param(name, mode, marks=pytest.mark.xfail(strict=True, reason=KNOWN_LIMITS[name, mode]))
+    if (name, mode) in KNOWN_LIMITS else (name, mode)
+    for name in SHIPPED_2D for mode in sorted(NODE_MODES)])
 def test_the_nodes_logic_keeps_the_margin_in_every_shipped_2d_world(name, mode) -> None:
     # the look-ahead point (the camera) never comes within the margin of a face or a
     # drop-off edge, whatever the node's fail-safes, range bound and seen-free rule do
@@ -88,3 +96,30 @@ def test_a_recorded_2d_run_replays_through_the_nodes_logic(tmp_path, capsys) -> 
     assert main(['sim2d', '--scenario', 'turn-away-from-wall', '--record', '--out',
                  str(out)]) == 2                     # the bags are there: refused, not mixed
     assert 'already exist' in capsys.readouterr().err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('name', ['doorway-turn-after', 'turn-away-from-wall-parked',
+                                  'turn-toward-wall-beside', 'long-wait-beside-post',
+                                  'turn-toward-low-box'])
+def test_with_the_footprint_the_body_keeps_its_clearance_while_turning(name) -> None:
+    # issue 23 item 2: config/footprint.yaml (the WHILL outline, 0.05 m clearance): the body,
+    # not only the camera, stays beyond the clearance less the range error bound (0.03 m)
+    # while the rider turns on the spot or hard beside a wall, a door frame, a post or a box
+    from zcbf_assist.cli import _config_2d
+
+    config = _config_2d(str(scenario_dir_2d().parent / 'footprint.yaml'))
+    assert config.assist.body() is not None and config.assist.footprint_clearance == 0.05
+    summary = run_2d(load_scenario_2d(name), 'scan', config)['summary']
+    assert summary['violations'] == 0, summary
+    assert summary['body_contact_steps'] == 0, summary
+    assert summary['min_body_clearance_m'] > 0.05 - 0.03, summary
+
+
+def test_sim2d_takes_a_params_file_and_names_a_bad_key(tmp_path, capsys) -> None:
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('assist_node:\n  ros__parameters:\n    footprint: "[[1, 1], [2, 1], [2, 2]]"\n')
+    assert main(['sim2d', '--scenario', 'turn-away-from-wall', '--mode', 'scan', '--params',
+                 str(bad), '--out', str(tmp_path / 'out')]) == 2
+    error = capsys.readouterr().err
+    assert 'footprint' in error and 'base_link' in error

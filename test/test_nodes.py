@@ -264,7 +264,10 @@ def test_assist_node_in_scan_mode_brakes_for_the_scan_and_stops_when_it_falls_si
     shown = {m.ns: m for m in markers[-1].markers}
     xs = [point.x for point in shown['scan_hazards'].points]
     assert xs and min(xs) == pytest.approx(1.2, abs=0.02)
-    assert shown['scan_margin'].scale.x == pytest.approx(0.6)
+    # the margin disc around the camera (0.5 m ahead of the axle, radius 0.3 m), closed
+    disc = np.array([[point.x, point.y] for point in shown['scan_margin'].points])
+    assert np.allclose(np.hypot(disc[:, 0] - 0.5, disc[:, 1]), 0.3)
+    assert np.allclose(disc[0], disc[-1])
     silent_at = time.monotonic()
     reset_lateness()
     assert spin_until(executor, lambda: (feed(None) or joy_out[-1].axes[1] == 0.0),
@@ -757,3 +760,37 @@ def test_sim_driver_node_lists_its_parameters_and_says_what_it_waits_for(ros) ->
 
     assert spin_until(executor, warned, timeout=20.0)
     assert node.t0 is None and images == []        # no subscriber on the truth: not started
+
+
+def test_assist_node_publishes_the_footprint_it_protects_and_refuses_a_bad_one(ros) -> None:
+    # issue 23 item 2: the footprint as Nav2 declares it, published as PolygonStamped (the
+    # body grown by footprint_clearance, in base_frame) and drawn in the markers
+    from geometry_msgs.msg import PolygonStamped
+    from visualization_msgs.msg import MarkerArray
+
+    from zcbf_assist.core.footprint import WHILL_FOOTPRINT, Footprint
+    from zcbf_assist.interfaces import FOOTPRINT_TOPIC
+
+    executor, probe, node, pubs, _joy_out, _diags = _assist(ros)
+    refused = node.set_parameters([Parameter('footprint', value='[[1, 1], [2, 1], [2, 2]]')])[0]
+    assert not refused.successful and 'footprint' in refused.reason \
+        and 'base_link' in refused.reason
+    assert node.logic.params.footprint == 'point'
+    assert node.set_parameters([Parameter('mode', value='scan'),
+                                Parameter('footprint', value=WHILL_FOOTPRINT)])[0].successful
+    polygons = _collect(probe, PolygonStamped, FOOTPRINT_TOPIC, 1)
+    markers = _collect(probe, MarkerArray, 'assist/markers', 1)
+    odom = probe.create_publisher(Odometry, _t('odom'), 10)
+    assert spin_until(executor, lambda: odom.get_subscription_count() > 0)
+
+    def shown() -> bool:
+        odom.publish(Odometry())
+        return bool(polygons and markers and any(m.ns == 'footprint'
+                                                  for m in markers[-1].markers))
+    assert spin_until(executor, shown, timeout=10.0)
+    outline = np.array([[p.x, p.y] for p in polygons[-1].polygon.points])
+    assert polygons[-1].header.frame_id == 'base_link'
+    distance = Footprint.parse(WHILL_FOOTPRINT).distance(outline).distance
+    np.testing.assert_allclose(distance, node.logic.params.footprint_clearance, atol=1e-6)
+    body = next(m for m in markers[-1].markers if m.ns == 'footprint')
+    assert max(p.x for p in body.points) == pytest.approx(0.7925)

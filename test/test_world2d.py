@@ -167,9 +167,11 @@ def test_sim2d_command_writes_its_summary_and_figure(tmp_path, capsys) -> None:
 
 
 def test_the_shipped_2d_scenarios_and_bad_files_are_named() -> None:
-    assert shipped_scenarios_2d() == ['corridor-turn', 'doorway', 'long-wait-beside-post',
+    assert shipped_scenarios_2d() == ['corridor-turn', 'door-080', 'doorway',
+                                      'doorway-turn-after', 'long-wait-beside-post',
                                       'person-crossing', 'turn-away-from-wall',
-                                      'turn-toward-low-box', 'turn-toward-wall']
+                                      'turn-away-from-wall-parked', 'turn-toward-low-box',
+                                      'turn-toward-wall']
     turn = load_scenario_2d('corridor-turn')
     assert turn.joystick(6.0) == (0.5, 0.45) and turn.joystick(10.0) == (0.5, 0.0)
     assert turn.pass_y == 2.5 and len(turn.world.faces) == 4 + 4
@@ -199,3 +201,25 @@ def test_the_zone_stop_baseline_stops_slows_and_passes_by_its_polygons() -> None
     assert zone_stop_command([[0.5, 0.0], [0.55, 0.1], [0.2, 0.35], [0.1, -0.38]],
                              1.0, 0.5) == pytest.approx((0.3, 0.15))
     assert zone_stop_command([[0.7, 0.0]] * 10 + [[-0.1, 0.0]] * 10, 1.0, 0.5) == (1.0, 0.5)
+
+
+def test_the_body_clearance_is_the_outlines_distance_to_the_nearest_hazard() -> None:
+    # issue 23 item 2: the chair's whole outline, not one point, against faces and drop-offs
+    from zcbf_assist.core.footprint import WHILL_FOOTPRINT, Footprint
+    from zcbf_assist.sim.world2d import Dropoff, Face, World, body_clearance
+
+    body = Footprint.parse(WHILL_FOOTPRINT)
+    wall = World(faces=(Face(2.0, -1.0, 2.0, 1.0),))
+    assert body_clearance(wall, body.placed((0.0, 0.0, 0.0)), 0.0) == pytest.approx(1.2075)
+    # turned a quarter to the left, its right side (0.277 m) faces the wall
+    assert body_clearance(wall, body.placed((1.5, 0.0, math.pi / 2)), 0.0) == \
+        pytest.approx(0.5 - 0.277)
+    assert body_clearance(wall, body.placed((1.5, 0.0, 0.0)), 0.0) == 0.0       # through it
+    inside = World(faces=(Face(0.1, 0.0, 0.2, 0.0),))                           # under it
+    assert body_clearance(inside, body.placed((0.0, 0.0, 0.0)), 0.0) == 0.0
+    above = World(faces=(Face(0.5, -0.1, 0.5, 0.1, bottom=1.7, top=2.0),))      # over it
+    assert body_clearance(above, body.placed((0.0, 0.0, 0.0)), 0.0) == math.inf
+    edge = World(dropoffs=(Dropoff(1.0, 1.0, 1.0, -1.0),))                      # x > 1 lower
+    assert body_clearance(edge, body.placed((0.0, 0.0, 0.0)), 0.0) == \
+        pytest.approx(1.0 - 0.7925)
+    assert body_clearance(edge, body.placed((0.3, 0.0, 0.0)), 0.0) == 0.0

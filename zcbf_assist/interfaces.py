@@ -19,8 +19,8 @@ import sys
 from zcbf_assist.core.assist_command import STATE_INDEX, STATE_LABELS
 
 __all__ = ['COMMAND_JOY_TOPIC', 'COMMAND_TWIST_TOPIC', 'CONFIG_FILES', 'DIAGNOSTICS_TOPIC',
-           'DRIVER_REMAPS', 'GRAPH', 'NODE_TOPICS', 'PARAMS_ARGS', 'node_topic', 'STATE_INDEX',
-           'STATE_LABELS', 'TOPICS', 'TOPIC_ARGS', 'Topic', 'config_dir', 'remaps']
+           'DRIVER_REMAPS', 'FOOTPRINT_TOPIC', 'GRAPH', 'NODE_TOPICS', 'PARAMS_ARGS', 'node_topic',
+           'STATE_INDEX', 'STATE_LABELS', 'TOPICS', 'TOPIC_ARGS', 'Topic', 'config_dir', 'remaps']
 
 
 @dataclass(frozen=True)
@@ -64,6 +64,11 @@ TOPICS: dict[str, Topic] = {
 COMMAND_JOY_TOPIC = TOPICS['command_joy'].name
 COMMAND_TWIST_TOPIC = TOPICS['command_twist'].name
 DIAGNOSTICS_TOPIC = '/diagnostics'
+#: assist_node's (relative, as its `assist/markers`) geometry_msgs/PolygonStamped of what the
+#: scan mode keeps hazards out of, in base_frame at 10 Hz: the footprint grown by its
+#: clearance, or the look-ahead point's margin disc (Nav2 publishes footprints so). For
+#: RViz/Foxglove, as the markers: not recorded in bags (a function of the parameters).
+FOOTPRINT_TOPIC = 'assist/footprint'
 
 
 #: Each node's topics (by the node's own short name) -> the role whose topic it uses. A node

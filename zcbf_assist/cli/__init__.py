@@ -66,6 +66,7 @@ def _sim2d(args: argparse.Namespace) -> int:
 
     try:
         scenario = load_scenario_2d(args.scenario)
+        config = _config_2d(getattr(args, 'params', None))
     except (ZcbfError, ValueError) as error:
         print(f'zcbf-assist sim2d: {error}', file=sys.stderr)
         return 2
@@ -86,21 +87,22 @@ def _sim2d(args: argparse.Namespace) -> int:
         runs = {}
         for mode in modes:
             try:
-                runs[mode] = record_offline_2d(scenario, mode, bags[mode]) if mode in bags \
-                    else run_2d(scenario, mode)
+                runs[mode] = record_offline_2d(scenario, mode, bags[mode], config) \
+                    if mode in bags else run_2d(scenario, mode, config)
             except BagError as error:
                 print(f'zcbf-assist sim2d: {error}', file=sys.stderr)
                 return 2
     else:
-        runs = {mode: run_2d(scenario, mode) for mode in modes}
-    write_2d(out, scenario, runs)
-    print(f'{"mode":<13} {"violations":>10} {"min clearance":>14} {"full stops":>10} '
-          f'{"changed":>8} {"pass [s]":>9} {"reverse":>9}')
+        runs = {mode: run_2d(scenario, mode, config) for mode in modes}
+    write_2d(out, scenario, runs, config)
+    print(f'{"mode":<13} {"violations":>10} {"min clearance":>14} {"body clearance":>15} '
+          f'{"full stops":>10} {"changed":>8} {"pass [s]":>9} {"reverse":>9}')
     for mode, run in runs.items():
         s = run['summary']
         passed = 'n/a' if s['pass_time_s'] is None else f'{s["pass_time_s"]:.2f}'
         print(f'{mode:<13} {s["violations"]:>10} {s["min_clearance_m"]:>12.3f} m '
-              f'{s["full_stops"]:>10} {100 * s["changed_fraction"]:>7.1f}% {passed:>9} '
+              f'{s["min_body_clearance_m"]:>13.3f} m {s["full_stops"]:>10} '
+              f'{100 * s["changed_fraction"]:>7.1f}% {passed:>9} '
               f'{1000 * s["reverse_m"]:>6.0f} mm')
     print(f'\nsummary: {(out / "summary.json").resolve()}\nfigure:  '
           f'{(out / "world.png").resolve()}')
@@ -111,6 +113,23 @@ def _sim2d(args: argparse.Namespace) -> int:
                            {mode: run['summary'] for mode, run in runs.items()})
     print(line)
     return 0 if ok else 1
+
+
+def _config_2d(params: str | None) -> Any:
+    """Return the 2-D loop's Loop2DConfig with a params file's depth and assist sections."""
+    from dataclasses import replace
+
+    from zcbf_assist.core.assist_params import AssistParams
+    from zcbf_assist.core.depth import DepthParams
+    from zcbf_assist.params import build, load_params_file
+    from zcbf_assist.sim.closed_loop_2d import Loop2DConfig
+
+    config = Loop2DConfig()
+    if not params:
+        return config
+    loaded = load_params_file(Path(params))
+    return replace(config, depth=build(DepthParams, loaded.get('depth_node', {}), config.depth),
+                   assist=build(AssistParams, loaded.get('assist_node', {}), config.assist))
 
 
 def _verdict_2d(has_pass_line: bool, summaries: dict[str, dict[str, Any]]) -> tuple[bool, str]:
@@ -501,6 +520,9 @@ def build_parser() -> argparse.ArgumentParser:
     sim2d.add_argument('--record', action='store_true',
                        help="also write each node mode's run as a bag (OUT/bag-MODE: the "
                             'topics as the live nodes carry them), for `zcbf-assist replay`')
+    sim2d.add_argument('--params', metavar='FILE',
+                       help='ROS 2 params file: its depth_node and assist_node sections on '
+                            "top of the parameters' defaults (e.g. config/footprint.yaml)")
     sim2d.set_defaults(func=_sim2d)
     sim = sub.add_parser('sim', parents=[dds], help='run a scenario through the node graph')
     sim.add_argument('--scenario', default='paper-4.3', help='shipped name or YAML file')

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.floor import camera_ahead_spec
+from zcbf_assist.core.footprint import FOOTPRINT_FORMAT, WHILL_FOOTPRINT, Footprint
 from zcbf_assist.core.parameters import spec, validate
 from zcbf_assist.core.tracks import HazardTracker
 from zcbf_assist.core.unicycle import (
@@ -188,6 +189,17 @@ class AssistParams:
         description='the turn rate of a full turn command (1.0, counter-clockwise positive; '
                     "WHILL speed profile): the scan mode's turn, and angular.z of cmd_vel_in "
                     'and the Twist output = turn x this (REP 103)')
+    footprint: str = spec(
+        'point', description="scan mode: what the barrier keeps clear: 'point' (the look-ahead "
+                             "point's margin disc, camera_ahead) or the chair's body as "
+                             f"{FOOTPRINT_FORMAT}, each hazard point's barrier of its signed "
+                             'distance to it (the WHILL Model CR: ' + WHILL_FOOTPRINT + ')')
+    footprint_clearance: float = spec(
+        0.1, unit='m', low=0.03, high=1.0,
+        description='scan mode with a footprint polygon: the margin of (4.77) around the body '
+                    '(the safe set: every hazard farther than this from the footprint)',
+        reason='below the range error bound (0.03 m) the margin is inside what a range may '
+               'misread')
     hazard_memory_time: float = spec(
         10.0, unit='s', low=1.0, high=60.0,
         description='scan mode: hazards out of the camera view (beside the chair, or below '
@@ -197,6 +209,7 @@ class AssistParams:
     def __post_init__(self) -> None:
         """Validate every field; ParameterError names it."""
         validate(self)
+        self.body()
         reverse = self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT
         if self.allow_assist_reverse and self.closing_speed_bound > reverse + 1e-12:
             limit = ('max_assist_reverse' if reverse >= self.max_assist_reverse else
@@ -244,21 +257,28 @@ class AssistParams:
         """Return cbar [m/s] (closing_speed_bound)."""
         return self.closing_speed_bound
 
+    def body(self) -> Footprint | None:
+        """Return the footprint polygon (None: 'point'); ParameterError names footprint."""
+        return None if self.footprint == 'point' else Footprint.parse(self.footprint)
+
     def two_input_assist(self) -> TwoInputAssist:
         """Return the scan mode's two-input filter (core/unicycle.py) with these parameters.
 
-        The barrier, alpha and beta of (4.79)-(4.85) as the corridor mode's; kappa the docking
+        The barrier, alpha and beta of (4.79)-(4.85) as the corridor mode's (with a footprint
+        polygon the barrier's margin is footprint_clearance from the body); kappa the docking
         weight (the scan mode keeps still hazards only); speed within input_limit and the
         reverse limit, turn within turn_rate_full_scale.
         """
+        body = self.body()
+        margin = self.margin if body is None else self.footprint_clearance
         return TwoInputAssist(
-            barrier=WheelchairBarrier(self.margin, self.curvature, self.simplified_barrier),
+            barrier=WheelchairBarrier(margin, self.curvature, self.simplified_barrier),
             alpha=QuadraticClassK(self.eta1, self.eta2), beta=ReciprocalBeta(self.gamma),
             error_weight=self.docking_error_weight, lookahead=self.camera_ahead,
             max_speed=self.input_limit * WHILL_GAIN_MPS_PER_PCT,
             max_reverse=max(self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT, 1e-3),
             max_turn_rate=self.turn_rate_full_scale,
-            command_hold=WATCHDOG_HOLD / self.rate)
+            command_hold=WATCHDOG_HOLD / self.rate, footprint=body)
 
     def scan_assist(self) -> ScanAssist:
         """Return the scan mode's filter, memory and tracker (core/unicycle.py), empty.

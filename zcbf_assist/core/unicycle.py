@@ -16,7 +16,10 @@ so the ISCSf condition (4.74)-(4.75) of each hazard is a_i . t >= c_i with
     a_i = -h'(r_i) (n_ix, lookahead n_iy),
     c_i = -alpha(h_i) + beta(h_i) + kappa h'(r_i)^2 - h'(r_i) n_i . qdot_i,
 
-kappa the weight of (4.85) (||dh_i/dq_i|| = h'(r_i)). A hazard dead ahead of P gives
+kappa the weight of (4.85) (||dh_i/dq_i|| = h'(r_i)). With a footprint (core/footprint.py,
+AssistParams.footprint) r_i is the point's signed distance to the chair's body instead and
+(lookahead n_iy) becomes -(n_ix p_iy - n_iy p_ix) at the body's nearest point p_i: the body,
+not one point, is kept beyond the margin (issue 23 item 2). A hazard dead ahead of P gives
 a_i = (-h', 0): the 1-D condition (4.83)-(4.85) with r the range from P. The filter is
 multi_barrier_filter over every hazard, minimal in the rider's joystick (the two axes in
 fractions of full scale: weights 1/v_max^2 and 1/omega_max^2) within the speed and turn-rate
@@ -53,6 +56,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.footprint import Footprint
 from zcbf_assist.core.multi_barrier import MultiBarrierResult, multi_barrier_filter
 from zcbf_assist.core.tracks import HazardTracker
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairBarrier
@@ -100,6 +104,9 @@ class TwoInputAssist:
     max_turn_rate: float = WHILL_TURN_RATE_LIMIT
     #: the longest time one command is held [s]; 0: every point's own condition (module doc)
     command_hold: float = 0.0
+    #: the chair's body (core/footprint.py): each barrier is of the point's distance to it;
+    #: None: of its distance to the look-ahead point
+    footprint: Footprint | None = None
 
     def __post_init__(self) -> None:
         """Validate the geometry and the limits; ParameterError names the field."""
@@ -130,6 +137,46 @@ class TwoInputAssist:
             relaxed = np.where(moving, c, relaxed)
         return relaxed
 
+    def geometry(self, points: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Return each point's distance d [m], unit normal n = dd/dq and turn arm [m].
+
+        points (K, 2) [m, chair frame]. Under the chair's (v, omega) a still point's distance
+        changes at dd/dt = -n_x v + arm omega. With a footprint d is the signed distance to
+        it and arm = n_x p_y - n_y p_x at the nearest footprint point p (core/footprint.py);
+        without one d = |q - P| from the look-ahead point P = (lookahead, 0) and arm =
+        -lookahead n_y (a point at P: n = (1, 0)).
+        """
+        if self.footprint is not None:
+            found = self.footprint.distance(points)
+            return found.distance, found.normal, found.arm
+        offset = points - np.array([self.lookahead, 0.0])
+        distance = np.hypot(offset[:, 0], offset[:, 1])
+        normal = np.divide(offset, distance[:, None], out=np.tile([1.0, 0.0], (len(offset), 1)),
+                           where=distance[:, None] > 1e-9)
+        return distance, normal, -self.lookahead * normal[:, 1]
+
+    def travel(self, points: ArrayLike) -> float:
+        """Return the straight travel [m] until the margin meets the first point.
+
+        With a footprint: Footprint.travel at the barrier's margin; without: the look-ahead
+        point's margin disc (travel_to_margin).
+        """
+        if self.footprint is not None:
+            return self.footprint.travel(points, self.barrier.margin)
+        return travel_to_margin(points, self.lookahead, self.barrier.margin)
+
+    def outline(self, corners: int = 16) -> FloatArray:
+        """Return the polygon (N, 2) [m, chair frame] the filter keeps hazards out of.
+
+        With a footprint: the body grown by the barrier's margin (Footprint.inflated);
+        without: the look-ahead point's margin disc as a polygon of `corners` corners.
+        """
+        if self.footprint is not None:
+            return self.footprint.inflated(self.barrier.margin)
+        angle = np.linspace(0.0, 2.0 * math.pi, corners, endpoint=False)
+        return np.column_stack([self.lookahead + self.barrier.margin * np.cos(angle),
+                                self.barrier.margin * np.sin(angle)])
+
     def constraints(self, points: ArrayLike, velocities: ArrayLike | None = None,
                     error_weights: ArrayLike | None = None, shrink: ArrayLike = 0.0
                     ) -> SectorConstraints:
@@ -151,8 +198,7 @@ class TwoInputAssist:
                                  f'{q.shape}')
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qdot))):
             raise ParameterError('points', 'hazard points and velocities must be finite')
-        offset = q - np.array([self.lookahead, 0.0])
-        distance = np.hypot(offset[:, 0], offset[:, 1])
+        distance, normal, arm = self.geometry(q)
         cut = np.broadcast_to(np.asarray(shrink, float), distance.shape)
         if not (np.all(np.isfinite(cut)) and np.all(cut >= 0.0)):
             raise ParameterError('shrink', 'range lower-bound margins must be finite and >= 0')
@@ -161,9 +207,10 @@ class TwoInputAssist:
         inside = np.flatnonzero(h_all <= 0.0)
         keep = np.flatnonzero((h_all > 0.0) & (r < self.barrier.peak_range))
         r, h = r[keep], h_all[keep]
-        n = offset[keep] / distance[keep, None]
+        n = normal[keep]
         slope = self.barrier.range_gradient(r)
-        a = -slope[:, None] * np.column_stack([n[:, 0], self.lookahead * n[:, 1]])
+        # dh/dt = h'(r) (-n_x v + arm omega + n . qdot)
+        a = slope[:, None] * np.column_stack([-n[:, 0], arm[keep]])
         moving = slope * np.einsum('ij,ij->i', n, qdot[keep])
         kappa = self.error_weight if error_weights is None else \
             np.broadcast_to(np.asarray(error_weights, float), (len(q),))[keep]
@@ -201,13 +248,13 @@ class TwoInputAssist:
         a, c = found.a, self.held_conditions(found, moving)
         if found.inside.size:
             everywhere = np.asarray(points, float).reshape(-1, 2)
-            offset = everywhere[found.inside] - np.array([self.lookahead, 0.0])
-            r = np.hypot(offset[:, 0], offset[:, 1])
-            ok = r > 1e-6                      # a point at the look-ahead point has no side
-            n = offset[ok] / r[ok, None]
+            r, normal, arm = self.geometry(everywhere[found.inside])
+            # a point at the look-ahead point has no side (the footprint's always has one)
+            ok = (r > 1e-6) | (self.footprint is not None)
+            n = normal[ok]
             cut = np.broadcast_to(np.asarray(shrink, float), (len(everywhere),))[found.inside]
-            # dr/dt = n . qdot - (n_x v + L n_y omega) >= eta1 (margin - r_lb)
-            a = np.vstack([a, -np.column_stack([n[:, 0], self.lookahead * n[:, 1]])])
+            # dr/dt = n . qdot - n_x v + arm omega >= eta1 (margin - r_lb)
+            a = np.vstack([a, np.column_stack([-n[:, 0], arm[ok]])])
             retreat = self.alpha.eta1 * (self.barrier.margin - (r[ok] - cut[ok]))
             if velocities is not None:
                 qdot = np.asarray(velocities, float).reshape(-1, 2)[found.inside][ok]
@@ -622,9 +669,7 @@ class ScanAssist:
         if len(moving):
             near = to_chair_frame(moving, pose)
             qdot = to_chair_frame(velocities, pose, vectors=True)
-            offset = near - np.array([self.assist.lookahead, 0.0])
-            r = np.maximum(np.hypot(offset[:, 0], offset[:, 1]), 1e-9)
-            n = offset / r[:, None]
+            n = self.assist.geometry(near)[1]
             closing = np.minimum(np.einsum('ij,ij->i', n, qdot), 0.0)
             # kappa of (4.85) from the still hazards' to the moving ones' as the closing speed
             # grows to moving_speed (the 1-D assist's docking rule on |z2|)
@@ -640,7 +685,7 @@ class ScanAssist:
         else:
             result, found = self.assist.filter(points, [v_h, omega_h], shrink=shrink)
         v, omega = float(result.total[0]), float(result.total[1])
-        travel = travel_to_margin(points, self.assist.lookahead, self.assist.barrier.margin)
+        travel = self.assist.travel(points)
         return ScanCommand(v, omega, bool(result.feasible), bool(result.intervening),
                            int(found.index.size), int(found.inside.size), found.min_h,
                            len(moving), travel - shrink)

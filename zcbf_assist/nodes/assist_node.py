@@ -17,7 +17,7 @@ from functools import partial
 import math
 from typing import Any
 
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import Point32, PolygonStamped, Twist
 from nav_msgs.msg import Odometry
 import numpy as np
 from rclpy.duration import Duration
@@ -30,7 +30,7 @@ from zcbf_assist.core.assist_command import STATE_LABELS
 from zcbf_assist.core.assist_params import SCAN_MODE_LIMIT, AssistParams
 from zcbf_assist.core.logic import JOY_FLOOD_HZ, JOY_STEP_MIN_S, AssistLogic
 from zcbf_assist.core.unicycle import heading_of
-from zcbf_assist.interfaces import node_topic
+from zcbf_assist.interfaces import FOOTPRINT_TOPIC, node_topic
 from zcbf_assist.nodes.common import (
     Diagnostics,
     NodeClock,
@@ -85,6 +85,7 @@ class AssistNode(ManagedNode):
                                                 qos)
         self.state_pub = self.create_publisher(Float64MultiArray, topic('assist/state'), 10)
         self.marker_pub = self.create_publisher(MarkerArray, 'assist/markers', 1)
+        self.footprint_pub = self.create_publisher(PolygonStamped, FOOTPRINT_TOPIC, 1)
         self._steps = 0
         # depth 1: the newest joystick state wins (a flood drops the older ones)
         self.create_subscription(Joy, topic('joy'), self._on_joy, 1)
@@ -303,12 +304,22 @@ class AssistNode(ManagedNode):
         self.state_pub.publish(state)
         self._steps += 1
         if self._steps % max(1, round(self.logic.params.rate / 10.0)) == 0:   # 10 Hz
-            markers = assist_markers(stamp, self.logic.params.base_frame, cmd)
+            frame = self.logic.params.base_frame
+            markers = assist_markers(stamp, frame, cmd)
             pose = self.logic.pose_at(now) if self.logic.params.mode == 'scan' else None
-            if pose is not None:
-                markers.markers += scan_markers(
-                    stamp, self.logic.params.base_frame, self.logic.scan.memory.points(pose),
-                    self.logic.params.camera_ahead, self.logic.params.margin).markers
+            if self.logic.params.mode == 'scan':
+                filtered = self.logic.scan.assist
+                outline = filtered.outline()
+                footprint = PolygonStamped()
+                footprint.header.stamp, footprint.header.frame_id = stamp, frame
+                footprint.polygon.points = [Point32(x=float(x), y=float(y), z=0.0)
+                                            for x, y in outline]
+                self.footprint_pub.publish(footprint)
+                if pose is not None:
+                    body = None if filtered.footprint is None else filtered.footprint.corners
+                    markers.markers += scan_markers(stamp, frame,
+                                                    self.logic.scan.memory.points(pose),
+                                                    outline, body).markers
             self.marker_pub.publish(markers)
         if int(cmd.level) != self._last_level or now - self._last_diag >= 1.0:
             self.diagnostics.publish(int(cmd.level), cmd.reason, {

@@ -105,19 +105,27 @@ def assist_markers(stamp: Time, frame: str, cmd: AssistCommand) -> MarkerArray:
     return MarkerArray(markers=[rider, sent, text])
 
 
-def scan_markers(stamp: Time, frame: str, points: NDArray[np.float64], lookahead: float,
-                 margin: float) -> MarkerArray:
-    """Return the scan mode's hazard points and its protected disc, in frame (the chair's).
+def scan_markers(stamp: Time, frame: str, points: NDArray[np.float64],
+                 outline: NDArray[np.float64], body: NDArray[np.float64] | None = None
+                 ) -> MarkerArray:
+    """Return the scan mode's hazard points and what it keeps them out of, in frame (the chair).
 
     points: (K, 2) [m] the hazard points the filter keeps (seen now and remembered), x ahead
-    of the drive axle, y left; the disc of radius margin around the look-ahead point
-    `lookahead` [m] ahead of the axle is what the filter keeps them out of.
+    of the drive axle, y left; outline: (N, 2) [m] the polygon the filter keeps them out of
+    (TwoInputAssist.outline: the footprint grown by its margin, or the look-ahead point's
+    margin disc), drawn closed; body: (M, 2) [m] the footprint itself (None: none drawn).
     """
     hazards = _marker(stamp, frame, 'scan_hazards', Marker.POINTS, (1.0, 0.5, 0.0, 0.9))
     hazards.scale.x = hazards.scale.y = 0.03
     hazards.points = [Point(x=float(x), y=float(y), z=0.02) for x, y in points]
-    disc = _marker(stamp, frame, 'scan_margin', Marker.CYLINDER, (0.2, 0.6, 1.0, 0.25))
-    disc.pose.position.x = float(lookahead)
-    disc.scale.x = disc.scale.y = 2.0 * float(margin)
-    disc.scale.z = 0.01
-    return MarkerArray(markers=[hazards, disc])
+    shown = [hazards]
+    for namespace, polygon, rgba in (('scan_margin', outline, (0.2, 0.6, 1.0, 0.8)),
+                                     ('footprint', body, (0.9, 0.9, 0.9, 0.9))):
+        if polygon is None:
+            continue
+        line = _marker(stamp, frame, namespace, Marker.LINE_STRIP, rgba)
+        line.scale.x = 0.015
+        closed = np.vstack([polygon, polygon[:1]])
+        line.points = [Point(x=float(x), y=float(y), z=0.01) for x, y in closed]
+        shown.append(line)
+    return MarkerArray(markers=shown)

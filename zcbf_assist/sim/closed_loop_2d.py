@@ -19,7 +19,9 @@ fail-safe, the range bound and the seen-free rule, as the live nodes do:
 Modes: `scan` and `corridor` are assist_node's modes (AssistParams.mode); `zone-stop` is the
 Nav2-style baseline (core/zone_stop.py) on the newest scan the scan-mode node holds, for
 comparison. The true clearance is the distance from the look-ahead point (the camera) to the
-nearest face or drop-off edge.
+nearest face or drop-off edge; the body clearance the distance from the chair's outline
+(Loop2DConfig.chair_outline, the WHILL Model CR's by default) to it, whatever the assist
+protects (AssistParams.footprint).
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ from zcbf_assist.core.assist_command import AssistCommand
 from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.footprint import WHILL_FOOTPRINT, Footprint
 from zcbf_assist.core.observer_logic import ObserverParams
 from zcbf_assist.core.unicycle import FULL_SPEED_MPS, message_heading, unicycle_step
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
@@ -46,7 +49,7 @@ from zcbf_assist.output import write_json
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 from zcbf_assist.sim.closed_loop import JOYSTICK_RATE_HZ
 from zcbf_assist.sim.graph import GraphLogic, GraphOutputs, GraphRecorder, from_ns, to_ns
-from zcbf_assist.sim.world2d import World, WorldCamera, true_clearance
+from zcbf_assist.sim.world2d import World, WorldCamera, body_clearance, true_clearance
 
 FloatArray = NDArray[np.float64]
 
@@ -88,7 +91,9 @@ class Loop2DConfig:
 
     width, height [px], noise, seed: the simulated D435i; depth: depth_node's parameters;
     assist: assist_node's (its mode is set by the run's mode); depth_odometry: depth_node
-    receives /whill/odom (False: started without it, its close hold as without odometry).
+    receives /whill/odom (False: started without it, its close hold as without odometry);
+    chair_outline: the plant's body (Nav2's footprint string, core/footprint.py) whose
+    clearance the record holds.
     """
 
     width: int = 212
@@ -98,6 +103,7 @@ class Loop2DConfig:
     depth: DepthParams = field(default_factory=DepthParams)
     assist: AssistParams = field(default_factory=AssistParams)
     depth_odometry: bool = True
+    chair_outline: str = WHILL_FOOTPRINT
 
     @property
     def lookahead(self) -> float:
@@ -131,6 +137,7 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None,
     """
     cfg = config or Loop2DConfig()
     params = node_params_2d(cfg, mode)
+    body = Footprint.parse(cfg.chair_outline, 'chair_outline')
     camera = SimulatedD435i(SimCameraParams(width=cfg.width, height=cfg.height,
                                             noise=cfg.noise, seed=cfg.seed,
                                             camera_height=cfg.depth.camera_height))
@@ -160,7 +167,8 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None,
     command: AssistCommand | None = None
     failsafe_steps = seen_free_steps = 0
     rows: dict[str, list[float]] = {k: [] for k in (
-        't', 'x', 'y', 'theta', 'v', 'omega', 'v_h', 'omega_h', 'clearance', 'feasible')}
+        't', 'x', 'y', 'theta', 'v', 'omega', 'v_h', 'omega_h', 'clearance', 'body_clearance',
+        'feasible')}
     heights = (cfg.depth.corridor_min_height, cfg.depth.corridor_max_height)
     for k in range(int(round(scenario.duration / STEP_S)) + 1):
         t = from_ns(to_ns(k * STEP_S))       # the times a bag holds (int ns), as the replay
@@ -209,6 +217,8 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None,
                            ('v', v), ('omega', omega), ('v_h', v_h), ('omega_h', omega_h),
                            ('clearance', true_clearance(scenario.world, (eye_x, eye_y), t,
                                                         heights)),
+                           ('body_clearance', body_clearance(scenario.world, body.placed(pose),
+                                                             t, heights)),
                            ('feasible', feasible)):
             rows[key].append(value)
         pose = unicycle_step(pose, v, omega, STEP_S)
@@ -221,7 +231,11 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None,
 
 def summarize_2d(scenario: Scenario2D, mode: str, record: dict[str, FloatArray],
                  config: Loop2DConfig) -> dict[str, Any]:
-    """Return min clearance beyond the margin, violations, full stops, changes and passing."""
+    """Return min clearance beyond the margin, violations, full stops, changes and passing.
+
+    min_body_clearance_m: the body's least distance to a hazard [m]; body_contact_steps:
+    steps with the body touching one (body clearance 0).
+    """
     clearance = record['clearance'] - scenario.margin
     asks = (np.abs(record['v_h']) > 0.05) | (np.abs(record['omega_h']) > 0.05)
     still = (np.abs(record['v']) < 0.01) & (np.abs(record['omega']) < 0.01)
@@ -242,6 +256,8 @@ def summarize_2d(scenario: Scenario2D, mode: str, record: dict[str, FloatArray],
     return {'scenario': scenario.name, 'mode': mode, 'margin_m': scenario.margin,
             'reverse_m': reverse, 'min_v_m_s': float(np.min(record['v'])),
             'min_clearance_m': float(np.min(clearance)),
+            'min_body_clearance_m': float(np.min(record['body_clearance'])),
+            'body_contact_steps': int(np.count_nonzero(record['body_clearance'] <= 0.0)),
             'violations': int(np.count_nonzero(clearance <= 0.0)),
             'full_stops': stops, 'changed_fraction': float(np.mean(changed)),
             'pass_time_s': passed, 'infeasible_steps': int(np.count_nonzero(

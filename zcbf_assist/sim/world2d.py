@@ -290,5 +290,65 @@ def true_clearance(world: World, point: tuple[float, float], t: float,
     return best
 
 
-__all__ = ['Dropoff', 'Face', 'Mover', 'World', 'WorldCamera', 'box_faces', 'nearest_hazard',
-           'point_segment_distance', 'true_clearance']
+def _segment_distances(a0: FloatArray, a1: FloatArray, b0: FloatArray, b1: FloatArray
+                       ) -> FloatArray:
+    """Return the distances [m] between segments a (E, 2)-(E, 2) and b (S, 2)-(S, 2): (E, S)."""
+    def point_to(p: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
+        # p (..., 2) broadcast against segments s0-s1 (..., 2)
+        e = s1 - s0
+        length2 = np.sum(e * e, axis=-1)
+        w = np.clip(np.sum((p - s0) * e, axis=-1) / np.where(length2 > 0, length2, 1.0),
+                    0.0, 1.0)
+        gap = p - (s0 + w[..., None] * e)
+        return np.asarray(np.hypot(gap[..., 0], gap[..., 1]))
+
+    A0, A1 = a0[:, None, :], a1[:, None, :]
+    B0, B1 = b0[None, :, :], b1[None, :, :]
+    ends = np.minimum(np.minimum(point_to(A0, B0, B1), point_to(A1, B0, B1)),
+                      np.minimum(point_to(B0, A0, A1), point_to(B1, A0, A1)))
+
+    def side(p: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
+        e, r = s1 - s0, p - s0
+        return np.asarray(e[..., 0] * r[..., 1] - e[..., 1] * r[..., 0])
+
+    crossing = (side(B0, A0, A1) * side(B1, A0, A1) < 0.0) & \
+        (side(A0, B0, B1) * side(A1, B0, B1) < 0.0)
+    return np.asarray(np.where(crossing, 0.0, ends))
+
+
+def body_clearance(world: World, corners: FloatArray, t: float,
+                   band: tuple[float, float] = (0.05, 1.6)) -> float:
+    """Return the distance [m] from the chair's body to the nearest hazard at time t.
+
+    corners (N, 2) [m]: the footprint polygon placed in the world (Footprint.placed). Hazards
+    as true_clearance's: the faces whose height band meets `band` and the drop-off edges.
+    0 when a face crosses or lies inside the body or a corner is beyond a drop-off's edge.
+    """
+    pts = np.asarray(corners, float)
+    best = math.inf
+    segments = world.segments_at(t)
+    if segments.size:
+        rows = segments[(segments[:, 5] >= band[0]) & (segments[:, 4] <= band[1])]
+        if len(rows):
+            nxt = np.roll(pts, -1, axis=0)
+            best = float(np.min(_segment_distances(pts, nxt, rows[:, 0:2], rows[:, 2:4])))
+            # a face wholly inside the (convex) body crosses none of its edges
+            edges = nxt - pts
+            for end in (rows[:, 0:2], rows[:, 2:4]):
+                rel = end[:, None, :] - pts[None, :, :]
+                cross = edges[None, :, 0] * rel[..., 1] - edges[None, :, 1] * rel[..., 0]
+                area = np.sum(pts[:, 0] * nxt[:, 1] - nxt[:, 0] * pts[:, 1])
+                if np.any(np.all(cross * np.sign(area) >= 0.0, axis=1)):
+                    return 0.0
+    for drop in world.dropoffs:
+        if np.any(drop.beyond(pts[:, 0], pts[:, 1])):
+            return 0.0
+        ex, ey = drop.x1 - drop.x0, drop.y1 - drop.y0          # the edge as a line
+        distance = np.abs(ex * (pts[:, 1] - drop.y0) - ey * (pts[:, 0] - drop.x0)) / \
+            math.hypot(ex, ey)
+        best = min(best, float(np.min(distance)))
+    return best
+
+
+__all__ = ['Dropoff', 'Face', 'Mover', 'World', 'WorldCamera', 'body_clearance', 'box_faces',
+           'nearest_hazard', 'point_segment_distance', 'true_clearance']
