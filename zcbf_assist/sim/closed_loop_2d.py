@@ -266,7 +266,11 @@ def summarize_2d(scenario: Scenario2D, mode: str, record: dict[str, FloatArray],
 
 def write_2d(out_dir: Path, scenario: Scenario2D, runs: dict[str, dict[str, Any]],
              config: Loop2DConfig | None = None) -> None:
-    """Write out_dir/summary.json ({mode: summary}) and world.png (the paths and the world)."""
+    """Write out_dir/summary.json ({mode: summary}) and world.png.
+
+    world.png: the world, the look-ahead point's path, the chair's outline every second
+    (bold: where it came nearest to a hazard) and the speeds.
+    """
     lookahead = (config or Loop2DConfig()).lookahead
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json(out_dir / 'summary.json', {mode: run['summary'] for mode, run in runs.items()})
@@ -280,14 +284,28 @@ def write_2d(out_dir: Path, scenario: Scenario2D, runs: dict[str, dict[str, Any]
     for mover in scenario.world.movers:
         path = np.array([mover.centre(t) for t in np.linspace(0, scenario.duration, 50)])
         ax.plot(path[:, 0], path[:, 1], 'm:', label='person (centre)')
+    body = Footprint.parse((config or Loop2DConfig()).chair_outline, 'chair_outline')
     for mode, run in runs.items():
         rec = run['record']
         eye_x = rec['x'] + lookahead * np.cos(rec['theta'])
         eye_y = rec['y'] + lookahead * np.sin(rec['theta'])
-        ax.plot(eye_x, eye_y, label=f'{mode}: look-ahead point')
+        line, = ax.plot(eye_x, eye_y, label=f'{mode}: look-ahead point')
+        # the body every second, and where it came nearest to a hazard
+        shown = list(range(0, len(rec['t']), int(round(1.0 / STEP_S))))
+        shown.append(int(np.argmin(rec['body_clearance'])))
+        for k in shown:
+            outline = body.placed((rec['x'][k], rec['y'][k], rec['theta'][k]))
+            closed = np.vstack([outline, outline[:1]])
+            ax.plot(closed[:, 0], closed[:, 1], color=line.get_color(),
+                    lw=1.2 if k == shown[-1] else 0.4, alpha=0.9 if k == shown[-1] else 0.5)
         speed.plot(rec['t'], rec['v'], label=f'{mode}: v')
     speed.plot(runs[next(iter(runs))]['record']['t'],
                runs[next(iter(runs))]['record']['v_h'], 'k--', label="rider's v")
+    # the chair's surroundings, not the whole room
+    xs = np.concatenate([run['record']['x'] for run in runs.values()])
+    ys = np.concatenate([run['record']['y'] for run in runs.values()])
+    ax.set_xlim(float(np.min(xs)) - 1.0, float(np.max(xs)) + 1.5)
+    ax.set_ylim(float(np.min(ys)) - 1.2, float(np.max(ys)) + 1.2)
     ax.set_aspect('equal')
     ax.set_xlabel('x [m]')
     ax.set_ylabel('y [m]')
