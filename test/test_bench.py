@@ -3,6 +3,7 @@
 """`zcbf-assist bench` runs and gets the same answers as its baselines (no timing asserted)."""
 
 import json
+import math
 from pathlib import Path
 
 import pytest
@@ -69,8 +70,10 @@ def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> 
                 'scan_assist_step_p99_us', 'replay_limit_x_realtime',
                 'replay_fraction_of_limit', 'e2e_command_gap_ms_p99', 'e2e_command_gap_ms_max'):
         assert key in data, key
-    # the limit (read, decode, depth steps) is what no replay of the same bag can beat
-    assert 0.0 < data['replay_fraction_of_limit'] <= 1.0
+    # the replay against its limit (read, decode, depth steps): two timed runs, so on a
+    # shared machine the limit's run can be the slower one (the fresh-clone CI of ff48165
+    # measured 1.10); a ratio is reported, its size is the bench's to judge, not a test's
+    assert 0.0 < data['replay_fraction_of_limit'] < math.inf
     assert 0.0 < data['e2e_command_gap_ms_p50'] <= data['e2e_command_gap_ms_max']
     assert data['scan_assist_points'] > 64            # the memory holds more than one scan
     # event- and timer-driven side by side (issue 13 item 5), and the normal scheduler
