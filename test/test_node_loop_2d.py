@@ -106,9 +106,9 @@ def test_with_the_footprint_the_body_keeps_its_clearance_while_turning(name) -> 
     # issue 23 item 2: config/footprint.yaml (the WHILL outline, 0.05 m clearance): the body,
     # not only the camera, stays beyond the clearance less the range error bound (0.03 m)
     # while the rider turns on the spot or hard beside a wall, a door frame, a post or a box
-    from zcbf_assist.cli import _config_2d
+    from zcbf_assist.sim.closed_loop_2d import Loop2DConfig
 
-    config = _config_2d(str(scenario_dir_2d().parent / 'footprint.yaml'))
+    config = Loop2DConfig.from_params_file(scenario_dir_2d().parent / 'footprint.yaml')
     assert config.assist.body() is not None and config.assist.footprint_clearance == 0.05
     summary = run_2d(load_scenario_2d(name), 'scan', config)['summary']
     assert summary['violations'] == 0, summary

@@ -66,7 +66,8 @@ def _sim2d(args: argparse.Namespace) -> int:
 
     try:
         scenario = load_scenario_2d(args.scenario)
-        config = _config_2d(getattr(args, 'params', None))
+        from zcbf_assist.sim.closed_loop_2d import Loop2DConfig
+        config = Loop2DConfig.from_params_file(getattr(args, 'params', None))
     except (ZcbfError, ValueError) as error:
         print(f'zcbf-assist sim2d: {error}', file=sys.stderr)
         return 2
@@ -113,23 +114,6 @@ def _sim2d(args: argparse.Namespace) -> int:
                            {mode: run['summary'] for mode, run in runs.items()})
     print(line)
     return 0 if ok else 1
-
-
-def _config_2d(params: str | None) -> Any:
-    """Return the 2-D loop's Loop2DConfig with a params file's depth and assist sections."""
-    from dataclasses import replace
-
-    from zcbf_assist.core.assist_params import AssistParams
-    from zcbf_assist.core.depth import DepthParams
-    from zcbf_assist.params import build, load_params_file
-    from zcbf_assist.sim.closed_loop_2d import Loop2DConfig
-
-    config = Loop2DConfig()
-    if not params:
-        return config
-    loaded = load_params_file(Path(params))
-    return replace(config, depth=build(DepthParams, loaded.get('depth_node', {}), config.depth),
-                   assist=build(AssistParams, loaded.get('assist_node', {}), config.assist))
 
 
 def _verdict_2d(has_pass_line: bool, summaries: dict[str, dict[str, Any]]) -> tuple[bool, str]:
@@ -418,8 +402,16 @@ def _campaign2d(args: argparse.Namespace) -> int:
         print(f'zcbf-assist campaign2d: --modes must be among {",".join(campaign2d.MODES)} '
               f'and include scan, got {args.modes!r}', file=sys.stderr)
         return 2
+    if args.params:
+        from zcbf_assist.core.errors import ZcbfError
+        from zcbf_assist.sim.closed_loop_2d import Loop2DConfig
+        try:
+            Loop2DConfig.from_params_file(args.params)
+        except (ZcbfError, ValueError) as error:
+            print(f'zcbf-assist campaign2d: {error}', file=sys.stderr)
+            return 2
     rows = campaign2d.run_campaign_2d(args.n, args.seed, args.workers, args.scheduler,
-                                      modes)
+                                      modes, args.params)
     result = campaign2d.report_2d(rows, args.n, args.seed)
     campaign2d.write_campaign_2d(out, rows, result)
     print(campaign2d.table_2d(result))
@@ -607,6 +599,9 @@ def build_parser() -> argparse.ArgumentParser:
     camp2.add_argument('--modes', default='scan,corridor,zone-stop',
                        help='comma-separated modes to run, scan among them '
                             '(default: %(default)s)')
+    camp2.add_argument('--params', metavar='FILE',
+                       help='ROS 2 params file every case runs with: its depth_node and '
+                            'assist_node sections (e.g. config/footprint.yaml)')
     camp2.add_argument('--out', default='out/campaign2d',
                        help='output folder (default: %(default)s)')
     camp2.set_defaults(func=_campaign2d)

@@ -238,14 +238,19 @@ def _face_band(scenario: Scenario2D, point: tuple[float, float],
     return band if best < 1e-6 else (0.0, 0.0)
 
 
-def run_case_2d(case_id: int, seed: int, modes: tuple[str, ...] = MODES) -> dict[str, Any]:
-    """Run one case in modes (scan among them); return its row (per mode: its figures)."""
+def run_case_2d(case_id: int, seed: int, modes: tuple[str, ...] = MODES,
+                params: str | None = None) -> dict[str, Any]:
+    """Run one case in modes (scan among them); return its row (per mode: its figures).
+
+    params: a ROS 2 params file whose depth_node and assist_node sections every case runs
+    with (Loop2DConfig.from_params_file; e.g. config/footprint.yaml).
+    """
     if 'scan' not in modes or not set(modes) <= set(MODES):
         raise ParameterError('modes', f'must be among {MODES} and include scan (the '
                              f'classifier reads its path), got {modes!r}')
     case = generate_case_2d(case_id, seed)
     scenario = parse_scenario_2d(case)
-    config = Loop2DConfig(seed=case_id)
+    config = Loop2DConfig.from_params_file(params, seed=case_id)
     row: dict[str, Any] = {'id': case_id, 'camera_rate_hz': scenario.camera_rate_hz,
                            'people': len(scenario.world.movers),
                            'dropoffs': len(scenario.world.dropoffs),
@@ -261,6 +266,8 @@ def run_case_2d(case_id: int, seed: int, modes: tuple[str, ...] = MODES) -> dict
         travelled = float(np.sum(np.abs(record['v'][:-1])) * STEP_S)
         row[mode] = {'min_clearance_m': round(summary['min_clearance_m'], 5),
                      'violation': summary['violations'] > 0,
+                     'min_body_clearance_m': round(summary['min_body_clearance_m'], 5),
+                     'body_contact': summary['body_contact_steps'] > 0,
                      'full_stops': summary['full_stops'],
                      'changed_fraction': round(summary['changed_fraction'], 4),
                      'progress': round(travelled / asked, 4) if asked > 0 else None}
@@ -270,23 +277,27 @@ def run_case_2d(case_id: int, seed: int, modes: tuple[str, ...] = MODES) -> dict
     return row
 
 
-def _run_batch(jobs: list[tuple[int, int, tuple[str, ...]]]) -> list[dict[str, Any]]:
+def _run_batch(jobs: list[tuple[int, int, tuple[str, ...], str | None]]
+               ) -> list[dict[str, Any]]:
     rows = []
-    for case_id, seed, modes in jobs:
+    for case_id, seed, modes, params in jobs:
         try:
-            rows.append(run_case_2d(case_id, seed, modes))
+            rows.append(run_case_2d(case_id, seed, modes, params))
         except Exception as error:  # noqa: BLE001 - one broken case must not end the campaign
             rows.append({'id': case_id, 'error': f'{type(error).__name__}: {error}'})
     return rows
 
 
 def run_campaign_2d(n: int, seed: int, workers: int | None = None,
-                    scheduler: str | None = None, modes: tuple[str, ...] = MODES
-                    ) -> list[dict[str, Any]]:
-    """Run cases 0..n-1 (in process, on a LocalCluster or at scheduler); return rows by id."""
+                    scheduler: str | None = None, modes: tuple[str, ...] = MODES,
+                    params: str | None = None) -> list[dict[str, Any]]:
+    """Run cases 0..n-1 (in process, on a LocalCluster or at scheduler); return rows by id.
+
+    params: a params file every case runs with (run_case_2d).
+    """
     if 'scan' not in modes or not set(modes) <= set(MODES):
         raise ParameterError('modes', f'must be among {MODES} and include scan, got {modes!r}')
-    return run_jobs(_run_batch, [(k, seed, tuple(modes)) for k in range(n)], BATCH_SIZE,
+    return run_jobs(_run_batch, [(k, seed, tuple(modes), params) for k in range(n)], BATCH_SIZE,
                     workers, scheduler)
 
 
@@ -295,9 +306,12 @@ def _mode_figures(rows: list[dict[str, Any]], mode: str) -> dict[str, Any]:
     if not runs:
         return {'cases': 0}
     clearance = [r['min_clearance_m'] for r in runs]
+    body = [r['min_body_clearance_m'] for r in runs if 'min_body_clearance_m' in r]
     progress = [r['progress'] for r in runs if r['progress'] is not None]
     return {'cases': len(runs), 'violating': sum(r['violation'] for r in runs),
             'min_clearance_m': float(min(clearance)),
+            'body_contact_cases': sum(bool(r.get('body_contact')) for r in runs),
+            'min_body_clearance_m': float(min(body)) if body else None,
             'median_min_clearance_m': float(np.median(clearance)),
             'cases_with_a_full_stop': sum(r['full_stops'] > 0 for r in runs),
             'full_stops': sum(r['full_stops'] for r in runs),
@@ -331,15 +345,18 @@ def table_2d(result: dict[str, Any]) -> str:
     lines = [f'2-D campaign n={result["n"]} seed={result["seed"]}: {result["ran"]} ran, '
              f'{result["skipped"]} skipped (start too close), {len(result["failed"])} failed',
              f'{"class":<11}{"mode":<11}{"cases":>7}{"violating":>10}{"min gap m":>10}'
-             f'{"stops":>7}{"changed":>9}{"progress":>9}']
+             f'{"contact":>8}{"body m":>8}{"stops":>7}{"changed":>9}{"progress":>9}']
     for name in ('feasible', 'infeasible', 'all'):
         for mode in MODES:
             f = result[name][mode]
             if not f.get('cases'):
                 continue
             progress = f['median_progress']
+            body = f['min_body_clearance_m']
             lines.append(f'{name:<11}{mode:<11}{f["cases"]:>7}{f["violating"]:>10}'
-                         f'{f["min_clearance_m"]:>10.3f}{f["cases_with_a_full_stop"]:>7}'
+                         f'{f["min_clearance_m"]:>10.3f}{f["body_contact_cases"]:>8}'
+                         f'{body if body is not None else float("nan"):>8.3f}'
+                         f'{f["cases_with_a_full_stop"]:>7}'
                          f'{f["median_changed_fraction"]:>9.3f}'
                          f'{progress if progress is not None else float("nan"):>9.3f}')
     for reason, count in result['infeasible_reasons'].items():

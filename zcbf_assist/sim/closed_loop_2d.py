@@ -110,6 +110,24 @@ class Loop2DConfig:
         """Return the look-ahead point's distance ahead of the drive axle [m] (the camera)."""
         return self.assist.camera_ahead
 
+    @classmethod
+    def from_params_file(cls, path: str | Path | None, **fields: Any) -> Loop2DConfig:
+        """Return the config with a ROS 2 params file's depth_node and assist_node sections.
+
+        fields: other Loop2DConfig fields (seed, ...). None: the parameters' defaults.
+        Raises ParameterError naming the file, node and key (params.load_params_file).
+        """
+        from zcbf_assist.core.depth import DepthParams
+        from zcbf_assist.params import build, load_params_file
+
+        config = cls(**fields)
+        if path is None:
+            return config
+        loaded = load_params_file(Path(path))
+        return dataclasses.replace(
+            config, depth=build(DepthParams, loaded.get('depth_node', {}), config.depth),
+            assist=build(AssistParams, loaded.get('assist_node', {}), config.assist))
+
 
 def node_params_2d(config: Loop2DConfig, mode: str) -> AssistParams:
     """Return the assist_node parameters a run in mode uses (zone-stop: the scan mode's).
