@@ -141,21 +141,26 @@ class Footprint:
         boundary the edge's normal.
         """
         q = np.asarray(points, float).reshape(-1, 2)
-        # (K, E): each point against each edge's segment
-        rel = q[:, None, :] - self.corners[None, :, :]
-        w = np.clip(np.einsum('kej,ej->ke', rel, self._edges) / self._length2, 0.0, 1.0)
-        near = self.corners[None, :, :] + w[..., None] * self._edges[None, :, :]
-        gap = q[:, None, :] - near
-        dist = np.hypot(gap[..., 0], gap[..., 1])
+        # (K, E): each point against each edge's segment, by coordinate (no (K, E, 2) arrays)
+        cx, cy = self.corners[:, 0], self.corners[:, 1]
+        ex, ey = self._edges[:, 0], self._edges[:, 1]
+        rx = q[:, 0:1] - cx
+        ry = q[:, 1:2] - cy
+        w = np.clip((rx * ex + ry * ey) / self._length2, 0.0, 1.0)
+        gx = rx - w * ex
+        gy = ry - w * ey
+        dist = np.sqrt(gx * gx + gy * gy)
         k = np.argmin(dist, axis=1)
         rows = np.arange(len(q))
-        witness = near[rows, k]
         unsigned = dist[rows, k]
-        outside = np.any(np.einsum('kej,ej->ke', rel, self.normals) > 0.0, axis=1)
+        wk = w[rows, k]
+        witness = np.column_stack([cx[k] + wk * ex[k], cy[k] + wk * ey[k]])
+        outside = np.any(rx * self.normals[:, 0] + ry * self.normals[:, 1] > 0.0, axis=1)
         d = np.where(outside, unsigned, -unsigned)
         normal = self.normals[k].copy()
         away = outside & (unsigned > 1e-12)
-        normal[away] = gap[rows[away], k[away]] / unsigned[away, None]
+        normal[away] = np.column_stack([gx[rows[away], k[away]], gy[rows[away], k[away]]]) \
+            / unsigned[away, None]
         arm = normal[:, 0] * witness[:, 1] - normal[:, 1] * witness[:, 0]
         return FootprintDistance(d, normal, witness, arm)
 
