@@ -171,7 +171,7 @@ def test_the_shipped_2d_scenarios_and_bad_files_are_named() -> None:
                                       'doorway-turn-after', 'long-wait-beside-post',
                                       'person-crossing', 'turn-away-from-wall',
                                       'turn-away-from-wall-parked', 'turn-toward-low-box',
-                                      'turn-toward-wall']
+                                      'turn-toward-wall', 'turn-toward-wall-beside']
     turn = load_scenario_2d('corridor-turn')
     assert turn.joystick(6.0) == (0.5, 0.45) and turn.joystick(10.0) == (0.5, 0.0)
     assert turn.pass_y == 2.5 and len(turn.world.faces) == 4 + 4
