@@ -133,3 +133,28 @@ def test_a_turn_on_the_spot_keeps_the_body_off_a_post_beside_its_rear() -> None:
     body = _memory_turn(params.two_input_assist(), post, -0.6, 4.0)
     assert point <= 0.0                                     # the corner went into the post
     assert body > 0.03 - 1e-3                               # the body kept its clearance
+
+
+def test_the_assists_own_retreat_stops_short_of_a_remembered_post_behind() -> None:
+    # issue 23 item 2: "the assist never adds a reverse that sweeps the footprint into a
+    # remembered hazard". A hazard inside the margin ahead makes both barriers back off (the
+    # retreat row); a post the chair passed, 0.06 m behind its rear, is 0.75 m from the
+    # look-ahead point: the point's retreat backs the rear into it, the footprint's stops the
+    # body at its clearance
+    def retreat(assist: TwoInputAssist, ahead: float) -> float:
+        pose, least = (0.0, 0.0, 0.0), math.inf
+        world = np.array([[ahead, 0.0], [REAR - 0.06, 0.0]])
+        for _ in range(300):                                   # 3 s, the rider asks nothing
+            c, s = math.cos(pose[2]), math.sin(pose[2])
+            rel = world - pose[:2]
+            q = np.column_stack([c * rel[:, 0] + s * rel[:, 1], -s * rel[:, 0] + c * rel[:, 1]])
+            least = min(least, float(WHILL.distance(q[1:]).distance[0]))
+            result, _ = assist.filter(q, [0.0, 0.0])
+            pose = unicycle_step(pose, float(result.total[0]), float(result.total[1]), 0.01)
+        return least
+
+    point = AssistParams(mode='scan').two_input_assist()
+    body = AssistParams(mode='scan', footprint=WHILL_FOOTPRINT,
+                        footprint_clearance=0.05).two_input_assist()
+    assert retreat(point, point.lookahead + 0.2) <= 0.0       # backed into the post
+    assert retreat(body, FRONT + 0.02) > 0.05 - 1e-3          # held at the clearance
