@@ -45,8 +45,7 @@ def test_calibrate_may_overwrite_its_params_file(tmp_path, capsys) -> None:
     assert code != 0                                    # the bag is missing: its own error
 
 
-@pytest.mark.parametrize('flag', [['--params', 'x.yaml'], ['--camera-profile', '424x240@30'],
-                                  ['--depth-noise', 'off']])
+@pytest.mark.parametrize('flag', [['--camera-profile', '424x240@30'], ['--depth-noise', 'off']])
 def test_a_2d_world_refuses_what_its_loop_cannot_do(flag, tmp_path, capsys) -> None:
     # issue 23 finding 3: `sim --scenario doorway --record` ran and silently wrote no bag
     # (it writes the bags now: test_node_loop_2d.py)
@@ -54,3 +53,18 @@ def test_a_2d_world_refuses_what_its_loop_cannot_do(flag, tmp_path, capsys) -> N
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and f'no {flag[0]} yet' in err[0], err
     assert not (tmp_path / 'o' / 'bag').exists()
+
+
+def test_a_2d_world_runs_with_a_params_file_and_names_a_missing_one(tmp_path, capsys) -> None:
+    # `sim --scenario <2-D world> --params FILE` refused --params until the 2-D loop took a
+    # params file (`sim2d --params`, stop 35); a file that is not there is named
+    from pathlib import Path
+
+    config = Path(__file__).resolve().parents[1] / 'config'
+    assert main(['sim', '--scenario', 'turn-toward-wall', '--params',
+                 str(config / 'footprint.yaml'), '--out', str(tmp_path / 'o')]) == 0
+    assert 'body clearance' in capsys.readouterr().out
+    assert main(['sim', '--scenario', 'turn-toward-wall', '--params', str(tmp_path / 'x.yaml'),
+                 '--out', str(tmp_path / 'p')]) == 2
+    err = capsys.readouterr().err
+    assert 'x.yaml' in err and 'cannot read' in err

@@ -147,7 +147,6 @@ def _sim(args: argparse.Namespace) -> int:
         # a 2-D world: the offline 2-D loop (there is no 2-D node graph yet); what it cannot
         # do is refused, not ignored (a --record wrote no bag and said nothing)
         unsupported = [flag for flag, given in (
-            ('--params', bool(args.params)),
             ('--camera-profile', bool(args.camera_profile)),
             ('--depth-noise', bool(args.depth_noise))) if given]
         if unsupported:
@@ -158,7 +157,7 @@ def _sim(args: argparse.Namespace) -> int:
         print(f'{args.scenario} is a 2-D scenario: run offline in the scan, corridor and '
               'zone-stop modes (as `zcbf-assist sim2d`)', file=sys.stderr)
         return _sim2d(argparse.Namespace(scenario=args.scenario, mode='all', out=args.out,
-                                         record=args.record))
+                                         record=args.record, params=args.params))
 
     try:
         scenario = load_scenario(args.scenario)
