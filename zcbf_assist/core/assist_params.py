@@ -195,7 +195,7 @@ class AssistParams:
                              f"{FOOTPRINT_FORMAT}, each hazard point's barrier of its signed "
                              'distance to it (the WHILL Model CR: ' + WHILL_FOOTPRINT + ')')
     footprint_clearance: float = spec(
-        0.1, unit='m', low=0.03, high=1.0,
+        0.05, unit='m', low=0.03, high=1.0,
         description='scan mode with a footprint polygon: the margin of (4.77) around the body '
                     '(the safe set: every hazard farther than this from the footprint)',
         reason='below the range error bound (0.03 m) the margin is inside what a range may '
