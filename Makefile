@@ -36,7 +36,7 @@ bags: $(STAMP)
 	du -sh bags/*/
 
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q --durations=25
 
 test-fast: $(STAMP)
 	$(PY) -m pytest -q -m unit
