@@ -1,6 +1,10 @@
 # Copyright 2026 The zcbf_assist Authors
 # SPDX-License-Identifier: Apache-2.0
-"""The randomized campaign: generation, classification against hand-made cases, 500 cases."""
+"""The randomized campaign: generation, classification against hand-made cases, 250 cases.
+
+The full campaigns are commands (docs/TOOLS.md); 250 keeps every class and family populated
+(seed 7: 99 feasible, 151 infeasible, each family at least 20 cases).
+"""
 
 import json
 import math
@@ -14,7 +18,7 @@ from zcbf_assist.eval import campaign
 from zcbf_assist.sim.closed_loop import LoopConfig, run_offline
 from zcbf_assist.sim.scenario import parse_scenario
 
-CAMPAIGN_N = 500
+CAMPAIGN_N = 250
 
 
 def _scenario(obstacle, joystick='20', limit=100.0, margin=0.3):
