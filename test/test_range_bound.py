@@ -19,6 +19,7 @@ from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse, range_lower_bound
 from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
+from zcbf_assist.params import dissertation
 
 pytestmark = pytest.mark.unit
 GAIN = 1.0 / 80.0
@@ -258,6 +259,57 @@ def test_an_obstacle_that_just_stopped_is_not_docked_at_until_it_has_been_still(
     # docking_still_time 0: the newest z2 alone
     assert _command(replace(p, docking_still_time=0.0), early, 2.5, 0.8) == \
         pytest.approx(filtered(0.05))
+
+
+def _resting(params: AssistParams, distance: float, velocity: float, u_h: float = 0.0,
+             seconds: float = 3.0) -> list[float]:
+    """Return the commands [%] of a chair before a hazard at distance [m], z2 = velocity."""
+    logic = AssistLogic(params)
+    totals = []
+    for k in range(int(seconds * 40) + 1):
+        t = k / 40.0
+        logic.on_joy(t, [0.0, u_h / 100.0], [])
+        logic.on_range(t, distance, 0.28, 0.0, 2.95)
+        logic.on_estimate(t, velocity, True)
+        totals.append(logic.step(t).total)
+    return totals
+
+
+@pytest.mark.parametrize('distance', [0.36, 0.38, 0.40])
+def test_a_still_hazard_outside_the_margin_never_backs_the_chair_off(distance: float) -> None:
+    # issue 27: inside the ISCSf standoff (h < kappa/eta1 = 0.10 m at the docking weight) but
+    # outside the margin, the filter (4.83) asked for a reverse to restore the standoff; a
+    # still hazard cannot reach a chair at rest (dh/dt = 0 >= -alpha(h)), and the range
+    # bound's limit carries the guarantee for an estimate that is wrong: the chair rests
+    p = AssistParams()
+    assert min(_resting(p, distance, 0.0)) >= 0.0
+    assert min(_resting(p, distance, 0.0, u_h=-20.0)) == -20.0    # the rider's own reverse
+    # a hazard that closes at 0.3 m/s is backed off from, as before
+    assert min(_resting(p, distance, -0.3)) < -5.0
+    # the dissertation's design (no range bound) keeps its standoff restore (4.79)
+    assert min(_resting(dissertation('assist_node', p), distance, 0.0)) < 0.0
+
+
+def test_a_hazard_closing_slower_than_still_is_held_at_the_margin_by_the_bound() -> None:
+    # the rest trusts a z2 under MOVING_OBSTACLE_SPEED; a hazard creeping at 0.04 m/s that
+    # the estimate calls still closes on the resting chair until the range bound's limit
+    # (cbar, docs/BOUND.md) backs it off: the chair never enters the margin
+    p = AssistParams()
+    logic, chair = AssistLogic(p), WhillSimLogic(WhillSimParams())
+    obstacle, worst = 0.50, math.inf
+    for k in range(1, 801):
+        t = k / 100.0
+        obstacle -= 0.04 / 100.0
+        chair.step(t, 0.01)
+        gap = obstacle - chair.position
+        worst = min(worst, gap - p.margin)
+        if k % 3 == 0:
+            logic.on_range(t, gap, 0.28, 0.0, 2.95)
+            logic.on_estimate(t, 0.0, True)
+        logic.on_joy(t, [0.0, 0.0], [])
+        chair.on_joy(t, [0.0, logic.step(t).total / 100.0])
+    assert obstacle < 0.3 + 0.2 and chair.position < -0.1     # it closed; the chair gave way
+    assert worst >= 0.0
 
 
 def test_the_filter_acts_on_the_range_and_the_bound_only_limits_it() -> None:

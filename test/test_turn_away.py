@@ -179,16 +179,19 @@ def test_headings_across_the_wrap_interpolate_the_short_way() -> None:
 
 
 @pytest.mark.slow
-def test_turning_away_from_a_wall_is_no_blind_retreat_in_the_corridor_mode() -> None:
+def test_turning_away_from_a_wall_never_reverses_in_the_corridor_mode() -> None:
     # the scenario of issue 27: docked 0.45 m from a wall, turn away on the spot, drive off.
-    # The corridor mode's hold reversed at the 0.4 m/s limit (45 mm); what is left (through
-    # assist_node's logic) is the ISCSf standoff (4.79) when the straight corridor's corner
-    # nears the wall mid-turn (range 0.448 -> 0.388 m): 22 mm at up to 0.031 m/s, issue 27's
-    # open remainder (docs/TURNING.md)
+    # The corridor mode's hold reversed at the 0.4 m/s limit (45 mm); then the ISCSf standoff
+    # (4.79) backed off 22 mm at up to 0.031 m/s when the straight corridor's corner neared the
+    # wall mid-turn (range 0.448 -> 0.388 m, h inside kappa/eta1 but outside the margin). A
+    # still hazard outside the margin is rested at, never backed off from (CorridorMode)
     scenario = load_scenario_2d('turn-away-from-wall')
-    corridor = run_2d(scenario, 'corridor')['summary']
+    run = run_2d(scenario, 'corridor')
+    corridor, record = run['summary'], run['record']
     assert corridor['violations'] == 0
-    assert corridor['min_v_m_s'] > -0.04 and corridor['reverse_m'] < 0.025
+    turning = record['omega_h'] != 0.0
+    assert turning.sum() > 200 and np.min(record['v'][turning]) >= 0.0
+    assert corridor['reverse_m'] == 0.0
     without = run_2d(scenario, 'corridor', Loop2DConfig(depth_odometry=False))['summary']
     # depth_node without /whill/odom: the straight-motion hold's blind retreat (213 mm)
     assert without['min_v_m_s'] < -0.2 and without['reverse_m'] > 0.1

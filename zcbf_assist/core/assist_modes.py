@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, NamedTuple, Protocol
 
+from zcbf_assist.core.assist_params import MOVING_OBSTACLE_SPEED
 from zcbf_assist.core.range_bound import range_lower_bound
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, AssistOutput, AssistStatus
 
@@ -103,6 +104,11 @@ class CorridorMode:
             total = float(out.total)
             h, i_val, j_val = float(out.h), float(out.I), float(out.J)
             intervening = bool(out.intervening)
+            if p.robust_range_bound and lg._dockable and speed < MOVING_OBSTACLE_SPEED and \
+                    h > 0.0 and total < min(u_h, 0.0):
+                # docked at a still hazard outside the margin: rest, never back off
+                total = min(u_h, 0.0)
+                intervening = total < u_h
             if int(out.status) == int(AssistStatus.OUTSIDE_SAFE_SET):
                 notes.append('inside the safety margin: full retreat')
             elif int(out.status) == int(AssistStatus.INVALID_INPUT):

@@ -129,7 +129,8 @@ class AssistParams:
     docking_error_weight: float = spec(
         0.05, low=0.01, high=1.0,
         description='kappa for a still obstacle (|z2| -> 0; estimate_error_weight from |z2| >= '
-                    'MOVING_OBSTACLE_SPEED on): the chair rests near h = kappa/eta1 '
+                    'MOVING_OBSTACLE_SPEED on): the chair approaches to about h = '
+                    'kappa/eta1 and rests; nearer, outside the margin, it rests where it is '
                     '(robust_range_bound only)',
         reason=KAPPA_REASON)
     docking_still_time: float = spec(
