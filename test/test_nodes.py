@@ -794,3 +794,12 @@ def test_assist_node_publishes_the_footprint_it_protects_and_refuses_a_bad_one(r
     np.testing.assert_allclose(distance, node.logic.params.footprint_clearance, atol=1e-6)
     body = next(m for m in markers[-1].markers if m.ns == 'footprint')
     assert max(p.x for p in body.points) == pytest.approx(0.7925)
+    # a new clearance is a new outline (the node keeps the outline per parameter set)
+    assert node.set_parameters([Parameter('footprint_clearance', value=0.2)])[0].successful
+    polygons.clear()
+
+    def regrown() -> bool:
+        odom.publish(Odometry())
+        return bool(polygons) and float(Footprint.parse(WHILL_FOOTPRINT).distance(np.array(
+            [[p.x, p.y] for p in polygons[-1].polygon.points])).distance[0]) > 0.15
+    assert spin_until(executor, regrown, timeout=10.0)

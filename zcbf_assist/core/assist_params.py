@@ -210,7 +210,9 @@ class AssistParams:
     def __post_init__(self) -> None:
         """Validate every field; ParameterError names it."""
         validate(self)
-        self.body()
+        # the footprint parsed once per parameter set (not a field: eq and replace ignore it)
+        object.__setattr__(self, '_body', None if self.footprint == 'point'
+                           else Footprint.parse(self.footprint))
         reverse = self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT
         if self.allow_assist_reverse and self.closing_speed_bound > reverse + 1e-12:
             limit = ('max_assist_reverse' if reverse >= self.max_assist_reverse else
@@ -260,7 +262,8 @@ class AssistParams:
 
     def body(self) -> Footprint | None:
         """Return the footprint polygon (None: 'point'); ParameterError names footprint."""
-        return None if self.footprint == 'point' else Footprint.parse(self.footprint)
+        body: Footprint | None = self.__dict__['_body']
+        return body
 
     def two_input_assist(self) -> TwoInputAssist:
         """Return the scan mode's two-input filter (core/unicycle.py) with these parameters.

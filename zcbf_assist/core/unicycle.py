@@ -80,6 +80,8 @@ class SectorConstraints:
     Attributes:
         a: (K, 2) rows [h/s per (m/s, rad/s)]; c: (K,) [h/s]; h: (K,) barrier values [m];
         index: which input hazard each row is; inside: indices of hazards with h <= 0.
+        inside_geometry: geometry() of the inside hazards (distance [m], normal, arm [m]),
+            for the retreat rows.
     """
 
     a: FloatArray
@@ -88,6 +90,7 @@ class SectorConstraints:
     index: NDArray[np.int64]
     inside: NDArray[np.int64]
     min_h: float = math.inf    # smallest barrier value over every input hazard [m]
+    inside_geometry: tuple[FloatArray, FloatArray, FloatArray] | None = None
 
 
 @dataclass(frozen=True)
@@ -218,7 +221,9 @@ class TwoInputAssist:
              + kappa * slope * slope - moving)
         return SectorConstraints(a=a, c=c, h=h, index=keep.astype(np.int64),
                                  inside=inside.astype(np.int64),
-                                 min_h=float(np.min(h_all)) if h_all.size else math.inf)
+                                 min_h=float(np.min(h_all)) if h_all.size else math.inf,
+                                 inside_geometry=(distance[inside], normal[inside],
+                                                  arm[inside]))
 
     def filter(self, points: ArrayLike, u_h: ArrayLike, velocities: ArrayLike | None = None,
                error_weights: ArrayLike | None = None, shrink: ArrayLike = 0.0
@@ -248,7 +253,8 @@ class TwoInputAssist:
         a, c = found.a, self.held_conditions(found, moving)
         if found.inside.size:
             everywhere = np.asarray(points, float).reshape(-1, 2)
-            r, normal, arm = self.geometry(everywhere[found.inside])
+            r, normal, arm = found.inside_geometry if found.inside_geometry is not None \
+                else self.geometry(everywhere[found.inside])
             # a point at the look-ahead point has no side (the footprint's always has one)
             ok = (r > 1e-6) | (self.footprint is not None)
             n = normal[ok]

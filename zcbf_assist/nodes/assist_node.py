@@ -86,6 +86,8 @@ class AssistNode(ManagedNode):
         self.state_pub = self.create_publisher(Float64MultiArray, topic('assist/state'), 10)
         self.marker_pub = self.create_publisher(MarkerArray, 'assist/markers', 1)
         self.footprint_pub = self.create_publisher(PolygonStamped, FOOTPRINT_TOPIC, 1)
+        #: (the scan filter, its outline): the outline changes only with the parameters
+        self._outline: tuple[object, Any] = (None, None)
         self._steps = 0
         # depth 1: the newest joystick state wins (a flood drops the older ones)
         self.create_subscription(Joy, topic('joy'), self._on_joy, 1)
@@ -309,7 +311,9 @@ class AssistNode(ManagedNode):
             pose = self.logic.pose_at(now) if self.logic.params.mode == 'scan' else None
             if self.logic.params.mode == 'scan':
                 filtered = self.logic.scan.assist
-                outline = filtered.outline()
+                if self._outline[0] is not filtered:      # new parameters, a new filter
+                    self._outline = (filtered, filtered.outline())
+                outline = self._outline[1]
                 footprint = PolygonStamped()
                 footprint.header.stamp, footprint.header.frame_id = stamp, frame
                 footprint.polygon.points = [Point32(x=float(x), y=float(y), z=0.0)

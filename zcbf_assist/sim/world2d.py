@@ -220,15 +220,18 @@ class WorldCamera:
             return self.camera.sense(self.true_depth(world, pose, t))
 
 
+def _point_to_segments(p: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
+    """Return the distance [m] from points p (..., 2) to segments s0-s1 (..., 2), broadcast."""
+    e = s1 - s0
+    length2 = np.sum(e * e, axis=-1)
+    w = np.clip(np.sum((p - s0) * e, axis=-1) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
+    gap = p - (s0 + w[..., None] * e)
+    return np.asarray(np.hypot(gap[..., 0], gap[..., 1]))
+
+
 def point_segment_distance(px: float, py: float, segments: FloatArray) -> FloatArray:
     """Return the distance [m] from (px, py) to each floor segment (rows x0, y0, x1, y1, ...)."""
-    a = segments[:, 0:2]
-    e = segments[:, 2:4] - a
-    length2 = np.einsum('ij,ij->i', e, e)
-    w = np.clip(np.einsum('ij,ij->i', np.array([px, py]) - a, e) /
-                np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
-    nearest = a + w[:, None] * e
-    return np.asarray(np.hypot(nearest[:, 0] - px, nearest[:, 1] - py))
+    return _point_to_segments(np.array([px, py]), segments[:, 0:2], segments[:, 2:4])
 
 
 def nearest_hazard(world: World, point: tuple[float, float], t: float,
@@ -293,15 +296,7 @@ def true_clearance(world: World, point: tuple[float, float], t: float,
 def _segment_distances(a0: FloatArray, a1: FloatArray, b0: FloatArray, b1: FloatArray
                        ) -> FloatArray:
     """Return the distances [m] between segments a (E, 2)-(E, 2) and b (S, 2)-(S, 2): (E, S)."""
-    def point_to(p: FloatArray, s0: FloatArray, s1: FloatArray) -> FloatArray:
-        # p (..., 2) broadcast against segments s0-s1 (..., 2)
-        e = s1 - s0
-        length2 = np.sum(e * e, axis=-1)
-        w = np.clip(np.sum((p - s0) * e, axis=-1) / np.where(length2 > 0, length2, 1.0),
-                    0.0, 1.0)
-        gap = p - (s0 + w[..., None] * e)
-        return np.asarray(np.hypot(gap[..., 0], gap[..., 1]))
-
+    point_to = _point_to_segments
     A0, A1 = a0[:, None, :], a1[:, None, :]
     B0, B1 = b0[None, :, :], b1[None, :, :]
     ends = np.minimum(np.minimum(point_to(A0, B0, B1), point_to(A1, B0, B1)),
@@ -334,11 +329,11 @@ def body_clearance(world: World, corners: FloatArray, t: float,
             best = float(np.min(_segment_distances(pts, nxt, rows[:, 0:2], rows[:, 2:4])))
             # a face wholly inside the (convex) body crosses none of its edges
             edges = nxt - pts
+            winding = np.sign(np.sum(pts[:, 0] * nxt[:, 1] - nxt[:, 0] * pts[:, 1]))
             for end in (rows[:, 0:2], rows[:, 2:4]):
                 rel = end[:, None, :] - pts[None, :, :]
                 cross = edges[None, :, 0] * rel[..., 1] - edges[None, :, 1] * rel[..., 0]
-                area = np.sum(pts[:, 0] * nxt[:, 1] - nxt[:, 0] * pts[:, 1])
-                if np.any(np.all(cross * np.sign(area) >= 0.0, axis=1)):
+                if np.any(np.all(cross * winding >= 0.0, axis=1)):
                     return 0.0
     for drop in world.dropoffs:
         if np.any(drop.beyond(pts[:, 0], pts[:, 1])):
