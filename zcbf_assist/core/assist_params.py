@@ -10,6 +10,7 @@ every user of the parameters gets the same filter.
 from __future__ import annotations
 
 from dataclasses import dataclass
+import functools
 import math
 
 import numpy as np
@@ -43,6 +44,14 @@ ASSIST_MODES = ('corridor', 'scan')
 SCAN_MODE_LIMIT = ('a moving hazard counts only after 1.25 s of tracking and without the '
                    "corridor mode's range bound (docs/BOUND.md): less to spare against an "
                    'obstacle walking up (docs/TURNING.md)')
+
+
+@functools.lru_cache(maxsize=16)
+def _parsed_footprint(text: str) -> Footprint:
+    """Return Footprint.parse(text), parsed once per string (a footprint is read-only)."""
+    return Footprint.parse(text)
+
+
 #: Obstacle speed [m/s] from which the ISSf weight is estimate_error_weight (AssistParams):
 #: paper-4.3's min clearance 0.4905 m at 0.05, 0.4898 m at 0.1 (docs/RESULTS.md, issue 13).
 MOVING_OBSTACLE_SPEED = 0.05
@@ -210,9 +219,7 @@ class AssistParams:
     def __post_init__(self) -> None:
         """Validate every field; ParameterError names it."""
         validate(self)
-        # the footprint parsed once per parameter set (not a field: eq and replace ignore it)
-        object.__setattr__(self, '_body', None if self.footprint == 'point'
-                           else Footprint.parse(self.footprint))
+        self.body()
         reverse = self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT
         if self.allow_assist_reverse and self.closing_speed_bound > reverse + 1e-12:
             limit = ('max_assist_reverse' if reverse >= self.max_assist_reverse else
@@ -262,8 +269,7 @@ class AssistParams:
 
     def body(self) -> Footprint | None:
         """Return the footprint polygon (None: 'point'); ParameterError names footprint."""
-        body: Footprint | None = self.__dict__['_body']
-        return body
+        return None if self.footprint == 'point' else _parsed_footprint(self.footprint)
 
     def two_input_assist(self) -> TwoInputAssist:
         """Return the scan mode's two-input filter (core/unicycle.py) with these parameters.
