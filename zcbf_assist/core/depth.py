@@ -39,6 +39,7 @@ from zcbf_assist.core.floor import (
 from zcbf_assist.core.free_space import FREE_BIN_M
 from zcbf_assist.core.own_motion import STILL_POINTS_MAX, StillWorldClosing, subsample
 from zcbf_assist.core.parameters import spec, validate
+from zcbf_assist.core.ray_bands import below_floor_mm, height_band, mm_interval, one_row_nearer
 
 FloatArray = NDArray[np.float64]
 
@@ -490,16 +491,6 @@ def _kth_smallest(values: NDArray[np.float32], k: int) -> float:
     return float(np.partition(values, k - 1)[k - 1])
 
 
-def _mm_interval(low: FloatArray, high: FloatArray, never: NDArray[np.bool_]
-                 ) -> tuple[NDArray[np.uint16], NDArray[np.uint16]]:
-    """Return per-pixel depth bounds [mm] of the metre interval [low, high] (never: empty)."""
-    lo_mm = np.clip(np.ceil(low * 1000.0), 1, 65535)
-    hi_mm = np.clip(np.floor(np.where(np.isfinite(high), high * 1000.0, 65534.0)), 0, 65534)
-    lo_mm[never] = 65535
-    hi_mm[never] = 0
-    return lo_mm.astype(np.uint16), hi_mm.astype(np.uint16)
-
-
 class CorridorGeometry:
     """Per-pixel corridor and floor bounds on the stride grid.
 
@@ -604,30 +595,18 @@ class CorridorGeometry:
         """
         lateral = self.lateral.astype(float)
         drop = self.drop.astype(float)
-        height = self.mounting.height
-        rise_low = height - params.corridor_max_height    # Z drop >= rise_low
-        rise_high = height - params.corridor_min_height   # Z drop <= rise_high
+        band = (drop, self.mounting.height, params.corridor_min_height,
+                params.corridor_max_height)
         with np.errstate(divide='ignore', invalid='ignore'):
-            high = np.where(lateral > 0, params.corridor_half_width / lateral, np.inf)
-            low = np.zeros_like(high)
-            # behind the camera (forward <= 0) is never ahead
-            high = np.where(self.forward > 0, high, 0.0)
-            down, up = drop > 0, drop < 0
-            high = np.where(down, np.minimum(high, rise_high / drop), high)
-            low = np.where(down, np.maximum(low, rise_low / drop), low)
-            high = np.where(up, np.minimum(high, rise_low / drop), high)
-            low = np.where(up, np.maximum(low, rise_high / drop), low)
-            # a level ray stays at the camera height: inside for all Z or for none
-            camera_in_band = rise_low <= 0.0 <= rise_high
-            never = (drop == 0) if not camera_in_band else np.zeros(drop.shape, dtype=bool)
-        self.lo_mm, self.hi_mm = _mm_interval(low, high, never)
-        # the height band across the whole view to max_range (no lateral limit): the points a
-        # turn can bring into the corridor (core/own_motion.py, the still-world coordinate)
-        with np.errstate(divide='ignore', invalid='ignore'):
+            wide = np.where(lateral > 0, params.corridor_half_width / lateral, np.inf)
+            # the height band across the whole view to max_range (no lateral limit): the
+            # points a turn can bring into the corridor (core/own_motion.py)
             far = np.where(self.forward > 0, params.max_range / self.forward, 0.0)
-            band_high = np.where(down, np.minimum(far, rise_high / drop), far)
-            band_high = np.where(up, np.minimum(band_high, rise_low / drop), band_high)
-        band_lo, band_hi = _mm_interval(low, band_high, never)
+        # behind the camera (forward <= 0) is never ahead
+        low, high, never = height_band(*band, np.where(self.forward > 0, wide, 0.0))
+        self.lo_mm, self.hi_mm = mm_interval(low, high, never)
+        _low, band_high, _never = height_band(*band, far)
+        band_lo, band_hi = mm_interval(low, band_high, never)
         self.forward_per_mm = (self.forward.astype(float) * 0.001).astype(np.float32)
         # at most STILL_POINTS_MAX grid pixels that can be in the band, evenly spread
         can = subsample(np.flatnonzero(band_lo <= band_hi), STILL_POINTS_MAX)
@@ -646,13 +625,11 @@ class CorridorGeometry:
             expected = ((drop > 0) & (self.lateral * z_floor <= params.corridor_half_width)
                         & (forward >= 0.0)
                         & (forward <= min(params.max_range, params.dropoff_max_range)))
-            below = np.where(expected, np.ceil((height + params.dropoff_threshold) / drop
-                                               * 1000.0), 65535.0)
         self.floor_expected = expected
         self.floor_expected_count = int(np.count_nonzero(expected))
         rows = np.flatnonzero(expected.any(axis=1))
         self.floor_rows = slice(int(rows[0]), int(rows[-1]) + 1) if rows.size else slice(0, 0)
-        self.below_mm = np.clip(below, 1, 65535).astype(np.uint16)
+        self.below_mm = below_floor_mm(expected, drop, height, params.dropoff_threshold)
         # a depth at or under this [mm] meets something standing FREE_FLOOR_TOLERANCE_M or
         # more above the floor before the floor: the floor there is not seen free
         above = np.where(expected, np.floor((height - FREE_FLOOR_TOLERANCE_M) / drop
@@ -660,11 +637,7 @@ class CorridorGeometry:
         self.above_mm = np.clip(above, 0, 65535).astype(np.uint16)
         self.free_search = min(params.max_range, params.dropoff_max_range)
         self.floor_forward = np.where(expected, forward, np.inf).astype(np.float32)
-        # the floor point of the next nearer grid row (one row down the image): the floor
-        # ends between it and the first below-floor pixel, so the edge is read no farther
-        nearer = np.full_like(self.floor_forward, np.inf)
-        nearer[:-1] = self.floor_forward[1:]
-        self.floor_near_forward = np.minimum(self.floor_forward, nearer)
+        self.floor_near_forward = one_row_nearer(self.floor_forward)
         if self.floor_expected_count:
             self.floor_view_near = float(np.min(self.floor_forward[expected]))
             # seen-free bands of FREE_BIN_M from the near edge of the visible floor

@@ -44,6 +44,7 @@ from zcbf_assist.core.depth import (
     RawDepth,
 )
 from zcbf_assist.core.floor import Mounting, ray_factors
+from zcbf_assist.core.ray_bands import below_floor_mm, height_band, mm_interval, one_row_nearer
 
 FloatArray = NDArray[np.float64]
 
@@ -111,34 +112,20 @@ class ScanGeometry:
         planar = np.hypot(forward, right)                     # per metre of depth
         self.planar_per_mm = (planar * 0.001).astype(np.float32)
         height = mounting.height
-        rise_low = height - params.corridor_max_height       # Z drop >= rise_low
-        rise_high = height - params.corridor_min_height      # Z drop <= rise_high
         with np.errstate(divide='ignore', invalid='ignore'):
-            high = np.where(ahead, params.max_range / planar, 0.0)
-            low = np.zeros_like(high)
-            down, up = drop > 0, drop < 0
-            high = np.where(down, np.minimum(high, rise_high / drop), high)
-            low = np.where(down, np.maximum(low, rise_low / drop), low)
-            high = np.where(up, np.minimum(high, rise_low / drop), high)
-            low = np.where(up, np.maximum(low, rise_high / drop), low)
-            if not rise_low <= 0.0 <= rise_high:
-                high = np.where(drop == 0, 0.0, high)
-        self.lo_mm = np.clip(np.ceil(low * 1000.0), 1, 65535).astype(np.uint16)
-        self.hi_mm = np.clip(np.floor(np.where(np.isfinite(high), high * 1000.0, 65534.0)), 0,
-                             65534).astype(np.uint16)
+            reach = np.where(ahead, params.max_range / planar, 0.0)
+        self.lo_mm, self.hi_mm = mm_interval(*height_band(
+            drop, height, params.corridor_min_height, params.corridor_max_height, reach))
+        down = drop > 0
         with np.errstate(divide='ignore', invalid='ignore'):
             z_floor = np.where(down, height / drop, np.inf)
             floor_planar = planar * z_floor
             expected = down & ahead & (floor_planar <= min(params.max_range,
                                                            params.dropoff_max_range))
-            below = np.where(expected, np.ceil((height + params.dropoff_threshold) / drop
-                                               * 1000.0), 65535.0)
         self.floor_expected = expected
-        self.below_mm = np.clip(below, 1, 65535).astype(np.uint16)
+        self.below_mm = below_floor_mm(expected, drop, height, params.dropoff_threshold)
         floor_at = np.where(expected, floor_planar, np.inf).astype(np.float32)
-        nearer = np.full_like(floor_at, np.inf)
-        nearer[:-1] = floor_at[1:]                            # one grid row down the image
-        self.floor_near = np.minimum(floor_at, nearer)
+        self.floor_near = one_row_nearer(floor_at)
         # pixels by bin, for one reduceat per frame
         flat_bin = self.bin.ravel()
         order = np.argsort(flat_bin, kind='stable')
