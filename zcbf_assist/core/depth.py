@@ -9,6 +9,10 @@ height [m], pitch [rad, down positive] and roll [rad, right side down positive],
 or calibrated (`zcbf-assist calibrate`, floor_fit). Hazards: solid objects standing 0.05-1.6 m
 above the floor in the corridor, and drop-offs (the floor ends). Distances are along the floor
 in the chair's forward direction.
+
+This module holds the online floor fit (FloorTracker) and DepthProcessor, which turns a frame
+into the range; the frame's decoding is core/depth_image.py, the parameters
+core/depth_params.py and the corridor's per-pixel geometry core/corridor.py.
 """
 
 from __future__ import annotations
@@ -27,95 +31,32 @@ from zcbf_assist.core.close_hold import (
     camera_pose,
     to_odom,
 )
-from zcbf_assist.core.errors import ParameterError, ZcbfError
+from zcbf_assist.core.corridor import (
+    DROPOFF_NEAR_EDGE_M,
+    CorridorGeometry,
+    nearest_object,
+    seen_free,
+)
+from zcbf_assist.core.depth_image import (
+    DepthFormatError,
+    RawDepth,
+    decode_depth,
+    decode_depth_raw,
+)
+from zcbf_assist.core.depth_params import (
+    DepthParams,
+    Intrinsics,
+)
+from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.floor import (
     FloorFitError,
     Mounting,
-    camera_ahead_spec,
     fit_plane,
     mounting_difference,
-    ray_factors,
 )
-from zcbf_assist.core.free_space import FREE_BIN_M
-from zcbf_assist.core.own_motion import STILL_POINTS_MAX, StillWorldClosing, subsample
-from zcbf_assist.core.parameters import spec, validate
-from zcbf_assist.core.ray_bands import below_floor_mm, height_band, mm_interval, one_row_nearer
+from zcbf_assist.core.own_motion import StillWorldClosing, subsample
 
 FloatArray = NDArray[np.float64]
-
-#: encoding -> (little-endian dtype, bytes per pixel, metres per unit)
-ENCODINGS: dict[str, tuple[np.dtype, int, float]] = {
-    '16UC1': (np.dtype('<u2'), 2, 0.001), 'mono16': (np.dtype('<u2'), 2, 0.001),
-    '32FC1': (np.dtype('<f4'), 4, 1.0)}
-
-
-class DepthFormatError(ZcbfError, ValueError):
-    """A depth image cannot be decoded; the message says which field is wrong."""
-
-
-@dataclass(frozen=True)
-class RawDepth:
-    """A validated depth image before conversion: values in units of scale metres.
-
-    values is a native-endian uint16 view of the message (16-bit encodings; 0 and 65535 are no
-    data) or a float32 array in metres (32FC1).
-    """
-
-    values: NDArray[np.uint16] | NDArray[np.float32]
-    scale: float
-
-    @property
-    def integer(self) -> bool:
-        """Return True for the 16-bit encodings."""
-        return self.values.dtype == np.uint16
-
-
-def decode_depth_raw(encoding: str, width: int, height: int, step: int, is_bigendian: int,
-                     data: bytes | bytearray | memoryview,
-                     max_pixels: int | None = None) -> RawDepth:
-    """Check every field of a depth image and return its values without copying (16-bit).
-
-    A frame of more than max_pixels pixels is rejected before anything is converted.
-    """
-    if encoding not in ENCODINGS:
-        raise DepthFormatError(f"encoding '{encoding}' is not supported (use "
-                               f"{', '.join(ENCODINGS)})")
-    dtype, size, scale = ENCODINGS[encoding]
-    if width <= 0 or height <= 0:
-        raise DepthFormatError(f'width x height must be positive, got {width} x {height}')
-    if max_pixels is not None and width * height > max_pixels:
-        raise DepthFormatError(f'frame {width} x {height} = {width * height} px exceeds '
-                               f'max_pixels {max_pixels}')
-    if step < width * size:
-        raise DepthFormatError(f'step {step} < width * {size} = {width * size}')
-    if len(data) < step * height:
-        raise DepthFormatError(f'data has {len(data)} bytes, step * height = {step * height}')
-    if is_bigendian:
-        dtype = dtype.newbyteorder('>')
-    buffer = np.frombuffer(data, dtype=np.uint8, count=step * height).reshape(height, step)
-    raw = buffer[:, :width * size].view(dtype).reshape(height, width)
-    if size == 2:
-        if is_bigendian:
-            raw = raw.astype(np.uint16)
-        return RawDepth(raw, scale)
-    depth = raw.astype(np.float32)
-    depth[~(depth > 0.0)] = np.nan   # 0, negative and NaN: no data
-    return RawDepth(depth, scale)
-
-
-def decode_depth(encoding: str, width: int, height: int, step: int, is_bigendian: int,
-                 data: bytes | bytearray | memoryview) -> NDArray[np.float32]:
-    """Return depth [m] (H x W, float32, NaN = no data) after checking every field.
-
-    In the 16-bit encodings 0 (the D435i's no-data value) and 65535 (the saturated value, 65.5 m,
-    far beyond any stereo depth the camera reports) are both no data.
-    """
-    raw = decode_depth_raw(encoding, width, height, step, is_bigendian, data)
-    if not raw.integer:
-        return raw.values.astype(np.float32)
-    depth = raw.values.astype(np.float32) * np.float32(raw.scale)
-    depth[(raw.values == 0) | (raw.values == 0xFFFF)] = np.nan
-    return depth
 
 
 def percentile_linear(values: NDArray[np.float32], percent: float) -> float:
@@ -133,315 +74,6 @@ def percentile_linear(values: NDArray[np.float32], percent: float) -> float:
     fraction = position - low
     # numpy's lerp: the form that is exact at the nearer end
     return b - (b - a) * (1.0 - fraction) if fraction >= 0.5 else a + (b - a) * fraction
-
-
-@dataclass(frozen=True)
-class Intrinsics:
-    """Pinhole intrinsics from sensor_msgs/CameraInfo K: fx, fy, cx, cy [px]."""
-
-    fx: float
-    fy: float
-    cx: float
-    cy: float
-    width: int
-    height: int
-
-    def __post_init__(self) -> None:
-        """Reject a zero or non-finite focal length (an uncalibrated CameraInfo)."""
-        if not (self.fx > 0 and self.fy > 0 and math.isfinite(self.fx)
-                and math.isfinite(self.fy)):
-            raise ParameterError('camera_info.k', f'fx, fy must be > 0, got {self.fx}, '
-                                 f'{self.fy}')
-
-
-#: The largest D435i depth stream, 1280 x 720 [px]: the default pixel budget of a frame.
-D435I_MAX_PIXELS = 1280 * 720
-
-
-@dataclass(frozen=True)
-class DepthParams:
-    """Parameters of the range extraction (names as the depth_node parameters)."""
-
-    min_range: float = spec(0.28, unit='m', low=0.1, high=1.0,
-                            description='REP 117 min_range (D435i minimum depth at full '
-                                        'resolution)')
-    max_range: float = spec(3.0, unit='m', low=0.5, high=20.0,
-                            description='REP 117 max_range (D435i ideal range)')
-    range_statistic: str = spec(
-        'objects', choices=('objects', 'percentile'),
-        description='objects: the nearest object with support of its own (object_min_rows '
-                    'consecutive grid pixels in each of object_min_columns adjacent columns); '
-                    'percentile: the percentile of all corridor pixels (before issue 11)')
-    object_min_rows: int = spec(
-        4, low=2, high=40,
-        description='vertically consecutive grid pixels an object needs in a column',
-        reason='fewer lets stereo speckle read as an obstacle')
-    object_min_columns: int = spec(
-        2, low=1, high=20, description='adjacent grid columns an object needs',
-        reason='more misses a 1 cm pole (4 px at 1 m, 848x480)')
-    percentile: float = spec(
-        5.0, unit='%', low=0.0, high=25.0,
-        description='range_statistic percentile: percentile of the corridor forward distances',
-        reason='a high percentile reads through a near obstacle to what is behind it')
-    min_points: int = spec(50, low=1, high=100_000,
-                           description='supporting pixels needed for a reading')
-    stride: int = spec(2, low=1, high=8, description='pixel subsampling (columns)',
-                       reason='a coarser grid steps over thin obstacles')
-    row_stride: int = spec(3, low=1, high=8, description='pixel subsampling (rows)',
-                           reason='a coarser grid misses low kerbs at the far end')
-    corridor_half_width: float = spec(
-        0.40, unit='m', low=0.25, high=2.0, description='corridor lateral half width',
-        reason='narrower than half a WHILL Model CR (0.554 m wide) leaves its sides unseen')
-    corridor_min_height: float = spec(
-        0.05, unit='m', low=0.0, high=0.2, description='corridor lower bound above the floor',
-        reason='higher misses kerbs, feet and low boxes')
-    corridor_max_height: float = spec(
-        1.60, unit='m', low=0.9, high=3.0, description='corridor upper bound above the floor',
-        reason="lower misses table tops at the rider's chest height")
-    camera_height: float = spec(0.60, unit='m', low=0.0, high=3.0,
-                                description='camera height above the floor')
-    camera_pitch: float = spec(0.0, unit='rad', low=-1.5, high=1.5,
-                               description='camera pitch, down positive')
-    camera_roll: float = spec(0.0, unit='rad', low=-0.8, high=0.8,
-                              description='camera roll about its optical axis, right side '
-                                          'down positive (zcbf-assist calibrate)')
-    dropoff_threshold: float = spec(
-        0.08, unit='m', low=0.03, high=1.0,
-        description='depth this far below the floor plane where the floor is expected is a '
-                    'drop-off (the floor ends)',
-        reason='lower reads floor noise as a drop-off; higher misses kerbs')
-    dropoff_min_points: int = spec(30, low=1, high=100_000,
-                                   description='below-floor grid pixels a drop-off needs')
-    dropoff_min_columns: int = spec(
-        3, low=1, high=100,
-        description='grid columns a drop-off needs; it is read at the k-th nearest column',
-        reason='fewer lets a reflection in a few columns read as a drop-off')
-    dropoff_max_range: float = spec(
-        2.0, unit='m', low=0.5, high=5.0,
-        description='drop-offs are looked for up to this forward distance',
-        reason='farther, a 1 deg error of the pitch (3.5 cm at 2 m) and the stereo noise '
-               'approach dropoff_threshold: the floor reads as falling away (measured on the '
-               'shared D4xx data)')
-    free_min_fraction: float = spec(
-        0.5, low=0.2, high=1.0,
-        description='seen-free floor: a FREE_BIN_M band of the corridor floor counts as seen '
-                    'free when this share of its pixels shows the floor (not dark, not below '
-                    'it, nothing standing on it); obstacle_range/free ends at the first band '
-                    'that does not',
-        reason='lower lets a dark stairwell with a few speckles read as floor')
-    floor_fit: str = spec(
-        'off', choices=('off', 'startup', 'track'),
-        description='off: the configured mounting; startup: fit the floor over the first '
-                    'floor_fit_frames frames (NaN until then); track: startup, then refit '
-                    'every floor_fit_every frames; fits are bounded by floor_fit_max_tilt and '
-                    'floor_fit_max_height around the configured mounting')
-    floor_fit_frames: int = spec(30, low=1, high=3000,
-                                 description='frames of the startup floor fit')
-    floor_fit_every: int = spec(15, low=1, high=3000,
-                                description='frames between two tracking fits')
-    floor_fit_max_tilt: float = spec(
-        0.15, unit='rad', low=0.0, high=0.5,
-        description='largest angle between a fitted and the configured floor normal',
-        reason='larger lets a ramp or a large obstacle be taken for the floor')
-    floor_fit_max_height: float = spec(
-        0.10, unit='m', low=0.0, high=0.5,
-        description='largest difference of a fitted from the configured camera height')
-    window_fraction: float = spec(0.4, low=0.05, high=1.0,
-                                  description='central window size without camera_info')
-    close_hold_time: float = spec(
-        1.0, unit='s', low=0.2, high=10.0,
-        description='after a reading under close_threshold, a range that grows faster than '
-                    'max_range_rate (or a dark corridor) is -Inf for this long',
-        reason='shorter lets an obstacle that went under the minimum depth read as clear')
-    close_threshold: float = spec(0.6, unit='m', low=0.1, high=3.0,
-                                  description='readings below this start the close hold; '
-                                              '>= min_range')
-    max_range_rate: float = spec(
-        3.0, unit='m/s', low=0.5, high=10.0,
-        description='fastest a range can grow: chair reversing (1.25 m/s) plus an obstacle '
-                    'walking away',
-        reason='a larger value lets a jump to the background behind a close obstacle read '
-               'as clear')
-    dark_hold_fraction: float = spec(
-        0.2, low=0.01, high=0.9,
-        description='no-data fraction of the near corridor (its pixels at min_range at or '
-                    'above the horizon) that keeps the close hold going, and turns +Inf into '
-                    'NaN: an obstacle under the minimum depth')
-    camera_ahead: float = camera_ahead_spec()
-    camera_to_front: float = spec(
-        0.0, unit='m', low=-0.5, high=1.5,
-        description="forward distance from the camera to the chair's front (positive: the "
-                    'camera sits behind it); obstacle_range is measured from the front')
-    scan_bins: int = spec(
-        64, low=8, high=1024,
-        description='bearings of hazard_scan across the field of view (sensor_msgs/LaserScan)')
-    scan_rate: float = spec(
-        30.0, unit='Hz', low=0.0, high=1000.0,
-        description='hazard_scan at most this often, by frame stamps (0: no scan); the scan '
-                    'costs about 0.8 ms per 848x480 frame, the range 0.3 ms; the scan mode '
-                    "lowers each hazard's range by closing_speed_bound x the scan's age, so "
-                    'a slower scan makes it more cautious (15 Hz: it crawled through the 2-D '
-                    'doorway)')
-    scan_frame_id: str = spec(
-        'camera_floor_frame',
-        description='frame of hazard_scan: on the floor below the camera, x forward, y left')
-    frame_id: str = spec('camera_depth_frame',
-                         description='frame of obstacle_range and the corridor markers '
-                                     '(x forward, z up, at the camera)')
-    max_pixels: int = spec(
-        D435I_MAX_PIXELS, unit='px', low=1_000, high=16_777_216,
-        description='larger frames are rejected with an ERROR diagnostic (no range)',
-        reason='the depth step must stay well inside sensor_timeout')
-
-    def __post_init__(self) -> None:
-        """Validate: bounds from the specs, then the ranges ordered."""
-        validate(self)
-        if not self.max_range > self.min_range:
-            raise ParameterError('max_range', f'must be > min_range {self.min_range}, got '
-                                 f'{self.max_range!r}')
-        if not self.corridor_max_height > self.corridor_min_height:
-            raise ParameterError('corridor_max_height', 'must be > corridor_min_height '
-                                 f'{self.corridor_min_height}, got {self.corridor_max_height!r}')
-        if self.close_threshold < self.min_range:
-            raise ParameterError('close_threshold', f'must be >= min_range {self.min_range}, '
-                                 f'got {self.close_threshold!r}')
-        check_detectable(self)
-
-
-    @property
-    def clear_range(self) -> float:
-        """Return how far ahead of the chair front a frame can vouch the floor is there [m].
-
-        min(max_range, dropoff_max_range) - camera_to_front: drop-offs are searched that far
-        (issue 22, finding 4), the far end of obstacle_range/free at most. Solid objects are
-        searched to max_range: obstacle_range's max_range, the range bound's +Inf; the floor
-        beyond the free end is the seen-free rule's (a still place, no closing speed).
-        """
-        return min(self.max_range, self.dropoff_max_range) - self.camera_to_front
-
-    @property
-    def mounting(self) -> Mounting:
-        """Return the configured camera mounting."""
-        return Mounting(self.camera_height, self.camera_pitch, self.camera_roll)
-
-
-#: The depth profile a parameter set must see with (the smallest of the package's recordings,
-#: bags/): width, height [px] and horizontal field of view [deg] of the D435i depth camera.
-REFERENCE_PROFILE = (424, 240, 87.0)
-#: The smallest object every parameter set must detect: a box this tall and wide [m] ...
-REFERENCE_OBJECT_SIZE_M = 0.3
-#: ... this far ahead [m] (or at max_range when nearer).
-REFERENCE_OBJECT_RANGE_M = 2.0
-
-
-def _grid_rays(stride: int, row_stride: int) -> tuple[FloatArray, FloatArray, float]:
-    """Return the reference profile's grid ray slopes a (columns), b (rows) and f [px]."""
-    width, height, hfov = REFERENCE_PROFILE
-    f = (width / 2.0) / math.tan(math.radians(hfov) / 2.0)
-    a = ((np.arange(0, width, stride) - (width - 1) / 2.0) / f).astype(np.float64)
-    b = ((np.arange(0, height, row_stride) - (height - 1) / 2.0) / f).astype(np.float64)
-    return a, b, f
-
-
-def check_detectable(params: DepthParams) -> None:
-    """Refuse a parameter set under which a hazard kind cannot be detected.
-
-    Each bound is within its own range, but together they can switch a kind off (issue 22,
-    finding 5). At the reference profile (REFERENCE_PROFILE: 424 x 240 px, 87 deg) and the
-    configured mounting:
-    - objects: object_min_rows consecutive grid rows span (object_min_rows - 1) x row_stride
-      + 1 px, which must fit in a REFERENCE_OBJECT_SIZE_M box at REFERENCE_OBJECT_RANGE_M
-      (likewise object_min_columns x stride);
-    - drop-offs: a corridor-wide drop-off whose edge lies halfway between the near edge of the
-      visible floor and min(max_range, dropoff_max_range) must show dropoff_min_points grid
-      pixels below the floor in dropoff_min_columns grid columns (the floor expected beyond
-      the edge, by the geometry of CorridorGeometry._floor_bounds). A mounting that sees no
-      floor (a drop-off can never be seen) is the floor fit's and the calibration's concern.
-    Raises ParameterError naming the parameter that cannot be met.
-    """
-    width, height, hfov = REFERENCE_PROFILE
-    profile = f'{width}x{height} px, {hfov:g} deg'
-    a, b, f = _grid_rays(params.stride, params.row_stride)
-    distance = min(REFERENCE_OBJECT_RANGE_M, params.max_range)
-    object_px = f * REFERENCE_OBJECT_SIZE_M / distance
-    size = f'a {REFERENCE_OBJECT_SIZE_M:g} m box at {distance:g} m ({object_px:.0f} px at ' \
-           f'{profile})'
-    for name, count, step, stride_name in (
-            ('object_min_rows', params.object_min_rows, params.row_stride, 'row_stride'),
-            ('object_min_columns', params.object_min_columns, params.stride, 'stride')):
-        span = (count - 1) * step + 1
-        if span > object_px:
-            raise ParameterError(name, f'{count} grid pixels at {stride_name} {step} span '
-                                 f'{span} px, more than {size}: objects would not be seen')
-    factors = ray_factors(a[None, :], b[:, None], params.mounting)
-    with np.errstate(divide='ignore', invalid='ignore'):
-        z_floor = np.where(factors.drop_per_z > 0, params.camera_height / factors.drop_per_z,
-                           np.inf)
-        forward = factors.forward_per_z * z_floor
-        lateral = np.abs(factors.right_per_z) * z_floor
-    search = min(params.max_range, params.dropoff_max_range)
-    expected = np.isfinite(z_floor) & (lateral <= params.corridor_half_width) & \
-        (forward >= 0.0) & (forward <= search)
-    if not expected.any():
-        return
-    edge = (float(np.min(forward[expected])) + search) / 2.0
-    beyond = expected & (forward >= edge)
-    points = int(np.count_nonzero(beyond))
-    columns = int(np.count_nonzero(beyond.any(axis=0)))
-    where = f'a corridor-wide drop-off {edge:.2f} m ahead shows {{}} at {profile} (stride ' \
-            f'{params.stride}, row_stride {params.row_stride})'
-    if params.dropoff_min_points > points:
-        raise ParameterError('dropoff_min_points', f'{params.dropoff_min_points} is more '
-                             'than ' + where.format(f'{points} grid pixels') +
-                             ': drop-offs would not be seen')
-    if params.dropoff_min_columns > columns:
-        raise ParameterError('dropoff_min_columns', f'{params.dropoff_min_columns} is more '
-                             'than ' + where.format(f'{columns} grid columns') +
-                             ': drop-offs would not be seen')
-
-
-#: A drop-off edge within this of the near edge of the visible floor [m] is taken as at it
-#: (or nearer): -Inf.
-DROPOFF_NEAR_EDGE_M = 0.05
-
-
-#: A floor pixel is seen free when its ray meets nothing higher than this above the floor [m]
-#: before the floor (the floor's stereo noise at 2 m is about 0.012 m in height).
-FREE_FLOOR_TOLERANCE_M = 0.03
-
-
-def seen_free(geometry: CorridorGeometry, floor: NDArray[np.uint16], params: DepthParams
-              ) -> tuple[float, float]:
-    """Return (free, free_near) [m from the chair front]: the corridor floor seen free.
-
-    floor: the grid rows geometry.floor_rows of a frame [mm]. A pixel where the floor is
-    expected sees it free when its depth lies between above_mm (its ray meets something
-    FREE_FLOOR_TOLERANCE_M above the floor first) and below_mm (dropoff_threshold below it):
-    not dark, not a drop, nothing on it. Walking out from the near edge of the visible floor in
-    bands of FREE_BIN_M, a band passes with free_min_fraction of its pixels seen free (bands
-    the grid holds no pixel of pass); the free floor ends at the start of the last band that
-    passed before the first that did not, or of the last band (a hazard may lie in a band
-    that passed), at min(max_range, dropoff_max_range) at most: how far the drop-off search
-    vouches; shortened by the floor a low face hides (FREE_FLOOR_TOLERANCE_M, camera height
-    H). Free-space (seen-free) navigation: the chair moves only through space observed free
-    (Tordesillas et al., FASTER, IROS 2019; Bajcsy et al., CDC 2019: unknown space is treated
-    as occupied).
-    """
-    if not geometry.floor_expected_count:
-        return math.nan, math.nan
-    free_px = (floor > geometry.above_mm[geometry.floor_rows]) & \
-        (floor <= geometry.below_mm[geometry.floor_rows]) & (geometry.free_band >= 0)
-    seen = np.bincount(geometry.free_band[free_px], minlength=geometry.free_bands)
-    short = np.flatnonzero(seen < params.free_min_fraction * geometry.free_band_pixels)
-    near = geometry.floor_view_near
-    passed = int(short[0]) if short.size else geometry.free_bands
-    far = min(near + FREE_BIN_M * (passed - 1), geometry.free_search)
-    # a face standing FREE_FLOOR_TOLERANCE_M or more at d hides the floor behind it up to
-    # d / (1 - tolerance / H) from the camera as 'floor seen free': the hazard is no farther
-    # than far (1 - tolerance / H)
-    far *= max(1.0 - FREE_FLOOR_TOLERANCE_M / geometry.mounting.height, 0.0)
-    front = params.camera_to_front
-    return max(far - front, 0.0), max(near - front, 0.0)
 
 
 @dataclass(frozen=True)
@@ -489,192 +121,6 @@ def _kth_smallest(values: NDArray[np.float32], k: int) -> float:
     """Return the k-th smallest value (1-based) of a non-empty array."""
     k = min(k, values.size)
     return float(np.partition(values, k - 1)[k - 1])
-
-
-class CorridorGeometry:
-    """Per-pixel corridor and floor bounds on the stride grid.
-
-    One image size, intrinsics and mounting (see core/floor.py for the frames).
-
-    For a pixel of factors (forward, right, drop) per metre of depth Z, the point is
-    forward = Z forward, lateral = Z |right|, height = H - Z drop above the floor; all linear in
-    Z, so the corridor is an interval of Z per pixel (_integer_bounds). Where the pixel's ray
-    meets the floor inside the corridor (drop > 0), the floor is expected at Z_f = H / drop;
-    a depth beyond (H + dropoff_threshold) / drop lies below the floor: the floor ended
-    before forward_f = Z_f forward, and after the floor point of the grid row nearer to the
-    chair, the distance the drop-off is reported at (no farther than the edge).
-    """
-
-    def __init__(self, intrinsics: Intrinsics | None, width: int, height: int,
-                 params: DepthParams, mounting: Mounting) -> None:
-        """Precompute the subsampled pixel factors."""
-        self.width, self.height = width, height
-        self.mounting = mounting
-        rows = np.arange(0, height, params.row_stride)
-        cols = np.arange(0, width, params.stride)
-        self.intrinsics = intrinsics
-        self.window = intrinsics is None
-        if intrinsics is None:
-            half_w = int(width * params.window_fraction / 2)
-            half_h = int(height * params.window_fraction / 2)
-            rows = rows[(rows >= height // 2 - half_h) & (rows < height // 2 + half_h)]
-            cols = cols[(cols >= width // 2 - half_w) & (cols < width // 2 + half_w)]
-        self.rows, self.cols = rows, cols
-        self.row_step, self.col_step = params.row_stride, params.stride
-        shape = (rows.size, cols.size)
-        #: grid pixels that see the corridor at min_range and never the floor (at or above
-        #: the horizon): where an obstacle under the minimum depth is dark, a dark floor never
-        self.near: NDArray[np.bool_] = np.ones(shape, dtype=bool)
-        self.near_index: NDArray[np.intp] = np.flatnonzero(self.near)
-        # window: every valid pixel counts, at its depth; no floor is known
-        self.lo_mm = np.ones(shape, dtype=np.uint16)
-        self.hi_mm = np.full(shape, 65534, dtype=np.uint16)
-        #: the still-world points' grid pixels (flat indices) and their factors
-        self.band_index: NDArray[np.intp] = np.zeros(0, dtype=np.intp)
-        self.band_lo_mm = self.band_hi_mm = np.zeros(0, dtype=np.uint16)
-        self.band_forward_per_mm = self.band_right_per_mm = np.zeros(0, dtype=np.float32)
-        self.forward_per_mm = np.full(shape, 0.001, dtype=np.float32)
-        self.right_per_mm = np.zeros(shape, dtype=np.float32)
-        self.view_tan = math.inf
-        self.below_mm = np.full(shape, 0xFFFF, dtype=np.uint16)
-        self.floor_expected = np.zeros(shape, dtype=bool)
-        self.floor_forward = np.full(shape, np.inf, dtype=np.float32)
-        self.floor_near_forward = self.floor_forward
-        self.floor_view_near = math.inf
-        self.floor_expected_count = 0
-        self.above_mm = np.zeros(shape, dtype=np.uint16)
-        self.free_search = math.nan
-        self.free_band: NDArray[np.intp] = np.zeros((0, cols.size), dtype=np.intp)
-        self.free_bands = 0
-        self.free_band_pixels: NDArray[np.intp] = np.zeros(0, dtype=np.intp)
-        #: the grid rows where the floor is expected somewhere (the drop-off test runs there)
-        self.floor_rows = slice(0, 0)
-        self.a: NDArray[np.float64] = np.zeros(cols.size)
-        self.b: NDArray[np.float64] = np.zeros(rows.size)
-        if intrinsics is None:
-            return
-        self.a = ((cols - intrinsics.cx) / intrinsics.fx).astype(np.float64)
-        self.b = ((rows - intrinsics.cy) / intrinsics.fy).astype(np.float64)
-        factors = ray_factors(self.a[None, :], self.b[:, None], mounting)
-        self.forward = factors.forward_per_z
-        self.lateral = np.abs(factors.right_per_z)
-        self.right_per_mm = (factors.right_per_z.astype(float) * 0.001).astype(np.float32)
-        with np.errstate(divide='ignore', invalid='ignore'):
-            ahead = self.forward > 0
-            #: tan of the horizontal half view (right / forward at the image's widest)
-            self.view_tan = float(np.max(self.lateral[ahead] / self.forward[ahead])) \
-                if np.any(ahead) else 0.0
-        self.drop = factors.drop_per_z
-        z = params.min_range
-        height_at = mounting.height - z * self.drop
-        self.near = ((z * self.lateral <= params.corridor_half_width)
-                     & (height_at >= params.corridor_min_height)
-                     & (height_at <= params.corridor_max_height) & (self.drop <= 0.0))
-        # flat indices: taking them is faster than a boolean mask over the whole grid
-        self.near_index = np.flatnonzero(self.near)
-        self._integer_bounds(params)
-        self._floor_bounds(params)
-
-    def grid(self, values: NDArray[np.uint16]) -> NDArray[np.uint16]:
-        """Return the grid pixels of a 16-bit image, contiguous.
-
-        Every later pass is faster on a contiguous array than on a strided view by more than
-        the copy costs.
-        """
-        if self.window:
-            return values[np.ix_(self.rows, self.cols)]
-        return np.ascontiguousarray(values[::self.row_step, ::self.col_step])
-
-    def _integer_bounds(self, params: DepthParams) -> None:
-        """Precompute, per pixel, the depths [mm] for which it lies inside the corridor.
-
-        lateral |right| Z <= half width and min height <= H - Z drop <= max height are linear in
-        Z, so each pixel is inside for Z in [lo, hi]; on 16-bit depth in mm the test is two
-        integer comparisons, lo = ceil(1000 Z_lo) >= 1 and hi = floor(1000 Z_hi) <= 65534
-        (0 and 65535 are no data).
-        """
-        lateral = self.lateral.astype(float)
-        drop = self.drop.astype(float)
-        band = (drop, self.mounting.height, params.corridor_min_height,
-                params.corridor_max_height)
-        with np.errstate(divide='ignore', invalid='ignore'):
-            wide = np.where(lateral > 0, params.corridor_half_width / lateral, np.inf)
-            # the height band across the whole view to max_range (no lateral limit): the
-            # points a turn can bring into the corridor (core/own_motion.py)
-            far = np.where(self.forward > 0, params.max_range / self.forward, 0.0)
-        # behind the camera (forward <= 0) is never ahead
-        low, high, never = height_band(*band, np.where(self.forward > 0, wide, 0.0))
-        self.lo_mm, self.hi_mm = mm_interval(low, high, never)
-        _low, band_high, _never = height_band(*band, far)
-        band_lo, band_hi = mm_interval(low, band_high, never)
-        self.forward_per_mm = (self.forward.astype(float) * 0.001).astype(np.float32)
-        # at most STILL_POINTS_MAX grid pixels that can be in the band, evenly spread
-        can = subsample(np.flatnonzero(band_lo <= band_hi), STILL_POINTS_MAX)
-        self.band_index = can
-        self.band_lo_mm, self.band_hi_mm = band_lo.ravel()[can], band_hi.ravel()[can]
-        self.band_forward_per_mm = self.forward_per_mm.ravel()[can]
-        self.band_right_per_mm = self.right_per_mm.ravel()[can]
-
-    def _floor_bounds(self, params: DepthParams) -> None:
-        """Precompute where the floor is expected and the depth [mm] below which it is not."""
-        height = self.mounting.height
-        drop = self.drop.astype(float)
-        with np.errstate(divide='ignore', invalid='ignore'):
-            z_floor = np.where(drop > 0, height / drop, np.inf)
-            forward = self.forward * z_floor
-            expected = ((drop > 0) & (self.lateral * z_floor <= params.corridor_half_width)
-                        & (forward >= 0.0)
-                        & (forward <= min(params.max_range, params.dropoff_max_range)))
-        self.floor_expected = expected
-        self.floor_expected_count = int(np.count_nonzero(expected))
-        rows = np.flatnonzero(expected.any(axis=1))
-        self.floor_rows = slice(int(rows[0]), int(rows[-1]) + 1) if rows.size else slice(0, 0)
-        self.below_mm = below_floor_mm(expected, drop, height, params.dropoff_threshold)
-        # a depth at or under this [mm] meets something standing FREE_FLOOR_TOLERANCE_M or
-        # more above the floor before the floor: the floor there is not seen free
-        above = np.where(expected, np.floor((height - FREE_FLOOR_TOLERANCE_M) / drop
-                                            * 1000.0), 65535.0)
-        self.above_mm = np.clip(above, 0, 65535).astype(np.uint16)
-        self.free_search = min(params.max_range, params.dropoff_max_range)
-        self.floor_forward = np.where(expected, forward, np.inf).astype(np.float32)
-        self.floor_near_forward = one_row_nearer(self.floor_forward)
-        if self.floor_expected_count:
-            self.floor_view_near = float(np.min(self.floor_forward[expected]))
-            # seen-free bands of FREE_BIN_M from the near edge of the visible floor
-            band = np.floor((forward - self.floor_view_near) / FREE_BIN_M)
-            self.free_band = np.where(expected, band, -1).astype(np.intp)[self.floor_rows]
-            self.free_bands = int(np.max(self.free_band)) + 1
-            self.free_band_pixels = np.bincount(self.free_band[self.free_band >= 0],
-                                                minlength=self.free_bands)
-
-    def optical_points(self, grid: NDArray[np.uint16], mask: NDArray[np.bool_]
-                       ) -> NDArray[np.float64]:
-        """Return the masked grid pixels as optical-frame points (N x 3) [m]."""
-        rows, cols = np.nonzero(mask)
-        z = grid[rows, cols].astype(np.float64) * 0.001
-        return np.stack([self.a[cols] * z, self.b[rows] * z, z], axis=1)
-
-
-def nearest_object(forward: NDArray[np.float32], min_rows: int, min_columns: int) -> float:
-    """Return the nearest forward distance [m] held by an object with support of its own.
-
-    forward: grid of corridor forward distances (inf outside the corridor or no data). A
-    column holds an object at d when min_rows vertically consecutive pixels are all within d
-    (the smallest sliding maximum); the object needs min_columns adjacent columns (the
-    smallest sliding maximum across columns). Isolated speckle, shorter than min_rows or
-    narrower than min_columns, never sets the range; a thin pole several pixels wide does.
-    """
-    rows, cols = forward.shape
-    if rows < min_rows or cols < min_columns:
-        return math.inf
-    run = forward[:rows - min_rows + 1].copy()
-    for i in range(1, min_rows):
-        np.maximum(run, forward[i:rows - min_rows + 1 + i], out=run)
-    column = run.min(axis=0)
-    wide = column[:cols - min_columns + 1]
-    for j in range(1, min_columns):
-        wide = np.maximum(wide, column[j:cols - min_columns + 1 + j])
-    return float(wide.min())
 
 
 #: Points a floor fit draws per frame, and the most it keeps in all.
@@ -1108,3 +554,14 @@ class DepthProcessor:
             return RangeReading(math.nan, support, 'near corridor dark with nothing in range: '
                                 'an obstacle under the minimum depth, or no return')
         return RangeReading(math.inf, support, 'nothing within max_range')
+
+
+#: What core/depth.py gives its importers: its own names and, for them, the depth image,
+#: parameter and corridor names it was split into (core/depth_image.py, depth_params.py,
+#: corridor.py).
+__all__ = [
+    'DROPOFF_NEAR_EDGE_M', 'FLOOR_FIT_INLIER_M', 'FLOOR_FIT_MAX_POINTS', 'FLOOR_FIT_MIN_INLIERS',
+    'FLOOR_FIT_MIN_POINTS', 'FLOOR_FIT_POINTS_PER_FRAME', 'DepthFormatError', 'DepthParams',
+    'DepthProcessor', 'FloorTracker', 'Intrinsics', 'RangeReading', 'RawDepth', 'decode_depth',
+    'decode_depth_raw', 'percentile_linear',
+]
