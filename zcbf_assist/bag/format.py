@@ -277,6 +277,8 @@ class BagWriter:
         #: called as tap(role, topic, t_ns, message) after each write by role (the offline
         #: replay compares what it wrote without reading the bag back)
         self.tap: Callable[[str, str, int, Any], None] | None = None
+        #: (role, topic) -> (topic name, message type, sensor QoS) of write
+        self._routes: dict[tuple[str, str | None], tuple[str, str, bool]] = {}
 
     def __enter__(self) -> BagWriter:
         """Open the bag (a signal during the opening closes it again before it is raised)."""
@@ -314,15 +316,36 @@ class BagWriter:
 
     def write(self, role: str, t_ns: int, message: Any, topic: str | None = None) -> None:
         """Serialize and write a message of a role (TOPICS) at log time t_ns."""
-        spec = TOPICS[role]
-        name = topic or spec.name
-        data = TYPESTORE.serialize_cdr(message, spec.msgtype)
-        with self._held():
-            connection = self.connection(name, spec.msgtype, spec.sensor_qos)
-            self.writer.write(connection, int(t_ns), data)
-            self.counts[name] = self.counts.get(name, 0) + 1
+        route = self._routes.get((role, topic))
+        if route is None:
+            spec = TOPICS[role]
+            route = self._routes[(role, topic)] = (topic or spec.name, spec.msgtype,
+                                                   spec.sensor_qos)
+        name, msgtype, sensor_qos = route
+        data = TYPESTORE.serialize_cdr(message, msgtype)
+        gate = self._gate
+        if gate is None:
+            with signals_deferred():
+                self._store(name, msgtype, sensor_qos, int(t_ns), data)
+        else:                               # the gate: as _held, without a generator per write
+            gate.writing = True
+            try:
+                self._store(name, msgtype, sensor_qos, int(t_ns), data)
+            finally:
+                gate.writing = False
+                if gate._pending:
+                    gate.deliver()
         if self.tap is not None:
             self.tap(role, name, int(t_ns), message)
+
+    def _store(self, topic: str, msgtype: str, sensor_qos: bool, t_ns: int,
+               data: bytes | memoryview) -> None:
+        """Write serialized data on topic (its connection added on first use) and count it."""
+        connection = self.connections.get(topic)
+        if connection is None:
+            connection = self.connection(topic, msgtype, sensor_qos)
+        self.writer.write(connection, t_ns, data)
+        self.counts[topic] = self.counts.get(topic, 0) + 1
 
     @contextmanager
     def _held(self) -> Iterator[None]:

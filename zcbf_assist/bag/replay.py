@@ -83,15 +83,15 @@ def _values(role: str, msg: Any) -> list[float]:
     if role == 'range_own':
         return [float(msg.point.x)]
     if role == 'hazard_scan':
-        return [float(v) for v in msg.ranges]
+        return np.asarray(msg.ranges, dtype=np.float64).tolist()   # float(v) of each
     if role == 'estimate':
         return [float(msg.pose.pose.position.x), float(msg.twist.twist.linear.x),
                 float(msg.twist.covariance[0])]
     if role == 'command_joy':
-        return [float(a) for a in msg.axes]
+        return np.asarray(msg.axes, dtype=np.float64).tolist()
     if role == 'command_twist':
         return [float(msg.linear.x), float(msg.angular.z)]
-    return [float(v) for v in msg.data]
+    return np.asarray(msg.data, dtype=np.float64).tolist()
 
 
 def _row(role: str, msg: Any, t_ns: int) -> tuple[int, list[float]]:
@@ -187,8 +187,10 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
         recorded_ticks = 'command_joy' in roles
         period = int(round(1e9 / assist.rate))
 
+        outputs_of = {role for role, spec in TOPICS.items() if spec.output}
+
         def written(role: str, topic: str, t_ns: int, msg: Any) -> None:
-            if TOPICS[role].output:
+            if role in outputs_of:
                 replayed.setdefault(topic, []).append(_row(role, msg, t_ns))
 
         with BagWriter(out_bag) as writer:

@@ -163,19 +163,25 @@ class ScanGeometry:
         supported[:wide.shape[0], :wide.shape[1]] = wide
         solid = self._per_bin(supported)
         below = self.floor_expected & (grid > self.below_mm) & (grid != 0xFFFF)
-        edge = np.where(below, self.floor_near, np.float32(np.inf)).astype(np.float32)
-        edge_wide = np.full(grid.shape, np.inf, dtype=np.float32)
+        edge = np.where(below, self.floor_near, np.float32(np.inf))
         edge_columns = _sliding_max(edge.min(axis=0, keepdims=True),
-                                    p.dropoff_min_columns, axis=1)
-        # a column's nearest edge, required across dropoff_min_columns adjacent columns
-        edge_wide[np.argmin(edge, axis=0)[:edge_columns.shape[1]],
-                  np.arange(edge_columns.shape[1])] = edge_columns[0]
-        dropoff = self._per_bin(edge_wide)
+                                    p.dropoff_min_columns, axis=1)[0]
+        # a column's nearest edge, required across dropoff_min_columns adjacent columns, at
+        # that column's nearest edge pixel: its bin's drop-off is the least of them
+        columns = np.arange(edge_columns.size)
+        at_bin = self.bin[np.argmin(edge, axis=0)[:edge_columns.size], columns]
+        dropoff = np.full(self.bins, np.inf, dtype=np.float32)
+        ahead = at_bin >= 0
+        np.minimum.at(dropoff, at_bin[ahead], edge_columns[ahead])
         # at the near edge of the visible floor the drop-off may be nearer than can be seen
         dropoff = np.where(dropoff <= self.view_near + DROPOFF_NEAR_EDGE_M,
                            np.float32(-np.inf), dropoff)
-        valid = ((grid != 0) & (grid != 0xFFFF)).astype(np.float32)
-        seen = -self._per_bin(-valid) > 0.0            # a bin with any valid pixel
+        # a bin with any valid pixel (1..65534: grid - 1 wraps 0 round to 65535)
+        valid = ((grid - np.uint16(1)) < np.uint16(0xFFFE)).view(np.uint8)
+        seen = np.zeros(self.bins, dtype=bool)
+        if self.order.size:
+            seen[self.present] = np.maximum.reduceat(valid.ravel()[self.order],
+                                                     self.starts) > 0
         ranges = np.minimum(solid, dropoff)
         ranges = np.where(ranges <= p.max_range, ranges, np.float32(np.inf))
         ranges = np.where(seen | np.isfinite(ranges), ranges, np.float32(np.nan))
