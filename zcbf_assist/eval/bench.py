@@ -588,8 +588,16 @@ FLOOD_PROCESS_HZ = 200.0
 SCAN_FLOOD_HZ = 15.0
 
 
+#: Passes of the replay and of its limit the bench times; the fastest of each counts.
+REPLAY_REPEATS = 3
+
+
 def bench_replay_848(work: Path, duration_s: float, compress: bool = True) -> dict[str, Any]:
-    """Record paper-4.3 offline at 848x480 / 90 Hz into a bag, then time its offline replay."""
+    """Record paper-4.3 offline at 848x480 / 90 Hz into a bag, then time its offline replay.
+
+    The replay and its limit (replay_limit_s) are each the fastest of REPLAY_REPEATS
+    interleaved passes [s]; the fraction is limit / replay.
+    """
     from dataclasses import replace
 
     from zcbf_assist.bag.replay import record_offline, replay_offline
@@ -602,12 +610,19 @@ def bench_replay_848(work: Path, duration_s: float, compress: bool = True) -> di
     config = LoopConfig.from_config(scenario)
     bag = work / 'paper-4.3-848x480-90'
     record_offline(scenario, config, bag, compress)
-    summary = replay_offline(bag, work / 'replay')
-    limit_s = replay_limit_s(bag)
-    limit_x = summary['bag_duration_s'] / limit_s
-    return {'replay_offline_x_realtime': summary['x_realtime'],
-            'replay_limit_x_realtime': limit_x,
-            'replay_fraction_of_limit': summary['x_realtime'] / limit_x,
+    # each timed REPLAY_REPEATS times, interleaved, the fastest kept (as timeit): on a shared
+    # machine one pass of either can be slowed by the others' load, and the fraction is a
+    # ratio of the two
+    replay_s, limit_s = math.inf, math.inf
+    for k in range(REPLAY_REPEATS):
+        summary = replay_offline(bag, work / f'replay-{k}')
+        replay_s = min(replay_s, float(summary['replay_wall_s']))
+        limit_s = min(limit_s, replay_limit_s(bag))
+    bag_s = float(summary['bag_duration_s'])
+    return {'replay_offline_x_realtime': bag_s / replay_s,
+            'replay_limit_x_realtime': bag_s / limit_s,
+            'replay_fraction_of_limit': limit_s / replay_s,
+            'replay_repeats': REPLAY_REPEATS,
             'replay_bag': f'paper-4.3, first {scenario.duration:g} s, 848x480 at 90 Hz, noise on, '
                           f'{"zstd chunks" if compress else "uncompressed"}',
             'replay_bag_mb': sum(f.stat().st_size for f in bag.iterdir()) / 1e6}
