@@ -76,6 +76,12 @@ def _bag_config(bag: Path) -> tuple[DepthParams, ObserverParams, AssistParams]:
             load_node_params('assist_node'))
 
 
+def _floats(values: Any) -> list[float]:
+    """Return an array field as Python floats (float(v) of each, through float64)."""
+    out: list[float] = np.asarray(values, dtype=np.float64).tolist()
+    return out
+
+
 def _values(role: str, msg: Any) -> list[float]:
     """Return the compared values of an output message."""
     if role in ('range', 'range_solid', 'range_dropoff', 'range_free'):
@@ -83,15 +89,15 @@ def _values(role: str, msg: Any) -> list[float]:
     if role == 'range_own':
         return [float(msg.point.x)]
     if role == 'hazard_scan':
-        return np.asarray(msg.ranges, dtype=np.float64).tolist()   # float(v) of each
+        return _floats(msg.ranges)
     if role == 'estimate':
         return [float(msg.pose.pose.position.x), float(msg.twist.twist.linear.x),
                 float(msg.twist.covariance[0])]
     if role == 'command_joy':
-        return np.asarray(msg.axes, dtype=np.float64).tolist()
+        return _floats(msg.axes)
     if role == 'command_twist':
         return [float(msg.linear.x), float(msg.angular.z)]
-    return np.asarray(msg.data, dtype=np.float64).tolist()
+    return _floats(msg.data)
 
 
 def _row(role: str, msg: Any, t_ns: int) -> tuple[int, list[float]]:
