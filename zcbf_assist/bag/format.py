@@ -323,51 +323,41 @@ class BagWriter:
                                                    spec.sensor_qos)
         name, msgtype, sensor_qos = route
         data = TYPESTORE.serialize_cdr(message, msgtype)
-        gate = self._gate
-        if gate is None:
-            with signals_deferred():
-                self._store(name, msgtype, sensor_qos, int(t_ns), data)
-        else:                               # the gate: as _held, without a generator per write
-            gate.writing = True
-            try:
-                self._store(name, msgtype, sensor_qos, int(t_ns), data)
-            finally:
-                gate.writing = False
-                if gate._pending:
-                    gate.deliver()
+        self._store(name, msgtype, sensor_qos, int(t_ns), data)
         if self.tap is not None:
             self.tap(role, name, int(t_ns), message)
 
     def _store(self, topic: str, msgtype: str, sensor_qos: bool, t_ns: int,
                data: bytes | memoryview) -> None:
-        """Write serialized data on topic (its connection added on first use) and count it."""
+        """Write serialized data on topic (its connection added on first use) and count it.
+
+        SIGINT/SIGTERM are held for the write: by the gate while the bag is open (no handler
+        swap and no generator per write), by signals_deferred otherwise.
+        """
+        gate = self._gate
+        if gate is None:
+            with signals_deferred():
+                self._store_now(topic, msgtype, sensor_qos, t_ns, data)
+            return
+        gate.writing = True
+        try:
+            self._store_now(topic, msgtype, sensor_qos, t_ns, data)
+        finally:
+            gate.writing = False
+            gate.deliver()
+
+    def _store_now(self, topic: str, msgtype: str, sensor_qos: bool, t_ns: int,
+                   data: bytes | memoryview) -> None:
         connection = self.connections.get(topic)
         if connection is None:
             connection = self.connection(topic, msgtype, sensor_qos)
         self.writer.write(connection, t_ns, data)
         self.counts[topic] = self.counts.get(topic, 0) + 1
 
-    @contextmanager
-    def _held(self) -> Iterator[None]:
-        """Hold SIGINT/SIGTERM for one write (the gate; signals_deferred outside a with)."""
-        gate = self._gate
-        if gate is None:
-            with signals_deferred():
-                yield
-            return
-        gate.writing = True
-        try:
-            yield
-        finally:
-            gate.writing = False
-            gate.deliver()
-
     def write_raw(self, topic: str, msgtype: str, t_ns: int, data: bytes,
                   sensor_qos: bool = False) -> None:
         """Write an already serialized (CDR) message."""
-        with self._held():
-            self.writer.write(self.connection(topic, msgtype, sensor_qos), int(t_ns), data)
-            self.counts[topic] = self.counts.get(topic, 0) + 1
+        self._store(topic, msgtype, sensor_qos, int(t_ns), data)
 
 
 class BagRecorder:

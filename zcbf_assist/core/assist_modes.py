@@ -106,7 +106,10 @@ class CorridorMode:
             intervening = bool(out.intervening)
             if p.robust_range_bound and lg._dockable and speed < MOVING_OBSTACLE_SPEED and \
                     h > 0.0 and total < min(u_h, 0.0):
-                # docked at a still hazard outside the margin: rest, never back off
+                # docked at a still hazard outside the margin (h > 0): rest. Inside the
+                # standoff kappa/eta1 the ISCSf condition (4.84)-(4.85) asks for a reverse
+                # that restores h; at rest dh/dt = 0 >= -alpha(h) already holds for a still
+                # hazard, and one wrongly called still is the range bound's (limit())
                 total = min(u_h, 0.0)
                 intervening = total < u_h
             if int(out.status) == int(AssistStatus.OUTSIDE_SAFE_SET):

@@ -89,8 +89,8 @@ class SectorConstraints:
     h: FloatArray
     index: NDArray[np.int64]
     inside: NDArray[np.int64]
+    inside_geometry: tuple[FloatArray, FloatArray, FloatArray]
     min_h: float = math.inf    # smallest barrier value over every input hazard [m]
-    inside_geometry: tuple[FloatArray, FloatArray, FloatArray] | None = None
 
 
 @dataclass(frozen=True)
@@ -253,8 +253,7 @@ class TwoInputAssist:
         a, c = found.a, self.held_conditions(found, moving)
         if found.inside.size:
             everywhere = np.asarray(points, float).reshape(-1, 2)
-            r, normal, arm = found.inside_geometry if found.inside_geometry is not None \
-                else self.geometry(everywhere[found.inside])
+            r, normal, arm = found.inside_geometry
             # a point at the look-ahead point has no side (the footprint's always has one)
             ok = (r > 1e-6) | (self.footprint is not None)
             n = normal[ok]
