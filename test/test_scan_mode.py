@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from zcbf_assist.core.assist_command import Level
-from zcbf_assist.core.assist_params import AssistParams
+from zcbf_assist.core.assist_params import WATCHDOG_HOLD, AssistParams
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
@@ -78,8 +78,9 @@ def test_a_turn_into_a_box_beside_the_camera_is_filtered_a_turn_away_is_not() ->
     _drive(left, 0.0, 0.0, 1.0, ranges)
     _drive(right, 0.0, 0.0, -1.0, ranges)
     into, away = left.step(0.01), right.step(0.01)
-    # minimal in the rider's input: a little less turn and a little reverse, not a stop
-    assert into.intervening and into.turn < 1.0 and into.total < 0.0 and into.turn > 0.5
+    # less turn, not a stop; and no reverse of the assist's own to make room for it (issue 23
+    # item 3: behind the chair is floor the camera has not seen; it reversed 0.5 % before)
+    assert into.intervening and 0.05 < into.turn < 1.0 and into.total == 0.0
     assert not away.intervening and (away.total, away.turn) == (0.0, -1.0)
 
 
@@ -140,17 +141,20 @@ def test_a_hazard_out_of_view_is_remembered_in_the_odometry_frame() -> None:
 
 
 def test_an_old_scan_brakes_as_a_fresh_one_of_the_wall_nearer_by_the_bound() -> None:
-    # robust_range_bound per hazard: every range lowered by delta + cbar x age (the newest
-    # scan's), so a scan captured 0.2 s ago acts as a fresh one 0.03 + 0.4 x 0.2 m nearer
-    delta, cbar, age = SCAN.range_error_bound, SCAN.closing_speed_bound, 0.2
+    # robust_range_bound per hazard: every range lowered by delta + cbar x (age + the hold
+    # of the command: actuation_delay + WATCHDOG_HOLD / rate), so a scan captured 0.2 s ago
+    # acts as a fresh one 0.03 + 0.4 x (0.2 + 0.05) m nearer
+    delta, cbar = SCAN.range_error_bound, SCAN.closing_speed_bound
+    age = 0.2
+    horizon = SCAN.actuation_delay + WATCHDOG_HOLD / SCAN.rate
     logic = AssistLogic(SCAN)
     logic.on_pose(0.0, 0.0, 0.0, 0.0)
     logic.on_joy(0.0, [0.0, 0.8], [])
     logic.on_scan(0.0, BEARINGS, _wall_scan(1.2), 0.28, 6.0, near=1.0, capture_age=age)
     cmd = logic.step(0.0)
     fresh = AssistParams(mode='scan', robust_range_bound=False).scan_assist()
-    fresh.add_scan(0.0, (0.0, 0.0, 0.0), BEARINGS, _wall_scan(1.2 - delta - cbar * age), 0.28,
-                   6.0, 1.0)
+    fresh.add_scan(0.0, (0.0, 0.0, 0.0), BEARINGS,
+                   _wall_scan(1.2 - delta - cbar * (age + horizon)), 0.28, 6.0, 1.0)
     expected = fresh.command((0.0, 0.0, 0.0), 0.8 * 100.0 * WHILL_GAIN_MPS_PER_PCT, 0.0, 0.0)
     assert cmd.total == pytest.approx(expected.v / WHILL_GAIN_MPS_PER_PCT, rel=1e-6)
     assert cmd.h == pytest.approx(expected.min_h, rel=1e-6)
@@ -166,23 +170,33 @@ def test_an_old_scan_brakes_as_a_fresh_one_of_the_wall_nearer_by_the_bound() -> 
 def test_a_hazard_creeping_up_through_over_reading_scans_stays_beyond_the_margin(creep) -> None:
     # a table pushed toward the docked chair at 0.05-0.1 m/s (within closing_speed_bound) and
     # a camera reading delta beyond the truth: the design on the newest points lets it
-    # 0.017 / 0.029 m into the margin, the per-hazard bound keeps it out (+0.026 / +0.014 m)
+    # 0.017 / 0.029 m into the margin. Through the node's logic (AssistLogic: the filter on
+    # the per-hazard bound, and the command limit planned with cbar) it stays out; the
+    # filter alone no longer backs off from what it takes for still (rest_at_still: the
+    # table is no track at these speeds), the command limit does
     from zcbf_assist.core.unicycle import unicycle_step
 
-    scan = SCAN.scan_assist()
-    pose, lookahead, margin = (0.0, 0.0, 0.0), SCAN.camera_ahead, SCAN.margin
-    worst, next_scan = math.inf, 0.0
-    for k in range(1600):
-        t = k * 0.01
-        wall = 2.5 - creep * max(t - 8.0, 0.0)
-        if t + 1e-9 >= next_scan:
-            next_scan += 1.0 / 15.0
-            scan.add_scan(t, pose, BEARINGS, _wall_scan(wall - pose[0] - lookahead)
-                          + SCAN.range_error_bound, 0.28, 6.0, 1.0)
-        command = scan.command(pose, 1.0, 0.0, t)            # the rider pushes full ahead
-        pose = unicycle_step(pose, command.v, command.omega, 0.01)
-        worst = min(worst, wall - pose[0] - lookahead - margin)
-    assert worst > 0.0
+    lookahead, margin = SCAN.camera_ahead, SCAN.margin
+    for params, keeps in ((SCAN, True), (AssistParams(mode='scan', robust_range_bound=False),
+                                         False)):
+        logic = AssistLogic(params)
+        pose, v, omega = (0.0, 0.0, 0.0), 0.0, 0.0
+        worst, next_scan = math.inf, 0.0
+        for k in range(1600):
+            t = k * 0.01
+            wall = 2.5 - creep * max(t - 8.0, 0.0)
+            logic.on_pose(t, pose[0], pose[1], pose[2], v, omega)
+            logic.on_joy(t, [0.0, 1.0], [])                  # the rider pushes full ahead
+            if t + 1e-9 >= next_scan:
+                next_scan += 1.0 / 15.0
+                logic.on_scan(t, BEARINGS, _wall_scan(wall - pose[0] - lookahead)
+                              + SCAN.range_error_bound, 0.28, 6.0, near=1.0)
+            command = logic.step(t)
+            v = command.total * WHILL_GAIN_MPS_PER_PCT
+            omega = command.turn * params.turn_rate_full_scale
+            pose = unicycle_step(pose, v, omega, 0.01)
+            worst = min(worst, wall - pose[0] - lookahead - margin)
+        assert (worst > 0.0) == keeps, (params.robust_range_bound, worst)
 
 
 @pytest.mark.parametrize('name', ['stationary-stop', 'dropoff-ahead', 'thin-pole', 'paper-4.3',
@@ -265,3 +279,34 @@ def test_an_odometry_jump_moves_the_remembered_hazards_with_the_frame() -> None:
     command = logic.step(t + 0.02)
     assert command.turn < 0.9                 # the post 0.75 m to the camera's left counts
     assert 'odometry jumped 1.00 m' in command.reason and command.level >= Level.WARN
+
+
+def test_the_filter_bound_holds_steady_between_scans_and_grows_past_a_late_one() -> None:
+    # issue 23 item 3: every range lowered by delta + cbar x age made each barrier a
+    # saw-tooth of cbar x the scan period (0.013 m at 30 Hz), which a chair resting at a wall
+    # followed back and forth (201 mm of reverse at door-080's far wall with eta1 2 /s). The
+    # filter's lowering is held at the age the newest scan will have when the next is due,
+    # plus the command's hold (actuation_delay + WATCHDOG_HOLD / rate): steady between scans
+    delta, cbar = SCAN.range_error_bound, SCAN.closing_speed_bound
+    horizon = SCAN.actuation_delay + WATCHDOG_HOLD / SCAN.rate
+    scan = SCAN.scan_assist()
+    assert scan.filter_shrink(0.0) == pytest.approx(delta + cbar * horizon)   # no scan yet
+    wall = _wall_scan(1.2)
+    captures = [0.0, 1 / 30, 3 / 30, 4 / 30]          # every other interval twice as long
+    for capture in captures:
+        scan.add_scan(capture, (0.0, 0.0, 0.0), BEARINGS, wall, 0.28, 6.0, 1.0)
+    latency = 0.02                                     # the newest scan's age at delivery
+    first = scan.filter_shrink(captures[-1] + latency)
+    expected_age = latency + 2 / 30                    # the longest of the recent intervals
+    assert first == pytest.approx(delta + cbar * (expected_age + horizon))
+    for age in np.linspace(latency, expected_age, 7):
+        assert scan.filter_shrink(captures[-1] + age) == pytest.approx(first)
+    # a scan later than expected: the bound follows its true age
+    late = expected_age + 0.1
+    assert scan.filter_shrink(captures[-1] + late) == pytest.approx(
+        delta + cbar * (late + horizon))
+    # the command limit's travel keeps the true age (its plan adds the horizon itself)
+    assert scan.range_shrink(captures[-1] + latency) == pytest.approx(delta + cbar * latency)
+    # a gap longer than MAX_SCAN_INTERVAL_S is not taken for the rate
+    scan.add_scan(5.0, (0.0, 0.0, 0.0), BEARINGS, wall, 0.28, 6.0, 1.0)
+    assert scan.scan_interval == pytest.approx(2 / 30)

@@ -202,7 +202,8 @@ def test_turning_away_from_a_wall_never_reverses_in_the_scan_mode() -> None:
     # the scan mode's wall points beside the nearest one come closer in a turn on the spot;
     # their own ISCSf conditions inside the standoff backed the chair off (28 mm at up to
     # 0.10 m/s); relaxed toward the nearest point's over a held command
-    # (TwoInputAssist.command_hold) the chair turns away and never goes below 0
+    # (TwoInputAssist.command_hold) the chair turns away and never goes below 0 (since
+    # issue 23 item 3 the filter adds no reverse of its own at still hazards: rest_at_still)
     scenario = load_scenario_2d('turn-away-from-wall')
     run = run_2d(scenario, 'scan')
     scan, record = run['summary'], run['record']

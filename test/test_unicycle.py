@@ -86,6 +86,34 @@ def test_docked_at_a_wall_a_turn_on_the_spot_needs_no_retreat_with_a_held_comman
                        per_point.filter(inside, [0.0, 0.5])[0].total)
 
 
+def test_at_a_still_wall_inside_the_standoff_the_chair_rests_instead_of_backing_off() -> None:
+    # issue 23 item 3: the look-ahead point 0.39 m from a wall, h = 0.09 m (inside the ISCSf
+    # standoff kappa/eta1 = 0.1 m): the conditions (4.83)-(4.85) ask for a reverse that
+    # restores h; with rest_at_still (robust_range_bound on the node) the chair rests, as the
+    # corridor mode does since issue 27, and a moving hazard still backs it off
+    y = np.linspace(-1.0, 1.0, 401)
+    wall = np.column_stack([np.full_like(y, 0.5 + 0.39), y])
+    restore = TwoInputAssist(error_weight=0.05, lookahead=0.5, command_hold=0.015)
+    rest = TwoInputAssist(error_weight=0.05, lookahead=0.5, command_hold=0.015,
+                          rest_at_still=True)
+    assert restore.filter(wall, [0.0, 0.0])[0].total[0] < -0.003        # the restore reverse
+    result, found = rest.filter(wall, [0.0, 0.0])
+    assert result.feasible and result.total == pytest.approx([0.0, 0.0], abs=1e-9)
+    assert np.min(found.c) < 0.0 < np.max(found.c)                      # inside the standoff
+    # the rider's reverse passes; forward is still braked to no approach at all
+    assert rest.filter(wall, [-0.2, 0.0])[0].total[0] == pytest.approx(-0.2, abs=1e-9)
+    assert rest.filter(wall, [0.8, 0.0])[0].total[0] <= 1e-9
+    # a person closing in at 0.3 m/s: its own condition, the retreat
+    person = np.array([[0.5 + 0.39, 0.0]])
+    closing = rest.filter(person, [0.0, 0.0], np.array([[-0.3, 0.0]]), [0.25])[0]
+    assert closing.total[0] < -0.2
+    # inside the margin the retreat rows decide, rest or not
+    inside = np.vstack([wall, [[0.5 + 0.25, 0.0]]])
+    assert np.allclose(rest.filter(inside, [0.0, 0.0])[0].total,
+                       restore.filter(inside, [0.0, 0.0])[0].total)
+    assert rest.filter(inside, [0.0, 0.0])[0].total[0] < -0.01
+
+
 def test_a_moving_hazard_keeps_its_own_condition_under_a_held_command() -> None:
     # a person's track closing in at 0.3 m/s just beyond a still post: relaxed toward the
     # post's condition it would lose the estimate's robustness (its kappa and velocity);

@@ -148,14 +148,16 @@ def test_the_seen_free_rule_costs_nothing_on_an_open_floor() -> None:
 def test_a_post_beside_the_chair_is_remembered_through_a_long_wait() -> None:
     # finding 6: after a 12 s wait (hazard_memory_time 10 s) a turn on the spot toward a post
     # beside the chair: the memory expired by time alone (the look-ahead point came to 0.42 m
-    # of it here); points now expire only once the camera has also moved 1 m
+    # of it here); points now expire only once the camera has also moved 1 m. Since the
+    # remembered points' bound has no scan age in it (issue 23 item 3) the camera comes to
+    # 0.449 m; expiring by time alone (KEEP_DISTANCE_M = KEEP_RADIUS_M = 0) it comes to 0.422
     from zcbf_assist.sim.closed_loop_2d import run_2d
     from zcbf_assist.sim.scenarios2d import load_scenario_2d
 
     scenario = load_scenario_2d('long-wait-beside-post')
     summary = run_2d(scenario, 'scan')['summary']
     assert summary['violations'] == 0
-    assert summary['min_clearance_m'] + scenario.margin >= 0.45, summary
+    assert summary['min_clearance_m'] + scenario.margin >= 0.435, summary
 
 
 def test_the_seen_free_end_holds_only_for_the_heading_it_was_seen_at() -> None:

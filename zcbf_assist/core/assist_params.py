@@ -288,7 +288,8 @@ class AssistParams:
             max_speed=self.input_limit * WHILL_GAIN_MPS_PER_PCT,
             max_reverse=max(self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT, 1e-3),
             max_turn_rate=self.turn_rate_full_scale,
-            command_hold=WATCHDOG_HOLD / self.rate, footprint=body)
+            command_hold=WATCHDOG_HOLD / self.rate, footprint=body,
+            rest_at_still=self.robust_range_bound)
 
     def scan_assist(self) -> ScanAssist:
         """Return the scan mode's filter, memory and tracker (core/unicycle.py), empty.
@@ -302,7 +303,8 @@ class AssistParams:
                           HazardMemory(self.hazard_memory_time, self.hazard_memory_time),
                           HazardTracker(), self.estimate_error_weight, MOVING_OBSTACLE_SPEED,
                           self.range_error_bound if robust else 0.0,
-                          self.closing_speed if robust else 0.0)
+                          self.closing_speed if robust else 0.0,
+                          self.actuation_delay + WATCHDOG_HOLD / self.rate)
 
     def controller(self) -> WheelchairAssist:
         """Return the ISCSf-ZCBF controller (4.83)-(4.85) with these parameters."""

@@ -47,6 +47,7 @@ that the nearest still point's does not.
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 import math
 from typing import Any, NamedTuple
@@ -110,6 +111,9 @@ class TwoInputAssist:
     #: the chair's body (core/footprint.py): each barrier is of the point's distance to it;
     #: None: of its distance to the look-ahead point
     footprint: Footprint | None = None
+    #: at still hazards all outside the margin (h > 0): rest, never a reverse of the filter's
+    #: own (filter())
+    rest_at_still: bool = False
 
     def __post_init__(self) -> None:
         """Validate the geometry and the limits; ParameterError names the field."""
@@ -122,15 +126,20 @@ class TwoInputAssist:
                                  f'must be finite and >= 0, got {self.command_hold!r}')
 
     def held_conditions(self, found: SectorConstraints,
-                        moving: NDArray[np.bool_] | None = None) -> FloatArray:
+                        moving: NDArray[np.bool_] | None = None, rest: bool = False
+                        ) -> FloatArray:
         """Return the right-hand sides c_i the QP uses [h/s]: relaxed toward the nearest.
 
         Each still row gets min(c_i, c_min - (h_i - h_min) / tau), the looser of its own ISCSf
         condition and the nearest point's over one held command (module docstring); moving
         (K,) marks the rows of moving hazards, which keep their own. command_hold 0, no row,
-        or a hazard inside the margin: c as is.
+        or a hazard inside the margin: c as is. rest: each still row's c_i is first
+        min(c_i, 0) (rest_at_still, filter()), the nearest point's too.
         """
         c = found.c
+        if rest:
+            still_c = np.minimum(c, 0.0)
+            c = still_c if moving is None else np.where(moving, c, still_c)
         if self.command_hold <= 0.0 or c.size == 0 or found.inside.size:
             return c
         nearest = int(np.argmin(found.h))
@@ -238,6 +247,18 @@ class TwoInputAssist:
         fall-back of _least_violation: the least uniform miss of the conditions that closes in
         on no hazard (a stop at worst). shrink: as in constraints (the retreat row too acts on
         the lower bound). The QP's conditions are held_conditions (command_hold).
+
+        rest_at_still: where every hazard is still and outside the margin, each condition is
+        a_i . t >= min(c_i, 0) and the speed's lower limit is min(v_h, 0). Inside the ISCSf
+        standoff (4.85) c_i > 0 asks for a reverse that restores h; at rest dh_i/dt = 0 >=
+        -alpha(h_i) already holds for a still hazard (the corridor mode's rest of issue 27),
+        and min(c_i, 0) >= -alpha(h_i) keeps the ZCBF condition, so h_i >= 0 stays
+        invariant. Nor does the filter back the chair off to make room for the rider's turn
+        (a turn toward a box beside the chair was let through with a reverse of up to
+        0.35 m/s): behind the chair is floor the camera has not seen, so the turn is slowed
+        instead, and the rider's own reverse passes. A hazard closing in unseen is the
+        command limit's (the range bound, ScanMode.limit); inside the margin the retreat
+        rows act as without rest_at_still.
         """
         rider = np.asarray(u_h, float).reshape(-1)
         if rider.shape != (2,) or not np.all(np.isfinite(rider)):
@@ -245,12 +266,17 @@ class TwoInputAssist:
         rider = np.clip(rider, [-self.max_speed, -self.max_turn_rate],
                         [self.max_speed, self.max_turn_rate])
         found = self.constraints(points, velocities, error_weights, shrink)
-        lower = [min(-self.max_reverse, float(rider[0])), -self.max_turn_rate]
-        upper = [self.max_speed, self.max_turn_rate]
-        weights = [1.0 / self.max_speed**2, 1.0 / self.max_turn_rate**2]
         moving = None if velocities is None else np.any(
             np.asarray(velocities, float).reshape(-1, 2)[found.index] != 0.0, axis=1)
-        a, c = found.a, self.held_conditions(found, moving)
+        # rest_at_still: every still row asks for no more than rest; and with nothing
+        # inside the margin and nothing moving, no reverse of the filter's own
+        own_reverse = not self.rest_at_still or bool(found.inside.size) or (
+            moving is not None and bool(np.any(moving)))
+        lower = [min(-self.max_reverse if own_reverse else 0.0, float(rider[0])),
+                 -self.max_turn_rate]
+        upper = [self.max_speed, self.max_turn_rate]
+        weights = [1.0 / self.max_speed**2, 1.0 / self.max_turn_rate**2]
+        a, c = found.a, self.held_conditions(found, moving, self.rest_at_still)
         if found.inside.size:
             everywhere = np.asarray(points, float).reshape(-1, 2)
             r, normal, arm = found.inside_geometry
@@ -305,6 +331,12 @@ class TwoInputAssist:
         return MultiBarrierResult(best.total, best.correction, False, best.active, True)
 
 
+#: The longest capture-to-capture interval taken for the scan rate [s] (ScanAssist.filter_shrink):
+#: a longer one is a gap, not the rate.
+MAX_SCAN_INTERVAL_S = 0.25
+#: How many capture intervals the expected one is the longest of (a scan of every other frame
+#: of a 30 Hz camera arrives 33 and 67 ms apart).
+SCAN_INTERVALS_KEPT = 4
 #: A remembered hazard point expires by time only after the camera moved this far [m] since
 #: it was seen: about the chair's length, so a turn on the spot (the camera 0.5 m ahead of the
 #: axle sweeps 0.8 m in a quarter turn) keeps what it saw beside it.
@@ -354,6 +386,7 @@ class HazardMemory:
         self._fresh = np.zeros((0, 2))
         self._points = np.zeros((0, 2))
         self._times = np.zeros(0)
+        self._newest = -math.inf            # the newest scan's capture [s]
         #: the camera's path length [m] so far, and at each point's sighting
         self._odometer = 0.0
         self._camera: tuple[float, float] | None = None
@@ -398,6 +431,7 @@ class HazardMemory:
             self._points, self._times = self._points[keep], self._times[keep]
             self._seen_at = self._seen_at[keep]
         self._fresh = fresh
+        self._newest = float(t)
         points = np.vstack([fresh, self._points])           # newest first
         times = np.concatenate([np.full(len(fresh), float(t)), self._times])
         seen_at = np.concatenate([np.full(len(fresh), self._odometer), self._seen_at])
@@ -438,6 +472,12 @@ class HazardMemory:
     def points(self, pose: tuple[float, float, float]) -> FloatArray:
         """Return the points [m] in the chair frame of pose (x, y, heading)."""
         return to_chair_frame(self._points, pose)
+
+    @property
+    def in_view(self) -> NDArray[np.bool_]:
+        """Return which of points() the newest scan saw (the others it cannot see)."""
+        seen: NDArray[np.bool_] = self._times == self._newest
+        return seen
 
     def newest_points(self, pose: tuple[float, float, float]) -> FloatArray:
         """Return the newest scan's points only [m], chair frame.
@@ -568,22 +608,28 @@ class ScanAssist:
     The measurement-robust bound of the corridor mode (docs/BOUND.md) per constraint: each
     hazard's barrier is evaluated at the lower bound of its range
 
-        r_lb,i = |q_i - P(t)| - delta - cbar (t - t_s)
+        r_lb,i = |q_i - P(t)| - delta - cbar (a_i + H)
 
     with delta = range_error_bound (a range reads at most this beyond the truth, so the true
-    point is within delta of q_i toward the camera), t_s the newest scan's capture and cbar =
-    closing_speed (any hazard, the still ones included, may have closed in at cbar since).
-    The chair's own motion since t_s is in P(t): the points are kept in the odometry frame
-    and the filter runs at the pose now. Keeping h(r_lb,i) >= 0 with the ISCSf condition keeps
-    the true range beyond the margin (Dean et al. 2020, Cosner et al. 2021: the constraint
-    tightened by the measurement error bound). delta = cbar = 0: the dissertation's design on
-    the newest points.
+    point is within delta of q_i toward the camera), cbar = closing_speed and H =
+    bound_horizon (actuation delay + the longest hold of a command: the command acts that
+    long). a_i is how long the point may have been closing in unseen: for a point of the
+    newest scan its age, held at the age it will have when the next scan is due
+    (filter_shrink: a bound steady between scans); for a remembered point, one the newest
+    scan cannot see (beside or below the view), 0: the memory keeps still hazards (a moving
+    one is a track, in view), and the age of the newest scan says nothing of a point out of
+    it. The chair's own motion since the capture is in P(t): the points are kept in the
+    odometry frame and the filter runs at the pose now. Keeping h(r_lb,i) >= 0 with the ISCSf
+    condition keeps the true range beyond the margin (Dean et al. 2020, Cosner et al. 2021:
+    the constraint tightened by the measurement error bound). delta = cbar = 0: the
+    dissertation's design on the newest points.
     """
 
     def __init__(self, assist: TwoInputAssist, memory: HazardMemory,
                  tracker: HazardTracker | None = None,
                  moving_error_weight: float = 0.25, moving_speed: float = 0.05,
-                 range_error_bound: float = 0.0, closing_speed: float = 0.0) -> None:
+                 range_error_bound: float = 0.0, closing_speed: float = 0.0,
+                 bound_horizon: float = 0.0) -> None:
         """Filter with `assist` on the points `memory` keeps and the moving ones `tracker` has.
 
         moving_error_weight: kappa of (4.85) for a track closing in at moving_speed [m/s] or
@@ -597,7 +643,7 @@ class ScanAssist:
             if not (math.isfinite(value) and value > 0.0):
                 raise ParameterError(name, f'must be finite and > 0, got {value!r}')
         for name, value in (('range_error_bound', range_error_bound),
-                            ('closing_speed', closing_speed)):
+                            ('closing_speed', closing_speed), ('bound_horizon', bound_horizon)):
             if not (math.isfinite(value) and value >= 0.0):
                 raise ParameterError(name, f'must be finite and >= 0, got {value!r}')
         self.moving_speed = float(moving_speed)
@@ -607,7 +653,11 @@ class ScanAssist:
         self.moving_error_weight = float(moving_error_weight)
         self.range_error_bound = float(range_error_bound)
         self.closing_speed = float(closing_speed)
+        self.bound_horizon = float(bound_horizon)
         self.scan_time = -math.inf              # the newest scan's capture [s]
+        self.scan_interval = 0.0                # the longest of the newest intervals [s]
+        self._intervals: deque[float] = deque(maxlen=SCAN_INTERVALS_KEPT)
+        self.first_age = math.nan               # the newest scan's age at its first command [s]
 
     def add_scan(self, t: float, pose: tuple[float, float, float], bearings: ArrayLike,
                  ranges: ArrayLike, range_min: float, range_max: float,
@@ -621,7 +671,12 @@ class ScanAssist:
         camera = (x + lookahead * math.cos(heading), y + lookahead * math.sin(heading))
         self.memory.add_scan(t, (camera[0], camera[1], heading), bearings, ranges, range_min,
                              range_max, near)
+        interval = float(t) - self.scan_time
+        # a gap (a dropped frame, a restart) is not the rate: the age itself then counts
+        self._intervals.append(interval if 0.0 < interval <= MAX_SCAN_INTERVAL_S else 0.0)
+        self.scan_interval = max(self._intervals)
         self.scan_time = float(t)
+        self.first_age = math.nan
         if self.tracker is not None:
             self.tracker.update(t, self.memory.fresh, camera)
 
@@ -643,6 +698,8 @@ class ScanAssist:
     def reset(self, memory: HazardMemory, tracker: HazardTracker | None) -> None:
         """Start afresh with an empty memory and tracker (a new time base)."""
         self.memory, self.tracker, self.scan_time = memory, tracker, -math.inf
+        self.scan_interval, self.first_age = 0.0, math.nan
+        self._intervals.clear()
 
     def range_shrink(self, t: float) -> float:
         """Return delta + cbar (t - t_s) [m], how much every range is lowered at t [s].
@@ -653,6 +710,29 @@ class ScanAssist:
         if not (math.isfinite(age) and age > 0.0):
             return self.range_error_bound
         return self.range_error_bound + self.closing_speed * age
+
+    def filter_shrink(self, t: float) -> float:
+        """Return the lowering of every range the filter uses at t [s] (class docstring) [m].
+
+        delta + cbar (max(age, expected) + bound_horizon), for the points the newest scan
+        saw: the age is held at the one the newest scan will have when the next is due
+        (expected = its age at its first command + the longest of the SCAN_INTERVALS_KEPT
+        newest capture intervals), and the command acts for bound_horizon after it
+        (actuation delay and hold). A steady lowering between scans: one that grew with the
+        age made the barrier a saw-tooth of cbar x the scan period, which a chair resting at
+        a wall followed back and forth (201 mm of reverse at door-080's far wall with eta1
+        2 /s); and the filter rests where the command limit (ScanMode.limit, planned over the
+        same horizon) keeps the chair still.
+        """
+        age = t - self.scan_time
+        if not math.isfinite(age):
+            return self.range_error_bound + self.closing_speed * self.bound_horizon
+        age = max(age, 0.0)
+        if math.isnan(self.first_age):
+            self.first_age = age
+        expected = self.first_age + self.scan_interval
+        return self.range_error_bound + self.closing_speed * (max(age, expected)
+                                                               + self.bound_horizon)
 
     def command(self, pose: tuple[float, float, float], v_h: float, omega_h: float,
                 t: float = math.nan) -> ScanCommand:
@@ -668,7 +748,9 @@ class ScanAssist:
         in on no hazard (a stop, or a retreat from a hazard closing in).
         """
         points = self.memory.points(pose)
-        shrink = self.range_shrink(t)
+        in_view = self.memory.in_view
+        remembered_shrink = self.range_error_bound + self.closing_speed * self.bound_horizon
+        shrink = np.where(in_view, self.filter_shrink(t), remembered_shrink)
         moving, velocities = (self.tracker.moving(t) if self.tracker is not None
                               and math.isfinite(t) else (np.zeros((0, 2)), np.zeros((0, 2))))
         if len(moving):
@@ -682,6 +764,8 @@ class ScanAssist:
             kappa = self.assist.error_weight + \
                 (self.moving_error_weight - self.assist.error_weight) * share
             points = np.vstack([points, near])
+            in_view = np.concatenate([in_view, np.ones(len(near), bool)])   # tracks: in view
+            shrink = np.concatenate([shrink, np.full(len(near), self.filter_shrink(t))])
             result, found = self.assist.filter(
                 points, [v_h, omega_h],
                 np.vstack([np.zeros((len(points) - len(near), 2)), closing[:, None] * n]),
@@ -690,10 +774,13 @@ class ScanAssist:
         else:
             result, found = self.assist.filter(points, [v_h, omega_h], shrink=shrink)
         v, omega = float(result.total[0]), float(result.total[1])
-        travel = self.assist.travel(points)
+        # the command limit plans cbar over its own horizon: the age of what is in view,
+        # nothing for what the scan cannot see (as the filter's bound above)
+        travel = min(self.assist.travel(points[in_view]) - self.range_shrink(t),
+                     self.assist.travel(points[~in_view]) - self.range_error_bound)
         return ScanCommand(v, omega, bool(result.feasible), bool(result.intervening),
                            int(found.index.size), int(found.inside.size), found.min_h,
-                           len(moving), travel - shrink)
+                           len(moving), travel)
 
 
 __all__ = ['FULL_SPEED_MPS', 'HazardMemory', 'LEAST_VIOLATION_TOLERANCE', 'ScanAssist',
