@@ -8,7 +8,7 @@ import math
 import pytest
 
 from zcbf_assist.cli import main
-from zcbf_assist.sim.closed_loop_2d import Scenario2D, run_2d
+from zcbf_assist.sim.closed_loop_2d import Loop2DConfig, Scenario2D, run_2d
 from zcbf_assist.sim.scenarios2d import load_scenario_2d, parse_scenario_2d, scenario_dir_2d
 
 SHIPPED_2D = sorted(path.stem for path in scenario_dir_2d().glob('*.yaml'))
@@ -106,14 +106,56 @@ def test_with_the_footprint_the_body_keeps_its_clearance_while_turning(name) -> 
     # issue 23 item 2: config/footprint.yaml (the WHILL outline, 0.05 m clearance): the body,
     # not only the camera, stays beyond the clearance less the range error bound (0.03 m)
     # while the rider turns on the spot or hard beside a wall, a door frame, a post or a box
-    from zcbf_assist.sim.closed_loop_2d import Loop2DConfig
-
     config = Loop2DConfig.from_params_file(scenario_dir_2d().parent / 'footprint.yaml')
     assert config.assist.body() is not None and config.assist.footprint_clearance == 0.05
     summary = run_2d(load_scenario_2d(name), 'scan', config)['summary']
     assert summary['violations'] == 0, summary
     assert summary['body_contact_steps'] == 0, summary
     assert summary['min_body_clearance_m'] > 0.05 - 0.03, summary
+
+
+def _riders_own_pass_time(scenario: Scenario2D) -> float:
+    """Return when the rider alone (no assist) gets the camera across the pass line [s]."""
+    from zcbf_assist.core.unicycle import unicycle_step
+    from zcbf_assist.sim.closed_loop_2d import STEP_S
+
+    pose, lookahead = scenario.start, Loop2DConfig().lookahead
+    for k in range(int(round(scenario.duration / STEP_S)) + 1):
+        t = k * STEP_S
+        eye_x = pose[0] + lookahead * math.cos(pose[2])
+        eye_y = pose[1] + lookahead * math.sin(pose[2])
+        if (scenario.pass_x is not None and eye_x >= scenario.pass_x) or \
+                (scenario.pass_y is not None and eye_y >= scenario.pass_y):
+            return t
+        # the first Joy arrives one step in, as in run_2d
+        v, omega = scenario.joystick(t) if k else (0.0, 0.0)
+        pose = unicycle_step(pose, v, omega, STEP_S)
+    raise AssertionError(f'{scenario.name}: the rider alone never passes')
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('name, duration, slower', [
+    ('door-080', 9.0, 2.0), ('door-080-askew', 9.0, 2.0), ('doorway', 9.0, 2.0),
+    ('table-legs', 6.0, 2.0), ('corridor-120', 7.0, 1.0 / 0.6)])
+def test_with_the_footprint_the_chair_passes_narrow_doors_at_walking_pace(
+        name, duration, slower) -> None:
+    # issue 23 item 3: config/footprint.yaml (eta1 2 /s: the speed-dependent margin, a filter
+    # bound steady between scans, the rest at still hazards) passes a 0.80 m door, square and
+    # 15 deg askew, the 0.9 m door 20 deg askew and the 0.9 m gap between two tables on
+    # 2.5 cm legs within 2x the rider's own time, and the 1.2 m corridor at >= 60 % of the
+    # rider's pace, with the body beyond its clearance less
+    # the range error bound; resting at the wall beyond, it does not back off (the saw-tooth
+    # of the old bound: 201 mm at door-080). Before: door-080 and doorway never passed
+    import dataclasses
+
+    config = Loop2DConfig.from_params_file(scenario_dir_2d().parent / 'footprint.yaml')
+    scenario = dataclasses.replace(load_scenario_2d(name), duration=duration)
+    summary = run_2d(scenario, 'scan', config)['summary']
+    assert summary['body_contact_steps'] == 0, summary
+    assert summary['min_body_clearance_m'] > 0.05 - 0.03, summary
+    assert summary['pass_time_s'] is not None, summary
+    assert summary['pass_time_s'] <= slower * _riders_own_pass_time(scenario), summary
+    assert summary['reverse_m'] < 0.01, summary
 
 
 def test_sim2d_takes_a_params_file_and_names_a_bad_key(tmp_path, capsys) -> None:

@@ -167,11 +167,24 @@ def test_sim2d_command_writes_its_summary_and_figure(tmp_path, capsys) -> None:
 
 
 def test_the_shipped_2d_scenarios_and_bad_files_are_named() -> None:
-    assert shipped_scenarios_2d() == ['corridor-turn', 'door-080', 'doorway',
+    assert shipped_scenarios_2d() == ['corridor-120', 'corridor-turn', 'door-080',
+                                      'door-080-askew', 'doorway',
                                       'doorway-turn-after', 'long-wait-beside-post',
-                                      'person-crossing', 'turn-away-from-wall',
+                                      'person-crossing', 'table-legs', 'turn-away-from-wall',
                                       'turn-away-from-wall-parked', 'turn-toward-low-box',
                                       'turn-toward-wall', 'turn-toward-wall-beside']
+    # a table: the top's 4 edges at 0.68-0.72 m, and 4 round legs of POLE_SIDES faces whose
+    # corners lie on the 2.5 cm circle at the table's corners, inset by the radius
+    from zcbf_assist.sim.world2d import POLE_SIDES
+    tables = load_scenario_2d('table-legs').world.faces[4:]
+    assert len(tables) == 2 * (4 + 4 * POLE_SIDES)
+    assert all((f.bottom, f.top) == (pytest.approx(0.68), 0.72) for f in tables[:4])
+    leg = tables[4:4 + POLE_SIDES]
+    corners = np.array([[f.x0, f.y0] for f in leg])
+    centre = corners.mean(axis=0)
+    assert centre == pytest.approx([2.5 + 0.6 - 0.0125, 0.85 + 0.4 - 0.0125])
+    assert np.hypot(*(corners - centre).T) == pytest.approx(np.full(POLE_SIDES, 0.0125))
+    assert all(f.top == pytest.approx(0.68) for f in leg)
     turn = load_scenario_2d('corridor-turn')
     assert turn.joystick(6.0) == (0.5, 0.45) and turn.joystick(10.0) == (0.5, 0.0)
     assert turn.pass_y == 2.5 and len(turn.world.faces) == 4 + 4
@@ -179,7 +192,12 @@ def test_the_shipped_2d_scenarios_and_bad_files_are_named() -> None:
     for bad, key in [({'world': {'walls': [{'from': [0, 0]}]}}, 'world.walls[0].to'),
                      ({'world': {'doors': [{'centre': [3, 0], 'width': 0.05}]}},
                       'world.doors[0].width'),
-                     ({'world': {'tables': []}}, 'world: unknown key'),
+                     ({'world': {'chairs': []}}, 'world: unknown key'),
+                     ({'world': {'poles': [{'centre': [1, 0], 'radius': 0.001}]}},
+                      'world.poles[0].radius'),
+                     ({'world': {'tables': [{'centre': [1, 0], 'length': 1.0, 'width': 0.6,
+                                             'leg_radius': 0.2}]}},
+                      'world.tables[0].leg_radius'),
                      ({'joystick': [{'from': 0.0, 'v': 'sin('}]}, 'joystick[0].v'),
                      ({'pass': {'z': 1.0}}, 'pass: unknown key')]:
         with pytest.raises(ScenarioError, match=key.replace('[', r'\[').replace(']', r'\]')):

@@ -17,6 +17,9 @@ Schema (every key checked; an error names the key and the problem):
       walls: [{from: [x, y], to: [x, y], bottom: 0.0, top: 1.8}]
       doors: [{centre: [x, y], width: 0.9, yaw_deg: 20, reach: 3.0}]   # a wall with a door
       boxes: [{centre: [x, y], length: 1.0, width: 0.5, yaw_deg: 0, height: 0.8}]
+      poles: [{centre: [x, y], radius: 0.05, height: 1.8}]           # round, POLE_SIDES faces
+      tables: [{centre: [x, y], length: 1.2, width: 0.8, yaw_deg: 0, height: 0.72,
+                top: 0.04, leg_radius: 0.0125}]           # the top's edges and 4 round legs
       people: [{start: [x, y], velocity: [vx, vy], from: 1.0, until: 6.0}]
       dropoffs: [{from: [x, y], to: [x, y], depth: 0.2, dark: false}]   # lower ground left
                                         # of from -> to; dark: it returns no depth
@@ -39,7 +42,7 @@ from zcbf_assist.interfaces import config_dir
 from zcbf_assist.sim.closed_loop_2d import Scenario2D
 from zcbf_assist.sim.expression import ExpressionError, compile_expression
 from zcbf_assist.sim.scenario import ScenarioError, _mapping, _number
-from zcbf_assist.sim.world2d import Dropoff, Face, Mover, World, box_faces
+from zcbf_assist.sim.world2d import Dropoff, Face, Mover, World, box_faces, pole_faces, table_faces
 
 #: Height of the room's walls [m]: the camera sees no sky (a D435i reads a ceiling, not 'no
 #: return'), and the depth node's corridor has its min_points of support at 212x120.
@@ -83,7 +86,8 @@ def _door(item: dict[str, Any], key: str) -> tuple[Face, Face]:
 
 def parse_world(value: Any, key: str = 'world') -> World:
     """Return the World of a scenario's world section."""
-    data = _mapping(value, key, {'room', 'walls', 'doors', 'boxes', 'people', 'dropoffs'})
+    data = _mapping(value, key, {'room', 'walls', 'doors', 'boxes', 'poles', 'tables', 'people',
+                                 'dropoffs'})
     faces: list[Face] = []
     if data.get('room') is not None:
         faces += room(_number(data['room'], f'{key}.room', low=1.0, high=100.0))
@@ -106,6 +110,27 @@ def parse_world(value: Any, key: str = 'world') -> World:
                            _number(item.get('width'), f'{at}.width', low=0.01),
                            math.radians(_number(item.get('yaw_deg', 0.0), f'{at}.yaw_deg')),
                            _number(item.get('height', 1.0), f'{at}.height', low=0.01))
+    for k, item in enumerate(_items(data.get('poles'), f'{key}.poles')):
+        at = f'{key}.poles[{k}]'
+        item = _mapping(item, at, {'centre', 'radius', 'height'})
+        cx, cy = _point(item.get('centre'), f'{at}.centre')
+        faces += pole_faces(cx, cy, _number(item.get('radius'), f'{at}.radius', low=0.005,
+                                            high=2.0),
+                            _number(item.get('height', 1.8), f'{at}.height', low=0.01))
+    for k, item in enumerate(_items(data.get('tables'), f'{key}.tables')):
+        at = f'{key}.tables[{k}]'
+        item = _mapping(item, at, {'centre', 'length', 'width', 'yaw_deg', 'height', 'top',
+                                   'leg_radius'})
+        cx, cy = _point(item.get('centre'), f'{at}.centre')
+        length = _number(item.get('length'), f'{at}.length', low=0.1)
+        width = _number(item.get('width'), f'{at}.width', low=0.1)
+        height = _number(item.get('height', 0.72), f'{at}.height', low=0.1, high=3.0)
+        leg = _number(item.get('leg_radius', 0.0125), f'{at}.leg_radius', low=0.005,
+                      high=min(length, width) / 4.0)
+        faces += table_faces(cx, cy, length, width,
+                             math.radians(_number(item.get('yaw_deg', 0.0), f'{at}.yaw_deg')),
+                             height, _number(item.get('top', 0.04), f'{at}.top', low=0.005,
+                                             high=height), leg)
     movers = []
     for k, item in enumerate(_items(data.get('people'), f'{key}.people')):
         at = f'{key}.people[{k}]'

@@ -102,6 +102,43 @@ def box_faces(cx: float, cy: float, length: float, width: float, yaw: float = 0.
     return [Face(*corners[k], *corners[(k + 1) % 4], 0.0, height) for k in range(4)]
 
 
+#: Sides of the polygon a round pole is drawn as: an octagon's faces are within 1 - cos(22.5
+#: deg) = 7.6 % of the radius of the circle (0.9 mm for a 2.5 cm table leg).
+POLE_SIDES = 8
+
+
+def pole_faces(cx: float, cy: float, radius: float, height: float = 1.0,
+               bottom: float = 0.0) -> list[Face]:
+    """Return the faces of a round pole of radius [m] centred (cx, cy): POLE_SIDES of them.
+
+    The polygon's corners lie on the circle, so every face is inside it by at most 7.6 % of
+    the radius: the simulated camera and the body clearance see the pole a little thinner.
+    """
+    angles = [2.0 * math.pi * k / POLE_SIDES for k in range(POLE_SIDES)]
+    corners = [(cx + radius * math.cos(a), cy + radius * math.sin(a)) for a in angles]
+    return [Face(*corners[k], *corners[(k + 1) % POLE_SIDES], bottom, height)
+            for k in range(POLE_SIDES)]
+
+
+def table_faces(cx: float, cy: float, length: float, width: float, yaw: float = 0.0,
+                height: float = 0.72, top: float = 0.04, leg_radius: float = 0.0125
+                ) -> list[Face]:
+    """Return a table: its top's four edges (height - top to height [m]) and four round legs.
+
+    The legs stand at the corners, inset by their radius; between them, below the top, the
+    floor is open (a camera sees through under the table, a chair's body does not pass).
+    """
+    edges = [Face(f.x0, f.y0, f.x1, f.y1, height - top, height)
+             for f in box_faces(cx, cy, length, width, yaw, height)]
+    c, s = math.cos(yaw), math.sin(yaw)
+    legs: list[Face] = []
+    for u, v in ((1, 1), (-1, 1), (-1, -1), (1, -1)):
+        du, dv = u * (length / 2 - leg_radius), v * (width / 2 - leg_radius)
+        legs += pole_faces(cx + c * du - s * dv, cy + s * du + c * dv, leg_radius,
+                           height - top)
+    return edges + legs
+
+
 @dataclass(frozen=True)
 class World:
     """Faces, movers and drop-offs."""
