@@ -19,6 +19,8 @@ NODE_MODES = ('corridor', 'scan')
 KNOWN_LIMITS = {
     ('doorway-turn-after', 'corridor'): 'the corridor mode passes the turn through: the '
                                         'camera swings into the wall beside the door',
+    ('parallel-park', 'corridor'): 'the corridor mode checks neither the turn nor the '
+                                   "rider's reverse: the chair is backed through the bench",
 }
 
 
@@ -101,11 +103,14 @@ def test_a_recorded_2d_run_replays_through_the_nodes_logic(tmp_path, capsys) -> 
 @pytest.mark.slow
 @pytest.mark.parametrize('name', ['doorway-turn-after', 'turn-away-from-wall-parked',
                                   'turn-toward-wall-beside', 'long-wait-beside-post',
-                                  'turn-toward-low-box'])
+                                  'turn-toward-low-box', 'lift-drive-in', 'parallel-park'])
 def test_with_the_footprint_the_body_keeps_its_clearance_while_turning(name) -> None:
     # issue 23 item 2: config/footprint.yaml (the WHILL outline, 0.05 m clearance): the body,
     # not only the camera, stays beyond the clearance less the range error bound (0.03 m)
-    # while the rider turns on the spot or hard beside a wall, a door frame, a post or a box
+    # while the rider turns on the spot or hard beside a wall, a door frame, a post or a box;
+    # item 8: asks for a turn on the spot inside a 1.1 x 1.4 m lift (no turn fits: it is
+    # stopped), and reverses turning toward a bench it passed (the point barrier puts the
+    # rear corner into it: 325 steps of contact)
     config = Loop2DConfig.from_params_file(scenario_dir_2d().parent / 'footprint.yaml')
     assert config.assist.body() is not None and config.assist.footprint_clearance == 0.05
     summary = run_2d(load_scenario_2d(name), 'scan', config)['summary']

@@ -169,7 +169,8 @@ def test_sim2d_command_writes_its_summary_and_figure(tmp_path, capsys) -> None:
 def test_the_shipped_2d_scenarios_and_bad_files_are_named() -> None:
     assert shipped_scenarios_2d() == ['corridor-120', 'corridor-turn', 'door-080',
                                       'door-080-askew', 'doorway',
-                                      'doorway-turn-after', 'long-wait-beside-post',
+                                      'doorway-turn-after', 'lift-drive-in',
+                                      'long-wait-beside-post', 'parallel-park',
                                       'person-crossing', 'table-legs', 'turn-away-from-wall',
                                       'turn-away-from-wall-parked', 'turn-toward-low-box',
                                       'turn-toward-wall', 'turn-toward-wall-beside']
