@@ -103,7 +103,11 @@ def test_a_recorded_2d_run_replays_through_the_nodes_logic(tmp_path, capsys) -> 
 @pytest.mark.slow
 @pytest.mark.parametrize('name', ['doorway-turn-after', 'turn-away-from-wall-parked',
                                   'turn-toward-wall-beside', 'long-wait-beside-post',
-                                  'turn-toward-low-box', 'lift-drive-in', 'parallel-park'])
+                                  'turn-toward-low-box', 'lift-drive-in', 'parallel-park',
+                                  pytest.param('post-behind-at-start', marks=pytest.mark.xfail(
+                                      strict=True, reason='what the camera never saw (a post '
+                                      'behind the chair at start-up) is not kept clear: the '
+                                      'README limit; a rear source (issue 25) would fix it'))])
 def test_with_the_footprint_the_body_keeps_its_clearance_while_turning(name) -> None:
     # issue 23 item 2: config/footprint.yaml (the WHILL outline, 0.05 m clearance): the body,
     # not only the camera, stays beyond the clearance less the range error bound (0.03 m)

@@ -171,7 +171,8 @@ def test_the_shipped_2d_scenarios_and_bad_files_are_named() -> None:
                                       'door-080-askew', 'doorway',
                                       'doorway-turn-after', 'lift-drive-in',
                                       'long-wait-beside-post', 'parallel-park',
-                                      'person-crossing', 'table-legs', 'turn-away-from-wall',
+                                      'person-crossing', 'post-behind-at-start', 'table-legs',
+                                      'turn-away-from-wall',
                                       'turn-away-from-wall-parked', 'turn-toward-low-box',
                                       'turn-toward-wall', 'turn-toward-wall-beside']
     # a table: the top's 4 edges at 0.68-0.72 m, and 4 round legs of POLE_SIDES faces whose
