@@ -655,7 +655,6 @@ class ScanAssist:
         self.closing_speed = float(closing_speed)
         self.bound_horizon = float(bound_horizon)
         self.scan_time = -math.inf              # the newest scan's capture [s]
-        self.scan_interval = 0.0                # the longest of the newest intervals [s]
         self._intervals: deque[float] = deque(maxlen=SCAN_INTERVALS_KEPT)
         self.first_age = math.nan               # the newest scan's age at its first command [s]
 
@@ -674,7 +673,6 @@ class ScanAssist:
         interval = float(t) - self.scan_time
         # a gap (a dropped frame, a restart) is not the rate: the age itself then counts
         self._intervals.append(interval if 0.0 < interval <= MAX_SCAN_INTERVAL_S else 0.0)
-        self.scan_interval = max(self._intervals)
         self.scan_time = float(t)
         self.first_age = math.nan
         if self.tracker is not None:
@@ -698,8 +696,18 @@ class ScanAssist:
     def reset(self, memory: HazardMemory, tracker: HazardTracker | None) -> None:
         """Start afresh with an empty memory and tracker (a new time base)."""
         self.memory, self.tracker, self.scan_time = memory, tracker, -math.inf
-        self.scan_interval, self.first_age = 0.0, math.nan
+        self.first_age = math.nan
         self._intervals.clear()
+
+    @property
+    def scan_interval(self) -> float:
+        """Return the longest of the SCAN_INTERVALS_KEPT newest capture intervals [s] (0: none)."""
+        return max(self._intervals, default=0.0)
+
+    @property
+    def remembered_shrink(self) -> float:
+        """Return delta + cbar bound_horizon [m]: a remembered point's lowering (class doc)."""
+        return self.range_error_bound + self.closing_speed * self.bound_horizon
 
     def range_shrink(self, t: float) -> float:
         """Return delta + cbar (t - t_s) [m], how much every range is lowered at t [s].
@@ -726,7 +734,7 @@ class ScanAssist:
         """
         age = t - self.scan_time
         if not math.isfinite(age):
-            return self.range_error_bound + self.closing_speed * self.bound_horizon
+            return self.remembered_shrink
         age = max(age, 0.0)
         if math.isnan(self.first_age):
             self.first_age = age
@@ -749,8 +757,8 @@ class ScanAssist:
         """
         points = self.memory.points(pose)
         in_view = self.memory.in_view
-        remembered_shrink = self.range_error_bound + self.closing_speed * self.bound_horizon
-        shrink = np.where(in_view, self.filter_shrink(t), remembered_shrink)
+        seen_shrink = self.filter_shrink(t)
+        shrink = np.where(in_view, seen_shrink, self.remembered_shrink)
         moving, velocities = (self.tracker.moving(t) if self.tracker is not None
                               and math.isfinite(t) else (np.zeros((0, 2)), np.zeros((0, 2))))
         if len(moving):
@@ -765,7 +773,7 @@ class ScanAssist:
                 (self.moving_error_weight - self.assist.error_weight) * share
             points = np.vstack([points, near])
             in_view = np.concatenate([in_view, np.ones(len(near), bool)])   # tracks: in view
-            shrink = np.concatenate([shrink, np.full(len(near), self.filter_shrink(t))])
+            shrink = np.concatenate([shrink, np.full(len(near), seen_shrink)])
             result, found = self.assist.filter(
                 points, [v_h, omega_h],
                 np.vstack([np.zeros((len(points) - len(near), 2)), closing[:, None] * n]),
