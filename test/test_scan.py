@@ -145,3 +145,30 @@ def test_the_scan_is_rate_limited_by_the_frame_stamps() -> None:
     off = DepthProcessor(DepthParams(scan_rate=0.0))
     off.set_intrinsics(processor.intrinsics)
     assert HazardScanner().scan(off, raw, 0.0) is None
+
+
+@pytest.mark.parametrize(('camera_hz', 'jitter_s', 'expected'), [
+    (30.0, 0.0, 90),          # the camera at the scan rate: every frame
+    (30.0, 0.006, 90),        # ... also with its stamps jittered by 6 ms
+    (90.0, 0.003, 90),        # a 90 Hz camera: every third frame
+    (40.0, 0.0, 90),          # a 40 Hz camera: never faster than the scan rate
+])
+def test_the_scan_rate_gate_keeps_the_rate_and_tolerates_jittered_stamps(
+        camera_hz: float, jitter_s: float, expected: int) -> None:
+    # 3 s of frames at scan_rate 30 Hz; the stamps of a 30 Hz camera taken on a 10 ms grid
+    # (the 2-D loop's: 30 and 40 ms apart) are the quantised case of the jitter
+    camera, processor = _camera()
+    raw = RawDepth(camera.render_boxes([], 6.0), 0.001)
+    scanner = HazardScanner()
+    rng = np.random.default_rng(3)
+    count = int(round(3.0 * camera_hz))
+    stamps = np.arange(count) / camera_hz + rng.uniform(-jitter_s, jitter_s, count)
+    scanned = [t for t in stamps if scanner.scan(processor, raw, float(t)) is not None]
+    assert abs(len(scanned) - expected) <= 1, len(scanned)
+    # at most one scan more than the rate in any second
+    for start in np.arange(0.0, 2.0, 0.1):
+        inside = [t for t in scanned if start <= t < start + 1.0]
+        assert len(inside) <= 31, (start, len(inside))
+    grid = np.floor(np.arange(90) / 30.0 * 100.0 + 1e-6) / 100.0
+    scanner = HazardScanner()
+    assert sum(scanner.scan(processor, raw, float(t)) is not None for t in grid) == 90

@@ -15,7 +15,7 @@ from zcbf_assist.core.tracks import (
     HazardTracker,
     clusters,
 )
-from zcbf_assist.core.unicycle import HazardMemory, ScanAssist, TwoInputAssist
+from zcbf_assist.core.unicycle import HazardMemory, ScanAssist, TwoInputAssist, view_cut
 
 SCAN_HZ = 15.0
 
@@ -121,3 +121,57 @@ def test_the_scan_assist_refuses_a_bad_moving_weight_by_name() -> None:
         ScanAssist(TwoInputAssist(), HazardMemory(), HazardTracker(), moving_error_weight=0.0)
     with pytest.raises(ParameterError, match='moving_speed'):
         ScanAssist(TwoInputAssist(), HazardMemory(), HazardTracker(), moving_speed=math.nan)
+
+
+def test_the_view_cuts_a_hazard_at_the_view_edges_at_unknown_bins_and_behind_nearer_ones(
+        ) -> None:
+    # bins: a face (2.0 m) from the view's edge up to a nearer post (1.0 m), unknown depth,
+    # a face at 3.0 m, the floor seen clear, a face at 2.5 m and one behind it (4.0 m) up to
+    # the other edge; a side is cut where more of the hazard may hide (the flags of the
+    # clear bin are not read: it adds no point)
+    ranges = np.array([2.0, 2.0, 1.0, np.nan, 3.0, np.inf, 2.5, 4.0])
+    cut = view_cut(ranges)
+    hazard = np.isfinite(ranges)
+    assert cut[hazard, 0].tolist() == [True, False, False, True, False, True]
+    assert cut[hazard, 1].tolist() == [False, True, True, False, False, True]
+    assert view_cut(np.zeros(0)).shape == (0, 2)
+
+
+def _wall_ranges(camera: tuple[float, float, float], bearings: np.ndarray,
+                 wall_y: float) -> np.ndarray:
+    """Ranges [m] from camera (x, y, heading) to the endless wall y = wall_y (inf: misses)."""
+    x, y, heading = camera
+    sine = np.sin(heading + bearings)
+    with np.errstate(divide='ignore'):
+        distance = (wall_y - y) / sine
+    return np.where((sine > 1e-6) & (distance <= 6.0), distance, np.inf)
+
+
+def test_a_still_wall_running_out_of_the_view_never_becomes_a_moving_track() -> None:
+    # the chair turns on the spot at 0.4 rad/s toward a wall 1.2 m to its left that runs out
+    # of the camera's view (87 deg): the wall's nearest visible point is the view's edge,
+    # which slides toward the chair along the wall as it turns, 0.3 m/s at first. That point
+    # is no measurement of the wall (it is cut by the view), so no moving track starts: a
+    # moving track would make the filter back the chair off a still wall (corridor-turn
+    # reversed 121 mm at 0.4 m/s once every frame of a 30 Hz camera was scanned)
+    bearings = np.linspace(-0.76, 0.76, 64)
+    assist = _scan_assist(tracked=True)
+    tracker = assist.tracker
+    assert tracker is not None
+    seen_moving = []
+    for k in range(int(2.0 * 30.0) + 1):
+        t = k / 30.0
+        pose = (0.0, 0.0, 0.4 * t)
+        camera = (0.5 * math.cos(pose[2]), 0.5 * math.sin(pose[2]), pose[2])
+        assist.add_scan(t, pose, bearings, _wall_ranges(camera, bearings, 1.2), 0.28, 6.0, 1.1)
+        seen_moving.append(len(tracker.moving(t)[0]))
+    assert max(seen_moving) == 0, seen_moving
+    # the same wall moving toward the chair (its foot point in view) is still a moving track
+    tracker.clear()
+    for k in range(int(2.0 * 30.0) + 1):
+        t = k / 30.0
+        pose = (0.0, 0.0, math.pi / 2)
+        ranges = _wall_ranges((0.0, 0.5, pose[2]), bearings, 3.5 - 0.5 * t)
+        assist.add_scan(t, pose, bearings, ranges, 0.28, 6.0, 1.1)
+    points, velocities = tracker.moving(2.0)
+    assert len(points) == 1 and velocities[0][1] == pytest.approx(-0.5, abs=0.05)

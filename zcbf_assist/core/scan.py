@@ -48,6 +48,11 @@ from zcbf_assist.core.ray_bands import below_floor_mm, height_band, mm_interval,
 
 FloatArray = NDArray[np.float64]
 
+#: A frame is scanned from this fraction of the scan period before its due stamp on
+#: (HazardScanner.scan): the stamps' jitter a camera at scan_rate may have without losing
+#: frames, 8.3 ms at 30 Hz.
+SCAN_RATE_SLACK = 0.25
+
 
 @dataclass(frozen=True)
 class HazardScan:
@@ -202,6 +207,7 @@ class HazardScanner:
         """Start without a geometry (built for the first frame)."""
         self._geometry: ScanGeometry | None = None
         self._last_stamp = -math.inf
+        self._due = -math.inf                    # the next scan's nominal stamp [s]
 
     def scan(self, processor: DepthProcessor, raw: RawDepth,
              stamp: float | None = None) -> HazardScan | None:
@@ -209,8 +215,15 @@ class HazardScanner:
 
         None for a float image, without intrinsics of this image size, while the startup
         floor fit runs (the scan needs the floor frame), and, given the frame's stamp [s],
-        when the last scan is younger than 1/scan_rate (scan_rate 0: always None). The
-        mounting is the range's own (configured or fitted), so both read the same floor.
+        before the next scan is due (scan_rate 0: always None). The scans are due on a grid
+        of period P = 1/scan_rate: a frame is scanned from SCAN_RATE_SLACK x P before its due
+        stamp on, and the next is due P after this one's due stamp (P - slack after the
+        frame's own stamp, after a gap; P after the first). So the long-run rate is at most
+        scan_rate, and a camera at scan_rate whose stamps jitter by up to the slack (a 30 Hz
+        camera stamped on a 10 ms grid: 30 and 40 ms apart) has every frame scanned; a plain
+        "P since the last scan" gate dropped every frame that came early (58 of 90). A stamp
+        that goes back (a clock step) is scanned at once. The mounting is the range's own
+        (configured or fitted), so both read the same floor.
         """
         values = raw.values
         intrinsics, mounting, params = processor.intrinsics, processor.mounting, \
@@ -218,7 +231,9 @@ class HazardScanner:
         if stamp is not None:
             if params.scan_rate <= 0.0:
                 return None
-            if self._last_stamp <= stamp < self._last_stamp + 1.0 / params.scan_rate - 1e-6:
+            period = 1.0 / params.scan_rate
+            slack = SCAN_RATE_SLACK * period
+            if self._last_stamp <= stamp < self._due - slack - 1e-6:
                 return None
         if not raw.integer or intrinsics is None or mounting is None or \
                 (intrinsics.width, intrinsics.height) != (values.shape[1], values.shape[0]):
@@ -229,6 +244,10 @@ class HazardScanner:
             geometry = ScanGeometry(intrinsics, params, mounting, params.scan_bins)
             self._geometry = geometry
         if stamp is not None:
+            if math.isfinite(self._due) and stamp >= self._last_stamp:
+                self._due = max(self._due + period, stamp + period - slack)
+            else:                              # the first scan, or after a clock step
+                self._due = stamp + period
             self._last_stamp = stamp
         return geometry.scan(values)          # type: ignore[arg-type]
 
@@ -241,4 +260,4 @@ class HazardScanner:
         return near
 
 
-__all__ = ['HazardScan', 'HazardScanner', 'ScanGeometry']
+__all__ = ['HazardScan', 'HazardScanner', 'SCAN_RATE_SLACK', 'ScanGeometry']

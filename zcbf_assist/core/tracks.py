@@ -91,8 +91,17 @@ def clusters(points: ArrayLike, gap: float = CLUSTER_GAP_M) -> list[FloatArray]:
 
 
 def nearest_of_clusters(points: ArrayLike, camera: FloatArray,
-                        gap: float = CLUSTER_GAP_M) -> FloatArray:
-    """Return each cluster's point nearest to camera (K, 2) [m], clusters in scan order."""
+                        gap: float = CLUSTER_GAP_M,
+                        cut: ArrayLike | None = None) -> FloatArray:
+    """Return each cluster's point nearest to camera (K, 2) [m], clusters in scan order.
+
+    cut (N, 2) bool (HazardMemory.fresh_cut, core/unicycle.view_cut): per point whether the
+    view may hide more of its hazard toward the lower / higher bearing. A cluster whose
+    nearest point is its first point cut below or its last point cut above does not show
+    its nearest point (a wall that runs out of the view, a box behind a post): that point
+    slides along the face as the chair turns, which the observer reads as motion, so the
+    cluster is left out (the memory keeps its points as still hazards).
+    """
     p = np.asarray(points, float).reshape(-1, 2)
     if not len(p):
         return np.zeros((0, 2))
@@ -100,7 +109,15 @@ def nearest_of_clusters(points: ArrayLike, camera: FloatArray,
     distance = np.hypot(*((p - camera).T))
     order = np.lexsort((distance, label))        # by cluster, nearest first
     first = np.searchsorted(label[order], np.arange(label[-1] + 1))
-    out: FloatArray = p[order[first]]
+    nearest = order[first]
+    if cut is not None:
+        ends = np.asarray(cut, bool).reshape(-1, 2)
+        starts = np.searchsorted(label, np.arange(label[-1] + 1))
+        stops = np.append(starts[1:], len(p)) - 1
+        hidden = ((nearest == starts) & ends[nearest, 0]) | \
+            ((nearest == stops) & ends[nearest, 1])
+        nearest = nearest[~hidden]
+    out: FloatArray = p[nearest]
     return out
 
 
@@ -120,13 +137,15 @@ class HazardTracker:
             track.state[:, 0] = rotation @ track.state[:, 0] + offset
             track.state[:, 1] = rotation @ track.state[:, 1]
 
-    def update(self, t: float, points: ArrayLike, camera: tuple[float, float]) -> None:
+    def update(self, t: float, points: ArrayLike, camera: tuple[float, float],
+               cut: ArrayLike | None = None) -> None:
         """Take a scan's hazard points taken at t [s] from the camera at (x, y) [m].
 
-        points: (N, 2) [m], odometry frame, in bearing order.
+        points: (N, 2) [m], odometry frame, in bearing order; cut: their view_cut flags
+        (nearest_of_clusters: a cluster cut at its nearest point gives no measurement).
         """
         where = np.asarray(camera, float)
-        measured = nearest_of_clusters(points, where)
+        measured = nearest_of_clusters(points, where, cut=cut)
         if len(measured) > MAX_TRACKS:
             # the nearest clusters first: the ones the chair can reach (issue 24: 20k
             # one-point clusters made the association 4e8 pairs)

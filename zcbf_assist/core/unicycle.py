@@ -384,6 +384,7 @@ class HazardMemory:
         self.keep_s = float(keep_s)
         self.keep_near_s = float(keep_near_s)
         self._fresh = np.zeros((0, 2))
+        self._fresh_cut = np.zeros((0, 2), dtype=bool)
         self._points = np.zeros((0, 2))
         self._times = np.zeros(0)
         self._newest = -math.inf            # the newest scan's capture [s]
@@ -413,6 +414,7 @@ class HazardMemory:
         seen = np.isfinite(r)
         fresh = np.column_stack([x + r[seen] * np.cos(heading + angle[seen]),
                                  y + r[seen] * np.sin(heading + angle[seen])])
+        self._fresh_cut = view_cut(r)[seen]
         if self._points.size and angle.size:
             rel = self._points - np.array([x, y])
             bearing = np.arctan2(rel[:, 1], rel[:, 0]) - heading
@@ -469,6 +471,14 @@ class HazardMemory:
         """Return the newest scan's points [m], odometry frame, in bearing order."""
         return self._fresh
 
+    @property
+    def fresh_cut(self) -> NDArray[np.bool_]:
+        """Return per fresh point (N, 2) whether the view may hide more of its hazard.
+
+        Column 0 toward the lower bearing, 1 toward the higher (view_cut).
+        """
+        return self._fresh_cut
+
     def points(self, pose: tuple[float, float, float]) -> FloatArray:
         """Return the points [m] in the chair frame of pose (x, y, heading)."""
         return to_chair_frame(self._points, pose)
@@ -485,6 +495,26 @@ class HazardMemory:
         What Nav2's collision monitor acts on: its sources' latest data, no memory.
         """
         return to_chair_frame(self._fresh, pose)
+
+
+def view_cut(ranges: ArrayLike) -> NDArray[np.bool_]:
+    """Return per bin (N, 2) whether the scan may hide what lies beyond it, each side [m].
+
+    Column 0 toward the lower bearing, column 1 toward the higher. A side is cut where the
+    neighbouring bin is outside the field of view (the first and the last bin), has no valid
+    depth (NaN: anything may stand there) or is nearer (-Inf or a smaller range: a nearer
+    hazard occludes). +Inf (the floor seen clear) and a farther range do not cut: the hazard
+    ends there. The tracker (core/tracks.py) takes no measurement from a cluster whose
+    nearest point lies at a cut end.
+    """
+    r = np.asarray(ranges, float)
+    if not r.size:
+        return np.zeros((0, 2), dtype=bool)
+    with np.errstate(invalid='ignore'):
+        lower = np.concatenate([[True], np.isnan(r[:-1]) | (r[:-1] < r[1:])])
+        higher = np.concatenate([np.isnan(r[1:]) | (r[1:] < r[:-1]), [True]])
+    cut: NDArray[np.bool_] = np.column_stack([lower, higher])
+    return cut
 
 
 def nearest_index(values: ArrayLike, queries: ArrayLike) -> NDArray[np.intp]:
@@ -676,7 +706,7 @@ class ScanAssist:
         self.scan_time = float(t)
         self.first_age = math.nan
         if self.tracker is not None:
-            self.tracker.update(t, self.memory.fresh, camera)
+            self.tracker.update(t, self.memory.fresh, camera, self.memory.fresh_cut)
 
     def move_frame(self, old: tuple[float, float, float], new: tuple[float, float, float]
                    ) -> None:
