@@ -22,7 +22,7 @@ setup(
     ],
     python_requires='>=3.10',
     # ROS 2 itself (rclpy, message packages) comes from the ROS install or requirements.txt.
-    install_requires=['numpy', 'scipy', 'matplotlib', 'pyyaml'],
+    install_requires=['numpy', 'numba', 'scipy', 'matplotlib', 'pyyaml'],
     zip_safe=True,
     maintainer='zcbf_assist maintainers',
     maintainer_email='maintainers@zcbf-assist.invalid',

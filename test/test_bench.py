@@ -66,6 +66,9 @@ def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> 
                 'node_rss_mb', 'e2e_command_minus_range_p99_ms', 'e2e_timer_driven',
                 'multi_barrier_median_us', 'multi_barrier_p99_us',
                 'multi_barrier_osqp_median_us', 'multi_barrier_max_abs_difference',
+                'multi_barrier_speedup_vs_osqp', 'multi_barrier_512_median_us',
+                'multi_barrier_512_osqp_median_us', 'fallback_median_us', 'fallback_p99_us',
+                'fallback_osqp_median_us', 'fallback_max_abs_slack_difference',
                 'scan_848x480_median_ms', 'scan_assist_step_median_us',
                 'scan_assist_step_p99_us', 'replay_limit_x_realtime',
                 'replay_fraction_of_limit', 'e2e_command_gap_ms_p99', 'e2e_command_gap_ms_max'):

@@ -13,8 +13,9 @@ PACKAGE = Path(__file__).resolve().parents[1] / 'zcbf_assist'
 #: and the ones below it, never one above.
 LAYERS = {'core': 0, 'interfaces': 1, 'params': 1, 'output': 1, 'sim': 2, 'nodes': 3,
           'bringup': 4, 'bag': 5, 'eval': 6, 'cli': 7}
-#: What the core may import from outside the standard library: numpy and scipy only.
-CORE_THIRD_PARTY = {'numpy', 'scipy'}
+#: What the core may import from outside the standard library: numpy, scipy and numba (the
+#: two-input filter's compiled loops, core/qp_kernels.py).
+CORE_THIRD_PARTY = {'numpy', 'scipy', 'numba'}
 _STDLIB = set(sys.stdlib_module_names)
 
 

@@ -57,6 +57,11 @@ def test_the_limits_hold_and_an_unconstrained_command_passes() -> None:
     ({'weights': [1.0, 0.0]}, 'weights'),
     ({'lower': [1.0, 0.0], 'upper': [0.0, 1.0]}, 'lower'),
     ({'u_h': [np.nan, 0.0]}, 'u_h'),
+    ({'a': [[1.0, np.nan]]}, 'a'),
+    ({'a': [[np.inf, 0.0]]}, 'a'),
+    ({'c': [np.inf]}, 'c'),
+    ({'c': [0.0, 1.0]}, 'a'),
+    ({'weights': [1.0]}, 'weights'),
 ])
 def test_bad_arguments_are_named(bad, key) -> None:
     args = {'u_h': [0.0, 0.0], 'a': [[1.0, 0.0]], 'c': [0.0]}
@@ -152,3 +157,86 @@ def test_many_constraints_through_one_vertex() -> None:
     result = multi_barrier_filter([0.0, 0.0], a, c, lower=[-2.0, -2.0], upper=[2.0, 2.0])
     assert result.feasible
     np.testing.assert_allclose(result.total, [1.0, 0.0], atol=1e-9)
+
+
+def test_the_compiled_methods_are_the_python_ones() -> None:
+    # the filter and its fall-back run compiled by numba (core/qp_kernels.py); the same
+    # functions as Python give the same commands, statuses, active sets, conflicts and
+    # slacks (the compiler changes the speed, not the result)
+    from zcbf_assist.core.multi_barrier import FEASIBILITY_TOLERANCE
+    from zcbf_assist.core.qp_kernels import active_set, least_violation
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        k = int(rng.integers(0, 40))
+        a, c = rng.normal(size=(k, 2)), rng.normal(size=k)
+        args = (a, c, *rng.normal(size=2), 1.0, 0.25, -1.25, -1.0, 1.25, 1.0,
+                FEASIBILITY_TOLERANCE)
+        t0, t1, status, active, conflict = active_set.py_func(*args)
+        c0, c1, c_status, c_active, c_conflict = active_set(*args)
+        assert (c_status, c_active.tolist(), c_conflict) == (status, active.tolist(), conflict)
+        assert abs(c0 - t0) <= 1e-12 and abs(c1 - t1) <= 1e-12
+        relax, floor = np.abs(rng.normal(size=k)), np.minimum(c, 0.0)
+        fall_back = (a, c, relax, floor, *args[2:], 64)
+        python = least_violation.py_func(*fall_back)
+        compiled = least_violation(*fall_back)
+        assert (compiled[2], compiled[3].tolist(), compiled[4]) == \
+            (python[2], python[3].tolist(), python[4])
+        assert max(abs(compiled[m] - python[m]) for m in (0, 1, 5)) <= 1e-12
+
+
+def _infeasible_problems(count: int, seed: int):
+    """Yield (u_h, a, c, relax, floor, weights, lower, upper) with no command meeting a, c."""
+    from zcbf_assist.core.multi_barrier import multi_barrier_filter
+    rng = np.random.default_rng(seed)
+    speed, turn = 1.25, 0.8
+    weights = [1.0 / speed**2, 1.0 / turn**2]
+    made = 0
+    while made < count:
+        k = int(rng.integers(1, 60))
+        bearing = rng.uniform(-np.pi, np.pi, k)
+        a = np.column_stack([-np.cos(bearing), rng.uniform(-0.6, 0.6, k)]) * \
+            rng.uniform(0.2, 3.0, (k, 1))
+        c = rng.normal(0.2, 0.5, k)
+        if made % 7 == 0:
+            a[0] = 0.0                           # a row nothing changes
+        u_h = np.array([rng.uniform(-0.3, 1.25), rng.uniform(-0.8, 0.8)])
+        lower, upper = [min(-0.4 if made % 2 else 0.0, u_h[0]), -turn], [speed, turn]
+        if multi_barrier_filter(u_h, a, c, weights=weights, lower=lower, upper=upper).feasible:
+            continue
+        made += 1
+        yield (u_h, a, c, np.hypot(a[:, 0] * speed, a[:, 1] * turn), np.minimum(c, 0.0),
+               weights, lower, upper)
+
+
+def test_the_fall_back_slack_is_the_optimum_of_its_linear_program() -> None:
+    # issue 23 item 7: the least uniform relaxation is one exact problem, the LP
+    # min s over (t, s): a_i t + s relax_i >= c_i, a_i t >= floor_i, the limits, s >= 0,
+    # checked against HiGHS (scipy); the command is the QP's at that slack: it meets the
+    # relaxed rows and every floor (the chair closes in on no hazard it cannot avoid)
+    from scipy.optimize import linprog
+
+    from zcbf_assist.core.multi_barrier import least_violation_filter
+    for u_h, a, c, relax, floor, weights, lower, upper in _infeasible_problems(300, 2):
+        result = least_violation_filter(u_h, a, c, relax, floor, weights=weights,
+                                        lower=lower, upper=upper)
+        k, can = len(c), relax > 0.0
+        rows = np.vstack([-np.column_stack([a[can], relax[can]]),
+                          -np.column_stack([a, np.zeros(k)])])
+        lp = linprog([0.0, 0.0, 1.0], A_ub=rows, b_ub=np.concatenate([-c[can], -floor]),
+                     bounds=[(lower[0], upper[0]), (lower[1], upper[1]), (0.0, None)],
+                     method='highs')
+        assert lp.status == 0
+        assert not result.feasible
+        assert result.slack == pytest.approx(lp.x[2], rel=1e-9, abs=1e-9)
+        relaxed = np.where(can, np.maximum(c - result.slack * relax, floor), floor)
+        assert np.all(a @ result.total >= relaxed - 1e-7)
+        assert np.all(result.total >= np.array(lower) - 1e-9)
+        assert np.all(result.total <= np.array(upper) + 1e-9)
+
+
+def test_the_fall_back_refuses_bad_relaxations_by_name() -> None:
+    from zcbf_assist.core.multi_barrier import least_violation_filter
+    with pytest.raises(ParameterError, match='relax'):
+        least_violation_filter([0.0, 0.0], [[1.0, 0.0]], [1.0], [-1.0], [0.0])
+    with pytest.raises(ParameterError, match='floor'):
+        least_violation_filter([0.0, 0.0], [[1.0, 0.0]], [1.0], [1.0], [2.0])

@@ -19,6 +19,7 @@ import math
 from typing import TYPE_CHECKING, NamedTuple, Protocol
 
 from zcbf_assist.core.assist_params import MOVING_OBSTACLE_SPEED
+from zcbf_assist.core.multi_barrier import compile_filter
 from zcbf_assist.core.range_bound import range_lower_bound
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, AssistOutput, AssistStatus
 
@@ -190,8 +191,13 @@ class ScanMode:
     """The scan mode: speed and turn filtered together over the hazard scan (issue 14)."""
 
     def __init__(self, logic: AssistLogic) -> None:
-        """Serve logic (its inputs, pose and ScanAssist)."""
+        """Serve logic (its inputs, pose and ScanAssist); compile the filter now.
+
+        The two-input filter's method is compiled on its first use (core/multi_barrier.py:
+        about 2 s the first time, 0.1-0.4 s from its cache), so here, before any command.
+        """
         self.logic = logic
+        compile_filter()
 
     def step(self, now: float, dt: float, u_h: float, turn: float, notes: list[str]
              ) -> ModeStep:

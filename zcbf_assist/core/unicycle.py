@@ -58,7 +58,11 @@ from numpy.typing import ArrayLike, NDArray
 from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.footprint import Footprint
-from zcbf_assist.core.multi_barrier import MultiBarrierResult, multi_barrier_filter
+from zcbf_assist.core.multi_barrier import (
+    MultiBarrierResult,
+    least_violation_filter,
+    multi_barrier_filter,
+)
 from zcbf_assist.core.tracks import HazardTracker
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairBarrier
 
@@ -66,9 +70,6 @@ FloatArray = NDArray[np.float64]
 
 #: Full forward speed [m/s]: 100 % through eq. (4.76).
 FULL_SPEED_MPS = 100.0 * WHILL_GAIN_MPS_PER_PCT
-#: Slack resolution of the fall-back when no command meets every condition [fraction of the
-#: joystick's full scale per second] (TwoInputAssist._least_violation).
-LEAST_VIOLATION_TOLERANCE = 1e-6
 #: The WHILL Model CR's factory turn speed [rad/s] (WHILL's ros_whill driver,
 #: params/initial_speedprofile.yaml: turn speed 0.8 rad/s, acceleration 0.79 rad/s^2).
 WHILL_TURN_RATE_LIMIT = 0.8
@@ -305,30 +306,15 @@ class TwoInputAssist:
         fractions of full scale, c_j - s ||a_j||_W, but never below min(c_j, 0): the chair
         never closes in on a hazard whose condition it misses (a_j . t >= 0 is dh_j/dt >= 0
         for a still hazard, the same rate as standing still for a moving one). Standing
-        still meets every floor, so a slack exists; the smallest (bisection to
-        LEAST_VIOLATION_TOLERANCE) is taken and its QP solved, minimal in the rider's input.
-        Surrounded by still hazards this is the stop; a hazard closing in from ahead makes
-        it a retreat, where a stop would wait for it.
+        still meets every floor, so a slack exists; the least one is found exactly (the LP
+        min s over (t, s), least_violation_filter: usually 1-3 QPs; a bisection of about 20
+        QPs to a slack of 1e-6 before issue 23 item 7) and its QP solved, minimal
+        in the rider's input. Surrounded by still hazards this is the stop; a hazard closing
+        in from ahead makes it a retreat, where a stop would wait for it.
         """
         norm = np.hypot(a[:, 0] * self.max_speed, a[:, 1] * self.max_turn_rate)
-        floor = np.minimum(c, 0.0)
-        # the slack at which every relaxable condition has reached its floor
-        high = float(np.max(np.divide(np.maximum(c, 0.0), norm, out=np.zeros_like(c),
-                                      where=norm > 0.0)))
-        low = 0.0
-        best = multi_barrier_filter(rider, a, floor, weights=weights, lower=lower, upper=upper)
-        while high - low > LEAST_VIOLATION_TOLERANCE:
-            slack = 0.5 * (low + high)
-            relaxed = np.where(norm > 0.0, np.maximum(c - slack * norm, floor), floor)
-            trial = multi_barrier_filter(rider, a, relaxed, weights=weights, lower=lower,
-                                         upper=upper)
-            if trial.feasible:
-                high, best = slack, trial
-            else:
-                low = slack
-        if not best.feasible:                    # rounding at the floor: stand still
-            return MultiBarrierResult(np.zeros(2), -rider, False, best.active, True)
-        return MultiBarrierResult(best.total, best.correction, False, best.active, True)
+        return least_violation_filter(rider, a, c, norm, np.minimum(c, 0.0), weights=weights,
+                                      lower=lower, upper=upper)
 
 
 #: The longest capture-to-capture interval taken for the scan rate [s] (ScanAssist.filter_shrink):
@@ -821,7 +807,7 @@ class ScanAssist:
                            len(moving), travel)
 
 
-__all__ = ['FULL_SPEED_MPS', 'HazardMemory', 'LEAST_VIOLATION_TOLERANCE', 'ScanAssist',
+__all__ = ['FULL_SPEED_MPS', 'HazardMemory', 'ScanAssist',
            'ScanCommand', 'SectorConstraints', 'TwoInputAssist', 'WHILL_TURN_RATE_LIMIT',
            'YawQuaternion', 'heading_of', 'message_heading', 'to_chair_frame',
            'travel_to_margin', 'unicycle_step', 'yaw_quaternion']

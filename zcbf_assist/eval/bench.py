@@ -93,6 +93,9 @@ def bench_filter(n: int, seed: int = 0) -> dict[str, float]:
 
 #: Sectors of the two-input benchmark (issue 14: up to 32 active sectors per tick).
 BENCH_SECTORS = 32
+#: ... and the scan mode's size: one row per hazard point in reach (250-1000 in the 2-D
+#: worlds with the footprint: door-080 264 median, corridor-turn 677, lift-drive-in 478).
+BENCH_SCAN_ROWS = 512
 
 
 @contextlib.contextmanager
@@ -133,13 +136,18 @@ def multi_barrier_problems(n: int, sectors: int = BENCH_SECTORS, seed: int = 0
     return out
 
 
-def bench_multi_barrier(n: int) -> dict[str, float]:
-    """Time the two-input filter with BENCH_SECTORS constraints and OSQP on the same QPs."""
+def bench_multi_barrier(n: int, sectors: int = BENCH_SECTORS) -> dict[str, float]:
+    """Time the two-input filter with `sectors` constraints and OSQP on the same QPs.
+
+    Keys multi_barrier_* for BENCH_SECTORS rows, multi_barrier_<sectors>_* otherwise (the
+    scan mode's size: one row per hazard point in reach, 250-1000 in the 2-D worlds).
+    """
     import osqp
     import scipy.sparse as sp
 
-    from zcbf_assist.core.multi_barrier import multi_barrier_filter
-    problems = multi_barrier_problems(n)
+    from zcbf_assist.core.multi_barrier import compile_filter, multi_barrier_filter
+    compile_filter()
+    problems = multi_barrier_problems(n, sectors)
     lower, upper = np.array([-1.25, -1.0]), np.array([1.25, 1.0])
     weights = np.array([1.0, 0.25])
     ours, ours_us = [], []
@@ -153,7 +161,7 @@ def bench_multi_barrier(n: int) -> dict[str, float]:
     solver = osqp.OSQP()
     solver.setup(sp.csc_matrix(np.diag(2.0 * weights)), -2.0 * weights * problems[0][0],
                  matrix, np.concatenate([problems[0][2], lower]),
-                 np.concatenate([np.full(BENCH_SECTORS, np.inf), upper]), verbose=False,
+                 np.concatenate([np.full(sectors, np.inf), upper]), verbose=False,
                  eps_abs=1e-9, eps_rel=1e-9, polishing=True, warm_starting=True,
                  max_iter=100000)
     qp_us, differences = [], []
@@ -166,13 +174,98 @@ def bench_multi_barrier(n: int) -> dict[str, float]:
             qp_us.append((time.perf_counter() - start) * 1e6)
             if result.info.status == 'solved' and mine.feasible:
                 differences.append(float(np.max(np.abs(result.x - mine.total))))
-    return {'multi_barrier_sectors': BENCH_SECTORS, 'multi_barrier_problems': n,
-            'multi_barrier_median_us': float(np.median(ours_us)),
-            'multi_barrier_p99_us': float(np.percentile(ours_us, 99)),
-            'multi_barrier_osqp_median_us': float(np.median(qp_us)),
-            'multi_barrier_osqp_p99_us': float(np.percentile(qp_us, 99)),
-            'multi_barrier_feasible_compared': len(differences),
-            'multi_barrier_max_abs_difference': max(differences, default=math.nan)}
+    key = 'multi_barrier' if sectors == BENCH_SECTORS else f'multi_barrier_{sectors}'
+    median, osqp_median = float(np.median(ours_us)), float(np.median(qp_us))
+    return {f'{key}_sectors': sectors, f'{key}_problems': n,
+            f'{key}_median_us': median,
+            f'{key}_p99_us': float(np.percentile(ours_us, 99)),
+            f'{key}_osqp_median_us': osqp_median,
+            f'{key}_osqp_p99_us': float(np.percentile(qp_us, 99)),
+            f'{key}_speedup_vs_osqp': osqp_median / median,
+            f'{key}_feasible_compared': len(differences),
+            f'{key}_max_abs_difference': max(differences, default=math.nan)}
+
+
+def fallback_problems(n: int, seed: int = 0) -> list[tuple[np.ndarray, ...]]:
+    """Return n (u_h, a, c, relax, floor, weights, lower, upper) with no command meeting a, c.
+
+    The chair's units (1.25 m/s, 0.8 rad/s; W and relax the joystick's fractions of full
+    scale, as TwoInputAssist._least_violation), 1-60 rows from every side, the stop within
+    the limits (so the floors min(c, 0) always have a solution).
+    """
+    from zcbf_assist.core.multi_barrier import multi_barrier_filter
+    rng = np.random.default_rng(seed)
+    speed, turn = 1.25, 0.8
+    weights = np.array([1.0 / speed**2, 1.0 / turn**2])
+    out: list[tuple[np.ndarray, ...]] = []
+    while len(out) < n:
+        k = int(rng.integers(1, 60))
+        bearing = rng.uniform(-math.pi, math.pi, k)
+        a = np.column_stack([-np.cos(bearing), rng.uniform(-0.6, 0.6, k)]) * \
+            rng.uniform(0.2, 3.0, (k, 1))
+        c = rng.normal(0.2, 0.5, k)
+        u_h = np.array([rng.uniform(-0.3, 1.25), rng.uniform(-0.8, 0.8)])
+        lower = np.array([min(-0.4 if len(out) % 2 else 0.0, u_h[0]), -turn])
+        upper = np.array([speed, turn])
+        if not multi_barrier_filter(u_h, a, c, weights=weights, lower=lower,
+                                    upper=upper).feasible:
+            out.append((u_h, a, c, np.hypot(a[:, 0] * speed, a[:, 1] * turn),
+                        np.minimum(c, 0.0), weights, lower, upper))
+    return out
+
+
+def bench_fallback(n: int) -> dict[str, float]:
+    """Time the exact fall-back (least_violation_filter) and OSQP on the same problems.
+
+    OSQP solves the fall-back's two problems as it must: the LP min s over (t, s) (set up
+    once per problem: the rows' pattern changes) and then the QP at that slack. The slacks
+    are compared where OSQP reports its LP solved (an ADMM method: its LP optimum is
+    accurate to its tolerances only).
+    """
+    import osqp
+    import scipy.sparse as sp
+
+    from zcbf_assist.core.multi_barrier import compile_filter, least_violation_filter
+    compile_filter()
+    ours_us, osqp_us, slack_difference = [], [], []
+    for u_h, a, c, relax, floor, weights, lower, upper in fallback_problems(n):
+        start = time.perf_counter()
+        mine = least_violation_filter(u_h, a, c, relax, floor, weights=weights, lower=lower,
+                                      upper=upper)
+        ours_us.append((time.perf_counter() - start) * 1e6)
+        k = len(c)
+        start = time.perf_counter()
+        rows = sp.csc_matrix(np.vstack([np.column_stack([a, relax]),
+                                        np.column_stack([a, np.zeros(k)]),
+                                        np.eye(3)]))
+        with quiet_c_stdout():
+            lp = osqp.OSQP()
+            lp.setup(sp.csc_matrix((3, 3)), np.array([0.0, 0.0, 1.0]), rows,
+                     np.concatenate([c, floor, lower, [0.0]]),
+                     np.concatenate([np.full(2 * k, np.inf), upper, [np.inf]]),
+                     verbose=False, eps_abs=1e-9, eps_rel=1e-9, polishing=True,
+                     max_iter=100000)
+            solved = lp.solve(raise_error=False)
+            slack = float(solved.x[2])
+            relaxed = np.maximum(c - slack * relax, floor)
+            qp = osqp.OSQP()
+            qp.setup(sp.csc_matrix(np.diag(2.0 * weights)), -2.0 * weights * u_h,
+                     sp.csc_matrix(np.vstack([a, np.eye(2)])),
+                     np.concatenate([relaxed, lower]),
+                     np.concatenate([np.full(k, np.inf), upper]), verbose=False,
+                     eps_abs=1e-9, eps_rel=1e-9, polishing=True, max_iter=100000)
+            qp.solve(raise_error=False)
+        osqp_us.append((time.perf_counter() - start) * 1e6)
+        if solved.info.status == 'solved':
+            slack_difference.append(abs(slack - mine.slack))
+    median, osqp_median = float(np.median(ours_us)), float(np.median(osqp_us))
+    return {'fallback_problems': n, 'fallback_median_us': median,
+            'fallback_p99_us': float(np.percentile(ours_us, 99)),
+            'fallback_osqp_median_us': osqp_median,
+            'fallback_osqp_p99_us': float(np.percentile(osqp_us, 99)),
+            'fallback_speedup_vs_osqp': osqp_median / median,
+            'fallback_osqp_solved': len(slack_difference),
+            'fallback_max_abs_slack_difference': max(slack_difference, default=math.nan)}
 
 
 def _depth_frames(width: int, height: int, count: int,
@@ -699,7 +792,7 @@ def bench_scan_assist(steps: int) -> dict[str, float]:
 def bench_scan_fallback(steps: int) -> dict[str, float]:
     """Return the two-input filter's time [us, median and p99] when no command fits.
 
-    The fall-back's case (TwoInputAssist._least_violation: a bisection of QPs): a hazard
+    The fall-back's case (TwoInputAssist._least_violation, least_violation_filter): a hazard
     0.1 m inside the margin ahead closing in at 0.5 m/s, faster than the chair may reverse,
     and a wall of 64 points 0.45 m to the left (test_unicycle.py: such a problem has no
     command meeting every condition).
@@ -748,6 +841,8 @@ def run(out_dir: Path, quick: bool = True) -> dict[str, Any]:
     results: dict[str, Any] = {'quick': quick}
     results.update(bench_filter(n))
     results.update(bench_multi_barrier(2000 if quick else 10_000))
+    results.update(bench_multi_barrier(500 if quick else 2000, BENCH_SCAN_ROWS))
+    results.update(bench_fallback(300 if quick else 2000))
     results['depth_848x480_median_ms'], results['depth_848x480_p99_ms'] = bench_depth(
         848, 480, frames)
     (results['depth_848x480_percentile_median_ms'],
@@ -805,6 +900,8 @@ TARGETS = {
     'filter_speedup': ('>= 100', lambda v: v >= 100), 'filter_max_abs_du': ('<= 1e-6',
                                                                           lambda v: v <= 1e-6),
     'multi_barrier_max_abs_difference': ('<= 1e-6', lambda v: v <= 1e-6),
+    'multi_barrier_speedup_vs_osqp': ('>= 10', lambda v: v >= 10.0),
+    'fallback_p99_us': ('<= 500', lambda v: v <= 500.0),
     'depth_848x480_median_ms': ('<= 0.5', lambda v: v <= 0.5),
     'replay_offline_x_realtime': ('>= 50', lambda v: v >= 50),
     'replay_fraction_of_limit': ('>= 0.5', lambda v: v >= 0.5),
