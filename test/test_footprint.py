@@ -158,3 +158,17 @@ def test_the_assists_own_retreat_stops_short_of_a_remembered_post_behind() -> No
                         footprint_clearance=0.05).two_input_assist()
     assert retreat(point, point.lookahead + 0.2) <= 0.0       # backed into the post
     assert retreat(body, FRONT + 0.02) > 0.05 - 1e-3          # held at the clearance
+
+
+def test_the_compiled_distance_is_the_python_one() -> None:
+    # core/footprint_kernels.py runs compiled; its Python original gives the same arrays
+    # bit for bit, on points outside, inside, on the edges and at the corners (the values
+    # themselves: test_the_signed_distance_is_the_rectangles_everywhere)
+    from zcbf_assist.core.footprint_kernels import polygon_distance
+    body = Footprint([[1.0, 0.5], [-0.5, 0.5], [-0.5, -0.5], [1.0, -0.5]])
+    rng = np.random.default_rng(8)
+    q = np.vstack([rng.uniform(-2.0, 2.0, (400, 2)), body.corners,
+                   [[0.25, 0.5], [1.0, 0.0], [0.0, 0.0]]])
+    args = (q, body.corners, body._edges, body._length2, body.normals)
+    for compiled, python in zip(polygon_distance(*args), polygon_distance.py_func(*args)):
+        np.testing.assert_array_equal(compiled, python)

@@ -32,8 +32,10 @@ the string "[[x, y], ...]" in the robot's base frame; FOOTPRINT_FORMAT reads it 
 from __future__ import annotations
 
 from dataclasses import dataclass
+import functools
 import json
 import math
+from types import ModuleType
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -59,6 +61,13 @@ FOOTPRINT_FORMAT = ('a convex polygon "[[x, y], [x, y], [x, y], ...]" in base_li
                     "(Nav2's footprint), at least 3 corners")
 #: Newton iterations of Footprint.travel (monotone on the convex distance: module docstring).
 TRAVEL_ITERATIONS = 40
+
+
+@functools.cache
+def _kernels() -> ModuleType:
+    """Return core/footprint_kernels.py, imported (and so compiled) at the first distance."""
+    from zcbf_assist.core import footprint_kernels
+    return footprint_kernels
 
 
 @dataclass(frozen=True)
@@ -115,7 +124,8 @@ class Footprint:
         self._length2: FloatArray = lengths * lengths
         #: outward unit normals of the edges (counter-clockwise: the edge turned right)
         self.normals: FloatArray = np.column_stack([edges[:, 1], -edges[:, 0]]) / lengths[:, None]
-        if self.distance(np.zeros((1, 2))).distance[0] > 0.0:
+        # (0, 0) past an edge's line: outside (the distance's own test, without compiling it)
+        if np.any(np.einsum('ij,ij->i', -pts, self.normals) > 0.0):
             raise ParameterError(key, 'must contain base_link (0, 0), the drive axle')
 
     @classmethod
@@ -140,28 +150,10 @@ class Footprint:
         <= 0): -(distance to the boundary), n the outward normal of the nearest edge. On the
         boundary the edge's normal.
         """
-        q = np.asarray(points, float).reshape(-1, 2)
-        # (K, E): each point against each edge's segment, by coordinate (no (K, E, 2) arrays)
-        cx, cy = self.corners[:, 0], self.corners[:, 1]
-        ex, ey = self._edges[:, 0], self._edges[:, 1]
-        rx = q[:, 0:1] - cx
-        ry = q[:, 1:2] - cy
-        w = np.clip((rx * ex + ry * ey) / self._length2, 0.0, 1.0)
-        gx = rx - w * ex
-        gy = ry - w * ey
-        dist = np.sqrt(gx * gx + gy * gy)
-        k = np.argmin(dist, axis=1)
-        rows = np.arange(len(q))
-        unsigned = dist[rows, k]
-        wk = w[rows, k]
-        witness = np.column_stack([cx[k] + wk * ex[k], cy[k] + wk * ey[k]])
-        outside = np.any(rx * self.normals[:, 0] + ry * self.normals[:, 1] > 0.0, axis=1)
-        d = np.where(outside, unsigned, -unsigned)
-        normal = self.normals[k].copy()
-        away = outside & (unsigned > 1e-12)
-        normal[away] = np.column_stack([gx[rows[away], k[away]], gy[rows[away], k[away]]]) \
-            / unsigned[away, None]
-        arm = normal[:, 0] * witness[:, 1] - normal[:, 1] * witness[:, 0]
+        q = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+        kernel = _kernels().polygon_distance
+        d, normal, witness, arm = kernel(q, self.corners, self._edges, self._length2,
+                                         self.normals)
         return FootprintDistance(d, normal, witness, arm)
 
     def travel(self, points: ArrayLike, clearance: float) -> float:

@@ -3,10 +3,10 @@
 """The two-input filter's exact methods, compiled: plain loops over float64 arrays.
 
 core/multi_barrier.py validates the arguments and builds the results; these are its inner
-loops, compiled by numba when this module is imported (and cached beside it where it can
-write: about 3 s the first time, 0.1-0.4 s after; multi_barrier imports it at the filter's
-first use). Each function is also correct as plain Python (`.py_func`), only slower: the
-test suite checks that the compiled results are the Python ones.
+loops, compiled by numba (core/compiled.py: at their first call, about 3 s the first time,
+0.1-0.4 s from the cache after; multi_barrier imports this module at the filter's first
+use). Each function is also correct as plain Python (`.py_func`), only slower: the test
+suite checks that the compiled results are the Python ones.
 
 Why compiled: the scan mode's problems have one row per hazard point in reach (250-1000 in
 the 2-D worlds with the footprint) and each step of the method is a pass over every row;
@@ -16,37 +16,22 @@ compiled one takes 9-15 us (issue 23 item 7; `zcbf-assist bench`).
 
 from __future__ import annotations
 
-from collections.abc import Callable
 import math
-from typing import Any, TypeVar
 
-import numba
 import numpy as np
 from numpy.typing import NDArray
 
+from zcbf_assist.core.compiled import compiled
+
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
-Function = TypeVar('Function', bound=Callable[..., Any])
 
 
-def _compiled(function: Function) -> Function:
-    """Return function compiled by numba, cached beside this module where it can write.
-
-    The dispatcher is called as the function is (and keeps it as .py_func).
-    """
-    try:
-        out: Any = numba.njit(cache=True, nogil=True)(function)
-    except RuntimeError:                          # no writable cache location: compile only
-        out = numba.njit(nogil=True)(function)
-    compiled: Function = out
-    return compiled
-
-
-#: _active_set's status: every constraint met; no command meets them all; a or c not finite.
+#: active_set's status: every constraint met; no command meets them all; a or c not finite.
 SOLVED, INFEASIBLE, BAD_A, BAD_C = 0, 1, 2, 3
 
 
-@_compiled
+@compiled
 def active_set(a: FloatArray, c: FloatArray, u0: float, u1: float, w0: float, w1: float,
                 lo0: float, lo1: float, hi0: float, hi1: float, tolerance_factor: float
                 ) -> tuple[float, float, int, BoolArray, tuple[int, int, int]]:
@@ -161,7 +146,7 @@ def active_set(a: FloatArray, c: FloatArray, u0: float, u1: float, w0: float, w1
 AT_FLOORS, STOPPED = 4, 5
 
 
-@_compiled
+@compiled
 def _least_slack(lam0: float, lam1: float, lam2: float, c: FloatArray, relax: FloatArray,
                  floor: FloatArray, start: float) -> float:
     """Return the least s >= start with sum lam_i max(c_i - s relax_i, floor_i) <= 0 (3 rows).
@@ -195,7 +180,7 @@ def _least_slack(lam0: float, lam1: float, lam2: float, c: FloatArray, relax: Fl
     return np.inf
 
 
-@_compiled
+@compiled
 def _group_slack(rows: FloatArray, c: FloatArray, relax: FloatArray, floor: FloatArray,
                  count: int, start: float) -> float:
     """Return the least s >= start at which 1-3 rows (count) can be met together.
@@ -243,7 +228,7 @@ def _group_slack(rows: FloatArray, c: FloatArray, relax: FloatArray, floor: Floa
     return need
 
 
-@_compiled
+@compiled
 def least_violation(a: FloatArray, c: FloatArray, relax: FloatArray, floor: FloatArray,
                     u0: float, u1: float, w0: float, w1: float, lo0: float, lo1: float,
                     hi0: float, hi1: float, tolerance_factor: float, max_relaxations: int
