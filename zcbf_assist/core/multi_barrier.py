@@ -164,16 +164,21 @@ def multi_barrier_filter(u_h: ArrayLike, a: ArrayLike, c: ArrayLike, *,
     return _solved(u0, u1, a_arr, c_arr, w0, w1, lo0, lo1, hi0, hi1)
 
 
+def _refuse_bad_rows(status: int, kernels: ModuleType) -> None:
+    """Raise ParameterError naming a or c where the kernel found a NaN or an Inf in it."""
+    if status == kernels.BAD_A:
+        raise ParameterError('a', 'must be finite')
+    if status == kernels.BAD_C:
+        raise ParameterError('c', 'must be finite')
+
+
 def _solved(u0: float, u1: float, a: FloatArray, c: FloatArray, w0: float, w1: float,
             lo0: float, lo1: float, hi0: float, hi1: float) -> MultiBarrierResult:
     """Return the QP's result for validated arguments (_active_set compiled)."""
     kernels = _kernels()
     t0, t1, status, active, conflict = kernels.active_set(a, c, u0, u1, w0, w1, lo0, lo1,
                                                           hi0, hi1, FEASIBILITY_TOLERANCE)
-    if status == kernels.BAD_A:
-        raise ParameterError('a', 'must be finite')
-    if status == kernels.BAD_C:
-        raise ParameterError('c', 'must be finite')
+    _refuse_bad_rows(status, kernels)
     correction = (t0 - u0, t1 - u1)
     return MultiBarrierResult(total=np.array([t0, t1]), correction=np.array(correction),
                               feasible=status == kernels.SOLVED,
@@ -223,10 +228,7 @@ def least_violation_filter(u_h: ArrayLike, a: ArrayLike, c: ArrayLike, relax: Ar
     t0, t1, status, active, conflict, slack = kernels.least_violation(
         a_arr, c_arr, relax_arr, floor_arr, u0, u1, w0, w1, lo0, lo1, hi0, hi1,
         FEASIBILITY_TOLERANCE, MAX_RELAXATIONS)
-    if status == kernels.BAD_A:
-        raise ParameterError('a', 'must be finite')
-    if status == kernels.BAD_C:
-        raise ParameterError('c', 'must be finite')
+    _refuse_bad_rows(status, kernels)
     return MultiBarrierResult(total=np.array([t0, t1]), correction=np.array([t0 - u0, t1 - u1]),
                               feasible=False,
                               active=np.flatnonzero(active).astype(np.int64, copy=False),

@@ -228,13 +228,8 @@ class HazardScanner:
         values = raw.values
         intrinsics, mounting, params = processor.intrinsics, processor.mounting, \
             processor.params
-        if stamp is not None:
-            if params.scan_rate <= 0.0:
-                return None
-            period = 1.0 / params.scan_rate
-            slack = SCAN_RATE_SLACK * period
-            if self._last_stamp <= stamp < self._due - slack - 1e-6:
-                return None
+        if stamp is not None and not self._due_at(stamp, params.scan_rate):
+            return None
         if not raw.integer or intrinsics is None or mounting is None or \
                 (intrinsics.width, intrinsics.height) != (values.shape[1], values.shape[0]):
             return None
@@ -244,12 +239,24 @@ class HazardScanner:
             geometry = ScanGeometry(intrinsics, params, mounting, params.scan_bins)
             self._geometry = geometry
         if stamp is not None:
-            if math.isfinite(self._due) and stamp >= self._last_stamp:
-                self._due = max(self._due + period, stamp + period - slack)
-            else:                              # the first scan, or after a clock step
-                self._due = stamp + period
-            self._last_stamp = stamp
+            self._scanned_at(stamp, params.scan_rate)
         return geometry.scan(values)          # type: ignore[arg-type]
+
+    def _due_at(self, stamp: float, scan_rate: float) -> bool:
+        """Return whether a frame stamped `stamp` [s] is due for a scan (scan's docstring)."""
+        if scan_rate <= 0.0:
+            return False
+        slack = SCAN_RATE_SLACK * (1.0 / scan_rate)
+        return not self._last_stamp <= stamp < self._due - slack - 1e-6
+
+    def _scanned_at(self, stamp: float, scan_rate: float) -> None:
+        """Schedule the next scan after one of the frame stamped `stamp` [s]."""
+        period = 1.0 / scan_rate
+        if math.isfinite(self._due) and stamp >= self._last_stamp:
+            self._due = max(self._due + period, stamp + period - SCAN_RATE_SLACK * period)
+        else:                                  # the first scan, or after a clock step
+            self._due = stamp + period
+        self._last_stamp = stamp
 
     @property
     def view_near(self) -> NDArray[np.float32]:
