@@ -5,6 +5,8 @@
 import os
 import signal
 
+from domains import claim_domain, remove_leftovers
+
 os.environ.setdefault('MPLBACKEND', 'Agg')
 # A shell starts a background job (`make test &`, a CI step, nohup) with SIGINT ignored, and
 # every process started from it inherits that: the sims and nodes these tests stop with SIGINT
@@ -12,9 +14,17 @@ os.environ.setdefault('MPLBACKEND', 'Agg')
 # "SIGINT keeps everything recorded" runs recorded the whole scenario). The tests restore
 # Python's own handler, so what they start gets the default, as from a terminal.
 signal.signal(signal.SIGINT, signal.default_int_handler)
-# DDS isolation: a private domain id per test run and localhost-only discovery.
-os.environ['ROS_DOMAIN_ID'] = str(101 + os.getpid() % 100)
+# DDS isolation: a domain of this run's own (free of Fast DDS leftovers, below the ephemeral
+# ports, locked against other runs for the run's life: test/domains.py) and localhost discovery.
+ROS_DOMAIN_ID, _DOMAIN_LOCK_FD = claim_domain()
+os.environ['ROS_DOMAIN_ID'] = str(ROS_DOMAIN_ID)
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+
+
+
+def pytest_sessionfinish(session, exitstatus) -> None:
+    """Remove the Fast DDS files this run's participants left (test/domains.py)."""
+    remove_leftovers(ROS_DOMAIN_ID)
 
 
 def pytest_addoption(parser) -> None:

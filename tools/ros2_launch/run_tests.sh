@@ -11,7 +11,21 @@ W=$(realpath "${2:?usage: run_tests.sh VENV_DIR WORKSPACE_DIR TEST_FILE...}")
 shift 2
 export PATH="$V/bin:$PATH" AMENT_PREFIX_PATH="$V"
 set +u; . "$W/install/setup.sh"; set -u      # colcon's setup.sh reads unset variables
-export ROS_DOMAIN_ID=${ZCBF_LAUNCH_DOMAIN_ID:-$(( 180 + $$ % 50 ))}
+# the domain: ZCBF_LAUNCH_DOMAIN_ID, else one free of Fast DDS leftovers, below the ephemeral
+# ports and locked (fd 9, held while this script and its children live) against other runs:
+# the rules of test/domains.py, which lists the candidates
+if [ -n "${ZCBF_LAUNCH_DOMAIN_ID:-}" ]; then
+  ROS_DOMAIN_ID=$ZCBF_LAUNCH_DOMAIN_ID
+else
+  ROS_DOMAIN_ID=
+  for d in $("$V/bin/python" "$(dirname "$0")/../../test/domains.py"); do
+    exec 9>"/dev/shm/zcbf_assist_domain_$d.lock"
+    if flock -n 9; then ROS_DOMAIN_ID=$d; break; fi
+    exec 9>&-
+  done
+  [ -n "$ROS_DOMAIN_ID" ] || { echo "no free DDS domain in 1-101 (see test/domains.py)" >&2; exit 1; }
+fi
+export ROS_DOMAIN_ID
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST PYTHONUNBUFFERED=1
 export ZCBF_LAUNCH_TEST_RUN="$$-$(date +%s%N)"   # marks every process this run starts
 leftovers() {
@@ -31,7 +45,12 @@ for pid in filter(str.isdigit, os.listdir('/proc')):
         pass
 PY
 }
-trap 'leftovers' EXIT
+# at the end, what the run's participants left in /dev/shm (only in a domain this script claimed)
+remove_shm() {
+  [ -n "${ZCBF_LAUNCH_DOMAIN_ID:-}" ] \
+    || "$V/bin/python" "$(dirname "$0")/../../test/domains.py" --remove-leftovers "$ROS_DOMAIN_ID"
+}
+trap 'leftovers; remove_shm' EXIT
 status=0
 for test in "$@"; do
   echo "== launch_test $test (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)"
