@@ -8,10 +8,11 @@ import math
 import pytest
 
 from zcbf_assist.core.assist_command import Level
-from zcbf_assist.core.assist_params import AssistParams
+from zcbf_assist.core.assist_params import WATCHDOG_HOLD, AssistParams
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.observer_logic import ObserverLogic, ObserverParams
+from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
 from zcbf_assist.params import build, dissertation
 
@@ -336,3 +337,34 @@ def test_whill_sim_joy_scaling_and_hold() -> None:
     assert limited.velocity == pytest.approx(0.1)
     limited.step(1.0, 0.9)
     assert limited.velocity == pytest.approx(0.0, abs=1e-12)   # timed out, decelerated
+
+
+@pytest.mark.parametrize('reserve_share, expected', [
+    (1.1, 'forward'), (0.5, 'stop'), (-0.1, 'back off')])
+def test_the_command_limit_stops_short_of_its_reserve_and_backs_off_only_for_the_bound(
+        reserve_share: float, expected: str) -> None:
+    # A chair at rest (instant response after actuation_delay d), the joystick full forward, a
+    # fresh range: the fall-back of a command v needs cbar d + (v + cbar) tau (tau = the hold,
+    # WATCHDOG_HOLD / rate), so at rest (v = 0) it needs n0 = cbar (d + tau). Forward needs
+    # the reserve cbar L on top (L = late_reading_allowance): v = (a - cbar (d + L)) / tau -
+    # cbar for available a = r - delta - margin. Between n0 and n0 + cbar L the chair stops
+    # where it is (it used to creep on to a = n0 and back off at the next late reading);
+    # below n0 the bound itself needs a retreat: v = (a - cbar d) / tau - cbar, as before.
+    # eta1 10 1/s: the filter alone would allow more, so the limit is what binds.
+    params = replace(AssistParams(), eta1=10.0)
+    tau = WATCHDOG_HOLD / params.rate
+    cbar, d = params.closing_speed_bound, params.actuation_delay
+    at_rest = cbar * (d + tau)
+    available = at_rest + reserve_share * cbar * params.late_reading_allowance
+    logic = AssistLogic(params)
+    _ready(logic, 10.0, 100.0, distance=available + params.range_error_bound + params.margin)
+    logic.step(10.0)
+    limit = logic.command_limit_pct * WHILL_GAIN_MPS_PER_PCT      # m/s (eq. 4.76)
+    if expected == 'forward':
+        v = (available - cbar * (d + params.late_reading_allowance)) / tau - cbar
+        assert v > 0.1 and limit == pytest.approx(v, abs=2e-3)
+    elif expected == 'stop':
+        assert limit == 0.0
+    else:
+        v = (available - cbar * d) / tau - cbar
+        assert v < -0.1 and limit == pytest.approx(v, abs=2e-3)

@@ -35,18 +35,19 @@ def _fresh(logic: AssistLogic, now: float, distance: float, velocity: float = 0.
 def test_the_command_limit_holds_each_command_for_one_and_a_half_periods() -> None:
     # a chair at rest, instant response after actuation_delay d, a fresh range r: the
     # fall-back needs cbar d (the delay) + (v + cbar) tau (the command held for tau =
-    # WATCHDOG_HOLD / rate) and nothing after (it then goes back at cbar), so the largest
-    # command is v = (r - delta - margin - cbar d) / tau - cbar. eta1 10 1/s: the filter
-    # alone would allow more (about eta1 h), so the limit is what binds
+    # WATCHDOG_HOLD / rate) and nothing after (it then goes back at cbar); a forward command
+    # keeps the reserve cbar L (L = late_reading_allowance), so the largest command is
+    # v = (r - delta - margin - cbar (d + L)) / tau - cbar. eta1 10 1/s: the filter alone
+    # would allow more (about eta1 h), so the limit is what binds
     params = replace(AssistParams(), eta1=10.0)
     logic = AssistLogic(params)
-    r = 0.347
+    r = 0.387
     _fresh(logic, 10.0, r)
     logic.step(10.0)
     tau = WATCHDOG_HOLD / params.rate
     cbar = params.closing_speed_bound
-    v = (r - params.range_error_bound - params.margin - cbar * params.actuation_delay) / tau \
-        - cbar
+    v = (r - params.range_error_bound - params.margin
+         - cbar * (params.actuation_delay + params.late_reading_allowance)) / tau - cbar
     assert tau == pytest.approx(0.015) and v == pytest.approx(0.2)
     assert logic.command_limit_pct * WHILL_GAIN_MPS_PER_PCT == pytest.approx(v, abs=2e-3)
 

@@ -247,6 +247,29 @@ def test_the_scan_mode_plans_for_the_chairs_dynamics_against_the_papers_obstacle
     assert summary['violations'] == 0 and summary['min_clearance_m'] > 0.0, summary
 
 
+
+def test_a_chair_at_rest_before_a_wall_is_not_backed_off_by_dropped_frames() -> None:
+    # sensor-dropout (a still wall, 40 % stick, 30 % of the 90 Hz frames lost) with the
+    # footprint (config/footprint.yaml, eta1 2 /s: the command limit, not the filter, brings
+    # the chair to rest): it rested where the bound had no room to age, and each run of lost
+    # frames backed it off in one step (37 commands down to -0.34 m/s, 16 sign flips); with
+    # late_reading_allowance's reserve it stops and stays
+    from pathlib import Path
+
+    from zcbf_assist.params import load_params_file
+    from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize
+    from zcbf_assist.sim.scenario import load_scenario
+
+    config_dir = Path(__file__).resolve().parents[1] / 'config'
+    scenario = load_scenario('sensor-dropout').with_params(
+        load_params_file(config_dir / 'footprint.yaml'))
+    config = LoopConfig.from_config(scenario)
+    assert config.assist.mode == 'scan' and config.assist.eta1 == 2.0
+    summary = summarize(scenario, run_offline(scenario, config), config.assist, 'offline')
+    assert summary['violations'] == 0 and summary['min_clearance_m'] > 0.0, summary
+    assert summary['max_reverse_mps'] < 0.01 and summary['command_sign_flips'] == 0, summary
+    assert summary['final_position_m'] > 2.0          # it did drive up to the wall
+
 def test_an_odometry_jump_moves_the_remembered_hazards_with_the_frame() -> None:
     # issue 23 item 4: the memory holds hazards in the odometry frame; odometry that jumps
     # (a reset, a localisation correction: the chair cannot move 1 m in 10 ms) left them
@@ -305,8 +328,12 @@ def test_the_filter_bound_holds_steady_between_scans_and_grows_past_a_late_one()
     late = expected_age + 0.1
     assert scan.filter_shrink(captures[-1] + late) == pytest.approx(
         delta + cbar * (late + horizon))
-    # the command limit's travel keeps the true age (its plan adds the horizon itself)
-    assert scan.range_shrink(captures[-1] + latency) == pytest.approx(delta + cbar * latency)
+    # the command limit's travel is lowered by the same held age (its plan adds the horizon
+    # itself): steady between scans, the true age once a scan is late
+    for age in np.linspace(latency, expected_age, 7):
+        assert scan.held_shrink(captures[-1] + age) == pytest.approx(
+            delta + cbar * expected_age)
+    assert scan.held_shrink(captures[-1] + late) == pytest.approx(delta + cbar * late)
     # a gap longer than MAX_SCAN_INTERVAL_S is not taken for the rate
     scan.add_scan(5.0, (0.0, 0.0, 0.0), BEARINGS, wall, 0.28, 6.0, 1.0)
     assert scan.scan_interval == pytest.approx(2 / 30)

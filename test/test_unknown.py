@@ -139,6 +139,31 @@ def test_a_covered_lens_stops_the_chair_in_both_modes(mode) -> None:
     assert run['commands'][-1] <= 0.0
 
 
+
+def test_a_covered_lens_stops_the_whole_body_short_of_the_floor_last_seen_free() -> None:
+    # the footprint (config/footprint.yaml: the WHILL outline, its front 0.2925 m ahead of the
+    # camera, 0.05 m clearance): the seen-free rule kept the camera's point margin (0.3 m)
+    # short of the floor's end, so the body's clearance zone reached 0.04 m past it, and the
+    # first frame after the cover showed the wall inside it (covered-lens: a 0.4 m/s retreat)
+    import yaml
+
+    from zcbf_assist.interfaces import config_dir
+
+    footprint = yaml.safe_load((config_dir() / 'footprint.yaml').read_text())
+    values = {k: v for k, v in footprint['assist_node']['ros__parameters'].items()
+              if k != 'mode'}
+    params = AssistParams(mode='scan', **values)
+    body_ahead = params.body().front - params.camera_ahead + params.footprint_clearance
+
+    def covered(camera, gap, t):
+        frame = camera.render(gap)
+        return frame if t < 1.0 else np.zeros_like(frame)
+
+    run = _drive(covered, 2.5, 100.0, 8.0, mode='scan', **values)
+    assert body_ahead == pytest.approx(0.3425)
+    assert run['min_gap'] >= body_ahead + params.range_error_bound, run['min_gap']
+    assert run['commands'][-1] <= 0.0 and min(run['commands']) > -1.0   # stopped, no retreat
+
 def test_the_seen_free_rule_costs_nothing_on_an_open_floor() -> None:
     # the rider's full stick on a floor seen free to 2 m: the defaults' chair (instant response)
     run = _drive(lambda camera, gap, t: camera.render_boxes([]), math.inf, 100.0, 3.0)

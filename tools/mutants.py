@@ -38,8 +38,8 @@ class Mutant:
 
 MUTANTS = (
     Mutant('command limit held for 1.0/rate', 'zcbf_assist/core/logic.py',
-           'now, available, WATCHDOG_HOLD / p.rate, closing, -reverse,',
-           'now, available, 1.0 / p.rate, closing, -reverse,'),
+           'hold, high = WATCHDOG_HOLD / p.rate, total * WHILL_GAIN_MPS_PER_PCT',
+           'hold, high = 1.0 / p.rate, total * WHILL_GAIN_MPS_PER_PCT'),
     Mutant('drop-off range + camera_to_front', 'zcbf_assist/core/depth.py',
            'dropoff = max(edge - p.camera_to_front, 0.0)',
            'dropoff = max(edge + p.camera_to_front, 0.0)'),

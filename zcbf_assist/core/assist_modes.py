@@ -236,10 +236,11 @@ class ScanMode:
         """Return total [%] limited so the fall-back keeps the scan's hazards beyond the margin.
 
         The corridor mode's command limit (CorridorMode.limit) on the distance the look-ahead
-        point can travel straight ahead before its margin disc meets the nearest remembered or
-        tracked hazard, lowered by delta + cbar x the scan's age (ScanCommand.travel). The turn is
-        the filter's; this bounds only how fast the chair may close in on what lies ahead,
-        given how slowly it follows a command (actuation_delay, the acceleration limits).
+        point (or the footprint) can travel straight ahead before its margin meets the nearest
+        remembered or tracked hazard, lowered by delta + cbar x the scan's held age
+        (ScanAssist.held_shrink, ScanCommand.travel). The turn is the filter's; this bounds
+        only how fast the chair may close in on what lies ahead, given how slowly it follows
+        a command (actuation_delay, the acceleration limits).
         """
         lg = self.logic
         command = lg.scan_command

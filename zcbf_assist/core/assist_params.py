@@ -168,6 +168,12 @@ class AssistParams:
         0.02, unit='s', low=0.0, high=1.0,
         description='command -> chair response delay assumed by the bound (transport and '
                     'WHILL driver)')
+    late_reading_allowance: float = spec(
+        0.1, unit='s', low=0.0, high=1.0,
+        description='the command limit drives forward only while the bound could age this '
+                    'much longer with the chair at rest: a reading up to this late stops the '
+                    'chair where it rests instead of backing it off (the bound itself is kept '
+                    'either way); 0: the chair rests where one late reading backs it off')
     chair_acceleration_limit: float = spec(
         0.0, unit='m/s^2', low=0.0, high=20.0,
         description='smallest acceleration the chair reaches toward a lower command '
@@ -266,6 +272,19 @@ class AssistParams:
     def closing_speed(self) -> float:
         """Return cbar [m/s] (closing_speed_bound)."""
         return self.closing_speed_bound
+
+    @property
+    def keep_out_ahead(self) -> float:
+        """Return how far ahead of the camera, on the chair's axis, the assist keeps hazards [m].
+
+        The point's margin (corridor mode, and the scan mode's point barrier); with a
+        footprint in the scan mode, the body's front (Footprint.front - camera_ahead) plus
+        footprint_clearance. The seen-free rule keeps this much short of unseen floor.
+        """
+        body = self.body() if self.mode == 'scan' else None
+        if body is None:
+            return self.margin
+        return body.front - self.camera_ahead + self.footprint_clearance
 
     def body(self) -> Footprint | None:
         """Return the footprint polygon (None: 'point'); ParameterError names footprint."""

@@ -508,7 +508,9 @@ class AssistLogic:
         """Return total [%] limited so the fall-back needs at most available [m].
 
         available: the distance left to the margin (+Inf: the limit is off); delivered [s]:
-        when the reading it comes from was received.
+        when the reading it comes from was received. A forward command needs available less
+        cbar x late_reading_allowance; without that reserve the chair stops, and a reverse
+        comes only where the fall-back needs more than available itself (docs/BOUND.md).
         """
         p = self.params
         if available == math.inf:
@@ -516,9 +518,19 @@ class AssistLogic:
             return total
         reverse = p.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT
         closing = min(p.closing_speed, reverse)
-        limit = self.motion.command_limit(
-            now, available, WATCHDOG_HOLD / p.rate, closing, -reverse,
-            total * WHILL_GAIN_MPS_PER_PCT) / WHILL_GAIN_MPS_PER_PCT
+        hold, high = WATCHDOG_HOLD / p.rate, total * WHILL_GAIN_MPS_PER_PCT
+        # forward only with the reserve of late_reading_allowance of bound ageing (cbar x
+        # it); short of it the chair stops, and backs off only where the bound itself needs
+        # it: a chair the limit brought to rest did so on the knife-edge, and every late
+        # frame backed it off in one step (sensor-dropout with the footprint: 37 commands to
+        # -0.34 m/s at rest)
+        reserve = closing * p.late_reading_allowance
+        limit = self.motion.command_limit(now, available - reserve, hold, closing, -reverse,
+                                          high)
+        if limit < 0.0 and reserve > 0.0:
+            limit = min(self.motion.command_limit(now, available, hold, closing, -reverse,
+                                                  high), 0.0)
+        limit /= WHILL_GAIN_MPS_PER_PCT
         if now - delivered > BOUND_MAX_AGE_S:
             # a dead camera (no reading delivered for BOUND_MAX_AGE_S) stops the chair, never
             # backs it; timed from the delivery, not the capture: a late reading is still a
@@ -529,11 +541,12 @@ class AssistLogic:
         return min(total, limit)
 
     def _free_limit(self, now: float, total: float, notes: list[str]) -> float:
-        """Return total [%] limited so the chair can stop the margin short of unseen floor.
+        """Return total [%] limited so the chair can stop its keep-out short of unseen floor.
 
         The end of the floor seen free is a still place: the fall-back is a stop (closing
         speed 0, never a retreat: unknown space does not come closer), planned as the range
-        bound's (ChairMotionBound.command_limit) on the distance left, end - X(now) - delta.
+        bound's (ChairMotionBound.command_limit) on the distance left, end - X(now) - delta
+        - keep_out_ahead (the point's margin, or the footprint's front and clearance).
         A reverse command passes.
         """
         p = self.params
@@ -543,7 +556,7 @@ class AssistLogic:
         self.free_distance = distance
         if not total > 0.0:
             return total
-        available = distance - p.range_error_bound - p.margin
+        available = distance - p.range_error_bound - p.keep_out_ahead
         limit = self.motion.command_limit(
             now, available, WATCHDOG_HOLD / p.rate, 0.0, 0.0,
             total * WHILL_GAIN_MPS_PER_PCT) / WHILL_GAIN_MPS_PER_PCT

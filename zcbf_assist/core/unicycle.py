@@ -725,16 +725,6 @@ class ScanAssist:
         """Return delta + cbar bound_horizon [m]: a remembered point's lowering (class doc)."""
         return self.range_error_bound + self.closing_speed * self.bound_horizon
 
-    def range_shrink(self, t: float) -> float:
-        """Return delta + cbar (t - t_s) [m], how much every range is lowered at t [s].
-
-        Before any scan (or t NaN): delta alone (there is no point to lower then).
-        """
-        age = t - self.scan_time
-        if not (math.isfinite(age) and age > 0.0):
-            return self.range_error_bound
-        return self.range_error_bound + self.closing_speed * age
-
     def filter_shrink(self, t: float) -> float:
         """Return the lowering of every range the filter uses at t [s] (class docstring) [m].
 
@@ -748,15 +738,25 @@ class ScanAssist:
         2 /s); and the filter rests where the command limit (ScanMode.limit, planned over the
         same horizon) keeps the chair still.
         """
+        return self.held_shrink(t) + self.closing_speed * self.bound_horizon
+
+    def held_shrink(self, t: float) -> float:
+        """Return delta + cbar max(age, expected) [m]: filter_shrink without the horizon.
+
+        The command limit's lowering of what the newest scan saw (it plans the horizon
+        itself): steady between scans as the filter's, so the limit does not follow the
+        age's saw-tooth (a chair stopping at a wall went 0.08 m/s -> 0 -> 0.07 m/s at the
+        camera's rate); it is the true bound delta + cbar age lowered further while the scan
+        is not late, so the limit stays as safe.
+        """
         age = t - self.scan_time
         if not math.isfinite(age):
-            return self.remembered_shrink
+            return self.range_error_bound
         age = max(age, 0.0)
         if math.isnan(self.first_age):
             self.first_age = age
         expected = self.first_age + self.scan_interval
-        return self.range_error_bound + self.closing_speed * (max(age, expected)
-                                                               + self.bound_horizon)
+        return self.range_error_bound + self.closing_speed * max(age, expected)
 
     def command(self, pose: tuple[float, float, float], v_h: float, omega_h: float,
                 t: float = math.nan) -> ScanCommand:
@@ -798,9 +798,9 @@ class ScanAssist:
         else:
             result, found = self.assist.filter(points, [v_h, omega_h], shrink=shrink)
         v, omega = float(result.total[0]), float(result.total[1])
-        # the command limit plans cbar over its own horizon: the age of what is in view,
+        # the command limit plans cbar over its own horizon: the held age of what is in view,
         # nothing for what the scan cannot see (as the filter's bound above)
-        travel = min(self.assist.travel(points[in_view]) - self.range_shrink(t),
+        travel = min(self.assist.travel(points[in_view]) - self.held_shrink(t),
                      self.assist.travel(points[~in_view]) - self.range_error_bound)
         return ScanCommand(v, omega, bool(result.feasible), bool(result.intervening),
                            int(found.index.size), int(found.inside.size), found.min_h,
