@@ -20,3 +20,7 @@ assist_node:
     footprint_clearance: 0.05      # m around the body
     docking_error_weight: 0.01
     eta1: 2.0                      # 1/s
+    # with eta1 2 /s and this kappa the command limit, not the filter, brings the chair to
+    # rest: a reserve of closing_speed_bound x 0.1 s (0.04 m) so that a late frame stops it
+    # where it rests instead of backing it off (docs/BOUND.md "A reserve for late readings")
+    late_reading_allowance: 0.1    # s

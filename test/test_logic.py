@@ -351,7 +351,7 @@ def test_the_command_limit_stops_short_of_its_reserve_and_backs_off_only_for_the
     # where it is (it used to creep on to a = n0 and back off at the next late reading);
     # below n0 the bound itself needs a retreat: v = (a - cbar d) / tau - cbar, as before.
     # eta1 10 1/s: the filter alone would allow more, so the limit is what binds.
-    params = replace(AssistParams(), eta1=10.0)
+    params = replace(AssistParams(), eta1=10.0, late_reading_allowance=0.1)
     tau = WATCHDOG_HOLD / params.rate
     cbar, d = params.closing_speed_bound, params.actuation_delay
     at_rest = cbar * (d + tau)

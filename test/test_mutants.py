@@ -36,10 +36,10 @@ def test_the_command_limit_holds_each_command_for_one_and_a_half_periods() -> No
     # a chair at rest, instant response after actuation_delay d, a fresh range r: the
     # fall-back needs cbar d (the delay) + (v + cbar) tau (the command held for tau =
     # WATCHDOG_HOLD / rate) and nothing after (it then goes back at cbar); a forward command
-    # keeps the reserve cbar L (L = late_reading_allowance), so the largest command is
-    # v = (r - delta - margin - cbar (d + L)) / tau - cbar. eta1 10 1/s: the filter alone
-    # would allow more (about eta1 h), so the limit is what binds
-    params = replace(AssistParams(), eta1=10.0)
+    # keeps the reserve cbar L (L = late_reading_allowance, here 0.1 s), so the largest
+    # command is v = (r - delta - margin - cbar (d + L)) / tau - cbar. eta1 10 1/s: the
+    # filter alone would allow more (about eta1 h), so the limit is what binds
+    params = replace(AssistParams(), eta1=10.0, late_reading_allowance=0.1)
     logic = AssistLogic(params)
     r = 0.387
     _fresh(logic, 10.0, r)

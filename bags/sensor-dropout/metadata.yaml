@@ -24,11 +24,10 @@ rosbag2_bagfile_information:
       "base_frame": "base_link", "output": "both", "estimate_error_weight": 0.25,
       "docking_error_weight": 0.05, "docking_still_time": 2.0, "robust_range_bound":
       true, "filter_on_lower_bound": false, "closing_speed_bound": 0.4, "range_error_bound":
-      0.03, "actuation_delay": 0.02, "late_reading_allowance": 0.1, "chair_acceleration_limit":
-      0.0, "chair_braking_limit": 0.0, "max_assist_reverse": 0.4, "allow_assist_reverse":
-      true, "step_on_input": true, "mode": "corridor", "camera_ahead": 0.5, "turn_rate_full_scale":
-      0.8, "footprint": "point", "footprint_clearance": 0.05, "hazard_memory_time":
-      10.0}}'
+      0.03, "actuation_delay": 0.02, "chair_acceleration_limit": 0.0, "chair_braking_limit":
+      0.0, "max_assist_reverse": 0.4, "allow_assist_reverse": true, "step_on_input":
+      true, "mode": "corridor", "camera_ahead": 0.5, "turn_rate_full_scale": 0.8,
+      "hazard_memory_time": 10.0}}'
     zcbf_assist.scenario: sensor-dropout
   duration:
     nanoseconds: 12000000000
@@ -68,7 +67,8 @@ rosbag2_bagfile_information:
         reliability: best_effort
       serialization_format: cdr
       type: sensor_msgs/msg/CameraInfo
-      type_description_hash: RIHS01_b3dfd68ff46c9d56c80fd3bd4ed22c7a4ddce8c8348f2f59c299e73118e7e275
+      type_description_hash: 
+        RIHS01_b3dfd68ff46c9d56c80fd3bd4ed22c7a4ddce8c8348f2f59c299e73118e7e275
   - message_count: 361
     topic_metadata:
       name: /sim/obstacle
@@ -90,7 +90,8 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: geometry_msgs/msg/PointStamped
-      type_description_hash: RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897
+      type_description_hash: 
+        RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897
   - message_count: 253
     topic_metadata:
       name: /camera/camera/depth/image_rect_raw
@@ -112,7 +113,8 @@ rosbag2_bagfile_information:
         reliability: best_effort
       serialization_format: cdr
       type: sensor_msgs/msg/Image
-      type_description_hash: RIHS01_d31d41a9a4c4bc8eae9be757b0beed306564f7526c88ea6a4588fb9582527d47
+      type_description_hash: 
+        RIHS01_d31d41a9a4c4bc8eae9be757b0beed306564f7526c88ea6a4588fb9582527d47
   - message_count: 253
     topic_metadata:
       name: /zcbf/obstacle_range/free
@@ -134,7 +136,8 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: sensor_msgs/msg/Range
-      type_description_hash: RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a
+      type_description_hash: 
+        RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a
   - message_count: 253
     topic_metadata:
       name: /zcbf/obstacle_range/own_closing
@@ -156,7 +159,8 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: geometry_msgs/msg/PointStamped
-      type_description_hash: RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897
+      type_description_hash: 
+        RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897
   - message_count: 253
     topic_metadata:
       name: /zcbf/obstacle_range
@@ -178,7 +182,8 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: sensor_msgs/msg/Range
-      type_description_hash: RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a
+      type_description_hash: 
+        RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a
   - message_count: 253
     topic_metadata:
       name: /zcbf/obstacle_range/solid
@@ -200,7 +205,8 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: sensor_msgs/msg/Range
-      type_description_hash: RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a
+      type_description_hash: 
+        RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a
   - message_count: 253
     topic_metadata:
       name: /zcbf/obstacle_range/dropoff
@@ -222,7 +228,8 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: sensor_msgs/msg/Range
-      type_description_hash: RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a
+      type_description_hash: 
+        RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a
   - message_count: 253
     topic_metadata:
       name: /zcbf/hazard_scan
@@ -244,7 +251,8 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: sensor_msgs/msg/LaserScan
-      type_description_hash: RIHS01_64c191398013af96509d518dac71d5164f9382553fce5c1f8cca5be7924bd828
+      type_description_hash: 
+        RIHS01_64c191398013af96509d518dac71d5164f9382553fce5c1f8cca5be7924bd828
   - message_count: 253
     topic_metadata:
       name: /zcbf/obstacle_estimate
@@ -266,7 +274,8 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: nav_msgs/msg/Odometry
-      type_description_hash: RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
+      type_description_hash: 
+        RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
   - message_count: 1368
     topic_metadata:
       name: /whill/controller/joy
@@ -288,7 +297,8 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: sensor_msgs/msg/Joy
-      type_description_hash: RIHS01_0d356c79cad3401e35ffeb75a96a96e08be3ef896b8b83841d73e890989372c5
+      type_description_hash: 
+        RIHS01_0d356c79cad3401e35ffeb75a96a96e08be3ef896b8b83841d73e890989372c5
   - message_count: 1368
     topic_metadata:
       name: /whill/controller/cmd_vel
@@ -310,7 +320,8 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: geometry_msgs/msg/Twist
-      type_description_hash: RIHS01_9c45bf16fe0983d80e3cfe750d6835843d265a9a6c46bd2e609fcddde6fb8d2a
+      type_description_hash: 
+        RIHS01_9c45bf16fe0983d80e3cfe750d6835843d265a9a6c46bd2e609fcddde6fb8d2a
   - message_count: 1368
     topic_metadata:
       name: /zcbf/assist/state
@@ -332,7 +343,8 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: std_msgs/msg/Float64MultiArray
-      type_description_hash: RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f
+      type_description_hash: 
+        RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f
   - message_count: 601
     topic_metadata:
       name: /joy
@@ -354,7 +366,8 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: sensor_msgs/msg/Joy
-      type_description_hash: RIHS01_0d356c79cad3401e35ffeb75a96a96e08be3ef896b8b83841d73e890989372c5
+      type_description_hash: 
+        RIHS01_0d356c79cad3401e35ffeb75a96a96e08be3ef896b8b83841d73e890989372c5
   - message_count: 1201
     topic_metadata:
       name: /whill/odom
@@ -376,5 +389,6 @@ rosbag2_bagfile_information:
         reliability: reliable
       serialization_format: cdr
       type: nav_msgs/msg/Odometry
-      type_description_hash: RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
+      type_description_hash: 
+        RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
   version: 9

@@ -169,11 +169,14 @@ class AssistParams:
         description='command -> chair response delay assumed by the bound (transport and '
                     'WHILL driver)')
     late_reading_allowance: float = spec(
-        0.1, unit='s', low=0.0, high=1.0,
+        0.0, unit='s', low=0.0, high=1.0,
         description='the command limit drives forward only while the bound could age this '
                     'much longer with the chair at rest: a reading up to this late stops the '
                     'chair where it rests instead of backing it off (the bound itself is kept '
-                    'either way); 0: the chair rests where one late reading backs it off')
+                    'either way). 0: none; the docking standoff kappa/eta1 (0.1 m at the '
+                    'defaults) is the room then. With a high eta1 and a small kappa '
+                    '(config/footprint.yaml: 0.1 s) the limit brings the chair to rest, and '
+                    'without it every late frame backed the chair off')
     chair_acceleration_limit: float = spec(
         0.0, unit='m/s^2', low=0.0, high=20.0,
         description='smallest acceleration the chair reaches toward a lower command '
