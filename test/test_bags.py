@@ -84,6 +84,55 @@ def test_offline_replay_reproduces_the_recording_bit_for_bit(recorded: Path,
     assert first['inputs']['/joy'] == 151
 
 
+
+def _children() -> set[int]:
+    """Return the pids of this process's live children (from /proc)."""
+    me = str(os.getpid())
+    found = set()
+    for entry in Path('/proc').iterdir():
+        if entry.name.isdigit():
+            try:
+                stat = (entry / 'stat').read_text()
+            except OSError:
+                continue
+            # pid (comm) state ppid ...: comm may hold spaces, so split after its ')'
+            state, ppid = stat.rsplit(')', 1)[1].split()[:2]
+            if ppid == me and state != 'Z':
+                found.add(int(entry.name))
+    return found
+
+
+def test_the_pipelined_replay_writes_the_serial_replays_bag_and_leaves_no_process(
+        recorded: Path, tmp_path: Path) -> None:
+    # depth_node's part (the bag read, decode, range and scan) in a child process that runs
+    # ahead: the other nodes get the same inputs in the same order, so the bag is the same
+    before = _children()
+    pipelined = replay_offline(recorded, tmp_path / 'p', pipelined=True)
+    serial = replay_offline(recorded, tmp_path / 's', pipelined=False)
+    assert pipelined['ok'] and serial['ok']
+    assert pipelined['inputs'] == serial['inputs'] and pipelined['outputs'] == serial['outputs']
+    assert pipelined['bag_duration_s'] == serial['bag_duration_s']
+    assert {t: d['max_abs'] for t, d in pipelined['deviation'].items()} == \
+        {t: d['max_abs'] for t, d in serial['deviation'].items()}
+    a = next((tmp_path / 'p' / 'replay').glob('*.mcap')).read_bytes()
+    b = next((tmp_path / 's' / 'replay').glob('*.mcap')).read_bytes()
+    assert a == b
+    assert _children() == before                 # the depth process ended with the replay
+
+
+def test_an_error_in_the_replays_depth_process_is_raised_and_ends_it(
+        recorded: Path, tmp_path: Path, monkeypatch) -> None:
+    from zcbf_assist.sim.graph import DepthStage
+
+    def broken(self, *args, **kwargs):
+        raise ValueError('a depth stage fault')
+
+    before = _children()
+    monkeypatch.setattr(DepthStage, 'image', broken)      # inherited by the forked child
+    with pytest.raises(BagError, match="depth process failed: ValueError.'a depth stage fault"):
+        replay_offline(recorded, tmp_path / 'e', pipelined=True)
+    assert _children() == before
+
 def test_replay_detects_a_changed_filter(recorded: Path, tmp_path: Path, monkeypatch) -> None:
     """A regression in the assist (here: eta1 changed) fails the replay."""
     depth, observer, assist = replay_module._bag_config(recorded)

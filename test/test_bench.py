@@ -71,7 +71,9 @@ def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> 
                 'fallback_osqp_median_us', 'fallback_max_abs_slack_difference',
                 'scan_848x480_median_ms', 'scan_assist_step_median_us',
                 'scan_assist_step_p99_us', 'replay_limit_x_realtime',
-                'replay_fraction_of_limit', 'e2e_command_gap_ms_p99', 'e2e_command_gap_ms_max'):
+                'replay_fraction_of_limit', 'replay_serial_x_realtime',
+                'replay_serial_fraction_of_limit', 'e2e_command_gap_ms_p99',
+                'e2e_command_gap_ms_max'):
         assert key in data, key
     # the replay against its limit (read, decode, depth steps): two timed runs, so on a
     # shared machine the limit's run can be the slower one (the fresh-clone CI of ff48165

@@ -22,23 +22,22 @@ from rosbags.highlevel import AnyReader
 import yaml
 
 from zcbf_assist.bag.format import TYPESTORE, BagError, BagRecorder, BagWriter, stamp_ns
+from zcbf_assist.bag.replay_events import ORDER, BagEvents, apply, deliver_pipelined
 from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.observer_logic import ObserverParams
-from zcbf_assist.core.unicycle import heading_of
 from zcbf_assist.interfaces import STATE_LABELS, TOPICS
 from zcbf_assist.output import write_json
 from zcbf_assist.params import apply_overrides, load_node_params
 from zcbf_assist.sim.closed_loop import FloatArray, LoopConfig, run_offline
 from zcbf_assist.sim.closed_loop_2d import Loop2DConfig, Scenario2D, node_params_2d, run_2d
-from zcbf_assist.sim.graph import GraphLogic, GraphOutputs, from_ns
+from zcbf_assist.sim.graph import GraphLogic, GraphOutputs
 from zcbf_assist.sim.scenario import Scenario
 
 CONFIG_KEY = 'zcbf_assist.config'
 #: Largest accepted |replayed - recorded| per output topic in offline mode (same logic, same
 #: inputs, same order: the outputs are expected to be bit-identical).
 OFFLINE_TOLERANCE = 1e-9
-ORDER = {'depth': 0, 'camera_info': 0, 'joy': 1, 'odom': 2, 'tick': 3}
 
 
 def config_json(depth: DepthParams, observer: ObserverParams, assist: AssistParams) -> str:
@@ -155,10 +154,13 @@ def judge(summary: dict[str, Any], overrides: dict[str, dict[str, Any]] | None) 
 
 
 def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
-                   overrides: dict[str, dict[str, Any]] | None = None) -> dict[str, Any]:
+                   overrides: dict[str, dict[str, Any]] | None = None,
+                   pipelined: bool = True) -> dict[str, Any]:
     """Replay bag through the node logic; write out_dir/replay (bag) and summary.json.
 
     overrides {node: {ros_name: value}} (a --params file) go over the recorded parameters.
+    pipelined: depth_node's part in a child process that runs ahead (replay_events.py: the
+    same outputs, on two cores); False: all in this process.
     """
     bag = Path(bag)
     if not bag.exists():
@@ -170,11 +172,10 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
     out_bag = out_dir / 'replay'
     if out_bag.exists():
         raise BagError(f'{out_bag}: already exists')
-    inputs: dict[str, int] = {}
-    recorded: dict[str, list[tuple[int, list[float]]]] = {}
     replayed: dict[str, list[tuple[int, list[float]]]] = {}
-    state_labels: dict[str, list[str]] = {}
-    span: list[int | None] = [None, None]      # first and last input [ns]
+    # the recorded outputs and the state's labels (filled where the bag is read: in the
+    # depth process when pipelined)
+    kept: dict[str, Any] = {'recorded': {}, 'state_labels': {}}
     start = time.perf_counter()
     try:
         reader_cm = AnyReader([bag], default_typestore=TYPESTORE)
@@ -199,6 +200,13 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
             if role in outputs_of:
                 replayed.setdefault(topic, []).append(_row(role, msg, t_ns))
 
+        def recorded_output(role: str, topic: str, t_ns: int, msg: Any) -> None:
+            # the recorded outputs, kept from this one pass for the comparison below
+            kept['recorded'].setdefault(topic, []).append(_row(role, msg, t_ns))
+            if role == 'state' and topic not in kept['state_labels']:
+                kept['state_labels'][topic] = _labels(msg)
+
+        events = BagEvents(reader, remaps, recorded_ticks, period, recorded_output)
         with BagWriter(out_bag) as writer:
             writer.tap = written
             writer.writer.set_custom_data(CONFIG_KEY, config_json(depth, observer, assist))
@@ -206,60 +214,17 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
             graph = GraphLogic(depth, observer, assist, GraphOutputs(
                 on_range=recorder.range, on_scan=recorder.scan, on_estimate=recorder.estimate,
                 on_command=recorder.command))
-            # one pass in log time, a message at a time (the bag is never held in memory:
-            # a 20 s bag at 848x480 and 90 Hz is 1.5 GB); what shares a log time runs in
-            # ORDER, then in the bag's order, as a sort of the whole bag would
-            group: list[tuple[int, int, str, Any]] = []
-            group_t = -1
-            seq = 0
-            next_tick: int | None = None
-
-            def flush() -> None:
-                group.sort(key=lambda e: (e[0], e[1]))
-                for _order, _seq, role, msg in group:
-                    _apply(graph, role, group_t, msg)
-                group.clear()
-
-            for connection, t_ns, raw in reader.messages():
-                topic = remaps.get(connection.topic, connection.topic)
-                role = by_topic.get(topic)
-                if role is None or role == 'truth':
-                    continue
-                if t_ns != group_t:
-                    flush()
-                    group_t = t_ns
-                if TOPICS[role].output:
-                    # the recorded outputs, kept from this one pass for the comparison below
-                    out_msg = reader.deserialize(raw, connection.msgtype)
-                    recorded.setdefault(topic, []).append(_row(role, out_msg, t_ns))
-                    if role == 'state' and topic not in state_labels:
-                        state_labels[topic] = _labels(out_msg)
-                    if role == 'command_joy':
-                        group.append((ORDER['tick'], seq, 'tick', None))
-                        seq += 1
-                    continue
-                msg = reader.deserialize(raw, connection.msgtype)
-                inputs[connection.topic] = inputs.get(connection.topic, 0) + 1
-                if span[0] is None:
-                    span[0] = t_ns
-                span[1] = t_ns
-                if not recorded_ticks:
-                    if next_tick is None:
-                        next_tick = t_ns
-                    while next_tick < t_ns:   # steps between the last log time and this one
-                        _apply(graph, 'tick', next_tick, None)
-                        next_tick += period
-                    if next_tick == t_ns:
-                        group.append((ORDER['tick'], seq, 'tick', None))
-                        seq += 1
-                        next_tick += period
-                group.append((ORDER[role], seq, role, msg))
-                seq += 1
-            flush()
+            if pipelined:
+                deliver_pipelined(events, graph, kept)
+            else:
+                for role, t_ns, msg in events:
+                    apply(graph, role, t_ns, msg)
             outputs = dict(writer.counts)
     finally:
         reader_cm.__exit__(None, None, None)
     elapsed = time.perf_counter() - start
+    recorded: dict[str, list[tuple[int, list[float]]]] = kept['recorded']
+    state_labels: dict[str, list[str]] = kept['state_labels']
     deviations = {}
     for topic, messages in recorded.items():
         rows = [v for _t, v in replayed.get(topic, [])]
@@ -274,8 +239,8 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
         if labels is not None:
             deviation['labels'] = list(labels)       # what was compared
         deviations[topic] = deviation
-    span_s = ((span[1] or 0) - (span[0] or 0)) * 1e-9
-    summary = {'bag': str(bag), 'mode': 'offline', 'inputs': inputs, 'outputs': outputs,
+    span_s = ((events.span[1] or 0) - (events.span[0] or 0)) * 1e-9
+    summary = {'bag': str(bag), 'mode': 'offline', 'inputs': events.inputs, 'outputs': outputs,
                'deviation': deviations, 'bag_duration_s': span_s, 'replay_wall_s': elapsed,
                'x_realtime': span_s / elapsed if elapsed > 0 else math.inf,
                'ok': all(d['pass'] for d in deviations.values()) and bool(outputs)}
@@ -332,26 +297,6 @@ def replay_many(bags: list[Path], out_dir: Path, remaps: dict[str, str] | None =
     replayed = sum(float(s.get('bag_duration_s', 0.0)) for s in summaries)
     return {'bags': summaries, 'ok': all(s['ok'] for s in summaries), 'wall_s': wall,
             'bag_s_per_wall_s': replayed / wall if wall > 0 else math.inf, 'workers': workers}
-
-
-def _apply(graph: GraphLogic, role: str, t_ns: int, msg: Any) -> None:
-    """Deliver one bag message of an input role (or an assist step) to the graph at t_ns."""
-    now = from_ns(t_ns)
-    if role == 'depth':
-        graph.depth_image(from_ns(stamp_ns(msg.header)), msg.encoding, int(msg.width),
-                          int(msg.height), int(msg.step), int(msg.is_bigendian),
-                          np.ascontiguousarray(msg.data, dtype=np.uint8).data)
-    elif role == 'camera_info':
-        graph.camera_info([float(v) for v in msg.k], int(msg.width), int(msg.height))
-    elif role == 'joy':
-        graph.joy(now, [float(a) for a in msg.axes], [int(b) for b in msg.buttons])
-    elif role == 'odom':
-        pose = msg.pose.pose
-        graph.odom(from_ns(stamp_ns(msg.header)), float(pose.position.x),
-                   float(msg.twist.twist.linear.x), float(pose.position.y),
-                   heading_of(pose.orientation), float(msg.twist.twist.angular.z))
-    else:
-        graph.watchdog(now)
 
 
 def read_outputs(bag: Path, remaps: dict[str, str] | None = None

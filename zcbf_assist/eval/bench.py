@@ -688,8 +688,9 @@ REPLAY_REPEATS = 3
 def bench_replay_848(work: Path, duration_s: float, compress: bool = True) -> dict[str, Any]:
     """Record paper-4.3 offline at 848x480 / 90 Hz into a bag, then time its offline replay.
 
-    The replay and its limit (replay_limit_s) are each the fastest of REPLAY_REPEATS
-    interleaved passes [s]; the fraction is limit / replay.
+    The replay (pipelined: depth_node's part in a second process, bag/replay_events.py), the
+    same replay in one process (serial) and their limit (replay_limit_s, one process) are each
+    the fastest of REPLAY_REPEATS interleaved passes [s]; a fraction is limit / replay.
     """
     from dataclasses import replace
 
@@ -706,15 +707,19 @@ def bench_replay_848(work: Path, duration_s: float, compress: bool = True) -> di
     # each timed REPLAY_REPEATS times, interleaved, the fastest kept (as timeit): on a shared
     # machine one pass of either can be slowed by the others' load, and the fraction is a
     # ratio of the two
-    replay_s, limit_s = math.inf, math.inf
+    replay_s, serial_s, limit_s = math.inf, math.inf, math.inf
     for k in range(REPLAY_REPEATS):
         summary = replay_offline(bag, work / f'replay-{k}')
         replay_s = min(replay_s, float(summary['replay_wall_s']))
+        serial = replay_offline(bag, work / f'replay-serial-{k}', pipelined=False)
+        serial_s = min(serial_s, float(serial['replay_wall_s']))
         limit_s = min(limit_s, replay_limit_s(bag))
     bag_s = float(summary['bag_duration_s'])
     return {'replay_offline_x_realtime': bag_s / replay_s,
+            'replay_serial_x_realtime': bag_s / serial_s,
             'replay_limit_x_realtime': bag_s / limit_s,
             'replay_fraction_of_limit': limit_s / replay_s,
+            'replay_serial_fraction_of_limit': limit_s / serial_s,
             'replay_repeats': REPLAY_REPEATS,
             'replay_bag': f'paper-4.3, first {scenario.duration:g} s, 848x480 at 90 Hz, noise on, '
                           f'{"zstd chunks" if compress else "uncompressed"}',

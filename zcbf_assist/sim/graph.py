@@ -59,6 +59,57 @@ class GraphOutputs:
     on_rejected_image: Callable[[float, str], None] | None = None
 
 
+@dataclass(frozen=True)
+class DepthOutput:
+    """What depth_node publishes for one depth image: its range and its hazard scan."""
+
+    stamp: float                       # the image's capture stamp [s]
+    reading: RangeReading | None       # None: the image was rejected (why: rejected)
+    scan: HazardScan | None = None     # None: not computed, or not due (HazardScanner's gate)
+    rejected: str = ''
+
+
+class DepthStage:
+    """depth_node's logic: depth images (with camera_info and odometry) -> range and scan.
+
+    It takes nothing from the other nodes, so a replay may run it ahead of them in another
+    process (bag/replay.py) and deliver its outputs in order (GraphLogic.deliver_depth).
+    """
+
+    def __init__(self, depth: DepthParams, odometry: bool = True, scan: bool = True) -> None:
+        """odometry: subscribe /whill/odom (the close hold follows the chair's motion).
+
+        scan: compute hazard_scan (assist_node's scan mode, or a recorder, needs it).
+        """
+        self.processor = DepthProcessor(depth)
+        self.scanner = HazardScanner()
+        self.odometry = odometry
+        self.scan = scan
+
+    def camera_info(self, k: Sequence[float], width: int, height: int) -> bool:
+        """Take a CameraInfo K matrix [px]; return False (window fallback) if unusable."""
+        return not self.processor.set_camera_info(k, width, height)
+
+    def image(self, stamp: float, encoding: str, width: int, height: int, step: int,
+              is_bigendian: int, data: bytes | memoryview,
+              now: float | None = None) -> DepthOutput:
+        """Take a depth Image stamped at capture time, received at now; return its outputs."""
+        try:
+            depth = decode_depth_raw(encoding, width, height, step, is_bigendian, data,
+                                     self.processor.params.max_pixels)
+        except DepthFormatError as error:
+            return DepthOutput(stamp, None, rejected=str(error))
+        reading = self.processor.process_raw(depth, stamp, now)
+        scan = self.scanner.scan(self.processor, depth, stamp) if self.scan else None
+        return DepthOutput(stamp, reading, scan)
+
+    def odom(self, stamp: float, position: float, velocity: float, y: float = 0.0,
+             heading: float = 0.0, omega: float = 0.0) -> None:
+        """Take /whill/odom (if subscribed): the close hold follows the chair."""
+        if self.odometry:
+            self.processor.on_odom(stamp, position, y, heading, velocity, omega)
+
+
 class GraphLogic:
     """depth_node + observer_node + assist_node logic with instantaneous message passing."""
 
@@ -69,16 +120,18 @@ class GraphLogic:
         depth_odometry: depth_node subscribes /whill/odom (its close hold follows the chair's
         motion); False is a depth_node started without that remap.
         """
-        self.depth_odometry = depth_odometry
-        self.depth = DepthProcessor(depth)
-        self.scanner = HazardScanner()
+        self.outputs = outputs or GraphOutputs()
         self.observer = ObserverLogic(observer)
         self.assist = AssistLogic(assist)
-        self.outputs = outputs or GraphOutputs()
+        self.depth_stage = DepthStage(depth, depth_odometry,
+                                      self.outputs.on_scan is not None or assist.mode == 'scan')
+        self.depth = self.depth_stage.processor
+        self.scanner = self.depth_stage.scanner
+        self.depth_params = depth
 
     def camera_info(self, k: Sequence[float], width: int, height: int) -> bool:
         """Take a CameraInfo K matrix [px]; return False (window fallback) if unusable."""
-        return not self.depth.set_camera_info(k, width, height)
+        return self.depth_stage.camera_info(k, width, height)
 
     def depth_image(self, stamp: float, encoding: str, width: int, height: int, step: int,
                     is_bigendian: int, data: bytes | memoryview,
@@ -87,32 +140,34 @@ class GraphLogic:
 
         Returns the range, or None if the image was rejected.
         """
-        try:
-            depth = decode_depth_raw(encoding, width, height, step, is_bigendian, data,
-                                     self.depth.params.max_pixels)
-        except DepthFormatError as error:
+        return self.deliver_depth(self.depth_stage.image(stamp, encoding, width, height, step,
+                                                         is_bigendian, data, now), now)
+
+    def deliver_depth(self, output: DepthOutput, now: float | None = None
+                      ) -> RangeReading | None:
+        """Deliver depth_node's outputs of one image (DepthStage.image) to the other nodes.
+
+        now: when they are received (default: the image's stamp). Returns the range, or None
+        if the image was rejected.
+        """
+        stamp, reading, scan = output.stamp, output.reading, output.scan
+        if reading is None:
             if self.outputs.on_rejected_image:
-                self.outputs.on_rejected_image(stamp, str(error))
+                self.outputs.on_rejected_image(stamp, output.rejected)
             return None
-        reading = self.depth.process_raw(depth, stamp, now)
         if self.outputs.on_range:
             self.outputs.on_range(stamp, reading)
-        scan_mode = self.assist.params.mode == 'scan'
-        if self.outputs.on_scan or scan_mode:
-            scan = self.scanner.scan(self.depth, depth, stamp)
-            if scan is not None:
-                if self.outputs.on_scan:
-                    self.outputs.on_scan(stamp, scan)
-                if scan_mode:                      # assist_node's hazard_scan callback
-                    received = stamp if now is None else now
-                    bearings = scan.angle_min + scan.angle_increment * \
-                        np.arange(scan.ranges.size)
-                    self.assist.on_scan(received, bearings, scan.ranges, scan.range_min,
-                                        scan.range_max, scan.near, received - stamp, stamp)
         received = stamp if now is None else now
+        if scan is not None:
+            if self.outputs.on_scan:
+                self.outputs.on_scan(stamp, scan)
+            if self.assist.params.mode == 'scan':      # assist_node's hazard_scan callback
+                bearings = scan.angle_min + scan.angle_increment * np.arange(scan.ranges.size)
+                self.assist.on_scan(received, bearings, scan.ranges, scan.range_min,
+                                    scan.range_max, scan.near, received - stamp, stamp)
         self.assist.on_free(received, reading.free, reading.free_near, received - stamp)
         self.observer.on_own(stamp, reading.own)        # obstacle_range/own_closing
-        self.range(received, stamp, reading.value, reading.min_range(self.depth.params))
+        self.range(received, stamp, reading.value, reading.min_range(self.depth_params))
         return reading
 
     def range(self, now: float, stamp: float, value: float,
@@ -122,7 +177,7 @@ class GraphLogic:
         With step_on_input the assist steps once both have arrived (messages pass at once
         here; assist_node steps on its obstacle_range callback); the command is returned.
         """
-        p = self.depth.params
+        p = self.depth_params
         if min_range is None:
             min_range = max(p.min_range - p.camera_to_front, 0.0)
         self.assist.on_range(now, value, min_range, now - stamp, p.max_range - p.camera_to_front,
@@ -157,9 +212,13 @@ class GraphLogic:
 
         position, y [m] and heading [rad] in the odometry frame; velocity [m/s], omega [rad/s].
         """
+        self.depth_stage.odom(stamp, position, velocity, y, heading, omega)
+        self.odom_others(stamp, position, velocity, y, heading, omega)
+
+    def odom_others(self, stamp: float, position: float, velocity: float, y: float = 0.0,
+                    heading: float = 0.0, omega: float = 0.0) -> None:
+        """Deliver /whill/odom to the observer and the assist (the depth stage apart)."""
         self.observer.on_odom(stamp, position, velocity, y, heading, omega)
-        if self.depth_odometry:
-            self.depth.on_odom(stamp, position, y, heading, velocity, omega)
         self.assist.on_pose(stamp, position, y, heading, velocity, omega)
 
     def tick(self, now: float) -> AssistCommand:
