@@ -270,6 +270,35 @@ def test_a_chair_at_rest_before_a_wall_is_not_backed_off_by_dropped_frames() -> 
     assert summary['max_reverse_mps'] < 0.01 and summary['command_sign_flips'] == 0, summary
     assert summary['final_position_m'] > 2.0          # it did drive up to the wall
 
+
+def test_the_1d_loop_measures_the_same_body_in_both_modes() -> None:
+    # issue 23 item 6 needs the modes side by side on the same chair: the 1-D clearance is the
+    # camera's beyond its 0.3 m margin, which the footprint does not keep; the body figure is
+    # the WHILL Model CR's front (0.2925 m ahead of the camera at camera_ahead 0.5 m) to the
+    # hazard, whatever the assist protects
+    from pathlib import Path
+
+    from zcbf_assist.params import load_params_file
+    from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize
+    from zcbf_assist.sim.scenario import load_scenario
+
+    config_dir = Path(__file__).resolve().parents[1] / 'config'
+    corridor = load_scenario('stationary-stop')
+    footprint = corridor.with_params(load_params_file(config_dir / 'footprint.yaml'))
+    figures = {}
+    for name, scenario in (('corridor', corridor), ('footprint', footprint)):
+        config = LoopConfig.from_config(scenario)
+        assert config.assist.body_front_ahead == pytest.approx(0.2925)
+        figures[name] = summarize(scenario, run_offline(scenario, config), config.assist,
+                                  'offline')
+    for summary in figures.values():
+        assert summary['body_contact_samples'] == 0
+        assert summary['min_body_clearance_m'] == pytest.approx(
+            summary['min_clearance_m'] + summary['margin_m'] - 0.2925, abs=1e-12)
+    # the footprint keeps its clearance around the body itself
+    params = LoopConfig.from_config(footprint).assist
+    assert figures['footprint']['min_body_clearance_m'] >= params.footprint_clearance
+
 def test_an_odometry_jump_moves_the_remembered_hazards_with_the_frame() -> None:
     # issue 23 item 4: the memory holds hazards in the odometry frame; odometry that jumps
     # (a reset, a localisation correction: the chair cannot move 1 m in 10 ms) left them

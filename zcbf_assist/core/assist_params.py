@@ -281,13 +281,23 @@ class AssistParams:
         """Return how far ahead of the camera, on the chair's axis, the assist keeps hazards [m].
 
         The point's margin (corridor mode, and the scan mode's point barrier); with a
-        footprint in the scan mode, the body's front (Footprint.front - camera_ahead) plus
+        footprint in the scan mode, the body's front (body_front_ahead) plus
         footprint_clearance. The seen-free rule keeps this much short of unseen floor.
         """
-        body = self.body() if self.mode == 'scan' else None
-        if body is None:
+        if self.mode != 'scan' or self.body() is None:
             return self.margin
-        return body.front - self.camera_ahead + self.footprint_clearance
+        return self.body_front_ahead + self.footprint_clearance
+
+    @property
+    def body_front_ahead(self) -> float:
+        """Return how far ahead of the camera the chair's body reaches on its axis [m].
+
+        The footprint's front less camera_ahead; with footprint 'point' the WHILL Model CR's
+        outline's (the chair the simulations model, whatever the assist protects): 0.2925 m
+        with the camera 0.5 m ahead of the axle.
+        """
+        body = self.body() or _parsed_footprint(WHILL_FOOTPRINT)
+        return body.front - self.camera_ahead
 
     def body(self) -> Footprint | None:
         """Return the footprint polygon (None: 'point'); ParameterError names footprint."""

@@ -413,6 +413,12 @@ def summarize(scenario: Scenario, record: dict[str, FloatArray], assist: AssistP
         'first_command_s': float(cmd_t[0]) if cmd_t.size else math.inf,
         'min_h': float(h_true[k_min]) if visible.any() else math.inf,
         't_min_h': float(t[k_min]) if visible.any() else math.nan,
+        # the body's front to the hazard (the footprint's, else the WHILL Model CR's, with the
+        # camera camera_ahead ahead of the axle): the same chair in every mode [m]
+        'min_body_clearance_m': float(np.min(gap[visible]) - assist.body_front_ahead)
+        if visible.any() else math.inf,
+        'body_contact_samples': int(np.count_nonzero(
+            gap[visible] - assist.body_front_ahead <= 0.0)),
         'min_clearance_m': float(np.min(gap[visible]) - assist.margin) if visible.any()
         else math.inf,
         'violations': int(np.count_nonzero(h_true <= 0.0)),
