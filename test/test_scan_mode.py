@@ -299,6 +299,29 @@ def test_the_1d_loop_measures_the_same_body_in_both_modes() -> None:
     params = LoopConfig.from_config(footprint).assist
     assert figures['footprint']['min_body_clearance_m'] >= params.footprint_clearance
 
+
+def test_the_1d_ideal_command_keeps_what_the_assist_keeps_hazards_from() -> None:
+    # over-braking compares the command with the filter on the true range; with the footprint
+    # that filter must keep the body's front and clearance (0.3425 m ahead of the camera), not
+    # the camera's 0.3 m margin: at 0.3435 m from a still wall it allowed 6 % forward
+    from pathlib import Path
+
+    from zcbf_assist.params import load_params_file
+    from zcbf_assist.sim.closed_loop import LoopConfig, ideal_command
+    from zcbf_assist.sim.scenario import load_scenario
+
+    config_dir = Path(__file__).resolve().parents[1] / 'config'
+    scenario = load_scenario('stationary-stop').with_params(
+        load_params_file(config_dir / 'footprint.yaml'))
+    assist = LoopConfig.from_config(scenario).assist
+    wall = float(scenario.nearest_hazard(np.array([0.0]))[0])
+    assert assist.keep_out_ahead == pytest.approx(0.3425)
+    record = {'cmd_t': np.array([0.0]), 'truth_t': np.array([0.0, 1.0]),
+              'truth_x': np.full(2, wall - assist.keep_out_ahead - 0.001),
+              'cmd_u_h': np.array([40.0])}
+    _velocity, ideal = ideal_command(scenario, record, assist)
+    assert ideal[0] <= 0.0                          # the body's zone is reached: no forward
+
 def test_an_odometry_jump_moves_the_remembered_hazards_with_the_frame() -> None:
     # issue 23 item 4: the memory holds hazards in the odometry frame; odometry that jumps
     # (a reset, a localisation correction: the chair cannot move 1 m in 10 ms) left them

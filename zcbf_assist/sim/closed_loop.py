@@ -321,7 +321,9 @@ def ideal_command(scenario: Scenario, record: dict[str, FloatArray], assist: Ass
     """Return (true velocity dx_o/dt [m/s], the filter's total [%]) at the command times.
 
     The filter (4.83)-(4.85) with the run's parameters, given the true range and the true
-    obstacle velocity: what the assist would command with perfect sensing.
+    obstacle velocity: what the assist would command with perfect sensing. Its margin is
+    AssistParams.keep_out_ahead (with a footprint in the scan mode: the body's front and
+    clearance ahead of the camera).
     """
     t = record['cmd_t']
     x = np.interp(t, record['truth_t'], record['truth_x'])
@@ -337,7 +339,11 @@ def ideal_command(scenario: Scenario, record: dict[str, FloatArray], assist: Ass
         with np.errstate(invalid='ignore'):
             at_edge = np.min(np.asarray(edges, float), axis=0) <= x_o
         weights = np.where(at_edge, assist.estimate_error_weight, weights)
-    ideal = assist.controller().evaluate(x_o - x, velocity, record['cmd_u_h'], weights)
+    # the same filter on what the assist keeps hazards from: the camera's margin, or the
+    # footprint's front and clearance (keep_out_ahead), so the footprint is not judged
+    # against a point that stops 0.04 m short of it
+    controller = replace(assist, margin=assist.keep_out_ahead).controller()
+    ideal = controller.evaluate(x_o - x, velocity, record['cmd_u_h'], weights)
     return velocity, np.maximum(np.asarray(ideal.total, float),
                                 np.minimum(record['cmd_u_h'], -assist.reverse_limit_pct))
 
