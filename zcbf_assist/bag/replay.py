@@ -173,8 +173,7 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
     if out_bag.exists():
         raise BagError(f'{out_bag}: already exists')
     replayed: dict[str, list[tuple[int, list[float]]]] = {}
-    # the recorded outputs and the state's labels (filled where the bag is read: in the
-    # depth process when pipelined)
+    # the recorded outputs and the state's labels, from this one pass, for the comparison
     kept: dict[str, Any] = {'recorded': {}, 'state_labels': {}}
     start = time.perf_counter()
     try:
@@ -215,7 +214,7 @@ def replay_offline(bag: Path, out_dir: Path, remaps: dict[str, str] | None = Non
                 on_range=recorder.range, on_scan=recorder.scan, on_estimate=recorder.estimate,
                 on_command=recorder.command))
             if pipelined:
-                deliver_pipelined(events, graph, kept)
+                deliver_pipelined(events, graph)
             else:
                 for role, t_ns, msg in events:
                     apply(graph, role, t_ns, msg)

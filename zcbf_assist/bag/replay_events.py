@@ -14,6 +14,7 @@ the same order and the outputs are bit-identical to apply()'s, on two cores at o
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 import multiprocessing
@@ -34,6 +35,8 @@ ORDER = {'depth': 0, 'camera_info': 0, 'joy': 1, 'odom': 2, 'tick': 3}
 #: Events the depth process sends at a time (one pipe message per event would cost about
 #: 0.1 s per 5 s bag)
 BATCH = 64
+#: Recorded outputs deserialized per check that the depth process has sent nothing new
+OUTPUTS_PER_POLL = 16
 
 
 class BagEvents:
@@ -53,6 +56,9 @@ class BagEvents:
         self.recorded_ticks = recorded_ticks
         self.period_ns = period_ns
         self.on_output = on_output
+        #: yield each recorded output as ('output', t_ns, (role, topic, cdr, msgtype)) instead
+        #: of deserializing it for on_output (deliver_pipelined does that where it idles)
+        self.defer_outputs = False
         self.inputs: dict[str, int] = {}
         self.span: list[int | None] = [None, None]
         self._by_topic = {spec.name: role for role, spec in TOPICS.items()}
@@ -76,7 +82,11 @@ class BagEvents:
                 group.clear()
                 group_t = t_ns
             if TOPICS[role].output:
-                self.on_output(role, topic, t_ns, reader.deserialize(raw, connection.msgtype))
+                if self.defer_outputs:
+                    yield 'output', t_ns, (role, topic, bytes(raw), connection.msgtype)
+                else:
+                    self.on_output(role, topic, t_ns,
+                                   reader.deserialize(raw, connection.msgtype))
                 if role == 'command_joy':
                     group.append((ORDER['tick'], seq, 'tick', None))
                     seq += 1
@@ -118,25 +128,37 @@ def apply(graph: GraphLogic, role: str, t_ns: int, msg: Any) -> None:
         graph.watchdog(now)
 
 
-def deliver_pipelined(events: BagEvents, graph: GraphLogic, kept: dict[str, Any]) -> None:
+def deliver_pipelined(events: BagEvents, graph: GraphLogic) -> None:
     """Deliver events as apply() does, with depth_node's part in a child process.
 
     The child (forked, so it starts at once with the open bag and the fresh depth stage)
     iterates events, runs GraphLogic.depth_stage on depth, camera_info and odometry and sends
     its outputs and the other inputs in batches; this process delivers them to the other
-    nodes in the same order. kept: what events' on_output callback fills (the recorded
-    outputs); it, events.inputs and events.span are the child's when this returns. An error
-    in the child is raised here as a BagError naming it; the child ends with this call, also
-    on an error or Ctrl-C.
+    nodes in the same order. The recorded outputs come as CDR and are deserialized for
+    events.on_output here, while the child has nothing ready (the child was the longer side);
+    events.inputs and events.span are the child's when this returns. An error in the child is
+    raised here as a BagError naming it; the child ends with this call, also on an error or
+    Ctrl-C.
     """
     context = multiprocessing.get_context('fork')
     receive, send = context.Pipe(duplex=False)
-    child = context.Process(target=_depth_side, args=(events, graph, kept, send),
+    events.defer_outputs = True
+    outputs: deque[tuple[str, str, int, bytes, str]] = deque()
+
+    def take_outputs(count: int) -> None:
+        for _ in range(min(count, len(outputs))):
+            role, topic, t_ns, data, msgtype = outputs.popleft()
+            events.on_output(role, topic, t_ns, events.reader.deserialize(data, msgtype))
+
+    child = context.Process(target=_depth_side, args=(events, graph, send),
                             name='replay-depth', daemon=True)
     child.start()
     send.close()
     try:
         while True:
+            if outputs and not receive.poll():
+                take_outputs(OUTPUTS_PER_POLL)
+                continue
             try:
                 item = receive.recv()
             except EOFError:
@@ -145,7 +167,7 @@ def deliver_pipelined(events: BagEvents, graph: GraphLogic, kept: dict[str, Any]
             if isinstance(item, _Done):
                 events.inputs.update(item.inputs)
                 events.span[:] = item.span
-                kept.update(item.kept)
+                take_outputs(len(outputs))
                 break
             if isinstance(item, BaseException):
                 raise BagError(f"the replay's depth process failed: {item!r}") from item
@@ -156,6 +178,8 @@ def deliver_pipelined(events: BagEvents, graph: GraphLogic, kept: dict[str, Any]
                     graph.odom_others(*value)
                 elif kind == 'joy':
                     graph.joy(*value)
+                elif kind == 'output':
+                    outputs.append(value)
                 else:
                     graph.watchdog(value)
     finally:
@@ -172,11 +196,9 @@ class _Done:
 
     inputs: dict[str, int]
     span: list[int | None]
-    kept: dict[str, Any]
 
 
-def _depth_side(events: BagEvents, graph: GraphLogic, kept: dict[str, Any],
-                send: Connection) -> None:
+def _depth_side(events: BagEvents, graph: GraphLogic, send: Connection) -> None:
     """Run in the child: iterate events, run the depth stage, send the rest (batched)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)      # the parent ends it (its finally)
     stage = graph.depth_stage
@@ -194,6 +216,9 @@ def _depth_side(events: BagEvents, graph: GraphLogic, kept: dict[str, Any],
             elif role == 'joy':
                 batch.append(('joy', (from_ns(t_ns), [float(a) for a in msg.axes],
                                       [int(b) for b in msg.buttons])))
+            elif role == 'output':
+                output_role, topic, data, msgtype = msg
+                batch.append(('output', (output_role, topic, t_ns, data, msgtype)))
             else:
                 batch.append(('tick', from_ns(t_ns)))
             if len(batch) >= BATCH:
@@ -201,7 +226,7 @@ def _depth_side(events: BagEvents, graph: GraphLogic, kept: dict[str, Any],
                 batch = []
         if batch:
             send.send(batch)
-        send.send(_Done(events.inputs, events.span, kept))
+        send.send(_Done(events.inputs, events.span))
     except BrokenPipeError:
         pass                                   # the parent stopped listening: it failed
     except BaseException as error:  # noqa: BLE001 - handed to the parent, which raises it
