@@ -127,7 +127,6 @@ class GraphLogic:
                                       self.outputs.on_scan is not None or assist.mode == 'scan')
         self.depth = self.depth_stage.processor
         self.scanner = self.depth_stage.scanner
-        self.depth_params = depth
 
     def camera_info(self, k: Sequence[float], width: int, height: int) -> bool:
         """Take a CameraInfo K matrix [px]; return False (window fallback) if unusable."""
@@ -167,7 +166,7 @@ class GraphLogic:
                                     scan.range_max, scan.near, received - stamp, stamp)
         self.assist.on_free(received, reading.free, reading.free_near, received - stamp)
         self.observer.on_own(stamp, reading.own)        # obstacle_range/own_closing
-        self.range(received, stamp, reading.value, reading.min_range(self.depth_params))
+        self.range(received, stamp, reading.value, reading.min_range(self.depth.params))
         return reading
 
     def range(self, now: float, stamp: float, value: float,
@@ -177,7 +176,7 @@ class GraphLogic:
         With step_on_input the assist steps once both have arrived (messages pass at once
         here; assist_node steps on its obstacle_range callback); the command is returned.
         """
-        p = self.depth_params
+        p = self.depth.params
         if min_range is None:
             min_range = max(p.min_range - p.camera_to_front, 0.0)
         self.assist.on_range(now, value, min_range, now - stamp, p.max_range - p.camera_to_front,
