@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from zcbf_assist.core.assist_params import AssistParams
+from zcbf_assist.core.hazard_memory import MAX_REMEMBERED_POINTS, HazardMemory, nearest_index
 from zcbf_assist.core.logic import MAX_SCAN_BINS, AssistLogic, decimate_scan
 from zcbf_assist.core.tracks import MAX_TRACKS, HazardTracker, nearest_of_clusters
-from zcbf_assist.core.unicycle import MAX_REMEMBERED_POINTS, HazardMemory, nearest_index
 
 
 def test_nearest_index_is_the_brute_force_nearest() -> None:

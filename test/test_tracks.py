@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 
 from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.hazard_memory import HazardMemory, view_cut
+from zcbf_assist.core.scan_assist import ScanAssist
 from zcbf_assist.core.tracks import (
     TRACK_LOST_S,
     TRACK_MOVING_SPEED,
@@ -15,7 +17,7 @@ from zcbf_assist.core.tracks import (
     HazardTracker,
     clusters,
 )
-from zcbf_assist.core.unicycle import HazardMemory, ScanAssist, TwoInputAssist, view_cut
+from zcbf_assist.core.unicycle import TwoInputAssist
 
 SCAN_HZ = 15.0
 

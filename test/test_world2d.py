@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
+from zcbf_assist.core.hazard_memory import HazardMemory
 from zcbf_assist.core.scan import HazardScanner
-from zcbf_assist.core.unicycle import HazardMemory
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 from zcbf_assist.sim.closed_loop_2d import MODES, run_2d
 from zcbf_assist.sim.scenario import ScenarioError

@@ -9,7 +9,7 @@ output; an AssistMode turns the rider's (u_h [%], turn [-1, 1]) into a ModeStep 
   its fail-safes, the turn passed through; the command limit on the range lower bound r_lb
   (docs/BOUND.md);
 * ScanMode: the two-input filter on every remembered and tracked hazard of hazard_scan
-  (ScanAssist, core/unicycle.py); the command limit on the straight travel ahead to the first
+  (ScanAssist, core/scan_assist.py); the command limit on the straight travel ahead to the first
   of them (travel_to_margin).
 """
 

@@ -20,14 +20,11 @@ from zcbf_assist.core.class_k import QuadraticClassK, ReciprocalBeta
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.floor import camera_ahead_spec
 from zcbf_assist.core.footprint import FOOTPRINT_FORMAT, WHILL_FOOTPRINT, Footprint
+from zcbf_assist.core.hazard_memory import HazardMemory
 from zcbf_assist.core.parameters import spec, validate
+from zcbf_assist.core.scan_assist import ScanAssist
 from zcbf_assist.core.tracks import HazardTracker
-from zcbf_assist.core.unicycle import (
-    WHILL_TURN_RATE_LIMIT,
-    HazardMemory,
-    ScanAssist,
-    TwoInputAssist,
-)
+from zcbf_assist.core.unicycle import WHILL_TURN_RATE_LIMIT, TwoInputAssist
 from zcbf_assist.core.wheelchair import (
     WHILL_GAIN_MPS_PER_PCT,
     WheelchairAssist,
@@ -324,7 +321,7 @@ class AssistParams:
             rest_at_still=self.robust_range_bound)
 
     def scan_assist(self) -> ScanAssist:
-        """Return the scan mode's filter, memory and tracker (core/unicycle.py), empty.
+        """Return the scan mode's filter, memory and tracker (core/scan_assist.py), empty.
 
         Moving tracks' kappa is estimate_error_weight; with robust_range_bound every
         hazard's barrier is evaluated at its range lower bound (range_error_bound,

@@ -27,14 +27,12 @@ from zcbf_assist.core.assist_params import (
 from zcbf_assist.core.clocks import CLOCK_SKEW_TOLERANCE_S
 from zcbf_assist.core.close_hold import ODOM_JUMP_M, ODOM_JUMP_RAD, ODOM_MAX_GAP_S
 from zcbf_assist.core.free_space import SeenFreeMemory
+from zcbf_assist.core.hazard_memory import HazardMemory
 from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse
 from zcbf_assist.core.recent import MessageRate, RecentMax
+from zcbf_assist.core.scan_assist import ScanCommand
 from zcbf_assist.core.tracks import HazardTracker
-from zcbf_assist.core.unicycle import (
-    HazardMemory,
-    ScanCommand,
-    unicycle_step,
-)
+from zcbf_assist.core.unicycle import unicycle_step
 from zcbf_assist.core.wheelchair import (
     WHILL_GAIN_MPS_PER_PCT,
 )

@@ -95,7 +95,7 @@ def nearest_of_clusters(points: ArrayLike, camera: FloatArray,
                         cut: ArrayLike | None = None) -> FloatArray:
     """Return each cluster's point nearest to camera (K, 2) [m], clusters in scan order.
 
-    cut (N, 2) bool (HazardMemory.fresh_cut, core/unicycle.view_cut): per point whether the
+    cut (N, 2) bool (HazardMemory.fresh_cut, core/hazard_memory.view_cut): per point whether the
     view may hide more of its hazard toward the lower / higher bearing. A cluster whose
     nearest point is its first point cut below or its last point cut above does not show
     its nearest point (a wall that runs out of the view, a box behind a post): that point

@@ -1,0 +1,215 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""The scan mode's memory of hazard points in the odometry frame (issue 14, issue 22).
+
+HazardMemory keeps what the scans saw while they cannot see it any more (beside the chair,
+below the view); view_cut says where a scan may hide more of a hazard (core/tracks.py).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.unicycle import to_chair_frame
+
+FloatArray = NDArray[np.float64]
+
+#: A remembered hazard point expires by time only after the camera moved this far [m] since
+#: it was seen: about the chair's length, so a turn on the spot (the camera 0.5 m ahead of the
+#: axle sweeps 0.8 m in a quarter turn) keeps what it saw beside it.
+KEEP_DISTANCE_M = 1.0
+#: ... and only while it is farther than this from the camera [m]: the chair's reach. A turn on
+#: the spot sweeps the look-ahead point (0.5 m ahead of the axle) round a circle; a hazard
+#: within the margin (at most 0.5 m) of that circle is at most 2 x 0.5 + 0.5 m from the camera.
+#: Out of view within reach, a still hazard has nothing to expire for: it is forgotten only
+#: when the scan sees through its place (issue 22: a low box the chair drove 1.5 m past, out of
+#: view beside it for the 10 s of hazard_memory_time, was forgotten as the chair turned to it).
+KEEP_RADIUS_M = 1.5
+#: The most points the memory keeps (issue 24: a 20k-bin scan left 11k points and stalled
+#: the scan mode): 2 cm cells of 160 m of wall; beyond it the nearest to the camera are kept.
+MAX_REMEMBERED_POINTS = 4096
+
+
+class HazardMemory:
+    """Hazard points in the odometry frame: the newest scan, and what it cannot see.
+
+    A scan sees only the camera's field of view; a chair that turns or passes a door frame
+    brings hazards beside it that it saw a moment ago, and a drop-off edge it rolls up to
+    leaves the view from below (the floor is visible only beyond `near`, about 1.08 m for a
+    level camera 0.6 m up). Points of earlier scans are kept while the newest scan cannot see
+    them: for `keep_s` [s] outside its field of view or beyond its max_range, for
+    `keep_near_s` [s] inside the field of view but nearer than its near limit (below the
+    view: the edge the chair is rolling up to); where the scan does see, it is the truth (a
+    hazard that moved away is gone). Still hazards only: a moving one leaves a trail of old
+    points behind it, hence the short keep_s. A point expires by time only once the camera has
+    also moved KEEP_DISTANCE_M since it was seen (issue 22, finding 6): a chair that waits
+    beside a post and then turns on the spot still knows the post (the floor and what stands
+    on it do not move while the chair stands); and only once it lies beyond KEEP_RADIUS_M of
+    the camera (the chair's reach in a turn on the spot): a still hazard beside the chair is
+    kept until a scan sees through its place.
+    """
+
+    def __init__(self, keep_s: float = 2.0, keep_near_s: float = 10.0,
+                 cell: float = 0.02) -> None:
+        """Start empty; one point (the newest) is kept per `cell` x `cell` [m] square."""
+        for name, value in (('keep_s', keep_s), ('keep_near_s', keep_near_s)):
+            if not (np.isfinite(value) and value >= 0.0):
+                raise ParameterError(name, f'must be finite and >= 0, got {value!r}')
+        if not (np.isfinite(cell) and cell > 0.0):
+            raise ParameterError('cell', f'must be finite and > 0, got {cell!r}')
+        self.cell = float(cell)
+        self.keep_s = float(keep_s)
+        self.keep_near_s = float(keep_near_s)
+        self._fresh = np.zeros((0, 2))
+        self._fresh_cut = np.zeros((0, 2), dtype=bool)
+        self._points = np.zeros((0, 2))
+        self._times = np.zeros(0)
+        self._newest = -math.inf            # the newest scan's capture [s]
+        #: the camera's path length [m] so far, and at each point's sighting
+        self._odometer = 0.0
+        self._camera: tuple[float, float] | None = None
+        self._seen_at = np.zeros(0)
+        #: points left out by the MAX_REMEMBERED_POINTS cap so far
+        self.dropped = 0
+
+    def add_scan(self, t: float, camera: tuple[float, float, float], bearings: ArrayLike,
+                 ranges: ArrayLike, range_min: float, range_max: float,
+                 near: ArrayLike = 0.0) -> None:
+        """Take a scan [rad, m] taken at t [s] from the camera pose (x, y, heading) [m, rad].
+
+        -Inf (closer than range_min) is a hazard at range_min; +Inf and NaN add no point.
+        near [m], per bearing or one for all: how near the scan sees the floor
+        (HazardScanner.view_near); earlier points nearer than it are not cleared.
+        """
+        x, y, heading = camera
+        if self._camera is not None:
+            self._odometer += math.hypot(x - self._camera[0], y - self._camera[1])
+        self._camera = (x, y)
+        angle = np.asarray(bearings, float)
+        r = np.asarray(ranges, float)
+        r = np.where(r == -np.inf, range_min, r)
+        seen = np.isfinite(r)
+        fresh = np.column_stack([x + r[seen] * np.cos(heading + angle[seen]),
+                                 y + r[seen] * np.sin(heading + angle[seen])])
+        self._fresh_cut = view_cut(r)[seen]
+        if self._points.size and angle.size:
+            rel = self._points - np.array([x, y])
+            bearing = np.arctan2(rel[:, 1], rel[:, 0]) - heading
+            bearing = (bearing + np.pi) % (2.0 * np.pi) - np.pi
+            distance = np.hypot(rel[:, 0], rel[:, 1])
+            limits = np.broadcast_to(np.asarray(near, float), angle.shape)
+            nearest_bin = nearest_index(angle, bearing)
+            in_view = (bearing >= angle.min()) & (bearing <= angle.max())
+            below = in_view & (distance < limits[nearest_bin])
+            inside = in_view & ~below & (distance <= range_max)
+            age = t - self._times
+            unmoved = self._odometer - self._seen_at <= KEEP_DISTANCE_M
+            within_reach = distance <= KEEP_RADIUS_M
+            keep = ~inside & ((age <= self.keep_s) | (below & (age <= self.keep_near_s))
+                              | unmoved | within_reach)
+            self._points, self._times = self._points[keep], self._times[keep]
+            self._seen_at = self._seen_at[keep]
+        self._fresh = fresh
+        self._newest = float(t)
+        points = np.vstack([fresh, self._points])           # newest first
+        times = np.concatenate([np.full(len(fresh), float(t)), self._times])
+        seen_at = np.concatenate([np.full(len(fresh), self._odometer), self._seen_at])
+        # one point per cell, the newest (a still wall seen in every frame stays one row)
+        cells = np.floor(points / self.cell).astype(np.int64)
+        # one integer per cell, ordered as the (x, y) cells are (|cell| < 2^31)
+        key = cells[:, 0] * (1 << 32) + (cells[:, 1] + (1 << 31))
+        _, first = np.unique(key, return_index=True)
+        first.sort()
+        if len(first) > MAX_REMEMBERED_POINTS:
+            # the cap on the step's cost: the points nearest the camera are kept (a hazard
+            # farther away is seen again before the chair can reach it, or not at all)
+            rel = points[first] - np.array([x, y])
+            nearest = np.argsort(np.hypot(rel[:, 0], rel[:, 1]), kind='stable')
+            self.dropped += len(first) - MAX_REMEMBERED_POINTS
+            first = np.sort(first[nearest[:MAX_REMEMBERED_POINTS]])
+        self._points, self._times = points[first], times[first]
+        self._seen_at = seen_at[first]
+
+    def move(self, rotation: FloatArray, offset: FloatArray) -> None:
+        """Move every point [m] by p -> rotation p + offset: the odometry frame changed.
+
+        An odometry jump (a reset, a localisation correction) moves the frame, not the chair:
+        each remembered hazard keeps its place relative to the chair, and the camera's path
+        length does not count the jump.
+        """
+        self._points = self._points @ rotation.T + offset
+        self._fresh = self._fresh @ rotation.T + offset
+        if self._camera is not None:
+            moved = rotation @ np.asarray(self._camera, float) + offset
+            self._camera = (float(moved[0]), float(moved[1]))
+
+    @property
+    def fresh(self) -> FloatArray:
+        """Return the newest scan's points [m], odometry frame, in bearing order."""
+        return self._fresh
+
+    @property
+    def fresh_cut(self) -> NDArray[np.bool_]:
+        """Return per fresh point (N, 2) whether the view may hide more of its hazard.
+
+        Column 0 toward the lower bearing, 1 toward the higher (view_cut).
+        """
+        return self._fresh_cut
+
+    def points(self, pose: tuple[float, float, float]) -> FloatArray:
+        """Return the points [m] in the chair frame of pose (x, y, heading)."""
+        return to_chair_frame(self._points, pose)
+
+    @property
+    def in_view(self) -> NDArray[np.bool_]:
+        """Return which of points() the newest scan saw (the others it cannot see)."""
+        seen: NDArray[np.bool_] = self._times == self._newest
+        return seen
+
+    def newest_points(self, pose: tuple[float, float, float]) -> FloatArray:
+        """Return the newest scan's points only [m], chair frame.
+
+        What Nav2's collision monitor acts on: its sources' latest data, no memory.
+        """
+        return to_chair_frame(self._fresh, pose)
+
+
+def view_cut(ranges: ArrayLike) -> NDArray[np.bool_]:
+    """Return per bin (N, 2) whether the scan may hide what lies beyond it, each side [m].
+
+    Column 0 toward the lower bearing, column 1 toward the higher. A side is cut where the
+    neighbouring bin is outside the field of view (the first and the last bin), has no valid
+    depth (NaN: anything may stand there) or is nearer (-Inf or a smaller range: a nearer
+    hazard occludes). +Inf (the floor seen clear) and a farther range do not cut: the hazard
+    ends there. The tracker (core/tracks.py) takes no measurement from a cluster whose
+    nearest point lies at a cut end.
+    """
+    r = np.asarray(ranges, float)
+    if not r.size:
+        return np.zeros((0, 2), dtype=bool)
+    with np.errstate(invalid='ignore'):
+        lower = np.concatenate([[True], np.isnan(r[:-1]) | (r[:-1] < r[1:])])
+        higher = np.concatenate([np.isnan(r[1:]) | (r[1:] < r[:-1]), [True]])
+    cut: NDArray[np.bool_] = np.column_stack([lower, higher])
+    return cut
+
+
+def nearest_index(values: ArrayLike, queries: ArrayLike) -> NDArray[np.intp]:
+    """Return, per query, the index of the nearest of values (any order): O((N + M) log N)."""
+    v = np.asarray(values, float)
+    q = np.asarray(queries, float)
+    order = np.argsort(v, kind='stable')
+    ordered = v[order]
+    right = np.clip(np.searchsorted(ordered, q), 0, len(v) - 1)
+    left = np.clip(right - 1, 0, len(v) - 1)
+    nearer_left = np.abs(q - ordered[left]) <= np.abs(ordered[right] - q)
+    out: NDArray[np.intp] = order[np.where(nearer_left, left, right)]
+    return out
+
+
+__all__ = ['KEEP_DISTANCE_M', 'KEEP_RADIUS_M', 'MAX_REMEMBERED_POINTS', 'HazardMemory',
+           'nearest_index', 'view_cut']
