@@ -18,7 +18,7 @@ from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.observer_logic import ObserverParams
-from zcbf_assist.core.parameters import Spec
+from zcbf_assist.core.parameters import Spec, nested_fields
 from zcbf_assist.core.whill_sim import WhillSimParams
 from zcbf_assist.interfaces import CONFIG_FILES, config_dir
 
@@ -52,34 +52,90 @@ def parameter_table() -> str:
     lines = ['| node | parameter | default | bounds | meaning (reason for the bounds) |',
              '|---|---|---|---|---|']
     for node, cls in NODES.items():
-        defaults = cls()
-        for f in fields(cls):
-            s = f.metadata.get('spec', Spec())
-            default = getattr(defaults, f.name)
-            if isinstance(default, bool):
-                shown = 'true' if default else 'false'
-            elif default is None:
-                shown = '[]'
-            else:
-                shown = f'{default:g}' if isinstance(default, float) else str(default)
-            unit = f' {s.unit}' if s.unit else ''
-            if s.choices:
-                bounds = ', '.join(s.choices)
-            elif s.low is not None or s.high is not None:
-                bounds = f'[{_bound(s.low)}, {_bound(s.high)}]'
-            else:
-                bounds = ''
-            meaning = s.description.replace('|', '\\|')
-            if s.reason:
-                meaning += f' (bound: {s.reason})'
-            lines.append(f'| {node} | {FIELD_TO_ROS.get(f.name, f.name)} | {shown}{unit} | '
-                         f'{bounds} | {meaning} |')
+        lines += _table_rows(node, cls)
     return '\n'.join(lines)
 
 
+def _table_rows(node: str, cls: type, prefix: str = '') -> list[str]:
+    """Return the table's rows of one parameter dataclass (nested groups as PREFIX.FIELD)."""
+    lines: list[str] = []
+    defaults = cls()
+    grouped = nested_fields(cls)
+    for f in fields(cls):
+        if f.name in grouped:
+            group_cls, names_field = grouped[f.name]
+            lines += _table_rows(node, group_cls, f'<{names_field} entry>.')
+            continue
+        s = f.metadata.get('spec', Spec())
+        default = getattr(defaults, f.name)
+        if isinstance(default, bool):
+            shown = 'true' if default else 'false'
+        elif default is None or default == []:
+            shown = '[]'
+        else:
+            shown = f'{default:g}' if isinstance(default, float) else str(default)
+        unit = f' {s.unit}' if s.unit else ''
+        if s.choices:
+            bounds = ', '.join(s.choices)
+        elif s.low is not None or s.high is not None:
+            bounds = f'[{_bound(s.low)}, {_bound(s.high)}]'
+        else:
+            bounds = ''
+        meaning = s.description.replace('|', '\\|')
+        if s.reason:
+            meaning += f' (bound: {s.reason})'
+        lines.append(f'| {node} | {prefix}{FIELD_TO_ROS.get(f.name, f.name)} | '
+                     f'{shown}{unit} | {bounds} | {meaning} |')
+    return lines
+
+
 def ros_names(cls: type) -> dict[str, str]:
-    """Return ROS parameter name -> field name for a parameter dataclass."""
-    return {FIELD_TO_ROS.get(f.name, f.name): f.name for f in fields(cls)}
+    """Return ROS parameter name -> field name for a parameter dataclass.
+
+    A nested() field (named groups, NAME.FIELD) is not a ROS parameter itself: nested_names.
+    """
+    grouped = nested_fields(cls)
+    return {FIELD_TO_ROS.get(f.name, f.name): f.name for f in fields(cls)
+            if f.name not in grouped}
+
+
+def nested_names(cls: type, instance: Any) -> dict[str, str]:
+    """Return ROS parameter name (NAME.FIELD) -> field of each group instance holds."""
+    out: dict[str, str] = {}
+    for group_cls, names_field in nested_fields(cls).values():
+        for name in getattr(instance, names_field):
+            out.update({f'{name}.{key}': key for key in ros_names(group_cls)})
+    return out
+
+
+def _build_groups(cls: type, values: dict[str, Any], current: Any,
+                  kwargs: dict[str, Any]) -> dict[str, Any]:
+    """Take the NAME.FIELD values of cls's nested() fields into kwargs; return the others.
+
+    Each name listed (in values, else in current) gets its group built over its current one
+    (or the group class's defaults); a group no longer listed is dropped. ParameterError names
+    NAME.FIELD.
+    """
+    plain = dict(values)
+    for field_name, (group_cls, names_field) in nested_fields(cls).items():
+        listed = plain.get(FIELD_TO_ROS.get(names_field, names_field),
+                           getattr(current, names_field))
+        if not (isinstance(listed, (list, tuple)) and all(isinstance(n, str) for n in listed)):
+            continue                  # the list itself is refused by the plain build
+        before = dict(getattr(current, field_name))
+        groups: dict[str, dict[str, Any]] = {name: {} for name in listed}
+        for key in list(plain):
+            head, dot, rest = key.partition('.')
+            if dot and head in groups and key not in ros_names(cls):
+                groups[head][rest] = plain.pop(key)
+        built = []
+        for name in listed:
+            try:
+                built.append((name, build(group_cls, groups[name], before.get(name))))
+            except ParameterError as error:
+                raise ParameterError(f'{name}.{error.name}', error.problem) from None
+        kwargs[field_name] = tuple(built)
+    return plain
 
 
 def flatten(data: dict[str, Any], prefix: str = '') -> dict[str, Any]:
@@ -99,12 +155,21 @@ def build(cls: type[T], values: dict[str, Any], base: T | None = None) -> T:
     names = ros_names(cls)
     kwargs: dict[str, Any] = {}
     current = base if base is not None else cls()
-    for ros_name, value in values.items():
+    for ros_name, value in _build_groups(cls, values, current, kwargs).items():
         if ros_name not in names:
+            head = ros_name.partition('.')[0]
+            grouped = [names_field for _, names_field in nested_fields(cls).values()]
+            if '.' in ros_name and grouped:
+                raise ParameterError(ros_name, f'unknown parameter: {head!r} is not listed in '
+                                     f'{", ".join(grouped)}')
             raise ParameterError(ros_name, f'unknown parameter (known: {sorted(names)})')
         field_name = names[ros_name]
         default = getattr(current, field_name)
-        if field_name == 'initial_state':
+        if isinstance(default, list):
+            if not (isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value)):
+                raise ParameterError(ros_name, f'must be a list of strings, got {value!r}')
+            value = list(value)
+        elif field_name == 'initial_state':
             if value in (None, [], ()):
                 value = None
             elif not (isinstance(value, (list, tuple)) and len(value) == 2):

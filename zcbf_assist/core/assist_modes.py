@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, NamedTuple, Protocol
 from zcbf_assist.core.assist_params import MOVING_OBSTACLE_SPEED
 from zcbf_assist.core.multi_barrier import compile_filter
 from zcbf_assist.core.range_bound import range_lower_bound
+from zcbf_assist.core.source_health import AHEAD, BEHIND
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, AssistOutput, AssistStatus
 
 if TYPE_CHECKING:
@@ -210,9 +211,11 @@ class ScanMode:
         """
         lg = self.logic
         p = lg.params
+        health = lg.health
         failsafe = ''
-        if now - lg._scan_time > p.sensor_timeout:
-            failsafe = 'hazard scan silent longer than sensor_timeout'
+        if not health.sees(now, AHEAD):
+            failsafe = ('hazard scan silent longer than sensor_timeout' if health.implicit else
+                        f'no fresh observation source sees ahead ({health.blind(now, AHEAD)})')
         elif lg._pose is None or now - lg._pose[0] > p.sensor_timeout:
             failsafe = 'odometry silent longer than sensor_timeout (the scan mode needs the pose)'
         if failsafe:
@@ -221,16 +224,27 @@ class ScanMode:
                             failsafe)
         pose = lg.pose_at(now)
         assert pose is not None
+        stale = health.stale(now)
+        for state in health.states:
+            if state.index in stale:
+                notes.append(f'{state.silence(now)}: what only it covers is unknown')
         command = lg.scan.command(pose, u_h * WHILL_GAIN_MPS_PER_PCT,
-                                  turn * p.turn_rate_full_scale, now)
+                                  turn * p.turn_rate_full_scale, now, stale)
         lg.scan_command = command
         if not command.feasible:
             notes.append('no command keeps every hazard of the scan: closing in on none')
         elif command.inside:
             notes.append(f'{command.inside} hazard point(s) inside the safety margin: retreat')
-        return ModeStep(command.v / WHILL_GAIN_MPS_PER_PCT,
-                        command.omega / p.turn_rate_full_scale, command.min_h, math.nan,
-                        math.nan, command.intervening or not command.feasible, '')
+        total = command.v / WHILL_GAIN_MPS_PER_PCT
+        if total < 0.0 and health.configured_for(BEHIND) and not health.sees(now, BEHIND):
+            # a chair with a rear source reverses only while one sees behind: the reverse
+            # ramps down as the forward command does when nothing sees ahead
+            ramp = min(lg._last_total + p.failsafe_deceleration / WHILL_GAIN_MPS_PER_PCT * dt,
+                       0.0)
+            total = max(total, ramp)
+            failsafe = f'no fresh observation source sees behind ({health.blind(now, BEHIND)})'
+        return ModeStep(total, command.omega / p.turn_rate_full_scale, command.min_h, math.nan,
+                        math.nan, command.intervening or not command.feasible, failsafe)
 
     def limit(self, now: float, total: float) -> float:
         """Return total [%] limited so the fall-back keeps the scan's hazards beyond the margin.

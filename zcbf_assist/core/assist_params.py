@@ -9,7 +9,7 @@ every user of the parameters gets the same filter.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 import functools
 import math
 
@@ -21,8 +21,9 @@ from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.floor import camera_ahead_spec
 from zcbf_assist.core.footprint import FOOTPRINT_FORMAT, WHILL_FOOTPRINT, Footprint
 from zcbf_assist.core.hazard_memory import HazardMemory
-from zcbf_assist.core.parameters import spec, validate
+from zcbf_assist.core.parameters import nested, spec, validate
 from zcbf_assist.core.scan_assist import ScanAssist
+from zcbf_assist.core.sources import DEFAULT_SOURCE, SourceParams, default_source
 from zcbf_assist.core.tracks import HazardTracker
 from zcbf_assist.core.unicycle import WHILL_TURN_RATE_LIMIT, TwoInputAssist
 from zcbf_assist.core.wheelchair import (
@@ -221,11 +222,33 @@ class AssistParams:
         description='scan mode: hazards out of the camera view (beside the chair, or below '
                     'the view) are kept this long',
         reason='a chair turning through a door must remember the frame it no longer sees')
+    observation_sources: list[str] = spec(
+        [], description="scan mode: the observation sources' names, as Nav2's collision "
+                        "monitor's: each NAME's parameters are NAME.type, NAME.topic, its "
+                        'mounting NAME.x ... NAME.yaw, NAME.min_height, NAME.max_height, '
+                        'NAME.source_timeout, NAME.enabled, NAME.fov, NAME.max_range (read at '
+                        "start-up); empty: depth_node's hazard_scan only (the front camera at "
+                        'camera_ahead, timed out by sensor_timeout)')
+    sources: tuple[tuple[str, SourceParams], ...] = nested(
+        SourceParams, 'observation_sources',
+        'the parameters of each observation source (core/sources.py)')
 
     def __post_init__(self) -> None:
         """Validate every field; ParameterError names it."""
         validate(self)
         self.body()
+        listed = self.observation_sources
+        for name in listed:
+            if not (name.isidentifier() and name.isascii()):
+                raise ParameterError('observation_sources', f'{name!r} is not a name (letters, '
+                                     'digits and _, not starting with a digit)')
+            if name in {f.name for f in fields(self)} or listed.count(name) > 1:
+                raise ParameterError('observation_sources', f'{name!r} is listed twice or is '
+                                     'a parameter of the node')
+        for name, _ in self.sources:
+            if name not in listed:
+                raise ParameterError(f'{name}.type', 'parameters of a source not listed in '
+                                     'observation_sources')
         reverse = self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT
         if self.allow_assist_reverse and self.closing_speed_bound > reverse + 1e-12:
             limit = ('max_assist_reverse' if reverse >= self.max_assist_reverse else
@@ -295,6 +318,18 @@ class AssistParams:
         """
         body = self.body() or _parsed_footprint(WHILL_FOOTPRINT)
         return body.front - self.camera_ahead
+
+    def source_list(self) -> list[tuple[str, SourceParams]]:
+        """Return the enabled observation sources (name, parameters) in their order.
+
+        Without observation_sources: the front camera alone (core/sources.default_source).
+        A listed source without parameters has SourceParams' defaults.
+        """
+        if not self.observation_sources:
+            return [(DEFAULT_SOURCE, default_source(self.camera_ahead, self.sensor_timeout))]
+        given = dict(self.sources)
+        chosen = [(name, given.get(name, SourceParams())) for name in self.observation_sources]
+        return [(name, source) for name, source in chosen if source.enabled]
 
     def body(self) -> Footprint | None:
         """Return the footprint polygon (None: 'point'); ParameterError names footprint."""

@@ -71,3 +71,7 @@ class UnknownNameError(ZcbfError, KeyError):
 
 class IntegrationError(ZcbfError, RuntimeError):
     """A numerical integration of a reproduction failed; the message is the solver's."""
+
+
+class SourceFormatError(ZcbfError, ValueError):
+    """An observation source's message cannot be read (a point cloud without x, y, z...)."""

@@ -35,7 +35,7 @@ MAX_REMEMBERED_POINTS = 4096
 
 
 class HazardMemory:
-    """Hazard points in the odometry frame: the newest scan, and what it cannot see.
+    """Hazard points in the odometry frame: each source's newest scan, and what it cannot see.
 
     A scan sees only the camera's field of view; a chair that turns or passes a door frame
     brings hazards beside it that it saw a moment ago, and a drop-off edge it rolls up to
@@ -51,6 +51,14 @@ class HazardMemory:
     on it do not move while the chair stands); and only once it lies beyond KEEP_RADIUS_M of
     the camera (the chair's reach in a turn on the spot): a still hazard beside the chair is
     kept until a scan sees through its place.
+
+    Several observation sources (issue 25, core/sources.py): every point carries the source
+    (an integer) that saw it, and a scan clears, expires and thins only its own source's
+    points, by its own field of view, its own travel and its own 2 cm cells. A source does not
+    clear another's: a 2-D lidar at 0.2 m sees through the place of a table top the camera
+    saw, and a camera looking down sees through the height of a lidar's wall only where it
+    sees the floor. Unknown is not clear, so what one source saw stays until that source sees
+    through it (or the memory's time and reach rules expire it).
     """
 
     def __init__(self, keep_s: float = 2.0, keep_near_s: float = 10.0,
@@ -66,29 +74,36 @@ class HazardMemory:
         self.keep_near_s = float(keep_near_s)
         self._fresh = np.zeros((0, 2))
         self._fresh_cut = np.zeros((0, 2), dtype=bool)
+        self._fresh_by: dict[int, FloatArray] = {}
         self._points = np.zeros((0, 2))
         self._times = np.zeros(0)
-        self._newest = -math.inf            # the newest scan's capture [s]
-        #: the camera's path length [m] so far, and at each point's sighting
-        self._odometer = 0.0
-        self._camera: tuple[float, float] | None = None
-        self._seen_at = np.zeros(0)
+        self._sources = np.zeros(0, dtype=np.int64)
+        #: per source: its newest scan's capture [s], its sensor's path length [m] so far and
+        #: its place at its newest scan
+        self._newest: dict[int, float] = {}
+        self._odometer: dict[int, float] = {}
+        self._camera: dict[int, tuple[float, float]] = {}
+        self._seen_at = np.zeros(0)     # the sensor's path length at each point's sighting [m]
         #: points left out by the MAX_REMEMBERED_POINTS cap so far
         self.dropped = 0
 
     def add_scan(self, t: float, camera: tuple[float, float, float], bearings: ArrayLike,
                  ranges: ArrayLike, range_min: float, range_max: float,
-                 near: ArrayLike = 0.0) -> None:
-        """Take a scan [rad, m] taken at t [s] from the camera pose (x, y, heading) [m, rad].
+                 near: ArrayLike = 0.0, source: int = 0) -> None:
+        """Take a scan [rad, m] taken at t [s] from the sensor pose (x, y, heading) [m, rad].
 
         -Inf (closer than range_min) is a hazard at range_min; +Inf and NaN add no point.
         near [m], per bearing or one for all: how near the scan sees the floor
-        (HazardScanner.view_near); earlier points nearer than it are not cleared.
+        (HazardScanner.view_near); earlier points nearer than it are not cleared. source: the
+        observation source that took it (only its own points are cleared).
         """
         x, y, heading = camera
-        if self._camera is not None:
-            self._odometer += math.hypot(x - self._camera[0], y - self._camera[1])
-        self._camera = (x, y)
+        odometer = self._odometer.get(source, 0.0)
+        last = self._camera.get(source)
+        if last is not None:
+            odometer += math.hypot(x - last[0], y - last[1])
+        self._odometer[source] = odometer
+        self._camera[source] = (x, y)
         angle = np.asarray(bearings, float)
         r = np.asarray(ranges, float)
         r = np.where(r == -np.inf, range_min, r)
@@ -96,7 +111,8 @@ class HazardMemory:
         fresh = np.column_stack([x + r[seen] * np.cos(heading + angle[seen]),
                                  y + r[seen] * np.sin(heading + angle[seen])])
         self._fresh_cut = view_cut(r)[seen]
-        if self._points.size and angle.size:
+        own = self._sources == source
+        if np.any(own) and angle.size:
             rel = self._points - np.array([x, y])
             bearing = np.arctan2(rel[:, 1], rel[:, 0]) - heading
             bearing = (bearing + np.pi) % (2.0 * np.pi) - np.pi
@@ -107,22 +123,28 @@ class HazardMemory:
             below = in_view & (distance < limits[nearest_bin])
             inside = in_view & ~below & (distance <= range_max)
             age = t - self._times
-            unmoved = self._odometer - self._seen_at <= KEEP_DISTANCE_M
+            unmoved = odometer - self._seen_at <= KEEP_DISTANCE_M
             within_reach = distance <= KEEP_RADIUS_M
-            keep = ~inside & ((age <= self.keep_s) | (below & (age <= self.keep_near_s))
-                              | unmoved | within_reach)
+            keep = ~own | (~inside & ((age <= self.keep_s) |
+                                      (below & (age <= self.keep_near_s))
+                                      | unmoved | within_reach))
             self._points, self._times = self._points[keep], self._times[keep]
-            self._seen_at = self._seen_at[keep]
+            self._seen_at, self._sources = self._seen_at[keep], self._sources[keep]
         self._fresh = fresh
-        self._newest = float(t)
+        self._fresh_by[source] = fresh
+        self._newest[source] = float(t)
         points = np.vstack([fresh, self._points])           # newest first
         times = np.concatenate([np.full(len(fresh), float(t)), self._times])
-        seen_at = np.concatenate([np.full(len(fresh), self._odometer), self._seen_at])
-        # one point per cell, the newest (a still wall seen in every frame stays one row)
+        seen_at = np.concatenate([np.full(len(fresh), odometer), self._seen_at])
+        sources = np.concatenate([np.full(len(fresh), source, dtype=np.int64), self._sources])
+        # one point per cell and source, the newest (a still wall seen in every frame stays
+        # one row)
         cells = np.floor(points / self.cell).astype(np.int64)
         # one integer per cell, ordered as the (x, y) cells are (|cell| < 2^31)
         key = cells[:, 0] * (1 << 32) + (cells[:, 1] + (1 << 31))
-        _, first = np.unique(key, return_index=True)
+        first = np.concatenate([np.flatnonzero(sources == s)[
+            np.unique(key[sources == s], return_index=True)[1]] for s in np.unique(sources)]) \
+            if sources.size else np.zeros(0, dtype=np.int64)
         first.sort()
         if len(first) > MAX_REMEMBERED_POINTS:
             # the cap on the step's cost: the points nearest the camera are kept (a hazard
@@ -132,20 +154,21 @@ class HazardMemory:
             self.dropped += len(first) - MAX_REMEMBERED_POINTS
             first = np.sort(first[nearest[:MAX_REMEMBERED_POINTS]])
         self._points, self._times = points[first], times[first]
-        self._seen_at = seen_at[first]
+        self._seen_at, self._sources = seen_at[first], sources[first]
 
     def move(self, rotation: FloatArray, offset: FloatArray) -> None:
         """Move every point [m] by p -> rotation p + offset: the odometry frame changed.
 
         An odometry jump (a reset, a localisation correction) moves the frame, not the chair:
-        each remembered hazard keeps its place relative to the chair, and the camera's path
-        length does not count the jump.
+        each remembered hazard keeps its place relative to the chair, and no sensor's path
+        length counts the jump.
         """
         self._points = self._points @ rotation.T + offset
         self._fresh = self._fresh @ rotation.T + offset
-        if self._camera is not None:
-            moved = rotation @ np.asarray(self._camera, float) + offset
-            self._camera = (float(moved[0]), float(moved[1]))
+        self._fresh_by = {s: p @ rotation.T + offset for s, p in self._fresh_by.items()}
+        for source, place in self._camera.items():
+            moved = rotation @ np.asarray(place, float) + offset
+            self._camera[source] = (float(moved[0]), float(moved[1]))
 
     @property
     def fresh(self) -> FloatArray:
@@ -165,17 +188,31 @@ class HazardMemory:
         return to_chair_frame(self._points, pose)
 
     @property
+    def sources(self) -> NDArray[np.int64]:
+        """Return the source of each of points()."""
+        return self._sources
+
+    @property
     def in_view(self) -> NDArray[np.bool_]:
-        """Return which of points() the newest scan saw (the others it cannot see)."""
-        seen: NDArray[np.bool_] = self._times == self._newest
-        return seen
+        """Return which of points() their source's newest scan saw (the others it cannot)."""
+        if not self._newest:
+            return np.zeros(len(self._times), dtype=bool)
+        if len(self._newest) == 1:
+            seen: NDArray[np.bool_] = self._times == next(iter(self._newest.values()))
+            return seen
+        ids = np.array(sorted(self._newest))
+        newest = np.array([self._newest[int(s)] for s in ids])
+        found: NDArray[np.bool_] = self._times == newest[np.searchsorted(ids, self._sources)]
+        return found
 
     def newest_points(self, pose: tuple[float, float, float]) -> FloatArray:
-        """Return the newest scan's points only [m], chair frame.
+        """Return every source's newest scan's points only [m], chair frame.
 
         What Nav2's collision monitor acts on: its sources' latest data, no memory.
         """
-        return to_chair_frame(self._fresh, pose)
+        if len(self._fresh_by) <= 1:
+            return to_chair_frame(self._fresh, pose)
+        return to_chair_frame(np.vstack(list(self._fresh_by.values())), pose)
 
 
 def view_cut(ranges: ArrayLike) -> NDArray[np.bool_]:

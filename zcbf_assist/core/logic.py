@@ -26,11 +26,14 @@ from zcbf_assist.core.assist_params import (
 )
 from zcbf_assist.core.clocks import CLOCK_SKEW_TOLERANCE_S
 from zcbf_assist.core.close_hold import ODOM_JUMP_M, ODOM_JUMP_RAD, ODOM_MAX_GAP_S
+from zcbf_assist.core.errors import UnknownNameError
 from zcbf_assist.core.free_space import SeenFreeMemory
 from zcbf_assist.core.hazard_memory import HazardMemory
 from zcbf_assist.core.range_bound import ChairMotionBound, ChairResponse
 from zcbf_assist.core.recent import MessageRate, RecentMax
 from zcbf_assist.core.scan_assist import ScanCommand
+from zcbf_assist.core.source_health import SourceHealth
+from zcbf_assist.core.sources import SourceScan
 from zcbf_assist.core.tracks import HazardTracker
 from zcbf_assist.core.unicycle import unicycle_step
 from zcbf_assist.core.wheelchair import (
@@ -154,6 +157,8 @@ class AssistLogic:
         self.sensor_warning = ''
         # scan mode: hazard points in the odometry frame, and the chair's pose
         self.scan = self.params.scan_assist()
+        #: the scan mode's observation sources (core/source_health.py)
+        self.health = SourceHealth(self.params.source_list())
         #: the mode's step and command limit (core/assist_modes.py)
         self.mode: AssistMode = MODE_CLASSES[self.params.mode](self)
         self._pose: tuple[float, float, float, float, float, float] | None = None
@@ -187,6 +192,11 @@ class AssistLogic:
                     self._estimate = _EstimateState()
         if params.mode != old.mode:
             self.mode = MODE_CLASSES[params.mode](self)
+        if params.source_list() != old.source_list():
+            # another set of sources: their memory indices and timing start afresh
+            self.health = SourceHealth(params.source_list())
+            self.scan.reset(HazardMemory(params.hazard_memory_time, params.hazard_memory_time),
+                            HazardTracker())
         self.params = params
         self.controller = params.controller()
         self.scan.assist = params.two_input_assist()
@@ -259,11 +269,15 @@ class AssistLogic:
         self.input_warning = reason
         return reason
 
-    def _age_problem(self, what: str, capture_age: float) -> str:
+    def _age_problem(self, what: str, capture_age: float, timeout: float | None = None) -> str:
         if not math.isfinite(capture_age):
             return ''
         if capture_age < -CLOCK_SKEW_TOLERANCE_S:
             return f'{what} stamped {-capture_age:.3f} s in the future of the clock'
+        if timeout is not None:
+            if capture_age > timeout:
+                return f'{what} captured {capture_age:.3f} s ago (> source_timeout {timeout:g} s)'
+            return ''
         if capture_age > self.params.sensor_timeout:
             return f'{what} captured {capture_age:.3f} s ago (> sensor_timeout)'
         return ''
@@ -401,7 +415,7 @@ class AssistLogic:
 
     def on_scan(self, now: float, bearings: ArrayLike, ranges: ArrayLike, range_min: float,
                 range_max: float, near: ArrayLike = 0.0, capture_age: float = math.nan,
-                stamp: float = math.nan) -> str:
+                stamp: float = math.nan, source: str = '') -> str:
         """Take a hazard_scan (LaserScan fields [rad, m]) received at now; '' or why not.
 
         near [m]: per bearing, the nearest floor the camera sees (the scan's intensities):
@@ -409,10 +423,20 @@ class AssistLogic:
         at the pose of its capture (now - capture_age); a scan stamped in the future or older
         than sensor_timeout, one without odometry, or with fields that do not fit is ignored
         (the scan then falls silent: fail-safe after sensor_timeout). Corridor mode: unused.
+        source: the observation source's name ('': the first, the front camera without
+        observation_sources), its bearings about its mounting's yaw from its place
+        (core/sources.py), its age checked against its source_timeout.
         """
         if self.params.mode != 'scan':
             return ''
-        problem = self._age_problem('hazard scan', capture_age)
+        try:
+            state = self.health.get(source)
+        except UnknownNameError as error:
+            self.sensor_warning = f'{error.args[0]}: ignored'
+            return self.sensor_warning
+        implicit = self.health.implicit
+        problem = self._age_problem('hazard scan' if implicit else state.name, capture_age,
+                                    None if implicit else state.params.source_timeout)
         angles = np.asarray(bearings, float).reshape(-1)
         values = np.asarray(ranges, float).reshape(-1)
         limits = np.asarray(near, float).reshape(-1)
@@ -424,13 +448,13 @@ class AssistLogic:
         if not problem and not (math.isfinite(range_max) and range_max > 0.0
                                 and math.isfinite(range_min) and range_min >= 0.0):
             problem = f'hazard scan range_min {range_min!r} / range_max {range_max!r} m invalid'
-        age = min(max(capture_age, 0.0), self.params.sensor_timeout) \
-            if math.isfinite(capture_age) else 0.0
+        age = min(max(capture_age, 0.0), self.params.sensor_timeout if implicit
+                  else state.params.source_timeout) if math.isfinite(capture_age) else 0.0
         pose = self.pose_at(now - age)
         if not problem and pose is None:
             # held for the first odometry (the chair stands still before it drives)
             self._pending_scan = (now, angles, values, range_min, range_max, limits,
-                                  capture_age, stamp)
+                                  capture_age, stamp, source)
             problem = 'hazard scan before any odometry'
         if problem:
             self.sensor_warning = problem + ': ignored'
@@ -441,11 +465,19 @@ class AssistLogic:
             angles, values, limits = decimate_scan(angles, values, limits, MAX_SCAN_BINS)
             self.scan_bins_decimated += 1
         self.scan.add_scan(now - age, pose, angles, values, range_min, range_max,
-                           limits if limits.size > 1 else float(limits[0]))
+                           limits if limits.size > 1 else float(limits[0]), state.index,
+                           state.params.mounting)
+        state.delivered = now
         self._scan_time = now
         self._range_stamp = float(stamp)
         self.sensor_warning = ''
         return ''
+
+    def on_source(self, now: float, name: str, scan: SourceScan, capture_age: float = math.nan,
+                  stamp: float = math.nan) -> str:
+        """Take an observation source's message as a SourceScan (core/sources.py); on_scan."""
+        return self.on_scan(now, scan.bearings, scan.ranges, scan.range_min, scan.range_max,
+                            scan.near, capture_age, stamp, name)
 
     def on_clock_jump(self, now: float, jump: float) -> None:
         """Take a clock jump of jump [s] (negative: back): every input is stale from now on."""
@@ -459,6 +491,8 @@ class AssistLogic:
         self._bound_delivery = -math.inf
         self._recent_speed.clear()
         self._pose, self._scan_time = None, -math.inf
+        for state in self.health.states:
+            state.delivered = -math.inf
         self.scan.reset(HazardMemory(self.params.hazard_memory_time,
                                      self.params.hazard_memory_time), HazardTracker())
         self.motion = ChairMotionBound(self._response(self.params))

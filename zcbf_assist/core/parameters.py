@@ -10,7 +10,7 @@ bound is written once. Bounds are inclusive. A bound that keeps safety on says w
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import MISSING, dataclass, field, fields
 import math
 from typing import Any
 
@@ -36,6 +36,24 @@ def spec(default: Any, *, unit: str = '', low: float | None = None, high: float 
     if isinstance(default, (list, dict)):
         return field(default_factory=lambda: type(default)(default), metadata=meta)
     return field(default=default, metadata=meta)
+
+
+def nested(cls: type, names: str, description: str = '') -> Any:
+    """Return a dataclass field holding named groups of cls parameters, default none.
+
+    Its value is a tuple of (name, cls instance) pairs, one per name listed in the field
+    `names` (a list of strings): ROS parameters NAME.FIELD, as Nav2's collision monitor
+    declares its observation sources (NAME.type, NAME.topic, ...). It is not a ROS parameter
+    itself (params.build, nodes/common.ValidatedParameters).
+    """
+    meta = {'spec': Spec(description=description), 'nested': cls, 'names': names}
+    return field(default=(), metadata=meta)
+
+
+def nested_fields(cls: type) -> dict[str, tuple[type, str]]:
+    """Return field name -> (group class, names field) of a dataclass's nested() fields."""
+    return {f.name: (f.metadata['nested'], f.metadata['names']) for f in fields(cls)
+            if 'nested' in f.metadata}
 
 
 def spec_of(cls: type, name: str) -> Spec:
@@ -71,9 +89,12 @@ def validate(instance: Any) -> None:
         if s is None:
             continue
         value = getattr(instance, f.name)
-        if value is None:
+        if value is None or 'nested' in f.metadata:
             continue
-        if s.choices:
+        if isinstance(f.default, list) or f.default_factory is not MISSING:
+            if not (isinstance(value, list) and all(isinstance(v, str) for v in value)):
+                raise ParameterError(f.name, f'must be a list of strings, got {value!r}')
+        elif s.choices:
             if value not in s.choices:
                 raise ParameterError(f.name, f'must be one of {", ".join(s.choices)}, got '
                                      f'{value!r}')

@@ -52,6 +52,43 @@ class ScanCommand:
     travel: float = math.inf
 
 
+class ScanTiming:
+    """One source's scan times: the newest capture and the expected interval between them."""
+
+    def __init__(self) -> None:
+        """Start with no scan."""
+        self.scan_time = -math.inf              # the newest scan's capture [s]
+        self._intervals: deque[float] = deque(maxlen=SCAN_INTERVALS_KEPT)
+        self.first_age = math.nan               # the newest scan's age at its first command [s]
+
+    def add(self, t: float) -> None:
+        """Take a scan captured at t [s]."""
+        interval = float(t) - self.scan_time
+        # a gap (a dropped frame, a restart) is not the rate: the age itself then counts
+        self._intervals.append(interval if 0.0 < interval <= MAX_SCAN_INTERVAL_S else 0.0)
+        self.scan_time = float(t)
+        self.first_age = math.nan
+
+    @property
+    def interval(self) -> float:
+        """Return the longest of the SCAN_INTERVALS_KEPT newest capture intervals [s] (0: none)."""
+        return max(self._intervals, default=0.0)
+
+    def held_age(self, t: float) -> float:
+        """Return max(age, expected) at t [s] (ScanAssist.held_shrink); +Inf before any scan.
+
+        expected: the newest scan's age at its first command plus interval, the age it will
+        have when the next scan is due.
+        """
+        age = t - self.scan_time
+        if not math.isfinite(age):
+            return math.inf
+        age = max(age, 0.0)
+        if math.isnan(self.first_age):
+            self.first_age = age
+        return max(age, self.first_age + self.interval)
+
+
 class ScanAssist:
     """The scan mode's filter: HazardMemory of the hazard scans, TwoInputAssist on its points.
 
@@ -109,29 +146,33 @@ class ScanAssist:
         self.range_error_bound = float(range_error_bound)
         self.closing_speed = float(closing_speed)
         self.bound_horizon = float(bound_horizon)
-        self.scan_time = -math.inf              # the newest scan's capture [s]
-        self._intervals: deque[float] = deque(maxlen=SCAN_INTERVALS_KEPT)
-        self.first_age = math.nan               # the newest scan's age at its first command [s]
+        #: per observation source (0: the front camera): its scans' timing, and its tracker
+        #: (the others' made like `tracker`, none without one)
+        self.timing: dict[int, ScanTiming] = {0: ScanTiming()}
+        self.trackers: dict[int, HazardTracker] = {} if tracker is None else {0: tracker}
 
     def add_scan(self, t: float, pose: tuple[float, float, float], bearings: ArrayLike,
                  ranges: ArrayLike, range_min: float, range_max: float,
-                 near: ArrayLike = 0.0) -> None:
+                 near: ArrayLike = 0.0, source: int = 0,
+                 mounting: tuple[float, float, float] | None = None) -> None:
         """Take a scan taken at t [s] with the chair at pose (HazardMemory.add_scan).
 
-        The tracker (if any) takes the scan's points too.
+        source: the observation source that took it (0: the front camera), mounted at
+        mounting (x, y [m], yaw [rad] in base_link; None: the camera, assist.lookahead ahead
+        of the axle on its axis). The source's tracker (if any) takes the scan's points too.
         """
         x, y, heading = pose
-        lookahead = self.assist.lookahead
-        camera = (x + lookahead * math.cos(heading), y + lookahead * math.sin(heading))
-        self.memory.add_scan(t, (camera[0], camera[1], heading), bearings, ranges, range_min,
-                             range_max, near)
-        interval = float(t) - self.scan_time
-        # a gap (a dropped frame, a restart) is not the rate: the age itself then counts
-        self._intervals.append(interval if 0.0 < interval <= MAX_SCAN_INTERVAL_S else 0.0)
-        self.scan_time = float(t)
-        self.first_age = math.nan
-        if self.tracker is not None:
-            self.tracker.update(t, self.memory.fresh, camera, self.memory.fresh_cut)
+        mx, my, myaw = (self.assist.lookahead, 0.0, 0.0) if mounting is None else mounting
+        c, s = math.cos(heading), math.sin(heading)
+        sensor = (x + c * mx - s * my, y + s * mx + c * my)
+        self.memory.add_scan(t, (sensor[0], sensor[1], heading + myaw), bearings, ranges,
+                             range_min, range_max, near, source)
+        self.timing.setdefault(source, ScanTiming()).add(t)
+        tracker = self.trackers.get(source)
+        if tracker is None and self.tracker is not None:
+            tracker = self.trackers[source] = HazardTracker()
+        if tracker is not None:
+            tracker.update(t, self.memory.fresh, sensor, self.memory.fresh_cut)
 
     def move_frame(self, old: tuple[float, float, float], new: tuple[float, float, float]
                    ) -> None:
@@ -145,30 +186,40 @@ class ScanAssist:
                              [math.sin(turn), math.cos(turn)]])
         offset = np.array(new[:2]) - rotation @ np.array(old[:2])
         self.memory.move(rotation, offset)
-        if self.tracker is not None:
-            self.tracker.move(rotation, offset)
+        for tracker in self.trackers.values():
+            tracker.move(rotation, offset)
 
     def reset(self, memory: HazardMemory, tracker: HazardTracker | None) -> None:
         """Start afresh with an empty memory and tracker (a new time base)."""
-        self.memory, self.tracker, self.scan_time = memory, tracker, -math.inf
-        self.first_age = math.nan
-        self._intervals.clear()
+        self.memory, self.tracker = memory, tracker
+        self.timing = {0: ScanTiming()}
+        self.trackers = {} if tracker is None else {0: tracker}
+
+    @property
+    def scan_time(self) -> float:
+        """Return the front camera's (source 0's) newest scan's capture [s] (-Inf: none)."""
+        return self.timing[0].scan_time
+
+    @property
+    def first_age(self) -> float:
+        """Return the front camera's newest scan's age at its first command [s] (NaN: none)."""
+        return self.timing[0].first_age
 
     @property
     def scan_interval(self) -> float:
-        """Return the longest of the SCAN_INTERVALS_KEPT newest capture intervals [s] (0: none)."""
-        return max(self._intervals, default=0.0)
+        """Return the front camera's expected capture interval [s] (ScanTiming.interval)."""
+        return self.timing[0].interval
 
     @property
     def remembered_shrink(self) -> float:
         """Return delta + cbar bound_horizon [m]: a remembered point's lowering (class doc)."""
         return self.range_error_bound + self.closing_speed * self.bound_horizon
 
-    def filter_shrink(self, t: float) -> float:
+    def filter_shrink(self, t: float, source: int = 0) -> float:
         """Return the lowering of every range the filter uses at t [s] (class docstring) [m].
 
-        delta + cbar (max(age, expected) + bound_horizon), for the points the newest scan
-        saw: the age is held at the one the newest scan will have when the next is due
+        delta + cbar (max(age, expected) + bound_horizon), for the points the source's newest
+        scan saw: the age is held at the one the newest scan will have when the next is due
         (expected = its age at its first command + the longest of the SCAN_INTERVALS_KEPT
         newest capture intervals), and the command acts for bound_horizon after it
         (actuation delay and hold). A steady lowering between scans: one that grew with the
@@ -177,28 +228,25 @@ class ScanAssist:
         2 /s); and the filter rests where the command limit (ScanMode.limit, planned over the
         same horizon) keeps the chair still.
         """
-        return self.held_shrink(t) + self.closing_speed * self.bound_horizon
+        return self.held_shrink(t, source) + self.closing_speed * self.bound_horizon
 
-    def held_shrink(self, t: float) -> float:
+    def held_shrink(self, t: float, source: int = 0) -> float:
         """Return delta + cbar max(age, expected) [m]: filter_shrink without the horizon.
 
-        The command limit's lowering of what the newest scan saw (it plans the horizon
-        itself): steady between scans as the filter's, so the limit does not follow the
-        age's saw-tooth (a chair stopping at a wall went 0.08 m/s -> 0 -> 0.07 m/s at the
+        The command limit's lowering of what the source's newest scan saw (it plans the
+        horizon itself): steady between scans as the filter's, so the limit does not follow
+        the age's saw-tooth (a chair stopping at a wall went 0.08 m/s -> 0 -> 0.07 m/s at the
         camera's rate); it is the true bound delta + cbar age lowered further while the scan
         is not late, so the limit stays as safe.
         """
-        age = t - self.scan_time
+        timing = self.timing.get(source)
+        age = timing.held_age(t) if timing is not None else math.inf
         if not math.isfinite(age):
             return self.range_error_bound
-        age = max(age, 0.0)
-        if math.isnan(self.first_age):
-            self.first_age = age
-        expected = self.first_age + self.scan_interval
-        return self.range_error_bound + self.closing_speed * max(age, expected)
+        return self.range_error_bound + self.closing_speed * age
 
     def command(self, pose: tuple[float, float, float], v_h: float, omega_h: float,
-                t: float = math.nan) -> ScanCommand:
+                t: float = math.nan, stale: frozenset[int] = frozenset()) -> ScanCommand:
         """Return the filtered command for the rider's (v_h [m/s], omega_h [rad/s]) at pose.
 
         Every point of the memory is a still hazard. The newest points of each moving track
@@ -211,11 +259,28 @@ class ScanAssist:
         in on no hazard (a stop, or a retreat from a hazard closing in).
         """
         points = self.memory.points(pose)
+        sources = self.memory.sources
         in_view = self.memory.in_view
-        seen_shrink = self.filter_shrink(t)
-        shrink = np.where(in_view, seen_shrink, self.remembered_shrink)
-        moving, velocities = (self.tracker.moving(t) if self.tracker is not None
-                              and math.isfinite(t) else (np.zeros((0, 2)), np.zeros((0, 2))))
+        if stale:
+            # a silent source's newest points are remembered ones: its view vouches for
+            # nothing now (the directions only it covers are unknown)
+            in_view = in_view & ~np.isin(sources, list(stale))
+        seen = {source: self.filter_shrink(t, source) for source in self.timing}
+        seen_shrink = seen[0]
+        if len(seen) == 1:
+            shrink = np.where(in_view, seen_shrink, self.remembered_shrink)
+        else:
+            ids = np.array(sorted(seen))
+            by_source = np.array([seen[int(s)] for s in ids])[
+                np.searchsorted(ids, sources)] if sources.size else np.zeros(0)
+            shrink = np.where(in_view, by_source, self.remembered_shrink)
+        tracks = [(source, *tracker.moving(t)) for source, tracker in self.trackers.items()
+                  if source not in stale and math.isfinite(t)]
+        moving = np.vstack([m for _, m, _ in tracks] + [np.zeros((0, 2))])
+        velocities = np.vstack([q for _, _, q in tracks] + [np.zeros((0, 2))])
+        track_sources = np.concatenate([np.full(len(m), source, dtype=np.int64)
+                                        for source, m, _ in tracks] + [np.zeros(0, np.int64)])
+        track_shrink = np.array([seen[int(source)] for source in track_sources])
         if len(moving):
             near = to_chair_frame(moving, pose)
             qdot = to_chair_frame(velocities, pose, vectors=True)
@@ -228,7 +293,7 @@ class ScanAssist:
                 (self.moving_error_weight - self.assist.error_weight) * share
             points = np.vstack([points, near])
             in_view = np.concatenate([in_view, np.ones(len(near), bool)])   # tracks: in view
-            shrink = np.concatenate([shrink, np.full(len(near), seen_shrink)])
+            shrink = np.concatenate([shrink, track_shrink])
             result, found = self.assist.filter(
                 points, [v_h, omega_h],
                 np.vstack([np.zeros((len(points) - len(near), 2)), closing[:, None] * n]),
@@ -237,13 +302,19 @@ class ScanAssist:
         else:
             result, found = self.assist.filter(points, [v_h, omega_h], shrink=shrink)
         v, omega = float(result.total[0]), float(result.total[1])
-        # the command limit plans cbar over its own horizon: the held age of what is in view,
-        # nothing for what the scan cannot see (as the filter's bound above)
-        travel = min(self.assist.travel(points[in_view]) - self.held_shrink(t),
-                     self.assist.travel(points[~in_view]) - self.range_error_bound)
+        # the command limit plans cbar over its own horizon: the held age of what each source
+        # has in view, nothing for what no scan can see (as the filter's bound above)
+        everywhere = np.concatenate([sources, track_sources])
+        travel = self.assist.travel(points[~in_view]) - self.range_error_bound
+        for source in self.timing:
+            mine = in_view & (everywhere == source)
+            if np.any(mine):
+                travel = min(travel, self.assist.travel(points[mine]) -
+                             self.held_shrink(t, source))
         return ScanCommand(v, omega, bool(result.feasible), bool(result.intervening),
                            int(found.index.size), int(found.inside.size), found.min_h,
                            len(moving), travel)
 
 
-__all__ = ['MAX_SCAN_INTERVAL_S', 'SCAN_INTERVALS_KEPT', 'ScanAssist', 'ScanCommand']
+__all__ = ['MAX_SCAN_INTERVAL_S', 'SCAN_INTERVALS_KEPT', 'ScanAssist', 'ScanCommand',
+           'ScanTiming']

@@ -13,6 +13,7 @@ assist/state is a std_msgs/Float64MultiArray with layout labels STATE_LABELS.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import partial
 import math
 from typing import Any
@@ -21,14 +22,23 @@ from geometry_msgs.msg import Point32, PolygonStamped, Twist
 from nav_msgs.msg import Odometry
 import numpy as np
 from rclpy.duration import Duration
-from rclpy.qos import QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import Joy, LaserScan, Range
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from sensor_msgs.msg import Joy, LaserScan, PointCloud2, Range
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from visualization_msgs.msg import MarkerArray
 
 from zcbf_assist.core.assist_command import STATE_LABELS
 from zcbf_assist.core.assist_params import SCAN_MODE_LIMIT, AssistParams
 from zcbf_assist.core.logic import JOY_FLOOD_HZ, JOY_STEP_MIN_S, AssistLogic
+from zcbf_assist.core.sources import (
+    SourceFormatError,
+    SourceParams,
+    SourceScan,
+    cloud_xyz,
+    laser_scan,
+    point_cloud,
+    range_cone,
+)
 from zcbf_assist.core.unicycle import heading_of
 from zcbf_assist.interfaces import FOOTPRINT_TOPIC, node_topic
 from zcbf_assist.nodes.common import (
@@ -66,9 +76,13 @@ class AssistNode(ManagedNode):
     KEY_PARAMS = ('margin', 'input_limit', 'rate', 'sensor_timeout', 'require_enable_button',
                   'output')
 
-    def __init__(self) -> None:
-        """Declare the parameters; with autostart (default) configure and activate."""
-        super().__init__(self.NAME)
+    def __init__(self, **options: Any) -> None:
+        """Declare the parameters; with autostart (default) configure and activate.
+
+        options: rclpy Node's (parameter_overrides: the parameters a params file would give,
+        observation_sources and its groups among them).
+        """
+        super().__init__(self.NAME, **options)
         self.params = ValidatedParameters(self, AssistParams, self._apply, load=False)
         self._owns_process = False
         self.scheduling = 'in a host process (thread_priority not applied)'
@@ -135,9 +149,26 @@ class AssistNode(ManagedNode):
             ('' if acked else f' (not acknowledged by every reader within {STOP_ACK_WAIT_S} s)'))
 
     def _subscribe_for(self, params: AssistParams) -> None:
-        if params.mode == 'scan' and not self._scan_subscriptions:
+        if params.mode != 'scan' or self._scan_subscriptions:
+            return
+        if not params.observation_sources:
             self._scan_subscriptions = [self.own('subscription', self.create_subscription(
                 LaserScan, topic('hazard_scan'), self._on_scan, 1))]   # the newest wins
+            return
+        kinds: dict[str, tuple[Any, Any]] = {
+            'depth_image': (LaserScan, self._on_depth_source), 'scan': (LaserScan,
+                                                                        self._on_laser_scan),
+            'pointcloud': (PointCloud2, self._on_point_cloud), 'range': (Range,
+                                                                         self._on_range_cone)}
+        for name, source in params.source_list():
+            kind, callback = kinds[source.type]
+            # a driver's sensor data QoS (best effort) and depth_node's reliable both match
+            qos: Any = 1 if source.type == 'depth_image' else qos_profile_sensor_data
+            self._scan_subscriptions.append(self.own('subscription', self.create_subscription(
+                kind, source.topic, partial(callback, name), qos)))
+        self.get_logger().info('observation sources: ' + ', '.join(
+            f'{name} ({source.type} on {self.resolve_topic_name(source.topic)})'
+            for name, source in params.source_list()))
 
     def _warn_mode(self, params: AssistParams) -> None:
         if params.mode == 'scan':
@@ -235,6 +266,54 @@ class AssistNode(ManagedNode):
             self.diagnostics.publish(1, f'hazard_scan: {reason}')
         if self.logic.params.step_on_input:
             self._step()
+
+    def _take_source(self, name: str, msg: Any, convert: Callable[[], SourceScan]) -> None:
+        """Give a source's message, as a SourceScan, to the logic; step on it (step_on_input).
+
+        A message that cannot be read (SourceFormatError) is refused with a diagnostic naming
+        the source: the source then falls silent (its source_timeout).
+        """
+        if self.logic.params.mode != 'scan':
+            return
+        try:
+            scan = convert()
+        except SourceFormatError as error:
+            self.diagnostics.publish(1, f'{name}: {error}: ignored')
+            return
+        reason = self.logic.on_source(self._now(), name, scan,
+                                      self._capture_age(msg.header.stamp),
+                                      stamp_to_seconds(msg.header.stamp))
+        if reason:
+            self.diagnostics.publish(1, f'{name}: {reason}')
+        if self.logic.params.step_on_input:
+            self._step()
+
+    def _source(self, name: str) -> SourceParams:
+        return self.logic.health.get(name).params
+
+    def _on_depth_source(self, name: str, msg: LaserScan) -> None:
+        count = len(msg.ranges)
+        near: Any = np.asarray(msg.intensities, float) if len(msg.intensities) == count \
+            else float(msg.range_min)
+        self._take_source(name, msg, lambda: SourceScan(
+            msg.angle_min + msg.angle_increment * np.arange(count),
+            np.asarray(msg.ranges, float), float(msg.range_min), float(msg.range_max), near))
+
+    def _on_laser_scan(self, name: str, msg: LaserScan) -> None:
+        self._take_source(name, msg, lambda: laser_scan(
+            self._source(name), float(msg.angle_min), float(msg.angle_increment),
+            np.asarray(msg.ranges, float), float(msg.range_min), float(msg.range_max)))
+
+    def _on_point_cloud(self, name: str, msg: PointCloud2) -> None:
+        self._take_source(name, msg, lambda: point_cloud(self._source(name), cloud_xyz(
+            [f.name for f in msg.fields], [int(f.offset) for f in msg.fields],
+            [int(f.datatype) for f in msg.fields], int(msg.point_step),
+            int(msg.width) * int(msg.height), bytes(msg.data), bool(msg.is_bigendian))))
+
+    def _on_range_cone(self, name: str, msg: Range) -> None:
+        self._take_source(name, msg, lambda: range_cone(
+            self._source(name), float(msg.field_of_view), float(msg.min_range),
+            float(msg.max_range), float(msg.range)))
 
     def _on_odom(self, msg: Odometry) -> None:
         reason = self.logic.on_pose(self._now(), float(msg.pose.pose.position.x),

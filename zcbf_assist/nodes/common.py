@@ -31,6 +31,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from zcbf_assist.core.clocks import CLOCK_SKEW_TOLERANCE_S, ClockJumpDetector
 from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.parameters import nested_fields
 from zcbf_assist.interfaces import DIAGNOSTICS_TOPIC, NODE_TOPICS, TOPIC_ARGS, TOPICS, node_topic
 from zcbf_assist.params import FIELD_TO_ROS, build, ros_names, specs
 
@@ -62,14 +63,48 @@ class ValidatedParameters:
         values but applied only by the next load().
         """
         self.node, self.cls, self.on_change = node, cls, on_change
+        self._lists = {FIELD_TO_ROS.get(f.name, f.name) for f in fields(cls)
+                       if isinstance(getattr(cls(), f.name), list)}
+        self._declare(cls)
+        self.value: Any = None
+        self._names = set(ros_names(cls))
+        # the named groups (observation sources: NAME.type, ...), read at start-up
+        for group_cls, names_field in nested_fields(cls).values():
+            try:
+                listed = self.node.get_parameter(FIELD_TO_ROS.get(names_field,
+                                                                  names_field)).value
+            except ParameterUninitializedException:
+                listed = []
+            for name in listed or []:
+                if not (isinstance(name, str) and name.isidentifier()):
+                    continue                    # refused, naming it, by load()
+                self._names |= set(self._declare(group_cls, f'{name}.', read_only=True))
+        self._pending: Any = None
+        # as ros2/demos: check in on_set, apply in post_set (after rclpy stored the values)
+        node.add_on_set_parameters_callback(self._on_set)
+        node.add_post_set_parameters_callback(self._post_set)
+        if load:
+            self.load()
+
+    def _declare(self, cls: type, prefix: str = '', read_only: bool = False) -> list[str]:
+        """Declare the fields of cls (PREFIX + ROS name) with descriptors; return the names.
+
+        A list of strings (observation_sources) is read only: the groups it names are declared
+        from it once.
+        """
         defaults = cls()
         spec_by_name = specs(cls)
+        grouped = nested_fields(cls)
+        declared: list[str] = []
         for f in fields(cls):
-            name = FIELD_TO_ROS.get(f.name, f.name)
+            if f.name in grouped:
+                continue
+            name = prefix + FIELD_TO_ROS.get(f.name, f.name)
             s = spec_by_name[f.name]
             unit = f' [{s.unit}]' if s.unit else ''
-            descriptor = ParameterDescriptor(description=(s.description or f.name) + unit)
             default = getattr(defaults, f.name)
+            descriptor = ParameterDescriptor(description=(s.description or f.name) + unit,
+                                             read_only=read_only or isinstance(default, list))
             if s.low is not None and s.high is not None and not isinstance(default, bool):
                 low, high = s.low, s.high
                 if isinstance(default, int):
@@ -79,17 +114,13 @@ class ValidatedParameters:
                     descriptor.floating_point_range = [FloatingPointRange(
                         from_value=float(low), to_value=float(high), step=0.0)]
             if f.name in ARRAY_FIELDS:
-                node.declare_parameter(name, Parameter.Type.DOUBLE_ARRAY, descriptor)
+                self.node.declare_parameter(name, Parameter.Type.DOUBLE_ARRAY, descriptor)
+            elif isinstance(default, list):
+                self.node.declare_parameter(name, Parameter.Type.STRING_ARRAY, descriptor)
             else:
-                node.declare_parameter(name, default, descriptor)
-        self.value: Any = None
-        self._names = set(ros_names(cls))
-        self._pending: Any = None
-        # as ros2/demos: check in on_set, apply in post_set (after rclpy stored the values)
-        node.add_on_set_parameters_callback(self._on_set)
-        node.add_post_set_parameters_callback(self._post_set)
-        if load:
-            self.load()
+                self.node.declare_parameter(name, default, descriptor)
+            declared.append(name)
+        return declared
 
     def declared(self) -> dict[str, Any]:
         """Return the node's current values of the declared fields (ROS names)."""
@@ -101,6 +132,8 @@ class ValidatedParameters:
                 value = None
             if name in ARRAY_FIELDS or isinstance(value, (list, tuple)):
                 value = list(value) if value is not None else None
+            if value is None and name in self._lists:
+                value = []
             values[name] = value
         return values
 

@@ -42,9 +42,9 @@ class ManagedNode(LifecycleNode):
     #: parameters besides PARAMS, listed by --help (nodes/common.py: node_help)
     HELP_PARAMETERS: tuple[tuple[str, Any, str], ...] = (AUTOSTART_HELP,)
 
-    def __init__(self, name: str) -> None:
-        """Create the node and declare `autostart`."""
-        super().__init__(name)
+    def __init__(self, name: str, **options: Any) -> None:
+        """Create the node (options: rclpy Node's, e.g. parameter_overrides); declare autostart."""
+        super().__init__(name, **options)
         self.declare_parameter(AUTOSTART, True, ParameterDescriptor(
             description=AUTOSTART_HELP[2]))
         self.active = False

@@ -1,0 +1,97 @@
+# Copyright 2026 The zcbf_assist Authors
+# SPDX-License-Identifier: Apache-2.0
+"""Each observation source's health: fresh, silent, and which directions it covers (issue 25).
+
+A source is fresh while its newest accepted message was received within its source_timeout.
+A silent source's newest points become remembered ones (ScanAssist.command, stale): what only
+it covered is unknown, never clear, and the scan mode says so naming it; where no fresh source
+covers the direction of motion the fail-safe stops that motion (ScanMode.step): ahead, the
+forward command ramps down and the turn stops; behind, on a chair with a rear source, the
+reverse ramps down. A chair without a rear source reverses as before issue 25 (the rider's
+reverse passes, the assist's own back-off bounded; README).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+
+from zcbf_assist.core.errors import UnknownNameError
+from zcbf_assist.core.sources import DEFAULT_SOURCE, SourceParams
+
+#: The directions of motion [rad, base_link]: ahead and behind.
+AHEAD = 0.0
+BEHIND = math.pi
+
+
+@dataclass
+class SourceState:
+    """One source: its name, its index in the hazard memory, parameters and newest delivery."""
+
+    name: str
+    index: int
+    params: SourceParams
+    delivered: float = -math.inf        # the newest accepted message's reception [s]
+
+    def fresh(self, now: float) -> bool:
+        """Return whether the newest accepted message is at most source_timeout old at now."""
+        return now - self.delivered <= self.params.source_timeout
+
+    def silence(self, now: float) -> str:
+        """Return how the source is silent at now ('' when fresh), naming it."""
+        if self.fresh(now):
+            return ''
+        if not math.isfinite(self.delivered):
+            return f'{self.name} ({self.params.topic}) never received'
+        return (f'{self.name} ({self.params.topic}) silent {now - self.delivered:.2f} s '
+                f'(> source_timeout {self.params.source_timeout:g} s)')
+
+
+class SourceHealth:
+    """The scan mode's observation sources by name, in their order (index 0 first)."""
+
+    def __init__(self, sources: list[tuple[str, SourceParams]]) -> None:
+        """Take the enabled sources (AssistParams.source_list)."""
+        self.states = [SourceState(name, k, params) for k, (name, params) in enumerate(sources)]
+        self._by_name = {state.name: state for state in self.states}
+
+    @property
+    def implicit(self) -> bool:
+        """Return whether the one source is the front camera of a node without a list."""
+        return len(self.states) == 1 and self.states[0].name == DEFAULT_SOURCE and \
+            self.states[0].params.topic == 'hazard_scan'
+
+    def get(self, name: str) -> SourceState:
+        """Return the source named name ('': the first); UnknownNameError if none."""
+        if not name and self.states:
+            return self.states[0]
+        if name not in self._by_name:
+            raise UnknownNameError(f'no observation source {name!r} (sources: '
+                                   f'{", ".join(self._by_name) or "none"})')
+        return self._by_name[name]
+
+    def stale(self, now: float) -> frozenset[int]:
+        """Return the memory indices of the sources not fresh at now."""
+        return frozenset(s.index for s in self.states if not s.fresh(now))
+
+    def configured_for(self, direction: float) -> list[SourceState]:
+        """Return the sources whose field of view holds direction [rad, base_link]."""
+        return [s for s in self.states if s.params.covers(direction)]
+
+    def sees(self, now: float, direction: float) -> bool:
+        """Return whether a fresh source's field of view holds direction at now."""
+        return any(s.fresh(now) for s in self.configured_for(direction))
+
+    def blind(self, now: float, direction: float) -> str:
+        """Return why no fresh source sees direction at now (the silent ones named)."""
+        covering = self.configured_for(direction)
+        if not covering:
+            return 'no observation source covers it'
+        return '; '.join(s.silence(now) for s in covering)
+
+    def latest(self) -> float:
+        """Return the newest delivery of any source [s] (-Inf: none)."""
+        return max((s.delivered for s in self.states), default=-math.inf)
+
+
+__all__ = ['AHEAD', 'BEHIND', 'SourceHealth', 'SourceState']
