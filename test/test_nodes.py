@@ -283,6 +283,82 @@ def test_assist_node_in_scan_mode_brakes_for_the_scan_and_stops_when_it_falls_si
     assert joy_out[-1].axes[1] == 0.0
 
 
+def test_assist_node_takes_a_lidar_and_a_rear_point_cloud_as_observation_sources(ros
+                                                                                   ) -> None:
+    # issue 25: sources given as a params file would (Nav2's shape); a 2-D lidar ahead
+    # brakes the chair for a wall, a rear PointCloud2 gates reversing; each one's silence is
+    # named in the diagnostics
+    from sensor_msgs.msg import LaserScan, PointCloud2, PointField
+
+    executor, probe = ros
+    overrides = [Parameter('mode', value='scan'),
+                 Parameter('observation_sources', value=['lidar', 'rear']),
+                 Parameter('lidar.type', value='scan'), Parameter('lidar.topic', value='scan'),
+                 Parameter('lidar.x', value=0.4), Parameter('lidar.z', value=0.2),
+                 Parameter('lidar.fov', value=math.pi),      # the body hides its rear half
+                 Parameter('rear.type', value='pointcloud'),
+                 Parameter('rear.topic', value='rear/points'), Parameter('rear.x', value=-0.2),
+                 Parameter('rear.z', value=0.5), Parameter('rear.yaw', value=math.pi),
+                 Parameter('rear.fov', value=1.5)]
+    node = AssistNode(parameter_overrides=overrides)
+    executor.add_node(node)
+    joy_out = _collect(probe, Joy, '/whill/controller/joy')
+    diags = _collect(probe, DiagnosticArray, '/diagnostics')
+    joy_pub = probe.create_publisher(Joy, _t('joy'), 10)
+    odom_pub = probe.create_publisher(Odometry, _t('odom'), 10)
+    lidar_pub = probe.create_publisher(LaserScan, 'scan', qos_profile_sensor_data)
+    cloud_pub = probe.create_publisher(PointCloud2, 'rear/points', qos_profile_sensor_data)
+    assert spin_until(executor, lambda: all(p.get_subscription_count() for p in (
+        joy_pub, odom_pub, lidar_pub, cloud_pub)))
+    assert not node.set_parameters([Parameter('lidar.x', value=0.1)])[0].successful
+
+    def feed(forward: float, wall: float | None, rear: bool) -> None:
+        joy_pub.publish(Joy(axes=[0.0, forward]))
+        odom_pub.publish(Odometry())                     # at rest at the origin
+        stamp = probe.get_clock().now().to_msg()
+        scan = LaserScan(angle_min=-math.pi, angle_increment=2 * math.pi / 360,
+                         range_min=0.05, range_max=10.0)
+        scan.angle_max = math.pi - scan.angle_increment
+        bearings = scan.angle_min + scan.angle_increment * np.arange(360)
+        ranges = np.full(360, math.inf)
+        if wall is not None:                             # a wall `wall` m ahead of the lidar
+            ahead = np.cos(bearings) > 0.05
+            ranges[ahead] = wall / np.cos(bearings[ahead])
+        scan.header.stamp = stamp
+        scan.ranges = [float(r) for r in ranges]
+        lidar_pub.publish(scan)
+        if rear:                                          # nothing behind within range
+            cloud = PointCloud2(height=1, width=1, point_step=12, row_step=12,
+                                is_dense=True, is_bigendian=False)
+            cloud.header.stamp = stamp
+            cloud.fields = [PointField(name=n, offset=4 * k, datatype=PointField.FLOAT32,
+                                       count=1) for k, n in enumerate('xyz')]
+            cloud.data = np.array([[20.0, 0.0, 0.0]], '<f4').tobytes()   # beyond max_range
+            cloud_pub.publish(cloud)
+
+    def drive(seconds: float, *args) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            feed(*args)
+            spin_for(executor, 0.03)
+
+    drive(0.6, 0.6, None, True)
+    assert joy_out[-1].axes[1] == pytest.approx(0.6)
+    drive(0.8, 0.6, 0.8, True)                           # the wall: braked
+    assert 0.0 <= joy_out[-1].axes[1] < 0.3
+    drive(0.6, -0.3, None, True)                         # reversing with the rear seen
+    assert joy_out[-1].axes[1] == pytest.approx(-0.3)
+    reset_lateness()
+    # the rear cloud falls silent: the reverse stops, the fail-safe naming it
+    assert spin_until(executor, lambda: (feed(-0.3, None, False) or
+                                         joy_out[-1].axes[1] == 0.0), timeout=3.0)
+    assert spin_until(executor, lambda: (feed(-0.3, None, False) or any(
+        'sees behind' in status.message and 'rear (rear/points) silent' in status.message
+        for d in diags for status in d.status)), timeout=3.0)
+    drive(0.6, 0.5, None, False)                         # ahead is still the lidar's
+    assert joy_out[-1].axes[1] == pytest.approx(0.5)
+
+
 def test_depth_node_on_the_real_d435_recording(ros) -> None:
     executor, probe = ros
     node = DepthNode()

@@ -167,12 +167,15 @@ def test_sim2d_command_writes_its_summary_and_figure(tmp_path, capsys) -> None:
 
 
 def test_the_shipped_2d_scenarios_and_bad_files_are_named() -> None:
-    assert shipped_scenarios_2d() == ['corridor-120', 'corridor-turn', 'door-080',
+    assert shipped_scenarios_2d() == ['camera-dies-lidar-lives', 'corridor-120',
+                                      'corridor-turn', 'door-080',
                                       'door-080-askew', 'doorway',
-                                      'doorway-turn-after', 'lift-drive-in',
+                                      'doorway-turn-after', 'lidar-only', 'lift-drive-in',
                                       'long-wait-beside-post', 'parallel-park',
-                                      'person-crossing', 'post-behind-at-start', 'table-legs',
-                                      'turn-away-from-wall',
+                                      'person-crossing', 'post-behind-at-start',
+                                      'reverse-into-wall', 'reverse-into-wall-rear-camera',
+                                      'reverse-into-wall-rear-lidar', 'reverse-out-of-lift',
+                                      'table-legs', 'turn-away-from-wall',
                                       'turn-away-from-wall-parked', 'turn-toward-low-box',
                                       'turn-toward-wall', 'turn-toward-wall-beside']
     # a table: the top's 4 edges at 0.68-0.72 m, and 4 round legs of POLE_SIDES faces whose

@@ -70,6 +70,16 @@ class SourceHealth:
                                    f'{", ".join(self._by_name) or "none"})')
         return self._by_name[name]
 
+    def front_camera(self) -> str | None:
+        """Return the name of depth_node's source (depth_image on hazard_scan), None if none.
+
+        The simulations' and the replay's front camera delivers its scans to it.
+        """
+        for state in self.states:
+            if state.params.type == 'depth_image' and state.params.topic == 'hazard_scan':
+                return state.name
+        return None
+
     def stale(self, now: float) -> frozenset[int]:
         """Return the memory indices of the sources not fresh at now."""
         return frozenset(s.index for s in self.states if not s.fresh(now))

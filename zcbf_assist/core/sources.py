@@ -30,7 +30,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -168,11 +168,11 @@ class SourceScan(NamedTuple):
     remembered nearer than it are below its view and kept).
     """
 
-    bearings: FloatArray
-    ranges: FloatArray
+    bearings: NDArray[np.floating[Any]]
+    ranges: NDArray[np.floating[Any]]
     range_min: float
     range_max: float
-    near: FloatArray | float = 0.0
+    near: NDArray[np.floating[Any]] | float = 0.0
 
 
 def _level(source: SourceParams) -> bool:

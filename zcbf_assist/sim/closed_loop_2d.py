@@ -42,13 +42,23 @@ from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.footprint import WHILL_FOOTPRINT, Footprint
 from zcbf_assist.core.observer_logic import ObserverParams
+from zcbf_assist.core.sources import DEFAULT_SOURCE, SourceScan, default_source
 from zcbf_assist.core.unicycle import FULL_SPEED_MPS, message_heading, unicycle_step
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.core.zone_stop import zone_stop_command
 from zcbf_assist.output import write_json
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
 from zcbf_assist.sim.closed_loop import JOYSTICK_RATE_HZ
-from zcbf_assist.sim.graph import GraphLogic, GraphOutputs, GraphRecorder, from_ns, to_ns
+from zcbf_assist.sim.graph import (
+    DepthStage,
+    GraphLogic,
+    GraphOutputs,
+    GraphRecorder,
+    from_ns,
+    source_scan,
+    to_ns,
+)
+from zcbf_assist.sim.sensors2d import SimSource, render
 from zcbf_assist.sim.world2d import World, WorldCamera, body_clearance, true_clearance
 
 FloatArray = NDArray[np.float64]
@@ -83,6 +93,11 @@ class Scenario2D:
     margin: float = 0.3
     camera_rate_hz: float = 30.0
     description: str = ''
+    #: the chair's other observation sources (issue 25), and whether its front camera is
+    #: there and until when it lives [s]
+    sources: tuple[SimSource, ...] = ()
+    camera_enabled: bool = True
+    camera_dies_at: float = math.inf
 
 
 @dataclass(frozen=True)
@@ -140,6 +155,78 @@ def node_params_2d(config: Loop2DConfig, mode: str) -> AssistParams:
     return dataclasses.replace(config.assist, mode='corridor' if mode == 'corridor' else 'scan')
 
 
+def with_sources(params: AssistParams, scenario: Scenario2D) -> AssistParams:
+    """Return params with the scenario's observation sources (issue 25), if it has any.
+
+    The front camera (unless the scenario has none) is the source 'camera', depth_node's
+    hazard_scan at camera_ahead timed out by sensor_timeout, as a node without
+    observation_sources has it; the scenario's sources follow it.
+    """
+    if not scenario.sources and scenario.camera_enabled:
+        return params
+    listed = [(s.name, s.params) for s in scenario.sources]
+    if scenario.camera_enabled:
+        listed.insert(0, (DEFAULT_SOURCE, default_source(params.camera_ahead,
+                                                         params.sensor_timeout)))
+    return dataclasses.replace(params, observation_sources=[name for name, _ in listed],
+                               sources=tuple(listed))
+
+
+class _SourceRig:
+    """The scenario's other sources: each one's renderer, rate, latency and death."""
+
+    def __init__(self, scenario: Scenario2D, cfg: Loop2DConfig) -> None:
+        self.scenario = scenario
+        self.rng = np.random.default_rng(cfg.seed + 1)
+        self.due = {s.name: STEP_S for s in scenario.sources}
+        self.queue: list[tuple[float, float, str, SourceScan]] = []   # (deliver, stamp, ...)
+        # a second depth camera (a rear one) has its own depth_node: its base frame faces
+        # where the camera looks, the camera `x` ahead of the axle along it
+        self.cameras: dict[str, tuple[DepthStage, WorldCamera]] = {}
+        for sim in scenario.sources:
+            if sim.params.type == 'depth_image':
+                ahead = math.hypot(sim.params.x, sim.params.y)
+                depth = dataclasses.replace(cfg.depth, camera_ahead=ahead)
+                camera = SimulatedD435i(SimCameraParams(
+                    width=cfg.width, height=cfg.height, noise=cfg.noise, seed=cfg.seed + 2,
+                    camera_height=depth.camera_height))
+                stage = DepthStage(depth, odometry=False)
+                fx, fy, cx, cy = camera.params.intrinsics
+                stage.camera_info([fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0], cfg.width,
+                                  cfg.height)
+                self.cameras[sim.name] = (stage, WorldCamera(camera, ahead))
+
+    def step(self, t: float, pose: tuple[float, float, float], graph: GraphLogic) -> None:
+        """Render what is due at t, deliver what has arrived by t."""
+        for sim in self.scenario.sources:
+            if t + 1e-9 < self.due[sim.name]:
+                continue
+            self.due[sim.name] += 1.0 / sim.rate_hz
+            if t >= sim.dies_at:
+                continue
+            if sim.name in self.cameras:
+                stage, eye = self.cameras[sim.name]
+                facing = (pose[0] + math.cos(pose[2]) * sim.params.x -
+                          math.sin(pose[2]) * sim.params.y - eye.offset * math.cos(
+                              pose[2] + sim.params.yaw),
+                          pose[1] + math.sin(pose[2]) * sim.params.x +
+                          math.cos(pose[2]) * sim.params.y - eye.offset * math.sin(
+                              pose[2] + sim.params.yaw), pose[2] + sim.params.yaw)
+                frame = eye.render(self.scenario.world, facing, t).astype('<u2')
+                out = stage.image(t, '16UC1', frame.shape[1], frame.shape[0],
+                                  2 * frame.shape[1], 0, frame.tobytes())
+                if out.scan is None:
+                    continue
+                scan = source_scan(out.scan)
+            else:
+                scan = render(sim, self.scenario.world, pose, t, self.rng)
+            self.queue.append((t + sim.latency, t, sim.name, scan))
+        arrived = [item for item in self.queue if item[0] <= t + 1e-9]
+        self.queue = [item for item in self.queue if item[0] > t + 1e-9]
+        for _, stamp, name, scan in arrived:
+            graph.source(t, stamp, name, scan)
+
+
 def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None,
            recorder: GraphRecorder | None = None) -> dict[str, Any]:
     """Run the scenario in a mode through GraphLogic; return the record and its summary.
@@ -154,7 +241,8 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None,
     seen_free_s (time the seen-free rule limited the command) [s].
     """
     cfg = config or Loop2DConfig()
-    params = node_params_2d(cfg, mode)
+    params = with_sources(node_params_2d(cfg, mode), scenario)
+    rig = _SourceRig(scenario, cfg)
     body = Footprint.parse(cfg.chair_outline, 'chair_outline')
     camera = SimulatedD435i(SimCameraParams(width=cfg.width, height=cfg.height,
                                             noise=cfg.noise, seed=cfg.seed,
@@ -190,7 +278,7 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None,
     heights = (cfg.depth.corridor_min_height, cfg.depth.corridor_max_height)
     for k in range(int(round(scenario.duration / STEP_S)) + 1):
         t = from_ns(to_ns(k * STEP_S))       # the times a bag holds (int ns), as the replay
-        if t + 1e-9 >= next_frame:
+        if t + 1e-9 >= next_frame and scenario.camera_enabled and t < scenario.camera_dies_at:
             next_frame += frame_period
             frame = eye.render(scenario.world, pose, t)
             graph.depth_image(t, '16UC1', cfg.width, cfg.height, 2 * cfg.width, 0,
@@ -212,6 +300,7 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None,
         graph.odom(t, pose[0], v, pose[1], message_heading(pose[2]), omega)
         if recorder:
             recorder.odom(t, pose[0], v, pose[1], pose[2], omega)
+        rig.step(t, pose, graph)
         graph.watchdog(t)
         # the newest command of this step (a range, a Joy or the watchdog stepped the assist)
         if commands:

@@ -28,6 +28,7 @@ from zcbf_assist.core.depth import (
 from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.observer_logic import Estimate, ObserverLogic, ObserverParams
 from zcbf_assist.core.scan import HazardScan, HazardScanner
+from zcbf_assist.core.sources import SourceScan
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 
 
@@ -160,10 +161,11 @@ class GraphLogic:
         if scan is not None:
             if self.outputs.on_scan:
                 self.outputs.on_scan(stamp, scan)
-            if self.assist.params.mode == 'scan':      # assist_node's hazard_scan callback
-                bearings = scan.angle_min + scan.angle_increment * np.arange(scan.ranges.size)
-                self.assist.on_scan(received, bearings, scan.ranges, scan.range_min,
-                                    scan.range_max, scan.near, received - stamp, stamp)
+            front = self.assist.health.front_camera()
+            if self.assist.params.mode == 'scan' and front is not None:
+                # assist_node's hazard_scan callback
+                self.assist.on_source(received, front, source_scan(scan), received - stamp,
+                                      stamp)
         self.assist.on_free(received, reading.free, reading.free_near, received - stamp)
         self.observer.on_own(stamp, reading.own)        # obstacle_range/own_closing
         self.range(received, stamp, reading.value, reading.min_range(self.depth.params))
@@ -186,6 +188,15 @@ class GraphLogic:
             if self.outputs.on_estimate:
                 self.outputs.on_estimate(stamp, estimate)
             self.assist.on_estimate(now, estimate.velocity, estimate.converged, now - stamp)
+        return self._event_step(now)
+
+    def source(self, now: float, stamp: float, name: str, scan: SourceScan
+               ) -> AssistCommand | None:
+        """Deliver an observation source's message (as a SourceScan) captured at stamp.
+
+        assist_node's source callback: with step_on_input it steps on it.
+        """
+        self.assist.on_source(now, name, scan, now - stamp, stamp)
         return self._event_step(now)
 
     def joy(self, now: float, axes: Sequence[float], buttons: Sequence[int]) -> \
@@ -228,6 +239,12 @@ class GraphLogic:
         if self.outputs.on_command:
             self.outputs.on_command(now, command)
         return command
+
+
+def source_scan(scan: HazardScan) -> SourceScan:
+    """Return depth_node's hazard_scan as the assist's SourceScan (LaserScan fields)."""
+    bearings = scan.angle_min + scan.angle_increment * np.arange(scan.ranges.size)
+    return SourceScan(bearings, scan.ranges, scan.range_min, scan.range_max, scan.near)
 
 
 def to_ns(seconds: float) -> int:

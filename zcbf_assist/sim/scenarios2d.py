@@ -11,7 +11,14 @@ Schema (every key checked; an error names the key and the problem):
     joystick:                           # the rider's (v [m/s], omega [rad/s]), piecewise in t
       - {from: 0.0, v: "0.6", omega: "0"}
     pass: {x: 3.6}                      # or {y: ...}: the look-ahead point's pass line [m]
-    camera: {rate_hz: 30}
+    camera: {rate_hz: 30, enabled: true, dies_at: 4.0}   # enabled false: no front camera;
+                                        # dies_at [s]: it publishes nothing from then on
+    sources:                            # other observation sources (sim/sensors2d.py)
+      - {name: lidar, type: scan, x: 0.4, y: 0.0, z: 0.2, yaw_deg: 0, fov_deg: 360,
+         rate_hz: 15, bins: 360, noise: 0.01, latency: 0.0, dies_at: 6.0, range_max: 10,
+         source_timeout: 0.2, min_height: 0.05, max_height: 2.0}
+                                        # type scan (a 2-D lidar), range (an ultrasonic
+                                        # cone) or depth_image (a second camera, e.g. rear)
     world:
       room: 6.0                         # a 4 m high room of half size 6 m around the origin
       walls: [{from: [x, y], to: [x, y], bottom: 0.0, top: 1.8}]
@@ -38,10 +45,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 import yaml
 
+from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.sources import SourceParams
 from zcbf_assist.interfaces import config_dir
 from zcbf_assist.sim.closed_loop_2d import Scenario2D
 from zcbf_assist.sim.expression import ExpressionError, compile_expression
 from zcbf_assist.sim.scenario import ScenarioError, _mapping, _number
+from zcbf_assist.sim.sensors2d import SIM_SOURCE_TYPES, SimSource
 from zcbf_assist.sim.world2d import Dropoff, Face, Mover, World, box_faces, pole_faces, table_faces
 
 #: Height of the room's walls [m]: the camera sees no sky (a D435i reads a ceiling, not 'no
@@ -183,16 +193,62 @@ def _joystick(value: Any, key: str = 'joystick') -> Any:
     return joystick
 
 
+SOURCE_KEYS = {'name', 'type', 'x', 'y', 'z', 'yaw_deg', 'pitch_deg', 'fov_deg', 'rate_hz',
+               'bins', 'noise', 'latency', 'dies_at', 'range_max', 'source_timeout',
+               'min_height', 'max_height'}
+
+
+def _sources(value: Any, key: str = 'sources') -> tuple[SimSource, ...]:
+    out: list[SimSource] = []
+    for k, item in enumerate(_items(value, key)):
+        at = f'{key}[{k}]'
+        item = _mapping(item, at, SOURCE_KEYS)
+        name = item.get('name')
+        if not (isinstance(name, str) and name.isidentifier()) or name == 'camera' or \
+                name in {s.name for s in out}:
+            raise ScenarioError(f'{at}.name: must be a new name (not camera), got {name!r}')
+        kind = item.get('type', 'scan')
+        if kind not in SIM_SOURCE_TYPES:
+            raise ScenarioError(f'{at}.type: must be one of {", ".join(SIM_SOURCE_TYPES)}, '
+                                f'got {kind!r}')
+        fields: dict[str, Any] = {axis: _number(item[axis], f'{at}.{axis}') for axis in
+                  ('x', 'y', 'z', 'source_timeout', 'min_height', 'max_height') if axis in item}
+        for angle in ('yaw', 'pitch'):
+            if f'{angle}_deg' in item:
+                fields[angle] = math.radians(_number(item[f'{angle}_deg'], f'{at}.{angle}_deg'))
+        if 'fov_deg' in item:
+            fields['fov'] = math.radians(_number(item['fov_deg'], f'{at}.fov_deg'))
+        try:
+            params = SourceParams(type=kind, topic=name, **fields)
+        except ParameterError as error:
+            raise ScenarioError(f'{at}.{error.name}: {error.problem}') from None
+        bins = item.get('bins', 360)
+        if isinstance(bins, bool) or not isinstance(bins, int) or not 2 <= bins <= 4096:
+            raise ScenarioError(f'{at}.bins: must be an integer in [2, 4096], got {bins!r}')
+        out.append(SimSource(
+            name, params, _number(item.get('rate_hz', 15.0), f'{at}.rate_hz', low=1.0,
+                                  high=100.0), bins,
+            _number(item.get('noise', 0.01), f'{at}.noise', low=0.0, high=0.5),
+            _number(item.get('latency', 0.0), f'{at}.latency', low=0.0, high=1.0),
+            _number(item['dies_at'], f'{at}.dies_at', low=0.0) if 'dies_at' in item
+            else math.inf,
+            _number(item.get('range_max', 10.0), f'{at}.range_max', low=0.5, high=100.0)))
+    return tuple(out)
+
+
 def parse_scenario_2d(data: Any) -> Scenario2D:
     """Return the Scenario2D of a parsed YAML mapping."""
     data = _mapping(data, 'scenario', {'name', 'description', 'duration', 'start', 'joystick',
-                                       'pass', 'camera', 'world', 'margin'})
+                                       'pass', 'camera', 'world', 'margin', 'sources'})
     name = data.get('name')
     if not isinstance(name, str) or not name:
         raise ScenarioError('name: must be a non-empty string')
     start = _mapping(data.get('start', {}), 'start', {'x', 'y', 'theta_deg'})
     crossing = _mapping(data.get('pass', {}), 'pass', {'x', 'y'})
-    camera = _mapping(data.get('camera', {}), 'camera', {'rate_hz'})
+    camera = _mapping(data.get('camera', {}), 'camera', {'rate_hz', 'enabled', 'dies_at'})
+    enabled = camera.get('enabled', True)
+    if not isinstance(enabled, bool):
+        raise ScenarioError(f'camera.enabled: must be true or false, got {enabled!r}')
     return Scenario2D(
         name=name, world=parse_world(data.get('world')),
         duration=_number(data.get('duration'), 'duration', low=0.1, high=600.0),
@@ -204,7 +260,10 @@ def parse_scenario_2d(data: Any) -> Scenario2D:
         margin=_number(data.get('margin', 0.3), 'margin', low=0.2, high=5.0),
         camera_rate_hz=_number(camera.get('rate_hz', 30.0), 'camera.rate_hz', low=1.0,
                                high=300.0),
-        description=str(data.get('description', '')))
+        description=str(data.get('description', '')),
+        sources=_sources(data.get('sources', [])), camera_enabled=enabled,
+        camera_dies_at=_number(camera['dies_at'], 'camera.dies_at', low=0.0)
+        if 'dies_at' in camera else math.inf)
 
 
 def scenario_dir_2d() -> Path:
