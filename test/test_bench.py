@@ -73,7 +73,9 @@ def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> 
                 'scan_assist_step_p99_us', 'replay_limit_x_realtime',
                 'replay_fraction_of_limit', 'replay_serial_x_realtime',
                 'replay_serial_fraction_of_limit', 'e2e_command_gap_ms_p99',
-                'e2e_command_gap_ms_max'):
+                'e2e_command_gap_ms_max', 'sources_camera_only_period_work_p99_ms',
+                'sources_with_sources_period_work_p99_ms', 'sources_with_sources_step_p99_ms',
+                'sources_lidar_and_cloud_intake_p99_ms'):
         assert key in data, key
     # the replay against its limit (read, decode, depth steps): two timed runs, so on a
     # shared machine the limit's run can be the slower one (the fresh-clone CI of ff48165
@@ -81,6 +83,8 @@ def test_bench_command_writes_every_key(tmp_path: Path, monkeypatch, capsys) -> 
     assert 0.0 < data['replay_fraction_of_limit'] < math.inf
     assert 0.0 < data['e2e_command_gap_ms_p50'] <= data['e2e_command_gap_ms_max']
     assert data['scan_assist_points'] > 64            # the memory holds more than one scan
+    # the lidar's and the cloud's points reached the memory (issue 25)
+    assert data['sources_with_sources_points'] > data['sources_camera_only_points'] + 300
     # event- and timer-driven side by side (issue 13 item 5), and the normal scheduler
     assert data['e2e_timer_driven']['e2e_latency_ms_p99'] > 0.0
     assert data['e2e_normal_scheduler']['e2e_latency_ms_p99'] > 0.0

@@ -342,10 +342,17 @@ def test_assist_node_takes_a_lidar_and_a_rear_point_cloud_as_observation_sources
             feed(*args)
             spin_for(executor, 0.03)
 
+    from visualization_msgs.msg import MarkerArray
+    markers = _collect(probe, MarkerArray, 'assist/markers', 1)
     drive(0.6, 0.6, None, True)
     assert joy_out[-1].axes[1] == pytest.approx(0.6)
     drive(0.8, 0.6, 0.8, True)                           # the wall: braked
     assert 0.0 <= joy_out[-1].axes[1] < 0.3
+    # RViz: each source's field of view (fresh: green) and the lidar's wall 1.2 m ahead
+    shown = {m.ns: m for m in markers[-1].markers}
+    assert shown['source_fov/lidar'].color.g > 0.5 and 'source_fov/rear' in shown
+    xs = [point.x for point in shown['source_points/lidar'].points]
+    assert xs and min(xs) == pytest.approx(1.2, abs=0.03)
     drive(0.6, -0.3, None, True)                         # reversing with the rear seen
     assert joy_out[-1].axes[1] == pytest.approx(-0.3)
     reset_lateness()

@@ -37,6 +37,7 @@ from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.observer import HighGainObserver
 from zcbf_assist.core.scan import HazardScanner
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT, WheelchairAssist
+from zcbf_assist.eval.bench_sources import bench_sources
 from zcbf_assist.interfaces import TOPICS
 from zcbf_assist.output import write_json
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
@@ -867,6 +868,8 @@ def run(out_dir: Path, quick: bool = True) -> dict[str, Any]:
     results['assist_step_us'] = bench_assist(20_000)
     results.update(bench_scan_assist(2000 if quick else 10_000))
     results.update(bench_scan_fallback(500 if quick else 2000))
+    # issue 25: a 30,000-point PointCloud2 and a 720-bin LaserScan at 15 Hz, in one run
+    results.update(bench_sources(10.0 if quick else 60.0))
     import tempfile
     with tempfile.TemporaryDirectory() as tmp:
         # uncompressed, as `ros2 bag record` writes by default
@@ -915,6 +918,9 @@ TARGETS = {
     'e2e_frames_dropped': ('0', lambda v: v == 0),
     'stack_cpu_pct_one_core': ('<= 60', lambda v: v <= 60.0),
     'e2e_command_gap_ms_p99': ('<= 20', lambda v: v <= 20.0),
+    # the assist's period at its default rate (100 Hz)
+    'sources_with_sources_period_work_p99_ms': ('<= 10', lambda v: v <= 10.0),
+    'sources_camera_only_period_work_p99_ms': ('<= 10', lambda v: v <= 10.0),
 }
 
 

@@ -50,7 +50,7 @@ from zcbf_assist.nodes.common import (
     stamp_to_seconds,
 )
 from zcbf_assist.nodes.lifecycle import ManagedNode
-from zcbf_assist.nodes.markers import assist_markers, scan_markers
+from zcbf_assist.nodes.markers import assist_markers, scan_markers, source_markers
 
 #: How long leaving the active state waits for the stop to be acknowledged [s].
 STOP_ACK_WAIT_S = 0.5
@@ -400,9 +400,13 @@ class AssistNode(ManagedNode):
                 self.footprint_pub.publish(footprint)
                 if pose is not None:
                     body = None if filtered.footprint is None else filtered.footprint.corners
-                    markers.markers += scan_markers(stamp, frame,
-                                                    self.logic.scan.memory.points(pose),
-                                                    outline, body).markers
+                    kept = self.logic.scan.memory.points(pose)
+                    markers.markers += scan_markers(stamp, frame, kept, outline, body).markers
+                    if not self.logic.health.implicit:
+                        markers.markers += source_markers(
+                            stamp, frame, [(s.name, s.params.mounting, s.params.fov,
+                                            s.fresh(now)) for s in self.logic.health.states],
+                            kept, self.logic.scan.memory.sources).markers
             self.marker_pub.publish(markers)
         if int(cmd.level) != self._last_level or now - self._last_diag >= 1.0:
             self.diagnostics.publish(int(cmd.level), cmd.reason, {

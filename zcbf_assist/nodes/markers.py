@@ -129,3 +129,34 @@ def scan_markers(stamp: Time, frame: str, points: NDArray[np.float64],
         line.points = [Point(x=float(x), y=float(y), z=0.01) for x, y in closed]
         shown.append(line)
     return MarkerArray(markers=shown)
+
+
+#: The radius the field-of-view fans of the sources are drawn at [m].
+SOURCE_FAN_M = 1.0
+
+
+def source_markers(stamp: Time, frame: str,
+                   sources: list[tuple[str, tuple[float, float, float], float, bool]],
+                   points: NDArray[np.float64], owner: NDArray[np.int64]) -> MarkerArray:
+    """Return each observation source's field of view and its points, in frame (the chair).
+
+    sources: per source (name, mounting (x, y [m], yaw [rad]), fov [rad], fresh), in memory
+    order (index k is owner k); a fresh source's fan is green, a silent one's red. points
+    (K, 2) [m] the memory's points and owner (K,) their sources.
+    """
+    shown = []
+    for k, (name, (x, y, yaw), fov, fresh) in enumerate(sources):
+        fan = _marker(stamp, frame, f'source_fov/{name}', Marker.LINE_STRIP,
+                      (0.2, 0.9, 0.3, 0.7) if fresh else (1.0, 0.1, 0.1, 0.9))
+        fan.scale.x = 0.01
+        angles = yaw + np.linspace(-0.5 * fov, 0.5 * fov, 24)
+        rim = [(x + SOURCE_FAN_M * math.cos(a), y + SOURCE_FAN_M * math.sin(a)) for a in angles]
+        outline = [(x, y), *rim, (x, y)] if fov < 2.0 * math.pi - 1e-9 else rim
+        fan.points = [Point(x=float(px), y=float(py), z=0.03) for px, py in outline]
+        seen = _marker(stamp, frame, f'source_points/{name}', Marker.POINTS,
+                       (0.3 + 0.7 * ((k * 0.37) % 1.0), 0.4, 1.0 - 0.7 * ((k * 0.37) % 1.0), 0.9))
+        seen.scale.x = seen.scale.y = 0.025
+        seen.points = [Point(x=float(px), y=float(py), z=0.04) for px, py in points[owner == k]]
+        shown += [fan, seen]
+    return MarkerArray(markers=shown)
+
