@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.eval import campaign2d
 from zcbf_assist.sim.closed_loop_2d import STEP_S, Loop2DConfig, Scenario2D
 from zcbf_assist.sim.scenarios2d import parse_scenario_2d
@@ -27,6 +28,34 @@ def test_cases_are_valid_scenarios_drawn_from_seed_and_id_only() -> None:
     # the YAML of a case is the same scenario
     import yaml
     assert yaml.safe_load(campaign2d.case_yaml_2d(5, 3)) == campaign2d.generate_case_2d(5, 3)
+
+
+def test_cases_draw_their_source_sets_over_the_same_world_and_rider() -> None:
+    # issue 25: each case's sources are drawn from their own stream: the world and the
+    # rider are those the camera-only campaign draws, and every set is drawn
+    drawn = set()
+    for case_id in range(40):
+        case = campaign2d.generate_case_2d(case_id, 3)
+        alone = campaign2d.generate_case_2d(case_id, 3, ('camera',))
+        assert 'sources' not in alone
+        assert (case['world'], case['joystick']) == (alone['world'], alone['joystick'])
+        drawn.add(campaign2d.source_set_of(case))
+        parse_scenario_2d(case)                            # sources in the schema
+    assert drawn == set(campaign2d.SOURCE_SETS)
+    with pytest.raises(ParameterError, match='source_sets'):
+        campaign2d.generate_case_2d(0, 3, ('camera+radar',))
+
+
+def test_the_report_gives_each_class_per_source_set() -> None:
+    rows = [campaign2d.run_case_2d(k, 3, ('scan',)) for k in range(6)]
+    result = campaign2d.report_2d(rows, 6, 3)
+    ran = [r for r in rows if 'skipped' not in r]
+    per_set = result['by_source_set']
+    assert set(per_set) == {r['source_set'] for r in ran}
+    assert sum(per_set[name][cls]['scan']['cases'] for name in per_set
+               for cls in ('feasible', 'infeasible')) == len(ran)
+    if len(per_set) > 1:
+        assert 'sources' in campaign2d.table_2d(result)
 
 
 def _record(poses: list[tuple[float, float, float]]) -> dict[str, np.ndarray]:
@@ -77,7 +106,7 @@ def test_the_campaigns_one_violating_feasible_case_was_a_face_never_seen() -> No
     # whose nearest face no scan point ever came within 5 cm of; the occlusion-aware
     # classifier takes it out of the feasible class (the per-hazard range bound, added
     # since, keeps this case out of the margin too, by 0.006 m)
-    row = campaign2d.run_case_2d(5857, 0, ('scan',))
+    row = campaign2d.run_case_2d(5857, 0, ('scan',), source_sets=('camera',))
     assert not row['feasible'] and 'never in view' in row['reason'], row['reason']
 
 

@@ -387,10 +387,16 @@ def _campaign2d(args: argparse.Namespace) -> int:
     from zcbf_assist.eval import campaign2d
 
     out = Path(args.out)
+    source_sets = tuple(campaign2d.SOURCE_SETS) if args.source_sets is None else \
+        tuple(args.source_sets.split(','))
+    if not source_sets or not set(source_sets) <= set(campaign2d.SOURCE_SETS):
+        print(f'zcbf-assist campaign2d: --source-sets must be among '
+              f'{",".join(campaign2d.SOURCE_SETS)}, got {args.source_sets!r}', file=sys.stderr)
+        return 2
     if args.replay_case is not None:
         out.mkdir(parents=True, exist_ok=True)
         path = out / f'case2d-{args.seed}-{args.replay_case}.yaml'
-        path.write_text(campaign2d.case_yaml_2d(args.replay_case, args.seed))
+        path.write_text(campaign2d.case_yaml_2d(args.replay_case, args.seed, source_sets))
         print(f'scenario: {path.resolve()}  (run: zcbf-assist sim2d --scenario {path})')
         return 0
     if args.n < 1:
@@ -410,7 +416,7 @@ def _campaign2d(args: argparse.Namespace) -> int:
             print(f'zcbf-assist campaign2d: {error}', file=sys.stderr)
             return 2
     rows = campaign2d.run_campaign_2d(args.n, args.seed, args.workers, args.scheduler,
-                                      modes, args.params)
+                                      modes, args.params, source_sets)
     result = campaign2d.report_2d(rows, args.n, args.seed)
     campaign2d.write_campaign_2d(out, rows, result)
     print(campaign2d.table_2d(result))
@@ -601,6 +607,10 @@ def build_parser() -> argparse.ArgumentParser:
     camp2.add_argument('--params', metavar='FILE',
                        help='ROS 2 params file every case runs with: its depth_node and '
                             'assist_node sections (e.g. config/footprint.yaml)')
+    camp2.add_argument('--source-sets', metavar='SETS',
+                       help='the chair sources each case is drawn from, comma-separated '
+                            'names of campaign2d.SOURCE_SETS (default: every set; camera: '
+                            'the front camera alone, the campaigns before issue 25)')
     camp2.add_argument('--out', default='out/campaign2d',
                        help='output folder (default: %(default)s)')
     camp2.set_defaults(func=_campaign2d)

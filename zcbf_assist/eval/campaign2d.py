@@ -44,6 +44,24 @@ NEAR_M = 0.25
 OCCLUSION_SLACK_M = 0.01
 #: Cases per dask task.
 BATCH_SIZE = 10
+#: A 2-D lidar 0.2 m up at the front of the body, 270 deg (sim/sensors2d.py).
+_LIDAR = {'name': 'lidar', 'type': 'scan', 'x': 0.5, 'z': 0.2, 'fov_deg': 270, 'rate_hz': 15,
+          'bins': 541, 'noise': 0.01, 'latency': 0.02}
+#: Eight ultrasonic cones (30 deg, 3 m) round the WHILL Model CR's outline, 0.3 m up.
+_ULTRASONICS = [{'name': f'sonar{k}', 'type': 'range', 'x': x, 'y': y, 'z': 0.3,
+                 'yaw_deg': yaw, 'fov_deg': 30, 'rate_hz': 15, 'range_max': 3.0,
+                 'noise': 0.01, 'latency': 0.02}
+                for k, (x, y, yaw) in enumerate((
+                    (0.79, 0.0, 0), (0.79, 0.2, 30), (0.79, -0.2, -30), (0.3, 0.277, 90),
+                    (0.3, -0.277, -90), (-0.19, 0.2, 150), (-0.19, -0.2, -150),
+                    (-0.19, 0.0, 180)))]
+#: A second D435i at the back of the body looking back (its own depth_node).
+_REAR = {'name': 'rear_camera', 'type': 'depth_image', 'x': -0.2, 'yaw_deg': 180,
+         'fov_deg': 87, 'rate_hz': 15, 'latency': 0.03}
+#: The source sets a case is drawn with (issue 25): the front camera and what is added to it.
+SOURCE_SETS: dict[str, list[dict[str, Any]]] = {
+    'camera': [], 'camera+lidar': [_LIDAR], 'camera+ultrasonics': _ULTRASONICS,
+    'camera+lidar+rear': [_LIDAR, _REAR]}
 
 
 def _box(rng: np.random.Generator) -> dict[str, Any]:
@@ -55,8 +73,20 @@ def _box(rng: np.random.Generator) -> dict[str, Any]:
             'height': round(float(rng.choice([0.5, 0.8, 1.0, 1.8])), 2)}
 
 
-def generate_case_2d(case_id: int, seed: int) -> dict[str, Any]:
-    """Return case case_id of the campaign of seed as a 2-D scenario mapping (YAML schema)."""
+def generate_case_2d(case_id: int, seed: int,
+                     source_sets: tuple[str, ...] = tuple(SOURCE_SETS)) -> dict[str, Any]:
+    """Return case case_id of the campaign of seed as a 2-D scenario mapping (YAML schema).
+
+    The chair's sources are one of source_sets (SOURCE_SETS), drawn from a stream of its
+    own: the world and the rider are the same whichever sets are drawn from, and with the
+    camera alone the case is the one campaigns before issue 25 drew.
+    """
+    unknown = [name for name in source_sets if name not in SOURCE_SETS]
+    if unknown or not source_sets:
+        raise ParameterError('source_sets', f'must be among {", ".join(SOURCE_SETS)}, got '
+                             f'{list(source_sets)!r}')
+    chosen = source_sets[0] if len(source_sets) == 1 else \
+        str(np.random.default_rng([seed, case_id, 3]).choice(list(source_sets)))
     rng = np.random.default_rng([seed, case_id, 2])
     world: dict[str, Any] = {'room': 6.0,
                              'boxes': [_box(rng) for _ in range(int(rng.integers(1, 4)))]}
@@ -95,10 +125,25 @@ def generate_case_2d(case_id: int, seed: int) -> dict[str, Any]:
         omega = float(rng.choice([0.0, rng.uniform(-0.6, 0.6)], p=[0.4, 0.6]))
         joystick.append({'from': round(begin, 2) if k else 0.0, 'v': f'{v:.3f}',
                          'omega': f'{omega:.3f}'})
-    return {'name': f'campaign2d-{seed}-{case_id}',
-            'description': f'2-D campaign seed {seed} case {case_id}',
-            'duration': DURATION_S, 'joystick': joystick,
-            'camera': {'rate_hz': float(rng.choice(CAMERA_RATES_HZ))}, 'world': world}
+    case: dict[str, Any] = {'name': f'campaign2d-{seed}-{case_id}',
+                            'description': f'2-D campaign seed {seed} case {case_id}',
+                            'duration': DURATION_S, 'joystick': joystick,
+                            'camera': {'rate_hz': float(rng.choice(CAMERA_RATES_HZ))},
+                            'world': world}
+    if SOURCE_SETS[chosen]:
+        case['description'] += f', sources {chosen}'
+        case['sources'] = [dict(source) for source in SOURCE_SETS[chosen]]
+    return case
+
+
+def source_set_of(case: dict[str, Any]) -> str:
+    """Return the name of a case's source set (SOURCE_SETS)."""
+    names = [source['name'] for source in case.get('sources', [])]
+    for name, sources in SOURCE_SETS.items():
+        if names == [source['name'] for source in sources]:
+            return name
+    return 'other'
+
 
 
 def start_is_clear(scenario: Scenario2D, config: Loop2DConfig) -> bool:
@@ -239,19 +284,23 @@ def _face_band(scenario: Scenario2D, point: tuple[float, float],
 
 
 def run_case_2d(case_id: int, seed: int, modes: tuple[str, ...] = MODES,
-                params: str | None = None) -> dict[str, Any]:
+                params: str | None = None,
+                source_sets: tuple[str, ...] = tuple(SOURCE_SETS)) -> dict[str, Any]:
     """Run one case in modes (scan among them); return its row (per mode: its figures).
 
     params: a ROS 2 params file whose depth_node and assist_node sections every case runs
-    with (Loop2DConfig.from_params_file; e.g. config/footprint.yaml).
+    with (Loop2DConfig.from_params_file; e.g. config/footprint.yaml); source_sets: what the
+    chair's sources are drawn from (generate_case_2d). The sound class is judged on the front
+    camera's view alone: a case feasible for it is feasible with more sources.
     """
     if 'scan' not in modes or not set(modes) <= set(MODES):
         raise ParameterError('modes', f'must be among {MODES} and include scan (the '
                              f'classifier reads its path), got {modes!r}')
-    case = generate_case_2d(case_id, seed)
+    case = generate_case_2d(case_id, seed, source_sets)
     scenario = parse_scenario_2d(case)
     config = Loop2DConfig.from_params_file(params, seed=case_id)
-    row: dict[str, Any] = {'id': case_id, 'camera_rate_hz': scenario.camera_rate_hz,
+    row: dict[str, Any] = {'id': case_id, 'source_set': source_set_of(case),
+                           'camera_rate_hz': scenario.camera_rate_hz,
                            'people': len(scenario.world.movers),
                            'dropoffs': len(scenario.world.dropoffs),
                            'doors': len(case['world'].get('doors', []))}
@@ -277,12 +326,12 @@ def run_case_2d(case_id: int, seed: int, modes: tuple[str, ...] = MODES,
     return row
 
 
-def _run_batch(jobs: list[tuple[int, int, tuple[str, ...], str | None]]
+def _run_batch(jobs: list[tuple[int, int, tuple[str, ...], str | None, tuple[str, ...]]]
                ) -> list[dict[str, Any]]:
     rows = []
-    for case_id, seed, modes, params in jobs:
+    for case_id, seed, modes, params, source_sets in jobs:
         try:
-            rows.append(run_case_2d(case_id, seed, modes, params))
+            rows.append(run_case_2d(case_id, seed, modes, params, source_sets))
         except Exception as error:  # noqa: BLE001 - one broken case must not end the campaign
             rows.append({'id': case_id, 'error': f'{type(error).__name__}: {error}'})
     return rows
@@ -290,15 +339,17 @@ def _run_batch(jobs: list[tuple[int, int, tuple[str, ...], str | None]]
 
 def run_campaign_2d(n: int, seed: int, workers: int | None = None,
                     scheduler: str | None = None, modes: tuple[str, ...] = MODES,
-                    params: str | None = None) -> list[dict[str, Any]]:
+                    params: str | None = None,
+                    source_sets: tuple[str, ...] = tuple(SOURCE_SETS)) -> list[dict[str, Any]]:
     """Run cases 0..n-1 (in process, on a LocalCluster or at scheduler); return rows by id.
 
-    params: a params file every case runs with (run_case_2d).
+    params, source_sets: as run_case_2d.
     """
     if 'scan' not in modes or not set(modes) <= set(MODES):
         raise ParameterError('modes', f'must be among {MODES} and include scan, got {modes!r}')
-    return run_jobs(_run_batch, [(k, seed, tuple(modes), params) for k in range(n)], BATCH_SIZE,
-                    workers, scheduler)
+    generate_case_2d(0, seed, source_sets)               # the sets' names, checked once
+    return run_jobs(_run_batch, [(k, seed, tuple(modes), params, tuple(source_sets))
+                                 for k in range(n)], BATCH_SIZE, workers, scheduler)
 
 
 def _mode_figures(rows: list[dict[str, Any]], mode: str) -> dict[str, Any]:
@@ -335,6 +386,13 @@ def report_2d(rows: list[dict[str, Any]], n: int, seed: int) -> dict[str, Any]:
             key = r['reason'].split(' (first')[0]
             reasons[key] = reasons.get(key, 0) + 1
     out['infeasible_reasons'] = reasons
+    # issue 25: each class per source set (the scan mode's figures, and the others')
+    out['by_source_set'] = {
+        name: {cls: {mode: _mode_figures(group, mode) for mode in MODES}
+               for cls, group in (('feasible', [r for r in members if r['feasible']]),
+                                  ('infeasible', [r for r in members if not r['feasible']]))}
+        for name in sorted({r.get('source_set', 'camera') for r in ran})
+        for members in [[r for r in ran if r.get('source_set', 'camera') == name]]}
     out['feasible_violating_ids'] = [r['id'] for r in ran if r['feasible'] and
                                      r['scan']['violation']][:20]
     return out
@@ -359,6 +417,21 @@ def table_2d(result: dict[str, Any]) -> str:
                          f'{f["cases_with_a_full_stop"]:>7}'
                          f'{f["median_changed_fraction"]:>9.3f}'
                          f'{progress if progress is not None else float("nan"):>9.3f}')
+    sets = result.get('by_source_set', {})
+    if len(sets) > 1:
+        lines.append(f'{"sources":<20}{"class":<11}{"cases":>7}{"violating":>10}'
+                     f'{"contact":>8}{"body m":>8}{"stops":>7}{"progress":>9}  (scan mode)')
+        for name, classes in sets.items():
+            for cls, figures in classes.items():
+                f = figures['scan']
+                if not f.get('cases'):
+                    continue
+                body, progress = f['min_body_clearance_m'], f['median_progress']
+                lines.append(f'{name:<20}{cls:<11}{f["cases"]:>7}{f["violating"]:>10}'
+                             f'{f["body_contact_cases"]:>8}'
+                             f'{body if body is not None else float("nan"):>8.3f}'
+                             f'{f["cases_with_a_full_stop"]:>7}'
+                             f'{progress if progress is not None else float("nan"):>9.3f}')
     for reason, count in result['infeasible_reasons'].items():
         lines.append(f'infeasible: {count} {reason}')
     return '\n'.join(lines)
@@ -403,11 +476,12 @@ def write_campaign_2d(out: Path, rows: list[dict[str, Any]], result: dict[str, A
     plt.close(fig)
 
 
-def case_yaml_2d(case_id: int, seed: int) -> str:
+def case_yaml_2d(case_id: int, seed: int,
+                 source_sets: tuple[str, ...] = tuple(SOURCE_SETS)) -> str:
     """Return case case_id as a scenario file for `zcbf-assist sim2d --scenario FILE`."""
-    return str(yaml.safe_dump(generate_case_2d(case_id, seed), sort_keys=False))
+    return str(yaml.safe_dump(generate_case_2d(case_id, seed, source_sets), sort_keys=False))
 
 
-__all__ = ['MODES', 'NEAR_M', 'SoundClassification2D', 'case_yaml_2d', 'classify_sound_2d',
-           'generate_case_2d', 'report_2d', 'run_campaign_2d', 'run_case_2d', 'table_2d',
-           'write_campaign_2d']
+__all__ = ['MODES', 'NEAR_M', 'SOURCE_SETS', 'SoundClassification2D', 'case_yaml_2d',
+           'classify_sound_2d', 'generate_case_2d', 'report_2d', 'run_campaign_2d',
+           'run_case_2d', 'source_set_of', 'table_2d', 'write_campaign_2d']
