@@ -183,3 +183,28 @@ def test_a_source_does_not_clear_what_another_saw() -> None:
                                                  np.full(360, math.inf), 0.05, 10.0), 0.0)
     points = logic.scan.memory.points((0.0, 0.0, 0.0))
     assert len(points) >= 60 and np.min(points[:, 0]) == pytest.approx(1.5, abs=0.02)
+
+
+def test_no_back_off_goes_into_a_rear_that_is_not_seen() -> None:
+    # a wall 0.04 m ahead of the body's front: inside the margin, the filter and the command
+    # limit back the chair off; with a rear lidar configured, only once it has seen behind
+    params = _params('scan')
+    logic = AssistLogic(params)
+    bearings = np.linspace(-0.7, 0.7, 64)
+    wall = SourceScan(bearings, 0.33 / np.cos(bearings), 0.28, 6.0, 0.3)
+    rear = logic.health.get('rear').params
+    totals = []
+    for k in range(60):
+        now = k * 0.01
+        logic.on_pose(now, 0.0, 0.0, 0.0, 0.0, 0.0)
+        logic.on_joy(now, [0.0, 0.0], [])
+        if k % 3 == 0:
+            logic.on_source(now, 'camera', wall, 0.0)
+            if now >= 0.3:
+                logic.on_source(now, 'rear', _wall_behind(rear, (0.0, 0.0, 0.0), REAR - 3.0),
+                                0.0)
+        cmd = logic.step(now)
+        totals.append(cmd.total)
+        if now < 0.3:
+            assert cmd.total >= 0.0 and cmd.failsafe and 'sees behind' in cmd.reason
+    assert min(totals[31:]) < -5.0                 # seen clear behind: the back-off comes

@@ -50,6 +50,9 @@ class AssistMode(Protocol):
     def limit(self, now: float, total: float) -> float:
         """Return total [%] limited so the fall-back with the chair's response keeps h >= 0."""
 
+    def blind_behind(self, now: float) -> str:
+        """Return why the chair may not reverse now ('' when it may)."""
+
 
 class CorridorMode:
     """The corridor mode (assist_node's default): the dissertation's 1-D assist."""
@@ -130,6 +133,10 @@ class CorridorMode:
         bound = self.lower_bound(now)
         lg.range_lower_bound = bound
         return lg.command_limit(now, total, bound - lg.params.margin, lg._bound_delivery)
+
+    def blind_behind(self, now: float) -> str:
+        """Return '': the corridor mode has no rear source (the rider's reverse passes)."""
+        return ''
 
     def guard(self, now: float, value: float, command: float) -> AssistOutput | None:
         """Return the filter of the fail-safe command [%] on what is still known, or None.
@@ -235,16 +242,22 @@ class ScanMode:
             notes.append('no command keeps every hazard of the scan: closing in on none')
         elif command.inside:
             notes.append(f'{command.inside} hazard point(s) inside the safety margin: retreat')
-        total = command.v / WHILL_GAIN_MPS_PER_PCT
-        if total < 0.0 and health.configured_for(BEHIND) and not health.sees(now, BEHIND):
-            # a chair with a rear source reverses only while one sees behind: the reverse
-            # ramps down as the forward command does when nothing sees ahead
-            ramp = min(lg._last_total + p.failsafe_deceleration / WHILL_GAIN_MPS_PER_PCT * dt,
-                       0.0)
-            total = max(total, ramp)
-            failsafe = f'no fresh observation source sees behind ({health.blind(now, BEHIND)})'
-        return ModeStep(total, command.omega / p.turn_rate_full_scale, command.min_h, math.nan,
-                        math.nan, command.intervening or not command.feasible, failsafe)
+        return ModeStep(command.v / WHILL_GAIN_MPS_PER_PCT,
+                        command.omega / p.turn_rate_full_scale, command.min_h, math.nan,
+                        math.nan, command.intervening or not command.feasible, '')
+
+    def blind_behind(self, now: float) -> str:
+        """Return why the chair may not reverse now ('' when it may; AssistLogic.step).
+
+        A chair with a rear source reverses only while a fresh source sees behind: neither
+        the rider's reverse, the filter's retreat nor the command limit's backing off goes
+        into what has become unknown. Without a rear source: '' (the rider's reverse passes,
+        as before issue 25; README).
+        """
+        health = self.logic.health
+        if health.configured_for(BEHIND) and not health.sees(now, BEHIND):
+            return f'no fresh observation source sees behind ({health.blind(now, BEHIND)})'
+        return ''
 
     def limit(self, now: float, total: float) -> float:
         """Return total [%] limited so the fall-back keeps the scan's hazards beyond the margin.

@@ -638,10 +638,19 @@ class AssistLogic:
             # distance (the scan filter plans as if the chair followed its command at once)
             total = self.mode.limit(now, total)
         total = self._free_limit(now, total, notes)
+        behind = self.mode.blind_behind(now) if total < 0.0 else ''
+        if behind:
+            # a rear source is silent: the reverse ramps down, as the forward command does
+            # when nothing sees ahead (the rider's, the filter's and the limit's alike)
+            total = max(total, min(self._last_total + p.failsafe_deceleration /
+                                   WHILL_GAIN_MPS_PER_PCT * dt, 0.0))
+            failsafe = failsafe or behind
         # the range bound and the seen-free rule change the rider's input too
         intervening = intervening or total < limited
         # the assist never reverses faster than its limit; the rider's own reverse stays
-        total = max(total, min(u_h, -p.reverse_limit_pct))
+        # (unless a silent rear source ramps it down)
+        if not behind:
+            total = max(total, min(u_h, -p.reverse_limit_pct))
         self._last_total = total
         self.motion.record(now, total * WHILL_GAIN_MPS_PER_PCT)
         level = Level.OK
