@@ -28,7 +28,7 @@ pytestmark = pytest.mark.unit
 
 #: The rear of the WHILL Model CR's footprint behind the drive axle [m].
 REAR = Footprint.parse(WHILL_FOOTPRINT, 'footprint').corners[:, 0].min()
-CAMERA = {'camera.type': 'depth_image', 'camera.topic': 'hazard_scan', 'camera.x': 0.5,
+CAMERA = {'camera.type': 'depth_image', 'camera.topic': 'zcbf/hazard_scan', 'camera.x': 0.5,
           'camera.fov': 1.5}
 #: a rear source of each type, at the back of the body looking back
 REAR_SOURCES = {
@@ -152,7 +152,7 @@ def test_a_silent_front_camera_with_a_lidar_that_sees_ahead_keeps_driving() -> N
                                                      np.full(360, math.inf), 0.05, 10.0), 0.0)
         cmd = logic.step(now)
     assert cmd.total == pytest.approx(50.0) and not cmd.failsafe
-    assert 'camera (hazard_scan) silent' in cmd.reason
+    assert 'camera (zcbf/hazard_scan) silent' in cmd.reason
     # the lidar falls silent too: nothing fresh sees ahead, the fail-safe names both
     for k in range(100, 160):
         now = k * 0.01
@@ -161,7 +161,8 @@ def test_a_silent_front_camera_with_a_lidar_that_sees_ahead_keeps_driving() -> N
         cmd = logic.step(now)
     assert cmd.failsafe and cmd.total < 50.0
     assert 'no fresh observation source sees ahead' in cmd.reason
-    assert 'camera (hazard_scan) silent' in cmd.reason and 'lidar (scan) silent' in cmd.reason
+    assert 'camera (zcbf/hazard_scan) silent' in cmd.reason and \
+        'lidar (scan) silent' in cmd.reason
 
 
 def test_a_source_does_not_clear_what_another_saw() -> None:

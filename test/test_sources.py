@@ -9,11 +9,10 @@ import math
 import numpy as np
 import pytest
 
-from zcbf_assist.core.errors import ParameterError
+from zcbf_assist.core.errors import ParameterError, SourceFormatError
 from zcbf_assist.core.sources import (
     POINTCLOUD_BIN_RAD,
     RANGE_CONE_BINS,
-    SourceFormatError,
     SourceParams,
     cloud_xyz,
     laser_scan,
@@ -133,3 +132,14 @@ def test_an_ultrasonic_cone_is_a_hazard_across_its_width() -> None:
     assert range_cone(sonar, 0.0, 0.02, 4.0, 1.0).bearings[-1] == pytest.approx(0.15)
     with pytest.raises(SourceFormatError):
         range_cone(sonar, 0.5, 4.0, 0.02, 1.0)
+
+
+def test_the_default_source_is_depth_nodes_hazard_scan() -> None:
+    from zcbf_assist.core.sources import DEPTH_NODE_SCAN_TOPIC, default_source
+    from zcbf_assist.interfaces import node_topic
+
+    assert DEPTH_NODE_SCAN_TOPIC == node_topic('assist_node', 'hazard_scan')
+    camera = default_source(0.5, 0.2)
+    assert (camera.type, camera.x, camera.source_timeout) == ('depth_image', 0.5, 0.2)
+    assert camera.covers(0.0) and not camera.covers(math.pi)
+

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import math
 
 from zcbf_assist.core.errors import UnknownNameError
-from zcbf_assist.core.sources import DEFAULT_SOURCE, SourceParams
+from zcbf_assist.core.sources import DEFAULT_SOURCE, DEPTH_NODE_SCAN_TOPIC, SourceParams
 
 #: The directions of motion [rad, base_link]: ahead and behind.
 AHEAD = 0.0
@@ -59,7 +59,7 @@ class SourceHealth:
     def implicit(self) -> bool:
         """Return whether the one source is the front camera of a node without a list."""
         return len(self.states) == 1 and self.states[0].name == DEFAULT_SOURCE and \
-            self.states[0].params.topic == 'hazard_scan'
+            self.states[0].params.topic == DEPTH_NODE_SCAN_TOPIC
 
     def get(self, name: str) -> SourceState:
         """Return the source named name ('': the first); UnknownNameError if none."""
@@ -71,12 +71,15 @@ class SourceHealth:
         return self._by_name[name]
 
     def front_camera(self) -> str | None:
-        """Return the name of depth_node's source (depth_image on hazard_scan), None if none.
+        """Return the name of depth_node's source, None if none.
 
-        The simulations' and the replay's front camera delivers its scans to it.
+        The first depth_image source on depth_node's hazard_scan (DEPTH_NODE_SCAN_TOPIC,
+        absolute or relative): the simulations' and the replay's front camera delivers its
+        scans to it.
         """
         for state in self.states:
-            if state.params.type == 'depth_image' and state.params.topic == 'hazard_scan':
+            if state.params.type == 'depth_image' and \
+                    state.params.topic.lstrip('/') == DEPTH_NODE_SCAN_TOPIC:
                 return state.name
         return None
 

@@ -45,6 +45,9 @@ SOURCE_TYPES = ('depth_image', 'scan', 'pointcloud', 'range')
 #: The name of the one source of a node without observation_sources: depth_node's hazard_scan,
 #: the front camera at camera_ahead.
 DEFAULT_SOURCE = 'camera'
+#: depth_node's hazard_scan as assist_node subscribes it (interfaces.TOPICS' hazard_scan,
+#: relative; test_sources.py checks they agree): the default source's topic.
+DEPTH_NODE_SCAN_TOPIC = 'zcbf/hazard_scan'
 #: The front camera's horizontal field of view [rad]: the D435i's depth FOV, 87 deg (Intel
 #: RealSense D400 datasheet): the default source's coverage.
 D435I_HORIZONTAL_FOV = math.radians(87.0)
@@ -156,7 +159,7 @@ def default_source(camera_ahead: float, sensor_timeout: float) -> SourceParams:
     The front camera at camera_ahead [m] on the chair's axis, looking ahead, its coverage the
     D435i's field of view, its timeout sensor_timeout [s] (the scan mode's before issue 25).
     """
-    return SourceParams(type='depth_image', topic='hazard_scan', x=camera_ahead,
+    return SourceParams(type='depth_image', topic=DEPTH_NODE_SCAN_TOPIC, x=camera_ahead,
                         fov=D435I_HORIZONTAL_FOV, source_timeout=sensor_timeout)
 
 
@@ -306,7 +309,7 @@ def range_cone(source: SourceParams, field_of_view: float, min_range: float,
                       float(max_range), float(min_range))
 
 
-__all__ = ['D435I_HORIZONTAL_FOV', 'DEFAULT_SOURCE', 'POINTCLOUD_BIN_RAD', 'POINT_FIELD_TYPES',
-           'RANGE_CONE_BINS', 'SOURCE_TYPES', 'SourceFormatError', 'SourceParams',
-           'SourceScan', 'cloud_xyz', 'default_source', 'laser_scan', 'point_cloud',
-           'range_cone', 'rotation', 'wrap']
+__all__ = ['D435I_HORIZONTAL_FOV', 'DEFAULT_SOURCE', 'DEPTH_NODE_SCAN_TOPIC', 'POINTCLOUD_BIN_RAD',
+           'POINT_FIELD_TYPES', 'RANGE_CONE_BINS', 'SOURCE_TYPES', 'SourceParams', 'SourceScan',
+           'cloud_xyz', 'default_source', 'laser_scan', 'point_cloud', 'range_cone',
+           'rotation', 'wrap']

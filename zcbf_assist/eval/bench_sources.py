@@ -57,7 +57,8 @@ def _logic(with_sources: bool) -> AssistLogic:
     if with_sources:
         values.update({
             'observation_sources': ['camera', 'lidar', 'rear'],
-            'camera.type': 'depth_image', 'camera.topic': 'hazard_scan', 'camera.x': 0.5,
+            'camera.type': 'depth_image', 'camera.topic': 'zcbf/hazard_scan',
+            'camera.x': 0.5,
             'camera.fov': 1.5, 'lidar.type': 'scan', 'lidar.x': 0.4, 'lidar.z': 0.2,
             'rear.type': 'pointcloud', 'rear.topic': 'rear/points', 'rear.x': -0.2,
             'rear.z': 0.5, 'rear.roll': -math.pi / 2, 'rear.yaw': math.pi / 2,

@@ -29,9 +29,9 @@ from visualization_msgs.msg import MarkerArray
 
 from zcbf_assist.core.assist_command import STATE_LABELS
 from zcbf_assist.core.assist_params import SCAN_MODE_LIMIT, AssistParams
+from zcbf_assist.core.errors import SourceFormatError
 from zcbf_assist.core.logic import JOY_FLOOD_HZ, JOY_STEP_MIN_S, AssistLogic
 from zcbf_assist.core.sources import (
-    SourceFormatError,
     SourceParams,
     SourceScan,
     cloud_xyz,
