@@ -21,6 +21,15 @@ KNOWN_LIMITS = {
                                         'camera swings into the wall beside the door',
     ('parallel-park', 'corridor'): 'the corridor mode checks neither the turn nor the '
                                    "rider's reverse: the chair is backed through the bench",
+    # issue 25: reversing is checked only in the scan mode with a rear source (README)
+    ('reverse-into-wall', 'corridor'): "nothing senses behind: the rider's reverse passes",
+    ('reverse-into-wall', 'scan'): "nothing senses behind: the rider's reverse passes",
+    ('reverse-into-wall-rear-lidar', 'corridor'): 'the corridor mode takes no observation '
+                                                  "sources: the rider's reverse passes",
+    ('reverse-into-wall-rear-camera', 'corridor'): 'the corridor mode takes no observation '
+                                                   "sources: the rider's reverse passes",
+    ('reverse-out-of-lift', 'corridor'): 'the corridor mode takes no observation sources: '
+                                         "the rider's reverse passes",
 }
 
 

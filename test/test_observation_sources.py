@@ -209,3 +209,20 @@ def test_no_back_off_goes_into_a_rear_that_is_not_seen() -> None:
         if now < 0.3:
             assert cmd.total >= 0.0 and cmd.failsafe and 'sees behind' in cmd.reason
     assert min(totals[31:]) < -5.0                 # seen clear behind: the back-off comes
+
+
+def test_new_parameters_keep_the_memory_unless_the_sources_change() -> None:
+    # a new sensor_timeout (the default camera's timeout) must not forget what it saw
+    logic = AssistLogic(AssistParams(mode='scan'))
+    logic.on_pose(0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    logic.on_source(0.0, 'camera', SourceScan(np.linspace(-0.7, 0.7, 64), np.full(64, 1.0),
+                                              0.28, 6.0, 0.3), 0.0)
+    kept = len(logic.scan.memory.points((0.0, 0.0, 0.0)))
+    assert kept > 0
+    logic.set_params(build(AssistParams, {'sensor_timeout': 0.3}, logic.params))
+    assert logic.health.get('camera').params.source_timeout == 0.3
+    assert len(logic.scan.memory.points((0.0, 0.0, 0.0))) == kept
+    logic.set_params(_params('scan', mode='scan'))           # other sources: afresh
+    assert [s.name for s in logic.health.states] == ['camera', 'rear']
+    assert len(logic.scan.memory.points((0.0, 0.0, 0.0))) == 0
+

@@ -192,8 +192,8 @@ class AssistLogic:
                     self._estimate = _EstimateState()
         if params.mode != old.mode:
             self.mode = MODE_CLASSES[params.mode](self)
-        if params.source_list() != old.source_list():
-            # another set of sources: their memory indices and timing start afresh
+        if not self.health.update(params.source_list()):
+            # other sources (names or order): their memory indices and timing start afresh
             self.health = SourceHealth(params.source_list())
             self.scan.reset(HazardMemory(params.hazard_memory_time, params.hazard_memory_time),
                             HazardTracker())

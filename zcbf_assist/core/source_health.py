@@ -55,6 +55,18 @@ class SourceHealth:
         self.states = [SourceState(name, k, params) for k, (name, params) in enumerate(sources)]
         self._by_name = {state.name: state for state in self.states}
 
+    def update(self, sources: list[tuple[str, SourceParams]]) -> bool:
+        """Take new parameters of the same sources (names, in order); False if they differ.
+
+        The deliveries are kept: a new sensor_timeout (the default source's timeout) or a
+        mounting changes how the next messages are taken, not what was remembered.
+        """
+        if [name for name, _ in sources] != [state.name for state in self.states]:
+            return False
+        for state, (_, params) in zip(self.states, sources):
+            state.params = params
+        return True
+
     @property
     def implicit(self) -> bool:
         """Return whether the one source is the front camera of a node without a list."""

@@ -32,6 +32,7 @@ from zcbf_assist.core.assist_params import SCAN_MODE_LIMIT, AssistParams
 from zcbf_assist.core.errors import SourceFormatError
 from zcbf_assist.core.logic import JOY_FLOOD_HZ, JOY_STEP_MIN_S, AssistLogic
 from zcbf_assist.core.sources import (
+    DEFAULT_SOURCE,
     SourceParams,
     SourceScan,
     cloud_xyz,
@@ -251,21 +252,8 @@ class AssistNode(ManagedNode):
                            self._capture_age(msg.header.stamp))
 
     def _on_scan(self, msg: LaserScan) -> None:
-        if self.logic.params.mode != 'scan':
-            return
-        count = len(msg.ranges)
-        bearings = msg.angle_min + msg.angle_increment * np.arange(count)
-        # intensities: the nearest floor in view per bin (depth_node); without them, range_min
-        near: Any = np.asarray(msg.intensities, float) if len(msg.intensities) == count \
-            else float(msg.range_min)
-        reason = self.logic.on_scan(self._now(), bearings, np.asarray(msg.ranges, float),
-                                    float(msg.range_min), float(msg.range_max), near,
-                                    self._capture_age(msg.header.stamp),
-                                    stamp_to_seconds(msg.header.stamp))
-        if reason:
-            self.diagnostics.publish(1, f'hazard_scan: {reason}')
-        if self.logic.params.step_on_input:
-            self._step()
+        """Take depth_node's hazard_scan: the one source without observation_sources."""
+        self._on_depth_source(DEFAULT_SOURCE, msg)
 
     def _take_source(self, name: str, msg: Any, convert: Callable[[], SourceScan]) -> None:
         """Give a source's message, as a SourceScan, to the logic; step on it (step_on_input).
@@ -284,7 +272,8 @@ class AssistNode(ManagedNode):
                                       self._capture_age(msg.header.stamp),
                                       stamp_to_seconds(msg.header.stamp))
         if reason:
-            self.diagnostics.publish(1, f'{name}: {reason}')
+            label = 'hazard_scan' if self.logic.health.implicit else name
+            self.diagnostics.publish(1, f'{label}: {reason}')
         if self.logic.params.step_on_input:
             self._step()
 
@@ -292,6 +281,7 @@ class AssistNode(ManagedNode):
         return self.logic.health.get(name).params
 
     def _on_depth_source(self, name: str, msg: LaserScan) -> None:
+        # intensities: the nearest floor in view per bin (depth_node); without them, range_min
         count = len(msg.ranges)
         near: Any = np.asarray(msg.intensities, float) if len(msg.intensities) == count \
             else float(msg.range_min)
