@@ -127,6 +127,8 @@ def test_a_rear_source_timing_out_stops_only_reversing(rear_type: str) -> None:
     last = commands[-1]
     assert last.total == 0.0 and last.failsafe
     assert 'sees behind' in last.reason and 'rear (' in last.reason and 'silent' in last.reason
+    # only the rear source is unknown; the camera's view still vouches for what it sees
+    assert logic.health.stale(2.0) == {logic.health.get('rear').index}
     # ahead still works, with the rear's silence said (WARN, not the fail-safe)
     commands, pose, _ = _drive(logic, 1.0, 0.24, wall_x, lambda t: False, 2.0, pose)
     last = commands[-1]
@@ -226,3 +228,23 @@ def test_new_parameters_keep_the_memory_unless_the_sources_change() -> None:
     assert [s.name for s in logic.health.states] == ['camera', 'rear']
     assert len(logic.scan.memory.points((0.0, 0.0, 0.0))) == 0
 
+
+
+def test_a_silent_sources_points_are_bounded_as_remembered_ones() -> None:
+    # a wall 1.5 m ahead seen by source 1 a second ago: fresh, its bound ages (cbar x 1 s
+    # lowered); silent (stale), it is a remembered still point (delta only, for the limit)
+    from zcbf_assist.core.hazard_memory import HazardMemory
+    from zcbf_assist.core.scan_assist import ScanAssist
+    from zcbf_assist.core.unicycle import TwoInputAssist
+
+    delta, cbar = 0.03, 0.4
+    scan = ScanAssist(TwoInputAssist(), HazardMemory(), None, range_error_bound=delta,
+                      closing_speed=cbar, bound_horizon=0.1)
+    bearings = np.linspace(-0.5, 0.5, 41)
+    scan.add_scan(0.0, (0.0, 0.0, 0.0), bearings, 1.0 / np.cos(bearings), 0.05, 10.0,
+                  source=1, mounting=(0.3, 0.0, 0.0))   # at the look-ahead point
+    fresh = scan.command((0.0, 0.0, 0.0), 0.5, 0.0, 1.0)
+    stale = scan.command((0.0, 0.0, 0.0), 0.5, 0.0, 1.0, frozenset({1}))
+    margin = scan.assist.barrier.margin
+    assert stale.travel == pytest.approx(1.0 - margin - delta, abs=1e-6)
+    assert fresh.travel == pytest.approx(1.0 - margin - delta - cbar * 1.0, abs=1e-6)
