@@ -75,3 +75,45 @@ def test_a_lidar_alone_keeps_the_body_off_still_hazards(name: str) -> None:
     assert out['summary']['min_body_clearance_m'] > 0.05
     # the camera's death is not a fail-safe while the lidar sees ahead (at most the start)
     assert out['summary']['failsafe_s'] <= 0.05
+
+
+def test_a_scenario_with_sources_is_not_recorded_into_a_bag_that_cannot_replay_it(
+        tmp_path) -> None:
+    from zcbf_assist.cli import main
+
+    assert main(['sim2d', '--scenario', 'lidar-only', '--mode', 'scan', '--record',
+                 '--out', str(tmp_path)]) == 2
+
+
+def test_sources_pass_through_ros_parameters_and_a_bags_config(tmp_path) -> None:
+    # what a ros-mode replay gives the nodes (-p NAME.FIELD), and what a bag stores (JSON)
+    import json
+
+    from zcbf_assist.bag.replay import config_json
+    from zcbf_assist.bringup.processes import node_arguments
+    from zcbf_assist.core.assist_params import AssistParams
+    from zcbf_assist.core.depth import DepthParams
+    from zcbf_assist.core.observer_logic import ObserverParams
+    from zcbf_assist.params import build, ros_values
+
+    params = Loop2DConfig.from_params_file(FOOTPRINT).assist
+    scenario = load_scenario_2d('camera-dies-lidar-lives')
+    from zcbf_assist.sim.closed_loop_2d import with_sources
+    chair = with_sources(params, scenario)
+    values = ros_values(chair)
+    assert values['observation_sources'] == ['camera', 'lidar'] and values['lidar.z'] == 0.2
+    assert build(AssistParams, values) == chair
+    args = node_arguments('assist_node', 'assist.yaml', [], values)
+    assert 'observation_sources:=["camera", "lidar"]' in args
+    assert not any(a.startswith('observation_sources') for a in node_arguments(
+        'assist_node', 'assist.yaml', [], ros_values(AssistParams())))   # [] has no type
+    stored = json.loads(config_json(DepthParams(), ObserverParams(), chair))['assist']
+    assert stored['observation_sources'] == ['camera', 'lidar']
+    # a bag's metadata holding that config gives the same parameters back
+    import yaml
+
+    from zcbf_assist.bag.replay import CONFIG_KEY, bag_config
+    (tmp_path / 'metadata.yaml').write_text(yaml.safe_dump({'rosbag2_bagfile_information': {
+        'custom_data': {CONFIG_KEY: config_json(DepthParams(), ObserverParams(), chair)}}}))
+    assert bag_config(tmp_path)[2] == chair
+

@@ -99,6 +99,24 @@ def ros_names(cls: type) -> dict[str, str]:
             if f.name not in grouped}
 
 
+def ros_values(instance: Any) -> dict[str, Any]:
+    """Return a parameter dataclass instance as ROS parameters: {ROS name: value}.
+
+    Plain fields by their ROS names (None left out), each nested group's fields as
+    NAME.FIELD (observation sources): what `-p name:=value` or a params file gives a node.
+    """
+    grouped = nested_fields(type(instance))
+    out: dict[str, Any] = {}
+    for f in fields(instance):
+        value = getattr(instance, f.name)
+        if f.name in grouped:
+            for name, group in value:
+                out.update({f'{name}.{key}': v for key, v in ros_values(group).items()})
+        elif value is not None:
+            out[FIELD_TO_ROS.get(f.name, f.name)] = value
+    return out
+
+
 def nested_names(cls: type, instance: Any) -> dict[str, str]:
     """Return ROS parameter name (NAME.FIELD) -> field of each group instance holds."""
     out: dict[str, str] = {}

@@ -26,6 +26,7 @@ from zcbf_assist.bag.replay_events import ORDER, BagEvents, apply, deliver_pipel
 from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.observer_logic import ObserverParams
+from zcbf_assist.core.sources import SourceParams
 from zcbf_assist.interfaces import STATE_LABELS, TOPICS
 from zcbf_assist.output import write_json
 from zcbf_assist.params import apply_overrides, load_node_params
@@ -69,8 +70,12 @@ def _bag_config(bag: Path) -> tuple[DepthParams, ObserverParams, AssistParams]:
         observer = dict(data['observer'])
         if observer.get('initial_state') is not None:
             observer['initial_state'] = tuple(observer['initial_state'])
+        assist = dict(data['assist'])
+        # the observation sources' groups, (name, fields) pairs in the JSON
+        assist['sources'] = tuple((str(name), SourceParams(**group))
+                                  for name, group in assist.get('sources', ()))
         return (DepthParams(**data['depth']), ObserverParams(**observer),
-                AssistParams(**data['assist']))
+                AssistParams(**assist))
     return (load_node_params('depth_node'), load_node_params('observer_node'),
             load_node_params('assist_node'))
 

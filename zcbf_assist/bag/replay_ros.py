@@ -9,7 +9,6 @@ nodes run with use_sim_time, and a recorder keeps their outputs.
 from __future__ import annotations
 
 import bisect
-from dataclasses import asdict
 import math
 from pathlib import Path
 import time
@@ -34,7 +33,7 @@ from zcbf_assist.core.assist_params import AssistParams
 from zcbf_assist.core.errors import BringupError
 from zcbf_assist.interfaces import GRAPH, TOPICS
 from zcbf_assist.output import write_json
-from zcbf_assist.params import FIELD_TO_ROS
+from zcbf_assist.params import ros_values
 
 #: What a replay over DDS is checked against its recording. Ranges are computed from the same
 #: frames: exact, message by message (by header stamp). Estimates and commands depend on when
@@ -140,8 +139,7 @@ def replay_ros(bag: Path, out_dir: Path, remaps: dict[str, str] | None = None,
             if name not in configs:
                 continue
             # the parameters the bag was recorded with, over config/*.yaml
-            overrides = {FIELD_TO_ROS.get(k, k): v for k, v in asdict(configs[name]).items()  # type: ignore[call-overload]
-                         if v is not None}
+            overrides = ros_values(configs[name])
             args = node_arguments(name, config_file, remap, overrides) + [
                 '-p', 'use_sim_time:=true']
             group.start(name, f'zcbf_assist.nodes.{name}', args)

@@ -174,7 +174,10 @@ def node_arguments(name: str, config_file: str, remaps: list[str],
         args += ['-r', remap]
     for key, value in (overrides or {}).items():
         if isinstance(value, (list, tuple)):
-            value = '[' + ', '.join(_yaml_scalar(float(v)) for v in value) + ']'
+            if not value:
+                continue               # an empty list has no type for rcl: the default is []
+            value = '[' + ', '.join(_yaml_scalar(v if isinstance(v, str) else float(v))
+                                    for v in value) + ']'
         else:
             value = _yaml_scalar(value)
         args += ['-p', f'{key}:={value}']

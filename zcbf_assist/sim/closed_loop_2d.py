@@ -241,6 +241,10 @@ def run_2d(scenario: Scenario2D, mode: str, config: Loop2DConfig | None = None,
     seen_free_s (time the seen-free rule limited the command) [s].
     """
     cfg = config or Loop2DConfig()
+    if recorder is not None and (scenario.sources or not scenario.camera_enabled):
+        raise ParameterError('record', f'{scenario.name} has observation sources other than '
+                             'the front camera: their messages are not bag topics yet, so its '
+                             'bag would not replay what ran (docs/SOURCES.md)')
     params = with_sources(node_params_2d(cfg, mode), scenario)
     rig = _SourceRig(scenario, cfg)
     body = Footprint.parse(cfg.chair_outline, 'chair_outline')
