@@ -177,3 +177,24 @@ def test_a_still_wall_running_out_of_the_view_never_becomes_a_moving_track() -> 
         assist.add_scan(t, pose, bearings, ranges, 0.28, 6.0, 1.1)
     points, velocities = tracker.moving(2.0)
     assert len(points) == 1 and velocities[0][1] == pytest.approx(-0.5, abs=0.05)
+
+
+def test_a_wall_beside_a_passing_sensor_is_not_a_moving_hazard() -> None:
+    # issue 25: a 2-D lidar's 4 m wall stays in view while the sensor moves along it at
+    # 0.4 m/s, 0.6 m from it: the wall's nearest point slides with the sensor. Its velocity
+    # along the surface is not measured, so the still wall is no moving track; a wall that
+    # comes closer (across its surface) still is one, with its approach
+    wall_x = np.linspace(-2.0, 2.0, 201)
+    tracker = HazardTracker()
+    for k in range(int(3.0 * SCAN_HZ) + 1):
+        t = k / SCAN_HZ
+        wall = np.column_stack([wall_x, np.full(wall_x.size, 0.6)])
+        tracker.update(t, wall, (-1.0 + 0.4 * t, 0.0))
+    assert len(tracker.moving(3.0)[0]) == 0
+    closing = HazardTracker()
+    for k in range(int(3.0 * SCAN_HZ) + 1):
+        t = k / SCAN_HZ
+        wall = np.column_stack([wall_x, np.full(wall_x.size, 2.0 - 0.3 * t)])
+        closing.update(t, wall, (-1.0 + 0.4 * t, 0.0))
+    points, velocities = closing.moving(3.0)
+    assert len(points) == 1 and velocities[0] == pytest.approx([0.0, -0.3], abs=0.03)

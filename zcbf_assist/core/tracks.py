@@ -51,6 +51,13 @@ TRACK_LOST_S = 0.5
 #: The most clusters tracked per scan, the nearest to the camera (and so the most tracks:
 #: new ones start only from these): the association is at most MAX_TRACKS^2 pairs.
 MAX_TRACKS = 64
+#: A cluster longer than this [m] (end to end) is a surface, not a person: its nearest point
+#: slides along it as the sensor moves beside it, so its track's velocity along the surface
+#: is not measured (the aperture problem) and is taken out (HazardTracker.moving). A person
+#: is at most 0.6 m across.
+TRACK_EXTENDED_M = 0.8
+#: The points within this of the nearest one [m] give the surface's direction there.
+TRACK_TANGENT_M = 0.15
 #: The observer of (4.69) per track (the dissertation's gains, as observer_node's).
 TRACK_GAINS = ObserverGains(3.0, 2.0, 0.5)
 
@@ -63,11 +70,14 @@ class Track:
         state: (2, 2) [[x, vx], [y, vy]] [m, m/s] of the cluster's point nearest to the
             camera, odometry frame, at time `seen`.
         born, seen: when it was first and last associated [s].
+        along: the unit direction of the cluster's surface at that point, for a cluster
+            longer than TRACK_EXTENDED_M (NaN: a compact one).
     """
 
     state: FloatArray
     born: float
     seen: float
+    along: FloatArray = field(default_factory=lambda: np.full(2, np.nan))
 
     @property
     def velocity(self) -> FloatArray:
@@ -93,32 +103,58 @@ def clusters(points: ArrayLike, gap: float = CLUSTER_GAP_M) -> list[FloatArray]:
 def nearest_of_clusters(points: ArrayLike, camera: FloatArray,
                         gap: float = CLUSTER_GAP_M,
                         cut: ArrayLike | None = None) -> FloatArray:
-    """Return each cluster's point nearest to camera (K, 2) [m], clusters in scan order.
+    """Return each cluster's point nearest to camera (K, 2) [m] (cluster_measurements)."""
+    return cluster_measurements(points, camera, gap, cut)[0]
 
-    cut (N, 2) bool (HazardMemory.fresh_cut, core/hazard_memory.view_cut): per point whether the
-    view may hide more of its hazard toward the lower / higher bearing. A cluster whose
-    nearest point is its first point cut below or its last point cut above does not show
-    its nearest point (a wall that runs out of the view, a box behind a post): that point
-    slides along the face as the chair turns, which the observer reads as motion, so the
-    cluster is left out (the memory keeps its points as still hazards).
+
+def cluster_measurements(points: ArrayLike, camera: FloatArray,
+                         gap: float = CLUSTER_GAP_M, cut: ArrayLike | None = None
+                         ) -> tuple[FloatArray, FloatArray]:
+    """Return each cluster's point nearest to camera (K, 2) [m] and its surface direction.
+
+    Clusters in scan order. cut (N, 2) bool (HazardMemory.fresh_cut,
+    core/hazard_memory.view_cut): per point whether the view may hide more of its hazard
+    toward the lower / higher bearing. A cluster whose nearest point is its first point cut
+    below or its last point cut above does not show its nearest point (a wall that runs out
+    of the view, a box behind a post): that point slides along the face as the chair turns,
+    which the observer reads as motion, so the cluster is left out (the memory keeps its
+    points as still hazards). The direction (K, 2): _surface_along (NaN: compact).
     """
     p = np.asarray(points, float).reshape(-1, 2)
     if not len(p):
-        return np.zeros((0, 2))
+        return np.zeros((0, 2)), np.zeros((0, 2))
     label = np.concatenate([[0], np.cumsum(np.hypot(*(np.diff(p, axis=0).T)) > gap)])
     distance = np.hypot(*((p - camera).T))
     order = np.lexsort((distance, label))        # by cluster, nearest first
     first = np.searchsorted(label[order], np.arange(label[-1] + 1))
     nearest = order[first]
+    starts = np.searchsorted(label, np.arange(label[-1] + 1))
+    stops = np.append(starts[1:], len(p)) - 1
     if cut is not None:
         ends = np.asarray(cut, bool).reshape(-1, 2)
-        starts = np.searchsorted(label, np.arange(label[-1] + 1))
-        stops = np.append(starts[1:], len(p)) - 1
         hidden = ((nearest == starts) & ends[nearest, 0]) | \
             ((nearest == stops) & ends[nearest, 1])
-        nearest = nearest[~hidden]
+        nearest, starts, stops = nearest[~hidden], starts[~hidden], stops[~hidden]
     out: FloatArray = p[nearest]
-    return out
+    # a cluster is a run of neighbours in scan order: its points are p[start:stop + 1]
+    along = np.full((len(nearest), 2), np.nan)
+    extended = np.flatnonzero(np.hypot(*((p[stops] - p[starts]).T)) > TRACK_EXTENDED_M)
+    for k in extended:
+        along[k] = _surface_along(p[starts[k]:stops[k] + 1], p[nearest[k]])
+    return out, along
+
+
+def _surface_along(cluster: FloatArray, point: FloatArray) -> FloatArray:
+    """Return the unit direction of an extended cluster's surface at point (NaN: too few).
+
+    The principal axis of its points within TRACK_TANGENT_M of point.
+    """
+    near = cluster[np.hypot(*((cluster - point).T)) <= TRACK_TANGENT_M]
+    if len(near) < 2:
+        return np.full(2, np.nan)
+    _, _, axes = np.linalg.svd(near - near.mean(axis=0), full_matrices=False)
+    along: FloatArray = axes[0]
+    return along
 
 
 @dataclass
@@ -145,12 +181,13 @@ class HazardTracker:
         (nearest_of_clusters: a cluster cut at its nearest point gives no measurement).
         """
         where = np.asarray(camera, float)
-        measured = nearest_of_clusters(points, where, cut=cut)
+        measured, along = cluster_measurements(points, where, cut=cut)
         if len(measured) > MAX_TRACKS:
             # the nearest clusters first: the ones the chair can reach (issue 24: 20k
             # one-point clusters made the association 4e8 pairs)
             order = np.argsort(np.hypot(*((measured - where).T)), kind='stable')
-            measured = measured[np.sort(order[:MAX_TRACKS])]
+            keep = np.sort(order[:MAX_TRACKS])
+            measured, along = measured[keep], along[keep]
         pairs = self._pairs(t, measured)
         used_c: set[int] = set()
         used_t: set[int] = set()
@@ -161,11 +198,13 @@ class HazardTracker:
             dt = max(t - track.seen, 0.0)
             track.state = observer_step(track.state, measured[ci], TRACK_GAINS.transition(dt))
             track.seen = t
+            track.along = along[ci]
             used_c.add(ci)
             used_t.add(ti)
         for ci, point in enumerate(measured):
             if ci not in used_c:
-                self.tracks.append(Track(np.column_stack([point, np.zeros(2)]), t, t))
+                self.tracks.append(Track(np.column_stack([point, np.zeros(2)]), t, t,
+                                         along[ci]))
         self.tracks = [track for track in self.tracks if t - track.seen <= TRACK_LOST_S]
 
     def _pairs(self, t: float, measured: FloatArray) -> list[tuple[float, int, int]]:
@@ -182,11 +221,17 @@ class HazardTracker:
         """Return the moving tracks' points moved on to t [s] and their velocities [m/s].
 
         Both (K, 2), odometry frame; a track is moving after TRACK_SETTLE_S with an estimated
-        speed of TRACK_MOVING_SPEED or more.
+        speed of TRACK_MOVING_SPEED or more. An extended cluster's (a surface's) velocity
+        along its surface is taken out: its nearest point slides along it as the sensor
+        moves (a 2-D lidar's wall in view while the chair turns beside it was a moving
+        hazard, and the assist backed off from it), and only the motion across the surface
+        is measured.
         """
         points, velocities = [], []
         for track in self.tracks:
             velocity = track.velocity
+            if np.all(np.isfinite(track.along)):
+                velocity = velocity - float(velocity @ track.along) * track.along
             if t - track.born >= TRACK_SETTLE_S and \
                     math.hypot(velocity[0], velocity[1]) >= TRACK_MOVING_SPEED:
                 points.append(track.predicted(t))
