@@ -136,31 +136,35 @@ def test_a_rear_source_timing_out_stops_only_reversing(rear_type: str) -> None:
     assert 'what only it covers is unknown' in last.reason
 
 
-def test_a_silent_front_camera_with_a_lidar_that_sees_ahead_keeps_driving() -> None:
-    params = build(AssistParams, {
+def _camera_and_lidar() -> AssistLogic:
+    return AssistLogic(build(AssistParams, {
         'mode': 'scan', 'observation_sources': ['camera', 'lidar'], **CAMERA,
-        'lidar.type': 'scan', 'lidar.x': 0.3, 'lidar.z': 0.2})
-    logic = AssistLogic(params)
+        'lidar.type': 'scan', 'lidar.x': 0.3, 'lidar.z': 0.2}))
+
+
+def _at_rest(logic: AssistLogic, steps: range, camera_until: float, lidar_until: float):
+    """Step the chair at rest at 100 Hz, rider at 50 %; each source fed until its time."""
     lidar = logic.health.get('lidar').params
-    bearings = np.linspace(-math.pi, math.pi, 360, endpoint=False)
-    for k in range(100):
+    for k in steps:
         now = k * 0.01
         logic.on_pose(now, 0.0, 0.0, 0.0, 0.0, 0.0)
         logic.on_joy(now, [0.0, 0.5], [])
-        if k % 7 == 0:
-            if now < 0.3:
-                logic.on_source(now, 'camera', _clear_ahead((0.0, 0.0, 0.0)), 0.0)
-            logic.on_source(now, 'lidar', laser_scan(lidar, -math.pi, bearings[1] - bearings[0],
+        if k % 7 == 0 and now < camera_until:
+            logic.on_source(now, 'camera', _clear_ahead((0.0, 0.0, 0.0)), 0.0)
+        if k % 7 == 0 and now < lidar_until:
+            logic.on_source(now, 'lidar', laser_scan(lidar, -math.pi, 2.0 * math.pi / 360,
                                                      np.full(360, math.inf), 0.05, 10.0), 0.0)
         cmd = logic.step(now)
+    return cmd
+
+
+def test_a_silent_front_camera_with_a_lidar_that_sees_ahead_keeps_driving() -> None:
+    logic = _camera_and_lidar()
+    cmd = _at_rest(logic, range(100), 0.3, math.inf)
     assert cmd.total == pytest.approx(50.0) and not cmd.failsafe
     assert 'camera (zcbf/hazard_scan) silent' in cmd.reason
     # the lidar falls silent too: nothing fresh sees ahead, the fail-safe names both
-    for k in range(100, 160):
-        now = k * 0.01
-        logic.on_pose(now, 0.0, 0.0, 0.0, 0.0, 0.0)
-        logic.on_joy(now, [0.0, 0.5], [])
-        cmd = logic.step(now)
+    cmd = _at_rest(logic, range(100, 160), 0.0, 0.0)
     assert cmd.failsafe and cmd.total < 50.0
     assert 'no fresh observation source sees ahead' in cmd.reason
     assert 'camera (zcbf/hazard_scan) silent' in cmd.reason and \
@@ -170,10 +174,7 @@ def test_a_silent_front_camera_with_a_lidar_that_sees_ahead_keeps_driving() -> N
 def test_a_source_does_not_clear_what_another_saw() -> None:
     # the camera saw a table top 1 m ahead; a 2-D lidar at 0.2 m sees under it (clear): the
     # table stays a hazard, and the chair stops short of it
-    params = build(AssistParams, {
-        'mode': 'scan', 'observation_sources': ['camera', 'lidar'], **CAMERA,
-        'lidar.type': 'scan', 'lidar.x': 0.3, 'lidar.z': 0.2})
-    logic = AssistLogic(params)
+    logic = _camera_and_lidar()
     lidar = logic.health.get('lidar').params
     bearings = np.linspace(-0.7, 0.7, 64)
     table = SourceScan(bearings, 1.0 / np.cos(bearings), 0.28, 6.0, 1.1)
