@@ -95,7 +95,10 @@ class ScanAssist:
     The one implementation of the scan mode: the assist node (core/logic.py, mode 'scan') and
     the 2-D simulation (sim/closed_loop_2d.py) both take scans and ask for commands here.
     Poses are the chair's axle (x, y, heading) [m, rad] in the odometry frame; the camera is
-    the look-ahead point, `assist.lookahead` ahead of it.
+    the look-ahead point, `assist.lookahead` ahead of it. Several observation sources (issue
+    25, core/sources.py) each add scans from their own mounting: each has its own timing
+    (ScanTiming: the age its points' bound is held at) and tracker, and a silent one's points
+    count as remembered (command(stale=...)).
 
     The measurement-robust bound of the corridor mode (docs/BOUND.md) per constraint: each
     hazard's barrier is evaluated at the lower bound of its range
