@@ -366,6 +366,48 @@ def test_assist_node_takes_a_lidar_and_a_rear_point_cloud_as_observation_sources
     assert joy_out[-1].axes[1] == pytest.approx(0.5)
 
 
+def test_a_second_depth_node_in_a_namespace_is_the_assists_rear_camera(ros) -> None:
+    # issue 25: depth_node stays the depth-image source, one per camera, namespaced; the
+    # assist takes the rear one's hazard_scan by its mounting (looking back from the rear)
+    executor, probe = ros
+    executor.add_node(DepthNode(namespace='rear'))
+    node = AssistNode(parameter_overrides=[
+        Parameter('mode', value='scan'),
+        Parameter('observation_sources', value=['camera', 'rear_camera']),
+        Parameter('camera.type', value='depth_image'),
+        Parameter('camera.topic', value='zcbf/hazard_scan'), Parameter('camera.x', value=0.5),
+        Parameter('rear_camera.type', value='depth_image'),
+        Parameter('rear_camera.topic', value='/rear/zcbf/hazard_scan'),
+        Parameter('rear_camera.x', value=-0.2), Parameter('rear_camera.yaw', value=math.pi),
+        Parameter('rear_camera.fov', value=1.5)])
+    executor.add_node(node)
+    odom_pub = probe.create_publisher(Odometry, _t('odom'), 10)
+    images = probe.create_publisher(Image, '/rear' + _t('depth'), qos_profile_sensor_data)
+    infos = probe.create_publisher(CameraInfo, '/rear' + _t('depth_camera_info'),
+                                   qos_profile_sensor_data)
+    camera = SimulatedD435i(SimCameraParams(seed=11))
+    fx, fy, cx, cy = camera.params.intrinsics
+    info = CameraInfo(width=848, height=480, k=[fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0])
+    assert spin_until(executor, lambda: images.get_subscription_count() > 0 and
+                      odom_pub.get_subscription_count() > 0)
+    frame = camera.render(1.2)                           # a wall 1.2 m from the rear camera
+
+    def rear_points() -> np.ndarray:
+        memory = node.logic.scan.memory
+        return memory.points((0.0, 0.0, 0.0))[memory.sources == 1]
+
+    def feed() -> bool:
+        odom_pub.publish(Odometry())                     # at rest at the origin
+        infos.publish(info)
+        images.publish(_image(frame, probe.get_clock().now().to_msg()))
+        return len(rear_points()) > 10
+
+    assert spin_until(executor, feed, timeout=8.0)
+    # behind the chair: the rear camera 0.2 m behind the axle, the wall 1.2 m beyond it
+    xs = rear_points()[:, 0]
+    assert np.all(xs < -1.2) and np.median(xs) == pytest.approx(-1.4, abs=0.1)
+
+
 def test_depth_node_on_the_real_d435_recording(ros) -> None:
     executor, probe = ros
     node = DepthNode()

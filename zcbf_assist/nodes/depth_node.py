@@ -56,9 +56,13 @@ class DepthNode(ManagedNode):
     KEY_PARAMS = ('camera_height', 'camera_pitch', 'camera_roll', 'floor_fit',
                   'corridor_half_width', 'min_range', 'max_range')
 
-    def __init__(self) -> None:
-        """Declare the parameters; with autostart (default) configure and activate."""
-        super().__init__(self.NAME)
+    def __init__(self, **options: Any) -> None:
+        """Declare the parameters; with autostart (default) configure and activate.
+
+        options: rclpy Node's (namespace: a second camera's depth_node, e.g. a rear one, an
+        observation source of assist_node; parameter_overrides).
+        """
+        super().__init__(self.NAME, **options)
         self.params = ValidatedParameters(self, DepthParams, self._apply, load=False)
         self.start()
 
