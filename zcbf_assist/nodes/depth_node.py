@@ -14,6 +14,7 @@ from __future__ import annotations
 from functools import partial
 import math
 import time
+from typing import Any
 
 from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
