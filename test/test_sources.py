@@ -143,3 +143,15 @@ def test_the_default_source_is_depth_nodes_hazard_scan() -> None:
     assert (camera.type, camera.x, camera.source_timeout) == ('depth_image', 0.5, 0.2)
     assert camera.covers(0.0) and not camera.covers(math.pi)
 
+
+def test_a_cloud_larger_than_the_cap_is_read_at_a_stride() -> None:
+    from zcbf_assist.core.sources import MAX_CLOUD_POINTS, cloud_stride
+
+    count = 3 * MAX_CLOUD_POINTS + 1
+    points = np.column_stack([np.arange(count, dtype=float), np.zeros(count), np.ones(count)])
+    data, step = _cloud_bytes(points)
+    xyz = cloud_xyz(['x', 'y', 'z', 'rgb'], [0, 4, 8, 16], [7, 7, 7, 7], step, count, data)
+    assert cloud_stride(count) == 4 and len(xyz) <= MAX_CLOUD_POINTS
+    assert np.array_equal(xyz[:, 0], points[::4, 0])
+    assert cloud_stride(MAX_CLOUD_POINTS) == 1
+

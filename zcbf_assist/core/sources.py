@@ -54,6 +54,13 @@ D435I_HORIZONTAL_FOV = math.radians(87.0)
 #: The bearing bin of a point cloud [rad] (0.25 deg): 4.4 mm at 1 m, under the memory's 2 cm
 #: cell to 4.6 m; a 360 deg cloud gives 1440 bins (under MAX_SCAN_BINS).
 POINTCLOUD_BIN_RAD = math.radians(0.25)
+#: The most points of one PointCloud2 taken [-]: a larger cloud is read at a stride (every
+#: k-th point, k = ceil(count / this)). One cloud costs about 0.1 us per point here (2.8 ms
+#: at 30,000, 9.3 ms at 100,000, 22 ms at a 640 x 480 camera's 307,200 read whole): more
+#: would hold assist_node's one thread near or past its 10 ms period, and commands must stay
+#: 15 ms apart (WATCHDOG_HOLD / rate). The node says so once per source: a voxel-filtered
+#: cloud keeps thin obstacles a stride may step over.
+MAX_CLOUD_POINTS = 60_000
 #: Bearings across an ultrasonic cone (the whole cone at its reading is a hazard).
 RANGE_CONE_BINS = 7
 #: PointField datatypes numpy reads (sensor_msgs/PointField constants).
@@ -228,19 +235,25 @@ def laser_scan(source: SourceParams, angle_min: float, angle_increment: float,
     return SourceScan(angles, out, float(range_min), float(range_max), float(range_min))
 
 
+def cloud_stride(count: int) -> int:
+    """Return the stride a cloud of count points is read at (MAX_CLOUD_POINTS)."""
+    return max(1, -(-int(count) // MAX_CLOUD_POINTS))
+
+
 def cloud_xyz(field_names: list[str], offsets: list[int], datatypes: list[int],
               point_step: int, count: int, data: bytes, bigendian: bool = False) -> FloatArray:
-    """Return the x, y, z (count, 3) [m] of a sensor_msgs/PointCloud2's data, read with numpy.
+    """Return the x, y, z (K, 3) [m] of a sensor_msgs/PointCloud2's data, read with numpy.
 
     field_names, offsets, datatypes: its PointField list (count 1 each); point_step [bytes];
-    count: width x height. Raises SourceFormatError naming what does not fit.
+    count: width x height. The three fields are read in place through one structured dtype
+    (no per-point copy), every cloud_stride(count)-th point (all of them up to
+    MAX_CLOUD_POINTS). Raises SourceFormatError naming what does not fit.
     """
     order = '>' if bigendian else '<'
-    columns: list[FloatArray] = []
     if point_step <= 0 or len(data) < point_step * count:
         raise SourceFormatError(f'point cloud of {count} points x {point_step} bytes holds '
                                 f'{len(data)} bytes')
-    raw = np.frombuffer(data, np.uint8, count=point_step * count).reshape(count, point_step)
+    formats, places = [], []
     for axis in ('x', 'y', 'z'):
         if axis not in field_names:
             raise SourceFormatError(f'point cloud has no {axis} field (fields: {field_names})')
@@ -248,26 +261,34 @@ def cloud_xyz(field_names: list[str], offsets: list[int], datatypes: list[int],
         kind = POINT_FIELD_TYPES.get(int(datatypes[k]))
         if kind is None:
             raise SourceFormatError(f'point cloud field {axis} has datatype {datatypes[k]}')
-        width = int(kind[1])
         offset = int(offsets[k])
-        if offset < 0 or offset + width > point_step:
+        if offset < 0 or offset + int(kind[1]) > point_step:
             raise SourceFormatError(f'point cloud field {axis} at offset {offset} does not fit '
                                     f'a point of {point_step} bytes')
-        column = np.ascontiguousarray(raw[:, offset:offset + width]).view(order + kind)
-        columns.append(column.reshape(count).astype(float))
-    return np.column_stack(columns) if count else np.zeros((0, 3))
+        formats.append(order + kind)
+        places.append(offset)
+    if len(set(places)) < 3:
+        raise SourceFormatError(f'point cloud fields x, y, z share an offset ({places})')
+    layout = np.dtype({'names': ['x', 'y', 'z'], 'formats': formats, 'offsets': places,
+                       'itemsize': int(point_step)})
+    points = np.frombuffer(data, layout, count=count)[::cloud_stride(count)]
+    out = np.empty((len(points), 3))
+    for column, axis in enumerate(('x', 'y', 'z')):
+        out[:, column] = points[axis]
+    return out
 
 
 def point_cloud(source: SourceParams, points: ArrayLike) -> SourceScan:
     """Return sensor-frame points (N, 3) [m] as a SourceScan: the nearest per bearing bin.
 
     The points are placed in base_link by the mounting; those not finite, outside the height
-    band or beyond max_range of the sensor are dropped. The rest are binned by bearing over
-    the fov about the sensor's yaw in POINTCLOUD_BIN_RAD bins; each bin keeps its nearest
-    point at its own bearing, a bin without one is NaN (no return is not clear).
+    band or beyond max_range of the sensor are dropped (a NaN fails every comparison). The
+    rest are binned by bearing over the fov about the sensor's yaw in POINTCLOUD_BIN_RAD
+    bins; each bin keeps its nearest point at its own bearing, a bin without one is NaN (no
+    return is not clear). O(N): a 307,200-point cloud (a 640 x 480 camera) is one pass.
     """
     xyz = np.asarray(points, float).reshape(-1, 3)
-    base = _to_base(source, xyz[np.all(np.isfinite(xyz), axis=1)])
+    base = _to_base(source, xyz)
     base = base[(base[:, 2] >= source.min_height) & (base[:, 2] <= source.max_height)]
     bearing, distance = _from_base(source, base)
     half = 0.5 * source.fov
@@ -277,12 +298,12 @@ def point_cloud(source: SourceParams, points: ArrayLike) -> SourceScan:
     width = source.fov / bins
     index = np.clip(((bearing + half) / width).astype(np.int64), 0, bins - 1)
     bearings: FloatArray = -half + width * (np.arange(bins, dtype=float) + 0.5)
-    ranges = np.full(bins, np.nan)
-    if index.size:
-        order = np.lexsort((distance, index))          # by bin, nearest first
-        first = order[np.unique(index[order], return_index=True)[1]]
-        bearings[index[first]] = bearing[first]
-        ranges[index[first]] = distance[first]
+    nearest = np.full(bins, np.inf)
+    np.minimum.at(nearest, index, distance)
+    # each bin's nearest point's own bearing (of equally near ones, any)
+    at = distance == nearest[index]
+    bearings[index[at]] = bearing[at]
+    ranges = np.where(np.isfinite(nearest), nearest, np.nan)
     return SourceScan(bearings, ranges, 0.0, float(source.max_range), 0.0)
 
 
@@ -309,7 +330,7 @@ def range_cone(source: SourceParams, field_of_view: float, min_range: float,
                       float(max_range), float(min_range))
 
 
-__all__ = ['D435I_HORIZONTAL_FOV', 'DEFAULT_SOURCE', 'DEPTH_NODE_SCAN_TOPIC', 'POINTCLOUD_BIN_RAD',
-           'POINT_FIELD_TYPES', 'RANGE_CONE_BINS', 'SOURCE_TYPES', 'SourceParams', 'SourceScan',
-           'cloud_xyz', 'default_source', 'laser_scan', 'point_cloud', 'range_cone',
-           'rotation', 'wrap']
+__all__ = ['D435I_HORIZONTAL_FOV', 'DEFAULT_SOURCE', 'DEPTH_NODE_SCAN_TOPIC', 'MAX_CLOUD_POINTS',
+           'POINTCLOUD_BIN_RAD', 'POINT_FIELD_TYPES', 'RANGE_CONE_BINS', 'SOURCE_TYPES',
+           'SourceParams', 'SourceScan', 'cloud_stride', 'cloud_xyz', 'default_source',
+           'laser_scan', 'point_cloud', 'range_cone', 'rotation', 'wrap']

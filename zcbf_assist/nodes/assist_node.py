@@ -33,8 +33,10 @@ from zcbf_assist.core.errors import SourceFormatError
 from zcbf_assist.core.logic import JOY_FLOOD_HZ, JOY_STEP_MIN_S, AssistLogic
 from zcbf_assist.core.sources import (
     DEFAULT_SOURCE,
+    MAX_CLOUD_POINTS,
     SourceParams,
     SourceScan,
+    cloud_stride,
     cloud_xyz,
     laser_scan,
     point_cloud,
@@ -117,6 +119,7 @@ class AssistNode(ManagedNode):
         # scan mode (AssistParams.mode): the hazard scan, subscribed only once the mode is
         # chosen
         self._scan_subscriptions: list[Any] = []
+        self._strided: set[str] = set()         # sources whose clouds are read at a stride
         self._subscribe_for(self.params.value)
         self.timer = self.create_timer(1.0 / self.params.value.rate, self._watchdog)
         self.create_timer(1.0, self._check_bypass)
@@ -295,6 +298,14 @@ class AssistNode(ManagedNode):
             np.asarray(msg.ranges, float), float(msg.range_min), float(msg.range_max)))
 
     def _on_point_cloud(self, name: str, msg: PointCloud2) -> None:
+        count = int(msg.width) * int(msg.height)
+        if cloud_stride(count) > 1 and name not in self._strided:
+            self._strided.add(name)
+            self.get_logger().warning(
+                f'{name}: a point cloud of {count} points is read at every '
+                f'{cloud_stride(count)}th point (MAX_CLOUD_POINTS {MAX_CLOUD_POINTS}: the '
+                'step must stay within its period); a voxel-filtered cloud keeps thin '
+                'obstacles a stride may step over')
         self._take_source(name, msg, lambda: point_cloud(self._source(name), cloud_xyz(
             [f.name for f in msg.fields], [int(f.offset) for f in msg.fields],
             [int(f.datatype) for f in msg.fields], int(msg.point_step),
