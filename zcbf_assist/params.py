@@ -92,7 +92,7 @@ def _table_rows(node: str, cls: type, prefix: str = '') -> list[str]:
 def ros_names(cls: type) -> dict[str, str]:
     """Return ROS parameter name -> field name for a parameter dataclass.
 
-    A nested() field (named groups, NAME.FIELD) is not a ROS parameter itself: nested_names.
+    A nested() field (named groups, NAME.FIELD) is not a ROS parameter itself: ros_values.
     """
     grouped = nested_fields(cls)
     return {FIELD_TO_ROS.get(f.name, f.name): f.name for f in fields(cls)
@@ -114,15 +114,6 @@ def ros_values(instance: Any) -> dict[str, Any]:
                 out.update({f'{name}.{key}': v for key, v in ros_values(group).items()})
         elif value is not None:
             out[FIELD_TO_ROS.get(f.name, f.name)] = value
-    return out
-
-
-def nested_names(cls: type, instance: Any) -> dict[str, str]:
-    """Return ROS parameter name (NAME.FIELD) -> field of each group instance holds."""
-    out: dict[str, str] = {}
-    for group_cls, names_field in nested_fields(cls).values():
-        for name in getattr(instance, names_field):
-            out.update({f'{name}.{key}': key for key in ros_names(group_cls)})
     return out
 
 

@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.hazard_memory import HazardMemory
 from zcbf_assist.core.tracks import HazardTracker
-from zcbf_assist.core.unicycle import TwoInputAssist, to_chair_frame
+from zcbf_assist.core.unicycle import TwoInputAssist, mounted_pose, to_chair_frame
 
 #: The longest capture-to-capture interval taken for the scan rate [s] (ScanAssist.filter_shrink):
 #: a longer one is a gap, not the rate.
@@ -164,18 +164,15 @@ class ScanAssist:
         mounting (x, y [m], yaw [rad] in base_link; None: the camera, assist.lookahead ahead
         of the axle on its axis). The source's tracker (if any) takes the scan's points too.
         """
-        x, y, heading = pose
-        mx, my, myaw = (self.assist.lookahead, 0.0, 0.0) if mounting is None else mounting
-        c, s = math.cos(heading), math.sin(heading)
-        sensor = (x + c * mx - s * my, y + s * mx + c * my)
-        self.memory.add_scan(t, (sensor[0], sensor[1], heading + myaw), bearings, ranges,
-                             range_min, range_max, near, source)
+        sensor = mounted_pose(pose, (self.assist.lookahead, 0.0, 0.0) if mounting is None
+                              else mounting)
+        self.memory.add_scan(t, sensor, bearings, ranges, range_min, range_max, near, source)
         self.timing.setdefault(source, ScanTiming()).add(t)
         tracker = self.trackers.get(source)
         if tracker is None and self.tracker is not None:
             tracker = self.trackers[source] = HazardTracker()
         if tracker is not None:
-            tracker.update(t, self.memory.fresh, sensor, self.memory.fresh_cut)
+            tracker.update(t, self.memory.fresh, sensor[:2], self.memory.fresh_cut)
 
     def move_frame(self, old: tuple[float, float, float], new: tuple[float, float, float]
                    ) -> None:

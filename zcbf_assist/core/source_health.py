@@ -114,9 +114,5 @@ class SourceHealth:
             return 'no observation source covers it'
         return '; '.join(s.silence(now) for s in covering)
 
-    def latest(self) -> float:
-        """Return the newest delivery of any source [s] (-Inf: none)."""
-        return max((s.delivered for s in self.states), default=-math.inf)
-
 
 __all__ = ['AHEAD', 'BEHIND', 'SourceHealth', 'SourceState']

@@ -362,6 +362,19 @@ def to_chair_frame(points: ArrayLike, pose: tuple[float, float, float],
     return out
 
 
+def mounted_pose(pose: tuple[float, float, float], mounting: tuple[float, float, float]
+                 ) -> tuple[float, float, float]:
+    """Return a sensor's place and heading (x, y [m], heading [rad]) in the odometry frame.
+
+    pose: the chair's axle (x, y, heading); mounting: the sensor in base_link (x ahead, y
+    left [m], yaw [rad]): the planar part of its static transform.
+    """
+    x, y, heading = pose
+    mx, my, myaw = mounting
+    c, s = math.cos(heading), math.sin(heading)
+    return (x + c * mx - s * my, y + s * mx + c * my, heading + myaw)
+
+
 def unicycle_step(pose: tuple[float, float, float], v: float, omega: float, dt: float
                   ) -> tuple[float, float, float]:
     """Return the pose (x, y, heading) [m, rad] after dt [s] at (v [m/s], omega [rad/s])."""
@@ -392,5 +405,5 @@ def travel_to_margin(points: ArrayLike, lookahead: float, margin: float) -> floa
 
 
 __all__ = ['FULL_SPEED_MPS', 'SectorConstraints', 'TwoInputAssist', 'WHILL_TURN_RATE_LIMIT',
-           'YawQuaternion', 'heading_of', 'message_heading', 'to_chair_frame',
+           'YawQuaternion', 'heading_of', 'message_heading', 'mounted_pose', 'to_chair_frame',
            'travel_to_margin', 'unicycle_step', 'yaw_quaternion']

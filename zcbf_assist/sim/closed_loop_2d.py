@@ -43,7 +43,12 @@ from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.footprint import WHILL_FOOTPRINT, Footprint
 from zcbf_assist.core.observer_logic import ObserverParams
 from zcbf_assist.core.sources import DEFAULT_SOURCE, SourceScan, default_source
-from zcbf_assist.core.unicycle import FULL_SPEED_MPS, message_heading, unicycle_step
+from zcbf_assist.core.unicycle import (
+    FULL_SPEED_MPS,
+    message_heading,
+    mounted_pose,
+    unicycle_step,
+)
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.core.zone_stop import zone_stop_command
 from zcbf_assist.output import write_json
@@ -206,12 +211,10 @@ class _SourceRig:
                 continue
             if sim.name in self.cameras:
                 stage, eye = self.cameras[sim.name]
-                facing = (pose[0] + math.cos(pose[2]) * sim.params.x -
-                          math.sin(pose[2]) * sim.params.y - eye.offset * math.cos(
-                              pose[2] + sim.params.yaw),
-                          pose[1] + math.sin(pose[2]) * sim.params.x +
-                          math.cos(pose[2]) * sim.params.y - eye.offset * math.sin(
-                              pose[2] + sim.params.yaw), pose[2] + sim.params.yaw)
+                # a chair facing where the camera looks, the camera `offset` ahead of it
+                sx, sy, looking = mounted_pose(pose, sim.params.mounting)
+                facing = (sx - eye.offset * math.cos(looking),
+                          sy - eye.offset * math.sin(looking), looking)
                 frame = eye.render(self.scenario.world, facing, t).astype('<u2')
                 out = stage.image(t, '16UC1', frame.shape[1], frame.shape[0],
                                   2 * frame.shape[1], 0, frame.tobytes())

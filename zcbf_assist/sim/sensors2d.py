@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from zcbf_assist.core.errors import ParameterError
 from zcbf_assist.core.sources import SourceParams, SourceScan, laser_scan, range_cone
+from zcbf_assist.core.unicycle import mounted_pose
 from zcbf_assist.sim.world2d import World
 
 FloatArray = NDArray[np.float64]
@@ -72,20 +73,11 @@ def cast(world: World, t: float, origin: tuple[float, float], angles: FloatArray
     return np.where(distance <= range_max, distance, np.inf)
 
 
-def sensor_pose(source: SourceParams, pose: tuple[float, float, float]
-                ) -> tuple[float, float, float]:
-    """Return the sensor's place and heading (x, y [m], heading [rad]) for the chair at pose."""
-    x, y, heading = pose
-    c, s = math.cos(heading), math.sin(heading)
-    return (x + c * source.x - s * source.y, y + s * source.x + c * source.y,
-            heading + source.yaw)
-
-
 def render(sim: SimSource, world: World, pose: tuple[float, float, float], t: float,
            rng: np.random.Generator) -> SourceScan:
     """Return what a lidar or ultrasonic source sees at t [s] with the chair at pose."""
     source = sim.params
-    x, y, heading = sensor_pose(source, pose)
+    x, y, heading = mounted_pose(pose, source.mounting)
     half = 0.5 * source.fov
     if source.type == 'scan':
         full = source.fov >= 2.0 * math.pi - 1e-9
@@ -105,4 +97,4 @@ def render(sim: SimSource, world: World, pose: tuple[float, float, float], t: fl
                          'camera (its own depth_node), not here')
 
 
-__all__ = ['SIM_SOURCE_TYPES', 'SimSource', 'ULTRASONIC_RAYS', 'cast', 'render', 'sensor_pose']
+__all__ = ['SIM_SOURCE_TYPES', 'SimSource', 'ULTRASONIC_RAYS', 'cast', 'render']
