@@ -249,3 +249,77 @@ def test_a_silent_sources_points_are_bounded_as_remembered_ones() -> None:
     margin = scan.assist.barrier.margin
     assert stale.travel == pytest.approx(1.0 - margin - delta, abs=1e-6)
     assert fresh.travel == pytest.approx(1.0 - margin - delta - cbar * 1.0, abs=1e-6)
+
+
+def test_a_bearing_without_data_does_not_clear_what_its_source_saw() -> None:
+    # a wall 1 m ahead, then a scan whose every bearing is NaN (no data: a covered lens, a
+    # lost return) from the same place: the wall is still there; a scan that sees the
+    # bearings clear (+Inf) clears it
+    from zcbf_assist.core.hazard_memory import HazardMemory
+
+    memory = HazardMemory()
+    bearings = np.linspace(-0.5, 0.5, 41)
+    memory.add_scan(0.0, (0.0, 0.0, 0.0), bearings, 1.0 / np.cos(bearings), 0.05, 10.0)
+    seen = len(memory.points((0.0, 0.0, 0.0)))
+    assert seen >= 40
+    memory.add_scan(0.1, (0.0, 0.0, 0.0), bearings, np.full(41, np.nan), 0.05, 10.0)
+    assert len(memory.points((0.0, 0.0, 0.0))) == seen
+    # half the bearings told nothing: only the other half is cleared
+    half = np.where(bearings < 0.0, np.nan, np.inf)
+    memory.add_scan(0.2, (0.0, 0.0, 0.0), bearings, half, 0.05, 10.0)
+    kept = memory.points((0.0, 0.0, 0.0))
+    assert 15 <= len(kept) <= 25 and np.all(kept[:, 1] < 0.01)
+    memory.add_scan(0.3, (0.0, 0.0, 0.0), bearings, np.full(41, np.inf), 0.05, 10.0)
+    assert len(memory.points((0.0, 0.0, 0.0))) == 0
+
+
+def test_a_rear_lidar_losing_its_returns_from_a_wall_it_saw_still_stops_the_reverse() -> None:
+    # a rear lidar sees a wall 1 m behind, then reads no return (NaN: a dark or glass
+    # cabinet) in the bearings within 60 deg of straight back, and nothing in range (+Inf)
+    # beside them: the chair reversing at 30 % forgot the wall and drove into it
+    logic = AssistLogic(_params('scan'))
+    rear = logic.health.get('rear').params
+    wall_x = REAR - 1.0
+    pose, v, gap, commands = (0.0, 0.0, 0.0), 0.0, math.inf, []
+    for k in range(600):
+        now = k * 0.01
+        logic.on_pose(now, *pose, v, 0.0)
+        logic.on_joy(now, [0.0, -0.3], [])
+        if k % 7 == 0:
+            logic.on_source(now, 'camera', _clear_ahead(pose), 0.0)
+            scan = _wall_behind(rear, pose, wall_x)
+            if now >= 0.2:
+                ranges = np.where(np.abs(scan.bearings) < 1.05, np.nan, np.inf)
+                scan = SourceScan(scan.bearings, ranges, scan.range_min, scan.range_max,
+                                  scan.near)
+            logic.on_source(now, 'rear', scan, 0.0)
+        cmd = logic.step(now)
+        commands.append(cmd)
+        v = cmd.total * WHILL_GAIN_MPS_PER_PCT
+        pose = unicycle_step(pose, v, cmd.turn * logic.params.turn_rate_full_scale, 0.01)
+        gap = min(gap, pose[0] + REAR - wall_x)
+    assert gap > 0.0, gap                                # never reached the wall
+    assert pose[0] < -0.3                               # it reversed toward it, not a freeze
+    assert -3.0 < commands[-1].total <= 0.0    # docking at it: 30 % asked, under 3 % given
+
+
+def test_a_source_whose_every_bearing_is_without_data_is_blind() -> None:
+    # the camera's scans arrive but every bearing is NaN (a covered lens): after its
+    # source_timeout the forward fail-safe acts and says why, as for a silent camera
+    logic = AssistLogic(AssistParams(mode='scan'))
+    bearings = np.linspace(-0.7, 0.7, 64)
+    cmd = None
+    for k in range(100):
+        now = k * 0.01
+        logic.on_pose(now, 0.0, 0.0, 0.0, 0.0, 0.0)
+        logic.on_joy(now, [0.0, 0.5], [])
+        if k % 7 == 0:
+            ranges = np.full(64, math.inf if now < 0.3 else math.nan)
+            logic.on_source(now, '', SourceScan(bearings, ranges, 0.28, 6.0, 1.1), 0.0)
+        cmd = logic.step(now)
+        if now < 0.3:
+            assert not cmd.failsafe
+    assert cmd is not None and cmd.failsafe and cmd.total < 50.0
+    assert 'hazard scan blind longer than sensor_timeout' in cmd.reason
+    state = logic.health.states[0]
+    assert 'blind' in state.silence(1.0) and 'no bearing with data' in state.silence(1.0)

@@ -213,16 +213,23 @@ class ScanMode:
 
         The rider's (u_h, turn) as (v, omega) through eq. (4.76) and turn_rate_full_scale,
         filtered by ScanAssist at the chair's pose now (odometry, extrapolated). Without a
-        fresh scan or pose the forward command ramps down as in the corridor mode and the
-        turn stops (blind, a turn may sweep the chair into what it cannot see).
+        fresh scan or pose (a source silent, or blind: every bearing without data, for longer
+        than its source_timeout) the forward command ramps down as in the corridor mode and
+        the turn stops (blind, a turn may sweep the chair into what it cannot see).
         """
         lg = self.logic
         p = lg.params
         health = lg.health
         failsafe = ''
         if not health.sees(now, AHEAD):
-            failsafe = ('hazard scan silent longer than sensor_timeout' if health.implicit else
-                        f'no fresh observation source sees ahead ({health.blind(now, AHEAD)})')
+            camera = health.states[0]
+            if not health.implicit:
+                failsafe = f'no fresh observation source sees ahead ({health.blind(now, AHEAD)})'
+            elif now - camera.delivered > camera.params.source_timeout:
+                failsafe = 'hazard scan silent longer than sensor_timeout'
+            else:
+                failsafe = ('hazard scan blind longer than sensor_timeout: no bearing with data '
+                            '(a covered lens, darkness, nothing in range)')
         elif lg._pose is None or now - lg._pose[0] > p.sensor_timeout:
             failsafe = 'odometry silent longer than sensor_timeout (the scan mode needs the pose)'
         if failsafe:

@@ -44,9 +44,11 @@ class HazardMemory:
     them: for `keep_s` [s] outside its field of view or beyond its max_range, for
     `keep_near_s` [s] inside the field of view but nearer than its near limit (below the
     view: the edge the chair is rolling up to); where the scan does see, it is the truth (a
-    hazard that moved away is gone). Still hazards only: a moving one leaves a trail of old
-    points behind it, hence the short keep_s. A point expires by time only once the camera has
-    also moved KEEP_DISTANCE_M since it was seen (issue 22, finding 6): a chair that waits
+    hazard that moved away is gone). A bearing without data (NaN: a dark or covered part of
+    the view, a lidar's lost return) sees nothing: its points are kept as out of view.
+    Still hazards only: a moving one leaves a trail of old points behind it, hence the
+    short keep_s. A point expires by time only once the camera has also moved
+    KEEP_DISTANCE_M since it was seen (issue 22, finding 6): a chair that waits
     beside a post and then turns on the spot still knows the post (the floor and what stands
     on it do not move while the chair stands); and only once it lies beyond KEEP_RADIUS_M of
     the camera (the chair's reach in a turn on the spot): a still hazard beside the chair is
@@ -93,6 +95,9 @@ class HazardMemory:
         """Take a scan [rad, m] taken at t [s] from the sensor pose (x, y, heading) [m, rad].
 
         -Inf (closer than range_min) is a hazard at range_min; +Inf and NaN add no point.
+        A bearing with data (a range, +Inf) clears the source's points in it out to
+        range_max; a NaN bearing (no data) clears nothing: its points stay as ones that left
+        the view.
         near [m], per bearing or one for all: how near the scan sees the floor
         (HazardScanner.view_near); earlier points nearer than it are not cleared. source: the
         observation source that took it (only its own points are cleared).
@@ -121,7 +126,10 @@ class HazardMemory:
             nearest_bin = nearest_index(angle, bearing)
             in_view = (bearing >= angle.min()) & (bearing <= angle.max())
             below = in_view & (distance < limits[nearest_bin])
-            inside = in_view & ~below & (distance <= range_max)
+            # a bin without data (NaN) told nothing: its bearing is out of view (unknown is
+            # not clear), so what the source saw there is kept as a point that left the view
+            told = ~np.isnan(r)[nearest_bin]
+            inside = in_view & told & ~below & (distance <= range_max)
             age = t - self._times
             unmoved = odometer - self._seen_at <= KEEP_DISTANCE_M
             within_reach = distance <= KEEP_RADIUS_M

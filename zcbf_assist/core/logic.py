@@ -467,7 +467,7 @@ class AssistLogic:
         self.scan.add_scan(now - age, pose, angles, values, range_min, range_max,
                            limits if limits.size > 1 else float(limits[0]), state.index,
                            state.params.mounting)
-        state.delivered = now
+        state.take(now, bool(np.any(~np.isnan(values))))
         self._scan_time = now
         self._range_stamp = float(stamp)
         self.sensor_warning = ''
@@ -492,7 +492,7 @@ class AssistLogic:
         self._recent_speed.clear()
         self._pose, self._scan_time = None, -math.inf
         for state in self.health.states:
-            state.delivered = -math.inf
+            state.forget()
         self.scan.reset(HazardMemory(self.params.hazard_memory_time,
                                      self.params.hazard_memory_time), HazardTracker())
         self.motion = ChairMotionBound(self._response(self.params))

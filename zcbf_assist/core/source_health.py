@@ -2,9 +2,12 @@
 # SPDX-License-Identifier: Apache-2.0
 """Each observation source's health: fresh, silent, and which directions it covers (issue 25).
 
-A source is fresh while its newest accepted message was received within its source_timeout.
-A silent source's newest points become remembered ones (ScanAssist.command, stale): what only
-it covered is unknown, never clear, and the scan mode says so naming it; where no fresh source
+A source is fresh while its newest accepted message was received within its source_timeout
+and one of its messages within it told something (a bearing with data: a range, +Inf or
+-Inf). A source whose every bearing is without data (NaN) for longer is blind, as a silent
+one is: a covered lens, darkness, a sensor reporting nothing in range. A silent or blind
+source's newest points become remembered ones (ScanAssist.command, stale): what only it
+covered is unknown, never clear, and the scan mode says so naming it; where no fresh source
 covers the direction of motion the fail-safe stops that motion (ScanMode.step): ahead, the
 forward command ramps down and the turn stops; behind, on a chair with a rear source, the
 reverse ramps down. A chair without a rear source reverses as before issue 25 (the rider's
@@ -32,19 +35,39 @@ class SourceState:
     index: int
     params: SourceParams
     delivered: float = -math.inf        # the newest accepted message's reception [s]
+    told: float = -math.inf             # the newest one with a bearing with data [s]
+
+    def take(self, now: float, told: bool) -> None:
+        """Take a message received at now [s]; told: whether a bearing of it has data."""
+        self.delivered = now
+        if told:
+            self.told = now
+
+    def forget(self) -> None:
+        """Forget every delivery (a clock jump: their times were on the old time base)."""
+        self.delivered = self.told = -math.inf
 
     def fresh(self, now: float) -> bool:
-        """Return whether the newest accepted message is at most source_timeout old at now."""
-        return now - self.delivered <= self.params.source_timeout
+        """Return whether the source is neither silent nor blind at now.
+
+        Its newest accepted message, and its newest one that told something, are at most
+        source_timeout [s] old.
+        """
+        return now - self.told <= self.params.source_timeout
 
     def silence(self, now: float) -> str:
-        """Return how the source is silent at now ('' when fresh), naming it."""
+        """Return how the source is silent or blind at now ('' when fresh), naming it."""
         if self.fresh(now):
             return ''
+        name = f'{self.name} ({self.params.topic})'
         if not math.isfinite(self.delivered):
-            return f'{self.name} ({self.params.topic}) never received'
-        return (f'{self.name} ({self.params.topic}) silent {now - self.delivered:.2f} s '
-                f'(> source_timeout {self.params.source_timeout:g} s)')
+            return f'{name} never received'
+        if now - self.delivered > self.params.source_timeout:
+            return (f'{name} silent {now - self.delivered:.2f} s '
+                    f'(> source_timeout {self.params.source_timeout:g} s)')
+        since = f'{now - self.told:.2f} s' if math.isfinite(self.told) else 'since it started'
+        return (f'{name} blind {since} (> source_timeout {self.params.source_timeout:g} s): '
+                f'no bearing with data (a covered lens, darkness, nothing in range)')
 
 
 class SourceHealth:

@@ -115,9 +115,10 @@ class SourceParams:
                     "chair passes under; a depth_image source's band is depth_node's)")
     source_timeout: float = spec(
         0.2, unit='s', low=0.05, high=0.5,
-        description='silent (or stamped in the future or older) longer than this: what only '
-                    'this source covers is unknown, and with no fresh source covering the '
-                    'direction of motion the fail-safe stops it',
+        description='silent (or stamped in the future or older), or blind (every bearing '
+                    'without data), longer than this: what only this source covers is '
+                    'unknown, and with no fresh source covering the direction of motion the '
+                    'fail-safe stops it',
         reason='blind for 0.5 s at full speed is 0.63 m, more than the margin')
     enabled: bool = spec(True, description='false: the source is not subscribed to')
     fov: float = spec(
