@@ -215,3 +215,36 @@ def test_a_dropoff_is_approached_without_docking_into_its_blind_zone() -> None:
     assert summary['violations'] == 0 and summary['failsafe_events'] == 0
     assert summary['max_reverse_mps'] < 0.01
     assert not np.any(np.isneginf(record['sensing_range']))
+
+
+def _attendant(obstacle: str, u: str, x0: float = 0.0):
+    from zcbf_assist.sim.closed_loop import attendant_path
+
+    scenario = parse_scenario({'name': 'a', 'duration': 10.0, 'wheelchair': {'x0': x0},
+                               'obstacle': [{'from': 0.0, 'x': obstacle}],
+                               'joystick': [{'from': 0.0, 'u': u}]})
+    t = np.arange(0.0, 10.0, 0.01)
+    record = {'truth_t': t, 'truth_x': np.full(t.size, x0), 'cmd_t': t,
+              'cmd_u_h': np.full(t.size, float(u))}
+    return t, attendant_path(scenario, record, 0.2925)
+
+
+def test_the_attendant_follows_the_rider_and_stops_dead_its_clearance_short() -> None:
+    # 60 % (0.75 m/s) at a wall 3 m ahead: the body's front (0.2925 m ahead of the camera)
+    # stops 0.05 m from it, at 3 - 0.3425 m, reached at 2.6575 / 0.75 s
+    t, x = _attendant('3.0', '60')
+    v = 60.0 * 0.0125
+    expected = np.minimum(v * t, 3.0 - 0.3425)
+    assert np.max(np.abs(x - expected)) < v * 0.01 + 1e-9
+    # an obstacle approaching at 0.5 m/s from 4 m: the attendant meets the line, then backs
+    # off with it
+    t, x = _attendant('4.0 - 0.5*t', '30')
+    line = 4.0 - 0.5 * t - 0.3425
+    meet = (4.0 - 0.3425) / (0.375 + 0.5)
+    after = t > meet + 0.05
+    assert np.allclose(x[after], line[after], atol=0.01)
+    assert np.allclose(x[t < meet - 0.05], 0.375 * t[t < meet - 0.05], atol=0.005)
+    # a wall 0.3 m ahead of the camera, inside the line from the start: the attendant does
+    # not jump back, it stays put
+    _, x = _attendant('0.3', '30')
+    assert np.all(x == 0.0)

@@ -309,6 +309,46 @@ REST_TIME_S = 1.0
 FLIP_BAND_PCT = 1.0
 
 
+#: The careful attendant's clearance [m]: the reference of attendant_lag_m keeps the body's
+#: front this far from a hazard (config/footprint.yaml's footprint_clearance), in every mode.
+ATTENDANT_CLEARANCE_M = 0.05
+
+
+def attendant_path(scenario: Scenario, record: dict[str, FloatArray],
+                   body_front_ahead: float) -> FloatArray:
+    """Return a careful attendant's chair position [m] at the truth times (issue 23 item 6).
+
+    The one reference every mode is measured against: the rider's u_h followed at once
+    (eq. 4.76: WHILL_GAIN_MPS_PER_PCT), except that the body's front (body_front_ahead [m]
+    ahead of the camera) never comes nearer than ATTENDANT_CLEARANCE_M to the nearest hazard
+    in the path (Scenario.nearest_hazard: obstacles, scene items, drop-off edges): the
+    attendant stops dead at that line, and steps back as fast as an approaching obstacle
+    moves it. A chair that starts nearer stays put until the rider reverses. Perfect
+    sensing and unlimited braking: what no assist can beat, the same for every mode.
+    """
+    tt, x_true = record['truth_t'], record['truth_x']
+    cmd_t, u_h = record['cmd_t'], record['cmd_u_h']
+    held = np.searchsorted(cmd_t, tt, side='right') - 1
+    v = np.where(held >= 0, u_h[np.maximum(held, 0)], 0.0) * WHILL_GAIN_MPS_PER_PCT
+    with np.errstate(invalid='ignore'):
+        hazard = np.asarray(scenario.nearest_hazard(tt), float)
+    stop = np.where(np.isfinite(hazard), hazard - body_front_ahead - ATTENDANT_CLEARANCE_M,
+                    np.inf)
+    x = np.empty_like(tt)
+    if not tt.size:
+        return x
+    x[0] = x_true[0]
+    for k in range(1, tt.size):
+        moved = x[k - 1] + v[k - 1] * (tt[k] - tt[k - 1])
+        if stop[k] >= x[k - 1]:
+            limit = stop[k]
+        else:                     # inside the line: back only as far as the line came back
+            came = stop[k - 1] - stop[k] if np.isfinite(stop[k - 1]) else 0.0
+            limit = x[k - 1] - max(came, 0.0)
+        x[k] = min(moved, limit)
+    return x
+
+
 def command_sign_flips(total: FloatArray, band: float = FLIP_BAND_PCT) -> int:
     """Return how often the command [%] reverses between +band and -band (issue 22)."""
     signs = np.where(total > band, 1, np.where(total < -band, -1, 0))
@@ -357,11 +397,16 @@ def comfort_figures(scenario: Scenario, record: dict[str, FloatArray],
     standoff_m: gap - margin at the end of the last rest in front of an obstacle (chair and
     obstacle slower than REST_SPEED for REST_TIME_S, u_h > 0, the obstacle within the depth
     range, no fail-safe); null if the chair never rests so.
-    over_braking_s: time the command is more than BELOW_PCT below ideal_command.
+    over_braking_s: time the command is more than BELOW_PCT below ideal_command (the mode's
+    own filter on the true range: it measures the sensing's cost, not the mode's design).
+    attendant_lag_m: the mean distance [m] between the chair and attendant_path, the one
+    reference of every mode (how far from where a careful attendant would have it), and
+    attendant_final_m: the attendant's last position [m].
     """
     t, u_h, total = record['cmd_t'], record['cmd_u_h'], record['cmd_total']
     if not t.size:
-        return {'first_intervention_s': None, 'standoff_m': None, 'over_braking_s': 0.0}
+        return {'first_intervention_s': None, 'standoff_m': None, 'over_braking_s': 0.0,
+                'attendant_lag_m': None, 'attendant_final_m': None}
     failsafe = record['cmd_failsafe'] > 0.5
     below = np.flatnonzero((total < u_h - BELOW_PCT) & ~failsafe)
     velocity, ideal = ideal_command(scenario, record, assist)
@@ -388,8 +433,11 @@ def comfort_figures(scenario: Scenario, record: dict[str, FloatArray],
             standoff = float(gap[last] - assist.margin)
             break
         end = first
+    attendant = attendant_path(scenario, record, assist.body_front_ahead)
     return {'first_intervention_s': float(t[below[0]]) if below.size else None,
-            'standoff_m': standoff, 'over_braking_s': over}
+            'standoff_m': standoff, 'over_braking_s': over,
+            'attendant_lag_m': float(np.mean(np.abs(attendant - record['truth_x']))),
+            'attendant_final_m': float(attendant[-1])}
 
 
 def summarize(scenario: Scenario, record: dict[str, FloatArray], assist: AssistParams,
