@@ -550,6 +550,8 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
             'detection_window_s': verdict.detection_window_s,
             'first_intervention_s': summary['first_intervention_s'],
             'standoff_m': summary['standoff_m'], 'over_braking_s': summary['over_braking_s'],
+            'attendant_lag_m': summary['attendant_lag_m'],
+            'min_body_clearance_m': summary['min_body_clearance_m'],
             'max_reverse_mps': summary['max_reverse_mps'],
             'obstacle': description.split('obstacle ')[1],
             'scene': description.split('scene ')[1].split(',')[0],
@@ -762,6 +764,10 @@ def _group(rows: list[dict[str, Any]], feasible_key: str = 'feasible') -> dict[s
         'min_gap_m': min((r['min_gap_m'] for r in ok), default=math.inf),
         'min_gap_minus_margin_m': min((r['min_gap_m'] - r['margin'] for r in ok),
                                       default=math.inf),
+        # the WHILL Model CR's front to the hazard (the same body in every mode)
+        'min_body_clearance_m': min((r['min_body_clearance_m'] for r in ok),
+                                    default=math.inf),
+        'body_contact': sum(1 for r in ok if r['min_body_clearance_m'] <= 0.0),
         'worst_clearance_loss_m': max((r['clearance_loss_m'] for r in ok), default=0.0),
         'infeasible': len(bad),
         'infeasible_violations': sum(1 for r in bad if r['violations'] > 0),
@@ -790,9 +796,10 @@ def report(rows: list[dict[str, Any]], n: int, seed: int, worst: int = 10) -> di
     comfort = {'median_over_braking_s': _median([r['over_braking_s'] for r in rows]),
                'median_first_intervention_s': _median([r['first_intervention_s']
                                                        for r in rows]),
-               'median_standoff_m': _median([r['standoff_m'] for r in rows])}
+               'median_standoff_m': _median([r['standoff_m'] for r in rows]),
+               'median_attendant_lag_m': _median([r['attendant_lag_m'] for r in rows])}
     for name, group in (('feasible', feasible), ('infeasible', infeasible)):
-        for key in ('over_braking_s', 'first_intervention_s', 'standoff_m'):
+        for key in ('over_braking_s', 'first_intervention_s', 'standoff_m', 'attendant_lag_m'):
             comfort[f'{name}_median_{key}'] = _median([r[key] for r in group])
     return {
         'n': n, 'seed': seed, 'classifier': 'sound (issue 13)',
@@ -849,7 +856,8 @@ def table(result: dict[str, Any]) -> str:
         f'{"class":<22} {"cases":>6} {"violating":>9}  figure',
         f'{"feasible":<22} {feasible["cases"]:>6} {feasible["violations"]:>9}  '
         f'min_h = {feasible["min_h"]:.4f} m, worst clearance loss = '
-        f'{feasible["worst_clearance_loss_m"]:.4f} m, min gap = {feasible["min_gap_m"]:.3f} m',
+        f'{feasible["worst_clearance_loss_m"]:.4f} m, min gap = {feasible["min_gap_m"]:.3f} m, '
+        f'body {feasible["min_body_clearance_m"]:.3f} m ({feasible["body_contact"]} in contact)',
         f'{"infeasible":<22} {infeasible["cases"]:>6} {infeasible["violations"]:>9}  '
         f'worst clearance loss = {infeasible["worst_clearance_loss_m"]:.3f} m, contact in '
         f'{infeasible["contact"]} (closing speed at contact: median '
@@ -869,7 +877,9 @@ def table(result: dict[str, Any]) -> str:
         'comfort (medians over all cases): over-braking '
         f'{fmt(comfort["median_over_braking_s"], "s")}, first intervention '
         f'{fmt(comfort["median_first_intervention_s"], "s")}, standoff '
-        f'{fmt(comfort["median_standoff_m"], "m")}',
+        f'{fmt(comfort["median_standoff_m"], "m")}, attendant lag '
+        f'{fmt(comfort["median_attendant_lag_m"], "m")} (feasible '
+        f'{fmt(comfort["feasible_median_attendant_lag_m"], "m")})',
         'false interventions (fraction of time): ' + ', '.join(
             f'{k} {100 * v:.2f} %' for k, v in result['false_interventions'].items()),
         'by family: ' + ', '.join(
