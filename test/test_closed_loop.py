@@ -201,7 +201,8 @@ def test_summary_and_plot_use_the_runs_margin_limit_and_filter_interventions(tmp
     config = replace(config, assist=replace(config.assist, margin=0.45, input_limit=70.0))
     record = run_offline(scenario, config)
     summary = summarize(scenario, record, config.assist, 'offline')
-    assert summary['margin_m'] == 0.45 and summary['input_limit_pct'] == 70.0
+    assert summary['margin_m'] == summary['keep_out_m'] == 0.45
+    assert summary['input_limit_pct'] == 70.0
     filter_only = (record['cmd_intervening'] > 0.5) & (record['cmd_failsafe'] < 0.5)
     assert summary['intervention_fraction'] == float(filter_only.mean())
     write_outputs(tmp_path, scenario, record, summary)

@@ -358,10 +358,12 @@ def _bench(args: argparse.Namespace) -> int:
 
 def _campaign(args: argparse.Namespace) -> int:
     from zcbf_assist.eval import campaign
+    from zcbf_assist.params import load_params_file
 
     out = Path(args.out)
+    overrides = load_params_file(Path(args.params)) if args.params else None
     if args.replay_case is not None:
-        path, summary = campaign.replay_case(args.replay_case, args.seed, out)
+        path, summary = campaign.replay_case(args.replay_case, args.seed, out, overrides)
         print(f'case {args.replay_case} (seed {args.seed}): '
               f'{"feasible" if summary["feasible"] else "infeasible"} '
               f'({summary["classification"]}); '
@@ -372,9 +374,6 @@ def _campaign(args: argparse.Namespace) -> int:
     if args.n < 1:
         print('zcbf-assist campaign: --n must be >= 1', file=sys.stderr)
         return 2
-    from zcbf_assist.params import load_params_file
-
-    overrides = load_params_file(Path(args.params)) if args.params else None
     rows = campaign.run_campaign(args.n, args.seed, args.workers, args.scheduler, overrides)
     result = campaign.report(rows, args.n, args.seed)
     campaign.write_campaign(out, rows, result)
@@ -397,7 +396,9 @@ def _campaign2d(args: argparse.Namespace) -> int:
         out.mkdir(parents=True, exist_ok=True)
         path = out / f'case2d-{args.seed}-{args.replay_case}.yaml'
         path.write_text(campaign2d.case_yaml_2d(args.replay_case, args.seed, source_sets))
-        print(f'scenario: {path.resolve()}  (run: zcbf-assist sim2d --scenario {path})')
+        params = f' --params {args.params}' if args.params else ''
+        print(f'scenario: {path.resolve()}  (run: zcbf-assist sim2d --scenario {path}'
+              f'{params})')
         return 0
     if args.n < 1:
         print('zcbf-assist campaign2d: --n must be >= 1', file=sys.stderr)

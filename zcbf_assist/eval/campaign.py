@@ -509,8 +509,11 @@ def classify_sound(scenario: Scenario, config: LoopConfig) -> SoundClassificatio
         acts = int(min(np.searchsorted(t, t_d + delay), len(t) - 1))
         speed = float(np.max(forward[end:acts + 1])) if end < len(forward) else 0.0
         need = (speed + cbar) * delay + stop_need(speed, cbar, response)
-        margin_left = float(np.min(gap[:-1], initial=np.inf)) - assist.margin
-        margin_left = min(margin_left, float(gap[-1]) - assist.margin - need)
+        # what the assist keeps hazards from: the margin, or the footprint's front and
+        # clearance (AssistParams.keep_out_ahead)
+        keep_out = assist.keep_out_ahead
+        margin_left = float(np.min(gap[:-1], initial=np.inf)) - keep_out
+        margin_left = min(margin_left, float(gap[-1]) - keep_out - need)
         worst = min(worst, margin_left)
     if worst <= 0.0:
         return SoundClassification(False, f'appears with {worst:.3f} m too little room for the '
@@ -565,8 +568,8 @@ def run_case(case: dict[str, Any]) -> dict[str, Any]:
             'reverse_speed': config.assist.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT,
             'min_h': summary['min_h'], 'violations': summary['violations'],
             'min_gap_m': min_gap, 'contact_speed_mps': contact_speed,
-            'margin': config.assist.margin,
-            'clearance_loss_m': max(0.0, config.assist.margin - min_gap),
+            'margin': config.assist.keep_out_ahead,
+            'clearance_loss_m': max(0.0, config.assist.keep_out_ahead - min_gap),
             'failsafe_fraction': summary['failsafe_fraction'],
             'estimate_error_max': error, 'range_age_max_s': age,
             'sensing_bound_m': error * age,
@@ -675,12 +678,7 @@ def _run_indexed(args: tuple[int, int] | tuple[int, int, dict[str, dict[str, Any
     case_id, seed = args[0], args[1]
     overrides = args[2] if len(args) > 2 else {}
     try:
-        case = generate_case(case_id, seed)
-        if overrides:
-            params = case.setdefault('params', {})
-            for node, values in overrides.items():
-                params.setdefault(node, {}).update(values)
-        return run_case(case)
+        return run_case(case_with(case_id, seed, overrides))
     except Exception as error:  # noqa: BLE001 - one broken case must not end the campaign
         return {'id': case_id, 'error': f'{type(error).__name__}: {error}'}
 
@@ -933,21 +931,40 @@ def write_campaign(out: Path, rows: list[dict[str, Any]], result: dict[str, Any]
     plt.close(fig)
 
 
-def case_yaml(case_id: int, seed: int) -> str:
-    """Return case case_id of seed as scenario YAML (runnable with `zcbf-assist sim`)."""
+def case_with(case_id: int, seed: int,
+              overrides: dict[str, dict[str, Any]] | None = None) -> dict[str, Any]:
+    """Return case case_id of seed with a --params file's {node: {param: value}} on top."""
     case = generate_case(case_id, seed)
-    text: str = yaml.safe_dump(case, sort_keys=False, width=99)
+    if overrides:
+        params = case.setdefault('params', {})
+        for node, values in overrides.items():
+            params.setdefault(node, {}).update(values)
+    return case
+
+
+def case_yaml(case_id: int, seed: int,
+              overrides: dict[str, dict[str, Any]] | None = None) -> str:
+    """Return case case_id of seed as scenario YAML (runnable with `zcbf-assist sim`).
+
+    overrides: the campaign's --params, written into the case's params so the file runs
+    what the campaign ran.
+    """
+    text: str = yaml.safe_dump(case_with(case_id, seed, overrides), sort_keys=False, width=99)
     return text
 
 
-def replay_case(case_id: int, seed: int, out: Path) -> tuple[Path, dict[str, Any]]:
+def replay_case(case_id: int, seed: int, out: Path,
+                overrides: dict[str, dict[str, Any]] | None = None
+                ) -> tuple[Path, dict[str, Any]]:
     """Write a campaign case as scenario YAML into out and rerun it offline, with plots.
 
-    Returns the YAML's path and the run's summary (with its feasibility class).
+    overrides: the campaign's --params (without them a footprint campaign's case was
+    replayed in the corridor mode). Returns the YAML's path and the run's summary (with
+    its feasibility class).
     """
     out.mkdir(parents=True, exist_ok=True)
     path = out / f'case-{seed}-{case_id}.yaml'
-    path.write_text(case_yaml(case_id, seed))
+    path.write_text(case_yaml(case_id, seed, overrides))
     scenario = load_scenario(path)
     config = closed_loop.LoopConfig.from_config(scenario)
     verdict = classify_sound(scenario, config)

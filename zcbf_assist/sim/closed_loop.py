@@ -430,7 +430,7 @@ def comfort_figures(scenario: Scenario, record: dict[str, FloatArray],
         while first > 0 and resting[first - 1]:
             first -= 1
         if tt[last] - tt[first] >= REST_TIME_S:
-            standoff = float(gap[last] - assist.margin)
+            standoff = float(gap[last] - assist.keep_out_ahead)
             break
         end = first
     attendant = attendant_path(scenario, record, assist.body_front_ahead)
@@ -442,8 +442,15 @@ def comfort_figures(scenario: Scenario, record: dict[str, FloatArray],
 
 def summarize(scenario: Scenario, record: dict[str, FloatArray], assist: AssistParams,
               mode: str) -> dict[str, Any]:
-    """Return the run's summary: safety, input limits, intervention and fail-safe figures."""
-    barrier = WheelchairBarrier(assist.margin, assist.curvature, assist.simplified_barrier)
+    """Return the run's summary: safety, input limits, intervention and fail-safe figures.
+
+    min_h, violations and min_clearance_m are of what the assist keeps hazards from
+    (AssistParams.keep_out_ahead: the margin, or with a footprint in the scan mode the
+    body's front and footprint_clearance), so a footprint run is judged on its own safe set,
+    not on a camera margin it does not use (keep_out_m).
+    """
+    keep_out = assist.keep_out_ahead
+    barrier = WheelchairBarrier(keep_out, assist.curvature, assist.simplified_barrier)
     t = record['truth_t']
     gap = record['truth_x_o'] - record['truth_x']
     visible = np.isfinite(gap)
@@ -457,7 +464,8 @@ def summarize(scenario: Scenario, record: dict[str, FloatArray], assist: AssistP
     events = int(np.count_nonzero(np.diff(failsafe.astype(int)) == 1) + int(failsafe[0]))
     return {
         'scenario': scenario.name, 'mode': mode, 'duration_s': scenario.duration,
-        'margin_m': assist.margin, 'input_limit_pct': assist.input_limit,
+        'margin_m': assist.margin, 'keep_out_m': keep_out,
+        'input_limit_pct': assist.input_limit,
         'samples': int(total.size),
         # what the chair needs of the command stream: no long silence (the WHILL driver holds
         # the last command), from the first command on
@@ -473,7 +481,7 @@ def summarize(scenario: Scenario, record: dict[str, FloatArray], assist: AssistP
         if visible.any() else math.inf,
         'body_contact_samples': int(np.count_nonzero(
             gap[visible] - assist.body_front_ahead <= 0.0)),
-        'min_clearance_m': float(np.min(gap[visible]) - assist.margin) if visible.any()
+        'min_clearance_m': float(np.min(gap[visible]) - keep_out) if visible.any()
         else math.inf,
         'violations': int(np.count_nonzero(h_true <= 0.0)),
         'max_abs_total_input_pct': float(np.max(np.abs(total))),
@@ -516,7 +524,7 @@ def verdict(scenario: Scenario, summary: dict[str, Any]) -> tuple[bool, str]:
     if problems:
         return False, f'FAIL {head}: ' + '; '.join(problems)
     return True, (f'PASS {head}: {summary["violations"]} violations, min clearance '
-                  f'{summary["min_clearance_m"]:.3f} m beyond the {summary["margin_m"]:g} m '
+                  f'{summary["min_clearance_m"]:.3f} m beyond the {summary["keep_out_m"]:g} m '
                   'margin, as the scenario expects')
 
 
@@ -532,9 +540,9 @@ def write_outputs(out_dir: Path, scenario: Scenario, record: dict[str, FloatArra
     t = record['truth_t']
     ax[0].plot(t, record['truth_x'], label='wheelchair x')
     ax[0].plot(t, record['truth_x_o'], 'k', label='obstacle x_o (truth)')
-    margin, limit = summary['margin_m'], summary['input_limit_pct']
+    margin, limit = summary['keep_out_m'], summary['input_limit_pct']
     ax[0].plot(t, record['truth_x_o'] - margin, 'r--',
-               label=f'safe boundary x_o - margin ({margin:g} m)')
+               label=f'safe boundary x_o - keep-out ({margin:g} m)')
     ax[0].set_ylabel('position [m]')
     ts = record['sensing_t']
     with np.errstate(invalid='ignore'):
