@@ -20,6 +20,11 @@ assist_node:
     footprint_clearance: 0.05      # m around the body
     docking_error_weight: 0.01
     eta1: 2.0                      # 1/s
+    # a hazard moving toward the chair (a tracked person) is met with 1 /s: the WHILL reverses
+    # at most at 0.4 m/s with 0.34 m/s^2 (config/whill_model_cr.yaml), slower than a person
+    # walks, so at 2 /s it drove on toward one walking up until it could not back away (body
+    # contact in person-approach; docs/TURNING.md "A hazard coming at the chair")
+    approach_eta1: 1.0             # 1/s
     # with eta1 2 /s and this kappa the command limit, not the filter, brings the chair to
     # rest: a reserve of closing_speed_bound x 0.1 s (0.04 m) so that a late frame stops it
     # where it rests instead of backing it off (docs/BOUND.md "A reserve for late readings")

@@ -248,6 +248,34 @@ def test_the_scan_mode_plans_for_the_chairs_dynamics_against_the_papers_obstacle
 
 
 
+@pytest.mark.parametrize('name', ['person-approach', 'paper-4.3'])
+def test_the_footprint_meets_a_hazard_coming_at_it_with_the_chairs_own_dynamics(name) -> None:
+    # config/footprint.yaml's eta1 2 /s, made for still door frames, let a WHILL Model CR
+    # (config/whill_model_cr.yaml: 0.34 m/s^2 into reverse, 0.1 s delay) drive on toward a
+    # person walking up at 0.6 m/s until it could no longer back away: 111 samples of body
+    # contact, -0.130 m (corridor mode +0.484 m); approach_eta1 meets an approaching hazard
+    # with the smaller gain. At 424x240 and 30 Hz
+    from pathlib import Path
+
+    import yaml
+
+    from zcbf_assist.params import load_params_file
+    from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize
+    from zcbf_assist.sim.scenario import parse_scenario
+
+    config_dir = Path(__file__).resolve().parents[1] / 'config'
+    data = yaml.safe_load((config_dir / 'scenarios' / f'{name}.yaml').read_text())
+    data['camera'] = {**data['camera'], 'width': 424, 'height': 240, 'rate_hz': 30.0}
+    scenario = parse_scenario(data)
+    scenario = scenario.with_params(load_params_file(config_dir / 'whill_model_cr.yaml'))
+    scenario = scenario.with_params(load_params_file(config_dir / 'footprint.yaml'))
+    config = LoopConfig.from_config(scenario)
+    assert config.assist.body() is not None and config.assist.actuation_delay == 0.1
+    summary = summarize(scenario, run_offline(scenario, config), config.assist, 'offline')
+    assert summary['body_contact_samples'] == 0, summary
+    assert summary['min_body_clearance_m'] > config.assist.footprint_clearance, summary
+
+
 def test_a_chair_at_rest_before_a_wall_is_not_backed_off_by_dropped_frames() -> None:
     # sensor-dropout (a still wall, 40 % stick, 30 % of the 90 Hz frames lost) with the
     # footprint (config/footprint.yaml, eta1 2 /s: the command limit, not the filter, brings
@@ -294,7 +322,13 @@ def test_the_1d_loop_measures_the_same_body_in_both_modes() -> None:
     for summary in figures.values():
         assert summary['body_contact_samples'] == 0
         assert summary['min_body_clearance_m'] == pytest.approx(
-            summary['min_clearance_m'] + summary['margin_m'] - 0.2925, abs=1e-12)
+            summary['min_clearance_m'] + summary['keep_out_m'] - 0.2925, abs=1e-12)
+    # each run is judged on what it keeps hazards from: the camera's 0.3 m margin, or the
+    # body's front and its 0.05 m clearance (a footprint run was judged on the camera margin
+    # it does not use: in the 1-D campaign, whose cases draw margins up to 0.5 m, 19 of 65
+    # feasible cases read as violating with the body 0.09-0.17 m off the hazard)
+    assert figures['corridor']['keep_out_m'] == 0.3
+    assert figures['footprint']['keep_out_m'] == pytest.approx(0.3425)
     # the footprint keeps its clearance around the body itself
     params = LoopConfig.from_config(footprint).assist
     assert figures['footprint']['min_body_clearance_m'] >= params.footprint_clearance

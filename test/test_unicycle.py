@@ -33,6 +33,24 @@ def test_a_hazard_dead_ahead_is_the_1d_filter(distance, obstacle_velocity, u_h_p
     assert result.total[1] == 0.0
 
 
+@pytest.mark.parametrize('obstacle_velocity', [-0.4, -0.1, 0.0, 0.2])
+def test_a_hazard_coming_at_the_chair_has_the_approach_gain(obstacle_velocity) -> None:
+    # approach_alpha: the 1-D filter with eta1 0.5 for a hazard moving toward the chair, the
+    # chair's own eta1 (2) for a still or receding one
+    from zcbf_assist.core.class_k import QuadraticClassK
+
+    chair = TwoInputAssist(alpha=QuadraticClassK(2.0), approach_alpha=QuadraticClassK(0.5),
+                           max_reverse=1.25)
+    gain = 0.5 if obstacle_velocity < 0.0 else 2.0
+    one_d = WheelchairAssist(barrier=chair.barrier, alpha=QuadraticClassK(gain),
+                             beta=chair.beta, estimate_error_weight=chair.error_weight)
+    result, _ = chair.filter([[chair.lookahead + 0.8, 0.0]], [60 * WHILL_GAIN_MPS_PER_PCT, 0.0],
+                             [[obstacle_velocity, 0.0]])
+    expected = one_d.evaluate_one(0.8, obstacle_velocity, 60.0)
+    assert result.total[0] == pytest.approx(float(expected.total) * WHILL_GAIN_MPS_PER_PCT,
+                                            abs=1e-12)
+
+
 def test_a_post_ahead_left_is_steered_away_from() -> None:
     # full forward at a post 0.55 m ahead of the look-ahead point, 0.25 m to its left, with
     # the docking weight: the minimal correction in joystick units also turns away (omega < 0)

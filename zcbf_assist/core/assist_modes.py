@@ -233,9 +233,21 @@ class ScanMode:
         elif lg._pose is None or now - lg._pose[0] > p.sensor_timeout:
             failsafe = 'odometry silent longer than sensor_timeout (the scan mode needs the pose)'
         if failsafe:
+            ramp = lg.failsafe_ramp(u_h, dt)
             lg.scan_command = None
-            return ModeStep(lg.failsafe_ramp(u_h, dt), 0.0, math.nan, math.nan, math.nan, False,
-                            failsafe)
+            if lg._pose is not None and now - lg._pose[0] <= p.sensor_timeout:
+                # blind ahead with the pose known: the hazards still known, each source's
+                # newest points with their bounds ageing (delta + cbar x age, not held as
+                # remembered), so the command limit (limit) backs the chair off one that may
+                # be closing in unseen, as the corridor mode's r_lb does, until
+                # BOUND_MAX_AGE_S after the newest scan (AssistLogic.command_limit); the ramp
+                # stays the upper bound. Before, the chair stood while a board came at it
+                # through a 0.9 s blackout (1-D campaign case 139, footprint: -0.185 m)
+                pose = lg.pose_at(now)
+                assert pose is not None
+                lg.scan_command = lg.scan.command(pose, ramp * WHILL_GAIN_MPS_PER_PCT, 0.0,
+                                                  now)
+            return ModeStep(ramp, 0.0, math.nan, math.nan, math.nan, False, failsafe)
         pose = lg.pose_at(now)
         assert pose is not None
         stale = health.stale(now)

@@ -66,6 +66,13 @@ class AssistParams:
 
     eta1: float = spec(0.5, unit='1/s', low=1e-3, high=100.0,
                        description='alpha(h) = eta1 h + eta2 h|h|, eq. (4.85)')
+    approach_eta1: float = spec(
+        0.0, unit='1/s', low=0.0, high=100.0,
+        description="scan mode: eta1 of the condition of a hazard point moving toward the "
+                    "chair (a track's velocity into its barrier): alpha(h) = approach_eta1 h "
+                    '+ eta2 h|h| for it, still ones keep eta1; 0: eta1 for all. Lower than '
+                    'eta1, the chair meets a hazard that comes at it earlier, as a chair that '
+                    'reverses slower than a person walks must (config/footprint.yaml)')
     eta2: float = spec(0.0, unit='1/(m s)', low=0.0, high=100.0,
                        description='quadratic class-K gain, eq. (4.85)')
     gamma: float = spec(1e-4, unit='m^2/s', low=1e-9, high=10.0,
@@ -348,6 +355,8 @@ class AssistParams:
         return TwoInputAssist(
             barrier=WheelchairBarrier(margin, self.curvature, self.simplified_barrier),
             alpha=QuadraticClassK(self.eta1, self.eta2), beta=ReciprocalBeta(self.gamma),
+            approach_alpha=QuadraticClassK(self.approach_eta1, self.eta2)
+            if self.approach_eta1 > 0.0 else None,
             error_weight=self.docking_error_weight, lookahead=self.camera_ahead,
             max_speed=self.input_limit * WHILL_GAIN_MPS_PER_PCT,
             max_reverse=max(self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT, 1e-3),

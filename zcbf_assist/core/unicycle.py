@@ -100,6 +100,11 @@ class TwoInputAssist:
     barrier: WheelchairBarrier = WheelchairBarrier()
     alpha: QuadraticClassK = QuadraticClassK(0.5, 0.0)
     beta: ReciprocalBeta = ReciprocalBeta(1e-4)
+    #: alpha of a point moving toward the chair (n . qdot < 0); None: alpha. Each condition
+    #: may have its own class-K function: h_i >= 0 stays invariant under either (the
+    #: larger bounds the decay), and the smaller makes the chair give way to an approach it
+    #: cannot outrun sooner (AssistParams.approach_eta1)
+    approach_alpha: QuadraticClassK | None = None
     error_weight: float = 0.25
     lookahead: float = 0.3
     max_speed: float = FULL_SPEED_MPS
@@ -222,10 +227,14 @@ class TwoInputAssist:
         slope = self.barrier.range_gradient(r)
         # dh/dt = h'(r) (-n_x v + arm omega + n . qdot)
         a = slope[:, None] * np.column_stack([-n[:, 0], arm[keep]])
-        moving = slope * np.einsum('ij,ij->i', n, qdot[keep])
+        closing = np.einsum('ij,ij->i', n, qdot[keep])
+        moving = slope * closing
         kappa = self.error_weight if error_weights is None else \
             np.broadcast_to(np.asarray(error_weights, float), (len(q),))[keep]
-        c = (-np.asarray(self.alpha(h), float) + np.asarray(self.beta(h), float)
+        alpha = np.asarray(self.alpha(h), float)
+        if self.approach_alpha is not None:
+            alpha = np.where(closing < 0.0, np.asarray(self.approach_alpha(h), float), alpha)
+        c = (-alpha + np.asarray(self.beta(h), float)
              + kappa * slope * slope - moving)
         return SectorConstraints(a=a, c=c, h=h, index=keep.astype(np.int64),
                                  inside=inside.astype(np.int64),
