@@ -257,3 +257,11 @@ def test_the_travel_to_the_margin_is_where_the_disc_first_touches_a_point() -> N
     # the straight path: at that travel the disc touches the point, before it, it does not
     travelled = travel_to_margin([[2.5, -0.18]], lookahead, margin)
     assert math.hypot(2.5 - (lookahead + travelled), 0.18) == pytest.approx(margin)
+
+
+def test_an_approach_gain_above_eta1_is_refused_naming_the_key() -> None:
+    from zcbf_assist.core.assist_params import AssistParams
+
+    with pytest.raises(ParameterError, match='approach_eta1: 1.5 1/s is above eta1 0.5'):
+        AssistParams(mode='scan', approach_eta1=1.5)
+    assert AssistParams(mode='scan', eta1=2.0, approach_eta1=1.0).approach_eta1 == 1.0

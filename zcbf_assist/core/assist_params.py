@@ -256,6 +256,10 @@ class AssistParams:
             if name not in listed:
                 raise ParameterError(f'{name}.type', 'parameters of a source not listed in '
                                      'observation_sources')
+        if self.approach_eta1 > self.eta1:
+            raise ParameterError('approach_eta1', f'{self.approach_eta1:g} 1/s is above eta1 '
+                                 f'{self.eta1:g} 1/s: the chair would close in faster on a '
+                                 'hazard coming at it than on a still one (0: eta1 for all)')
         reverse = self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT
         if self.allow_assist_reverse and self.closing_speed_bound > reverse + 1e-12:
             limit = ('max_assist_reverse' if reverse >= self.max_assist_reverse else
