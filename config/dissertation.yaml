@@ -5,6 +5,12 @@
 # range bound of docs/BOUND.md on top.
 assist_node:
   ros__parameters:
+    # the corridor mode and its class-K gains (4.85), named so that a change of the shipped
+    # defaults (issue 23 item 6: the footprint as the default) leaves this file reproducing
+    # sec. 4.3
+    mode: corridor
+    eta1: 0.5                    # 1/s, (4.85)
+    eta2: 0.0
     robust_range_bound: false
     estimate_error_weight: 0.25
     max_assist_reverse: 1.25     # m/s: 100 %, the full retreat of (4.83) at h -> 0+
