@@ -121,6 +121,27 @@ def test_a_point_cloud_becomes_the_nearest_point_per_bearing_in_the_band() -> No
     assert np.all(np.isnan(scan.ranges[~hit]))               # no return is not clear
 
 
+def test_a_point_cloud_bin_it_saw_through_is_clear_one_without_points_unknown() -> None:
+    # a rear camera over open floor: floor points (below the band) and a wall beyond
+    # max_range are returns, so their bins are clear (+Inf); a bin without any finite point
+    # is NaN, and a cloud without one is blind. Every bin was NaN before, so a rear cloud
+    # over open space made the source blind and no reverse passed (test_nodes)
+    rear = SourceParams(type='pointcloud', x=-0.45, z=0.5, yaw=math.pi, fov=1.2,
+                        max_range=3.0)
+    floor = np.array([[d, y, -0.5] for d in np.linspace(0.5, 2.0, 16)
+                      for y in np.linspace(-0.2, 0.2, 9)])
+    far = np.array([[4.0, 0.3, 0.0], [np.nan, np.nan, np.nan]])
+    scan = point_cloud(rear, np.vstack([floor, far]))
+    clear = ~np.isnan(scan.ranges)
+    assert 5 <= np.count_nonzero(clear) < len(scan.ranges)     # the floor's and the wall's
+    assert np.all(scan.ranges[clear] == np.inf)
+    # the far wall's bearing (behind, to the left of the sensor's axis) is among them
+    wall_bin = int(np.argmin(np.abs(scan.bearings - math.atan2(0.3, 4.0))))
+    assert scan.ranges[wall_bin] == np.inf
+    assert np.all(np.isnan(point_cloud(rear, np.zeros((0, 3))).ranges))
+    assert np.all(np.isnan(point_cloud(rear, np.full((5, 3), np.nan)).ranges))
+
+
 def test_an_ultrasonic_cone_is_a_hazard_across_its_width() -> None:
     sonar = SourceParams(type='range', x=-0.4, y=0.2, z=0.3, yaw=math.pi / 2, fov=0.3)
     scan = range_cone(sonar, 0.5, 0.02, 4.0, 0.8)

@@ -282,29 +282,36 @@ def cloud_xyz(field_names: list[str], offsets: list[int], datatypes: list[int],
 def point_cloud(source: SourceParams, points: ArrayLike) -> SourceScan:
     """Return sensor-frame points (N, 3) [m] as a SourceScan: the nearest per bearing bin.
 
-    The points are placed in base_link by the mounting; those not finite, outside the height
-    band or beyond max_range of the sensor are dropped (a NaN fails every comparison). The
-    rest are binned by bearing over the fov about the sensor's yaw in POINTCLOUD_BIN_RAD
-    bins; each bin keeps its nearest point at its own bearing, a bin without one is NaN (no
-    return is not clear). O(N): a 307,200-point cloud (a 640 x 480 camera) is one pass.
+    The points are placed in base_link by the mounting and binned by bearing over the fov
+    about the sensor's yaw in POINTCLOUD_BIN_RAD bins. Those outside the height band or
+    beyond max_range of the sensor are no hazards; each bin keeps its nearest hazard point
+    at its own bearing. A bin with finite points but none of them a hazard (the floor below
+    the band, a wall beyond max_range) is +Inf: the sensor saw through it, nothing in the
+    band within max_range. A bin without a finite point is NaN: no return is not clear, and
+    a cloud without one (a covered lens) is blind. O(N): a 307,200-point cloud (a 640 x 480
+    camera) is one pass.
     """
     xyz = np.asarray(points, float).reshape(-1, 3)
     base = _to_base(source, xyz)
-    base = base[(base[:, 2] >= source.min_height) & (base[:, 2] <= source.max_height)]
+    base = base[np.all(np.isfinite(base), axis=1)]
     bearing, distance = _from_base(source, base)
     half = 0.5 * source.fov
-    keep = (np.abs(bearing) <= half) & (distance <= source.max_range)
-    bearing, distance = bearing[keep], distance[keep]
     bins = max(1, int(math.ceil(source.fov / POINTCLOUD_BIN_RAD)))
     width = source.fov / bins
-    index = np.clip(((bearing + half) / width).astype(np.int64), 0, bins - 1)
     bearings: FloatArray = -half + width * (np.arange(bins, dtype=float) + 0.5)
+    in_fov = np.abs(bearing) <= half
+    index = np.clip(((bearing + half) / width).astype(np.int64), 0, bins - 1)
+    seen = np.zeros(bins, bool)
+    seen[index[in_fov]] = True
+    hazard = in_fov & (base[:, 2] >= source.min_height) & (base[:, 2] <= source.max_height) & \
+        (distance <= source.max_range)
+    bearing, distance, index = bearing[hazard], distance[hazard], index[hazard]
     nearest = np.full(bins, np.inf)
     np.minimum.at(nearest, index, distance)
     # each bin's nearest point's own bearing (of equally near ones, any)
     at = distance == nearest[index]
     bearings[index[at]] = bearing[at]
-    ranges = np.where(np.isfinite(nearest), nearest, np.nan)
+    ranges = np.where(seen, nearest, np.nan)
     return SourceScan(bearings, ranges, 0.0, float(source.max_range), 0.0)
 
 
