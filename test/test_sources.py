@@ -122,22 +122,28 @@ def test_a_point_cloud_becomes_the_nearest_point_per_bearing_in_the_band() -> No
 
 
 def test_a_point_cloud_bin_it_saw_through_is_clear_one_without_points_unknown() -> None:
-    # a rear camera over open floor: floor points (below the band) and a wall beyond
-    # max_range are returns, so their bins are clear (+Inf); a bin without any finite point
-    # is NaN, and a cloud without one is blind. Every bin was NaN before, so a rear cloud
-    # over open space made the source blind and no reverse passed (test_nodes)
+    # a rear camera over open floor: a bin whose view reaches max_range without a hazard (a
+    # wall beyond it, the floor that far) is clear (+Inf); one whose view ends nearer (floor
+    # seen to 2 m only) or without any finite point is NaN, and a cloud without one is
+    # blind. Every bin was NaN before, so a rear cloud over open space made the source blind
+    # and no reverse passed (test_nodes)
     rear = SourceParams(type='pointcloud', x=-0.45, z=0.5, yaw=math.pi, fov=1.2,
                         max_range=3.0)
-    floor = np.array([[d, y, -0.5] for d in np.linspace(0.5, 2.0, 16)
-                      for y in np.linspace(-0.2, 0.2, 9)])
-    far = np.array([[4.0, 0.3, 0.0], [np.nan, np.nan, np.nan]])
-    scan = point_cloud(rear, np.vstack([floor, far]))
-    clear = ~np.isnan(scan.ranges)
-    assert 5 <= np.count_nonzero(clear) < len(scan.ranges)     # the floor's and the wall's
-    assert np.all(scan.ranges[clear] == np.inf)
-    # the far wall's bearing (behind, to the left of the sensor's axis) is among them
-    wall_bin = int(np.argmin(np.abs(scan.bearings - math.atan2(0.3, 4.0))))
-    assert scan.ranges[wall_bin] == np.inf
+    def ray(bearing: float, distances: np.ndarray, z: float) -> np.ndarray:
+        # sensor frame (x along its axis, y left), points along one bearing
+        return np.array([[d * math.cos(bearing), d * math.sin(bearing), z] for d in distances])
+
+    near_floor = ray(-0.31, np.linspace(0.5, 2.0, 16), -0.5)
+    far_floor = ray(0.11, np.linspace(0.5, 3.5, 16), -0.5)
+    far_wall = np.vstack([ray(0.41, np.array([4.0]), 0.0), [[np.nan, np.nan, np.nan]]])
+    scan = point_cloud(rear, np.vstack([near_floor, far_floor, far_wall]))
+
+    def at(bearing: float) -> float:
+        return float(scan.ranges[int(np.argmin(np.abs(scan.bearings - bearing)))])
+
+    assert at(0.11) == np.inf and at(0.41) == np.inf             # seen out to max_range
+    assert math.isnan(at(-0.31))                                # the view ends at 2 m
+    assert np.count_nonzero(scan.ranges == np.inf) == 2
     assert np.all(np.isnan(point_cloud(rear, np.zeros((0, 3))).ranges))
     assert np.all(np.isnan(point_cloud(rear, np.full((5, 3), np.nan)).ranges))
 

@@ -285,11 +285,12 @@ def point_cloud(source: SourceParams, points: ArrayLike) -> SourceScan:
     The points are placed in base_link by the mounting and binned by bearing over the fov
     about the sensor's yaw in POINTCLOUD_BIN_RAD bins. Those outside the height band or
     beyond max_range of the sensor are no hazards; each bin keeps its nearest hazard point
-    at its own bearing. A bin with finite points but none of them a hazard (the floor below
-    the band, a wall beyond max_range) is +Inf: the sensor saw through it, nothing in the
-    band within max_range. A bin without a finite point is NaN: no return is not clear, and
-    a cloud without one (a covered lens) is blind. O(N): a 307,200-point cloud (a 640 x 480
-    camera) is one pass.
+    at its own bearing. A bin without a hazard is +Inf (nothing in the band within
+    max_range) only where the sensor saw out to max_range in it (a point, at any height, at
+    max_range or beyond: a far wall, the floor that far); otherwise NaN: a bin whose view
+    ends nearer (the floor seen to 2 m, then dark) or without a finite point tells nothing
+    beyond, and a cloud without one (a covered lens) is blind. O(N): a 307,200-point cloud
+    (a 640 x 480 camera) is one pass.
     """
     xyz = np.asarray(points, float).reshape(-1, 3)
     base = _to_base(source, xyz)
@@ -301,8 +302,9 @@ def point_cloud(source: SourceParams, points: ArrayLike) -> SourceScan:
     bearings: FloatArray = -half + width * (np.arange(bins, dtype=float) + 0.5)
     in_fov = np.abs(bearing) <= half
     index = np.clip(((bearing + half) / width).astype(np.int64), 0, bins - 1)
-    seen = np.zeros(bins, bool)
-    seen[index[in_fov]] = True
+    farthest = np.full(bins, -np.inf)
+    np.maximum.at(farthest, index[in_fov], distance[in_fov])
+    seen = farthest >= source.max_range
     hazard = in_fov & (base[:, 2] >= source.min_height) & (base[:, 2] <= source.max_height) & \
         (distance <= source.max_range)
     bearing, distance, index = bearing[hazard], distance[hazard], index[hazard]
@@ -311,7 +313,7 @@ def point_cloud(source: SourceParams, points: ArrayLike) -> SourceScan:
     # each bin's nearest point's own bearing (of equally near ones, any)
     at = distance == nearest[index]
     bearings[index[at]] = bearing[at]
-    ranges = np.where(seen, nearest, np.nan)
+    ranges = np.where(np.isfinite(nearest) | seen, nearest, np.nan)
     return SourceScan(bearings, ranges, 0.0, float(source.max_range), 0.0)
 
 
