@@ -172,3 +172,26 @@ def test_the_compiled_distance_is_the_python_one() -> None:
     args = (q, body.corners, body._edges, body._length2, body.normals)
     for compiled, python in zip(polygon_distance(*args), polygon_distance.py_func(*args)):
         np.testing.assert_array_equal(compiled, python)
+
+
+def test_a_hazard_inside_the_body_ahead_of_the_camera_is_backed_away_from() -> None:
+    # the D435i's minimum depth (0.28 m) ends inside the body (its front is 0.2925 m ahead
+    # of the camera), so what the depth node holds under that depth (the close hold), or a
+    # mis-mounted camera's floor at the view's lower corners, lies inside the outline. Its
+    # nearest edge is a side (0.086 m against the front's 0.0875 m): the side's normal asked
+    # only for a turn, the two sides' retreats cancelled, and the chair drove on at the
+    # rider's 1 m/s (1-D campaign case 166: the body then met a board it could have backed
+    # away from). Inside the body the look-ahead point's direction holds: away from it
+    body = AssistParams(mode='scan', footprint=WHILL_FOOTPRINT,
+                        footprint_clearance=0.05).two_input_assist()
+    phantoms = [[0.705, 0.19], [0.705, -0.19]]
+    assert np.all(WHILL.distance(phantoms).distance < 0.0)
+    forward, found = body.filter(phantoms, [1.0, 0.0])
+    assert found.inside.size == 2
+    assert forward.total[0] < 0.0                              # backs away, not on
+    # the rider's reverse passes; a turn on the spot does not sweep the side through them
+    reverse, _ = body.filter(phantoms, [-0.3, 0.0])
+    assert reverse.total[0] <= -0.3 + 1e-9
+    # behind the camera (a point the body passed over) it is forward that moves away
+    behind, _ = body.filter([[0.2, 0.1]], [-0.3, 0.0])
+    assert behind.total[0] >= 0.0

@@ -80,8 +80,9 @@ class SectorConstraints:
     Attributes:
         a: (K, 2) rows [h/s per (m/s, rad/s)]; c: (K,) [h/s]; h: (K,) barrier values [m];
         index: which input hazard each row is; inside: indices of hazards with h <= 0.
-        inside_geometry: geometry() of the inside hazards (distance [m], normal, arm [m]),
-            for the retreat rows.
+        inside_geometry: the inside hazards' (distance [m], normal, arm [m]) for the retreat
+            rows: geometry(), with the look-ahead point's direction inside the body itself
+            (_retreat_geometry).
     """
 
     a: FloatArray
@@ -165,11 +166,35 @@ class TwoInputAssist:
         if self.footprint is not None:
             found = self.footprint.distance(points)
             return found.distance, found.normal, found.arm
+        return self._lookahead_geometry(points)
+
+    def _lookahead_geometry(self, points: FloatArray
+                            ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Return |q - P| [m], its unit normal and the turn arm -lookahead n_y [m] (geometry)."""
         offset = points - np.array([self.lookahead, 0.0])
         distance = np.hypot(offset[:, 0], offset[:, 1])
         normal = np.divide(offset, distance[:, None], out=np.tile([1.0, 0.0], (len(offset), 1)),
                            where=distance[:, None] > 1e-9)
         return distance, normal, -self.lookahead * normal[:, 1]
+
+    def _retreat_geometry(self, points: FloatArray, distance: FloatArray, normal: FloatArray,
+                          arm: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Return the retreat rows' (distance [m], normal, arm [m]) of hazards inside the margin.
+
+        A point inside the body itself (the footprint's signed distance < 0) keeps its
+        distance but takes the look-ahead point's direction: away from the camera. The
+        nearest edge's normal is no direction to leave by from inside: the D435i's minimum
+        depth (0.28 m) ends inside the WHILL's outline (its front 0.2925 m ahead of the
+        camera), so what is held under that depth lies inside the body near its front, often
+        nearer a side; the side's normal asked only for a turn, the two sides' retreats
+        cancelled, and the chair drove on at the rider's speed (1-D campaign case 166).
+        """
+        if self.footprint is None or not np.any(distance < 0.0):
+            return distance, normal, arm
+        within = distance < 0.0
+        normal, arm = normal.copy(), arm.copy()
+        _, normal[within], arm[within] = self._lookahead_geometry(points[within])
+        return distance, normal, arm
 
     def travel(self, points: ArrayLike) -> float:
         """Return the straight travel [m] until the margin meets the first point.
@@ -239,8 +264,8 @@ class TwoInputAssist:
         return SectorConstraints(a=a, c=c, h=h, index=keep.astype(np.int64),
                                  inside=inside.astype(np.int64),
                                  min_h=float(np.min(h_all)) if h_all.size else math.inf,
-                                 inside_geometry=(distance[inside], normal[inside],
-                                                  arm[inside]))
+                                 inside_geometry=self._retreat_geometry(
+                                     q[inside], distance[inside], normal[inside], arm[inside]))
 
     def filter(self, points: ArrayLike, u_h: ArrayLike, velocities: ArrayLike | None = None,
                error_weights: ArrayLike | None = None, shrink: ArrayLike = 0.0
