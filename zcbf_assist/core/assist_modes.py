@@ -291,7 +291,11 @@ class ScanMode:
         lg = self.logic
         command = lg.scan_command
         travel = command.travel if command is not None else math.inf
-        return lg.command_limit(now, total, travel, lg._scan_time)
+        limited = lg.command_limit(now, total, travel, lg._scan_time)
+        if command is not None and command.blocked:
+            # inside the body itself: no place to back off from, no closing in (a stop)
+            limited = min(limited, 0.0)
+        return limited
 
 
 #: The mode classes by AssistParams.mode.

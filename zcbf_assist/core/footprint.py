@@ -165,8 +165,9 @@ class Footprint:
         points within the body's lateral extent count: driving straight on meets them (the
         look-ahead point's margin disc sweeps about the same strip: travel_to_margin); one
         already within clearance counts f(0) - clearance (<= 0, the command limit's
-        retreat). A point beside that extent is passed at its lateral gap and never met:
-        the filter's rows slow the chair for it, the limit does not back the chair away
+        retreat), one inside the body itself 0 (no place to retreat from: ScanAssist stops
+        the chair for it). A point beside that extent is passed at its lateral gap and never
+        met: the filter's rows slow the chair for it, the limit does not back the chair away
         from a wall it drives along. +Inf when no point is on the way.
         """
         q = np.asarray(points, float).reshape(-1, 2)
@@ -176,7 +177,9 @@ class Footprint:
         found = self.distance(q)
         f, nx = found.distance - clearance, found.normal[:, 0]
         inside = (f <= 0.0) & (nx > 0.0)
-        best = float(np.min(f[inside])) if np.any(inside) else math.inf
+        # inside the body itself: 0, no closing in and no retreat (TwoInputAssist's rows)
+        held = np.where(found.distance < 0.0, 0.0, f)
+        best = float(np.min(held[inside])) if np.any(inside) else math.inf
         live = (f > 0.0) & (nx > 1e-9)
         s = np.zeros(int(np.count_nonzero(live)))
         q = q[live]

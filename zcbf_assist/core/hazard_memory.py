@@ -86,6 +86,9 @@ class HazardMemory:
         self._odometer: dict[int, float] = {}
         self._camera: dict[int, tuple[float, float]] = {}
         self._seen_at = np.zeros(0)     # the sensor's path length at each point's sighting [m]
+        #: points of a bearing read as closer than range_min (-Inf): their source's next scan
+        #: replaces them, they are not remembered (no place: something is that near now)
+        self._close = np.zeros(0, dtype=bool)
         #: points left out by the MAX_REMEMBERED_POINTS cap so far
         self.dropped = 0
 
@@ -94,7 +97,11 @@ class HazardMemory:
                  near: ArrayLike = 0.0, source: int = 0) -> None:
         """Take a scan [rad, m] taken at t [s] from the sensor pose (x, y, heading) [m, rad].
 
-        -Inf (closer than range_min) is a hazard at range_min; +Inf and NaN add no point.
+        -Inf (closer than range_min) is a hazard at range_min until the source's next scan
+        (it has no place: under the minimum depth, or a drop-off nearer than the floor in
+        view; kept as one that went below the view, such points made a trail inside the
+        WHILL's outline, which ends 0.2925 m ahead of the camera, as the chair moved); +Inf
+        and NaN add no point.
         A bearing with data (a range, +Inf) clears the source's points in it out to
         range_max; a NaN bearing (no data) clears nothing: its points stay as ones that left
         the view.
@@ -111,11 +118,18 @@ class HazardMemory:
         self._camera[source] = (x, y)
         angle = np.asarray(bearings, float)
         r = np.asarray(ranges, float)
-        r = np.where(r == -np.inf, range_min, r)
+        close = r == -np.inf
+        r = np.where(close, range_min, r)
         seen = np.isfinite(r)
         fresh = np.column_stack([x + r[seen] * np.cos(heading + angle[seen]),
                                  y + r[seen] * np.sin(heading + angle[seen])])
         self._fresh_cut = view_cut(r)[seen]
+        stale = (self._sources == source) & self._close
+        if np.any(stale):
+            keep = ~stale
+            self._points, self._times = self._points[keep], self._times[keep]
+            self._seen_at, self._sources = self._seen_at[keep], self._sources[keep]
+            self._close = self._close[keep]
         own = self._sources == source
         if np.any(own) and angle.size:
             rel = self._points - np.array([x, y])
@@ -138,6 +152,7 @@ class HazardMemory:
                                       | unmoved | within_reach))
             self._points, self._times = self._points[keep], self._times[keep]
             self._seen_at, self._sources = self._seen_at[keep], self._sources[keep]
+            self._close = self._close[keep]
         self._fresh = fresh
         self._fresh_by[source] = fresh
         self._newest[source] = float(t)
@@ -145,6 +160,7 @@ class HazardMemory:
         times = np.concatenate([np.full(len(fresh), float(t)), self._times])
         seen_at = np.concatenate([np.full(len(fresh), odometer), self._seen_at])
         sources = np.concatenate([np.full(len(fresh), source, dtype=np.int64), self._sources])
+        flagged = np.concatenate([close[seen], self._close])
         # one point per cell and source, the newest (a still wall seen in every frame stays
         # one row)
         cells = np.floor(points / self.cell).astype(np.int64)
@@ -163,6 +179,7 @@ class HazardMemory:
             first = np.sort(first[nearest[:MAX_REMEMBERED_POINTS]])
         self._points, self._times = points[first], times[first]
         self._seen_at, self._sources = seen_at[first], sources[first]
+        self._close = flagged[first]
 
     def move(self, rotation: FloatArray, offset: FloatArray) -> None:
         """Move every point [m] by p -> rotation p + offset: the odometry frame changed.

@@ -50,6 +50,8 @@ class ScanCommand:
     #: how far the look-ahead point may travel straight ahead before its margin disc meets a
     #: hazard, at the range lower bounds [m] (travel_to_margin; +Inf: nothing on the way)
     travel: float = math.inf
+    #: a point inside the body itself is on the way ahead: no forward command (ScanMode.limit)
+    blocked: bool = False
 
 
 class ScanTiming:
@@ -305,15 +307,23 @@ class ScanAssist:
         # the command limit plans cbar over its own horizon: the held age of what each source
         # has in view, nothing for what no scan can see (as the filter's bound above)
         everywhere = np.concatenate([sources, track_sources])
-        travel = self.assist.travel(points[~in_view]) - self.range_error_bound
+        # a point inside the body itself has no place to plan a retreat from: it is no
+        # travel of the command limit (planned with cbar, travel 0 backed the chair off at
+        # the reverse limit) but blocks the forward command (ScanMode.limit;
+        # TwoInputAssist._retreat_geometry)
+        body = self.assist.footprint
+        held = body.distance(points).distance < 0.0 if body is not None and len(points) \
+            else np.zeros(len(points), bool)
+        travel = self.assist.travel(points[~in_view & ~held]) - self.range_error_bound
         for source in self.timing:
-            mine = in_view & (everywhere == source)
+            mine = in_view & (everywhere == source) & ~held
             if np.any(mine):
                 travel = min(travel, self.assist.travel(points[mine]) -
                              self.held_shrink(t, source))
+        blocked = bool(np.any(held)) and self.assist.travel(points[held]) <= 0.0
         return ScanCommand(v, omega, bool(result.feasible), bool(result.intervening),
                            int(found.index.size), int(found.inside.size), found.min_h,
-                           len(moving), travel)
+                           len(moving), travel, blocked)
 
 
 __all__ = ['MAX_SCAN_INTERVAL_S', 'SCAN_INTERVALS_KEPT', 'ScanAssist', 'ScanCommand',

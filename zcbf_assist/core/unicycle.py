@@ -182,12 +182,16 @@ class TwoInputAssist:
         """Return the retreat rows' (distance [m], normal, arm [m]) of hazards inside the margin.
 
         A point inside the body itself (the footprint's signed distance < 0) keeps its
-        distance but takes the look-ahead point's direction: away from the camera. The
-        nearest edge's normal is no direction to leave by from inside: the D435i's minimum
-        depth (0.28 m) ends inside the WHILL's outline (its front 0.2925 m ahead of the
-        camera), so what is held under that depth lies inside the body near its front, often
-        nearer a side; the side's normal asked only for a turn, the two sides' retreats
-        cancelled, and the chair drove on at the rider's speed (1-D campaign case 166).
+        distance but takes the look-ahead point's direction, and its row asks only that the
+        camera does not close in on it (filter). The nearest edge's normal is no direction to
+        leave by from inside: the D435i's minimum depth (0.28 m) ends inside the WHILL's
+        outline (its front 0.2925 m ahead of the camera), so what a scan reads as closer than
+        range_min (-Inf: under the minimum depth, or a drop-off nearer than the floor in
+        view) lies inside the body near its front, often nearer a side; the side's normal
+        asked only for a turn, the two sides' retreats cancelled, and the chair drove on at
+        the rider's speed (1-D campaign case 166). Nor is a retreat at eta1 (clearance - d)
+        right: such a point is no measured place, and beside a visible drop-off 1 m to the
+        left the chair reversed at 0.4 m/s for 12 s into the wall behind it.
         """
         if self.footprint is None or not np.any(distance < 0.0):
             return distance, normal, arm
@@ -303,7 +307,10 @@ class TwoInputAssist:
             np.asarray(velocities, float).reshape(-1, 2)[found.index] != 0.0, axis=1)
         # rest_at_still: every still row asks for no more than rest; and with nothing
         # inside the margin and nothing moving, no reverse of the filter's own
-        own_reverse = not self.rest_at_still or bool(found.inside.size) or (
+        # (inside the body itself a point asks for no retreat: _retreat_geometry)
+        retreating = found.inside.size if self.footprint is None else \
+            int(np.count_nonzero(found.inside_geometry[0] >= 0.0))
+        own_reverse = not self.rest_at_still or bool(retreating) or (
             moving is not None and bool(np.any(moving)))
         lower = [min(-self.max_reverse if own_reverse else 0.0, float(rider[0])),
                  -self.max_turn_rate]
@@ -317,9 +324,12 @@ class TwoInputAssist:
             ok = (r > 1e-6) | (self.footprint is not None)
             n = normal[ok]
             cut = np.broadcast_to(np.asarray(shrink, float), (len(everywhere),))[found.inside]
-            # dr/dt = n . qdot - n_x v + arm omega >= eta1 (margin - r_lb)
+            # dr/dt = n . qdot - n_x v + arm omega >= eta1 (margin - r_lb); inside the body
+            # itself (_retreat_geometry) >= 0: no closing in, and no retreat of the filter's own
             a = np.vstack([a, np.column_stack([-n[:, 0], arm[ok]])])
             retreat = self.alpha.eta1 * (self.barrier.margin - (r[ok] - cut[ok]))
+            if self.footprint is not None:
+                retreat = np.where(r[ok] < 0.0, 0.0, retreat)
             if velocities is not None:
                 qdot = np.asarray(velocities, float).reshape(-1, 2)[found.inside][ok]
                 retreat = retreat - np.einsum('ij,ij->i', n, qdot)
