@@ -129,7 +129,8 @@ def test_a_turn_on_the_spot_keeps_the_body_off_a_post_beside_its_rear() -> None:
     # footprint's keeps the body beyond its margin
     params = AssistParams(mode='scan', footprint=WHILL_FOOTPRINT, footprint_clearance=0.03)
     post = (-0.05, HALF + 0.041)
-    point = _memory_turn(AssistParams(mode='scan').two_input_assist(), post, -0.6, 4.0)
+    point = _memory_turn(AssistParams(mode='scan', footprint='point').two_input_assist(), post,
+                         -0.6, 4.0)
     body = _memory_turn(params.two_input_assist(), post, -0.6, 4.0)
     assert point <= 0.0                                     # the corner went into the post
     assert body > 0.03 - 1e-3                               # the body kept its clearance
@@ -153,7 +154,7 @@ def test_the_assists_own_retreat_stops_short_of_a_remembered_post_behind() -> No
             pose = unicycle_step(pose, float(result.total[0]), float(result.total[1]), 0.01)
         return least
 
-    point = AssistParams(mode='scan').two_input_assist()
+    point = AssistParams(mode='scan', footprint='point').two_input_assist()
     body = AssistParams(mode='scan', footprint=WHILL_FOOTPRINT,
                         footprint_clearance=0.05).two_input_assist()
     assert retreat(point, point.lookahead + 0.2) <= 0.0       # backed into the post
@@ -174,24 +175,36 @@ def test_the_compiled_distance_is_the_python_one() -> None:
         np.testing.assert_array_equal(compiled, python)
 
 
-def test_a_hazard_inside_the_body_ahead_of_the_camera_is_backed_away_from() -> None:
+def test_a_hazard_inside_the_body_is_not_closed_in_on_nor_retreated_from() -> None:
     # the D435i's minimum depth (0.28 m) ends inside the body (its front is 0.2925 m ahead
     # of the camera), so what the depth node holds under that depth (the close hold), or a
     # mis-mounted camera's floor at the view's lower corners, lies inside the outline. Its
     # nearest edge is a side (0.086 m against the front's 0.0875 m): the side's normal asked
     # only for a turn, the two sides' retreats cancelled, and the chair drove on at the
     # rider's 1 m/s (1-D campaign case 166: the body then met a board it could have backed
-    # away from). Inside the body the look-ahead point's direction holds: away from it
+    # away from). Inside the body the look-ahead point's direction holds: no closing in on
+    # it, and no retreat of the filter's own (such a point is no measured place: beside a
+    # drop-off 1 m to the left a retreat at eta1 (clearance - d) reversed the chair 4 m)
     body = AssistParams(mode='scan', footprint=WHILL_FOOTPRINT,
                         footprint_clearance=0.05).two_input_assist()
     phantoms = [[0.705, 0.19], [0.705, -0.19]]
     assert np.all(WHILL.distance(phantoms).distance < 0.0)
     forward, found = body.filter(phantoms, [1.0, 0.0])
     assert found.inside.size == 2
-    assert forward.total[0] < 0.0                              # backs away, not on
-    # the rider's reverse passes; a turn on the spot does not sweep the side through them
+    assert abs(forward.total[0]) <= 1e-6                       # not on
+    # the rider's reverse passes as asked
     reverse, _ = body.filter(phantoms, [-0.3, 0.0])
-    assert reverse.total[0] <= -0.3 + 1e-9
-    # behind the camera (a point the body passed over) it is forward that moves away
-    behind, _ = body.filter([[0.2, 0.1]], [-0.3, 0.0])
-    assert behind.total[0] >= 0.0
+    assert reverse.total[0] == pytest.approx(-0.3, abs=1e-6)
+    # one in the body's front left: a turn right, away from it, passes; a turn left not
+    side, _ = body.filter(phantoms[:1], [0.0, -0.5])
+    assert side.total[1] == pytest.approx(-0.5, abs=1e-6)
+    into, _ = body.filter(phantoms[:1], [0.0, 0.5])
+    assert into.total[1] <= 1e-6
+    # behind the camera (a point the body passed over) the rider's reverse does not close
+    # the camera in on it: d|q - P|/dt = -n_x v - lookahead n_y omega >= 0
+    q = np.array([0.2, 0.1])
+    behind, _ = body.filter([q], [-0.3, 0.0])
+    n = (q - [body.lookahead, 0.0]) / np.hypot(*(q - [body.lookahead, 0.0]))
+    v, omega = behind.total
+    assert v > -0.3 + 0.1
+    assert -n[0] * v - body.lookahead * n[1] * omega >= -1e-9

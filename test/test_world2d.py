@@ -104,6 +104,28 @@ def test_the_memory_keeps_a_hazard_the_camera_can_no_longer_see_below_its_view()
     assert memory.points((0.0, 0.0, 0.0)).shape == (0, 2)
 
 
+def test_a_bearing_too_close_to_measure_is_a_hazard_until_the_next_scan_only() -> None:
+    # -Inf (closer than range_min: under the minimum depth, or a drop-off nearer than the
+    # floor in view) has no place: a hazard at range_min now. Kept as one below the view,
+    # each frame's such point stayed as the chair moved: a trail inside the WHILL's outline
+    # (its front 0.2925 m ahead of the camera), and beside a drop-off 1 m to the left the
+    # chair reversed 4 m at 0.4 m/s while the rider pushed forward
+    memory = HazardMemory(keep_s=2.0, keep_near_s=10.0)
+    wide = np.linspace(-0.7, 0.7, 15)
+    close = np.full(15, np.inf)
+    close[-1] = -np.inf
+    memory.add_scan(0.0, (0.0, 0.0, 0.0), wide, close, 0.28, 3.0, near=1.08)
+    assert memory.points((0.0, 0.0, 0.0)).shape == (1, 2)
+    # 0.1 m back, the same bearing still too close: one point, the new one, at range_min
+    memory.add_scan(0.1, (-0.1, 0.0, 0.0), wide, close, 0.28, 3.0, near=1.08)
+    now = memory.points((-0.1, 0.0, 0.0))
+    assert now.shape == (1, 2)
+    assert np.hypot(*now[0]) == pytest.approx(0.28)
+    # the bearing measured again (nothing there): nothing is left of it
+    memory.add_scan(0.2, (-0.2, 0.0, 0.0), wide, np.full(15, np.inf), 0.28, 3.0, near=1.08)
+    assert memory.points((-0.2, 0.0, 0.0)).shape == (0, 2)
+
+
 def test_the_memory_keeps_what_the_camera_no_longer_sees() -> None:
     memory = HazardMemory(keep_s=2.0)
     # a hazard 1 m ahead, then the chair turns 90 deg left: it is beside the chair, kept
@@ -149,7 +171,7 @@ def test_doorway_in_every_mode() -> None:
     for mode, summary in summaries.items():
         assert summary['violations'] == 0, (mode, summary)
     scan = summaries['scan']
-    assert scan['pass_time_s'] is not None and scan['full_stops'] == 0
+    assert scan['pass_time_s'] is not None and scan['stops_before_pass'] == 0
     assert scan['infeasible_steps'] == 0
 
 
