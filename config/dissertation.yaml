@@ -11,6 +11,8 @@ assist_node:
     mode: corridor
     eta1: 0.5                    # 1/s, (4.85)
     eta2: 0.0
+    docking_error_weight: 0.05
+    late_reading_allowance: 0.0  # s
     robust_range_bound: false
     estimate_error_weight: 0.25
     max_assist_reverse: 1.25     # m/s: 100 %, the full retreat of (4.83) at h -> 0+

@@ -136,7 +136,7 @@ def test_an_error_in_the_replays_depth_process_is_raised_and_ends_it(
 def test_replay_detects_a_changed_filter(recorded: Path, tmp_path: Path, monkeypatch) -> None:
     """A regression in the assist (here: eta1 changed) fails the replay."""
     depth, observer, assist = replay_module._bag_config(recorded)
-    changed = AssistParams(**{**assist.__dict__, 'eta1': 2.0})
+    changed = AssistParams(**{**assist.__dict__, 'eta1': assist.eta1 * 0.5})
     monkeypatch.setattr(replay_module, '_bag_config', lambda _bag: (depth, observer, changed))
     summary = replay_offline(recorded, tmp_path / 'changed')
     assert not summary['ok']

@@ -275,16 +275,16 @@ def test_a_contact_is_a_gap_of_zero_with_its_closing_speed() -> None:
 
 
 def test_a_replayed_case_runs_with_the_campaigns_params(tmp_path) -> None:
-    # `campaign --params config/footprint.yaml --replay-case ID` replayed the case in the
-    # corridor mode: the written YAML lacked the --params, so it did not run what the
-    # campaign ran (case 4: min_h -0.079 m in the campaign, +0.184 m replayed)
+    # `campaign --params FILE --replay-case ID` replayed the case without FILE: the written
+    # YAML lacked the --params, so it did not run what the campaign ran (case 4 with the
+    # footprint: min_h -0.079 m in the campaign, +0.184 m replayed in the corridor mode)
     from zcbf_assist.interfaces import config_dir
 
-    params = config_dir() / 'footprint.yaml'
+    params = config_dir() / 'corridor.yaml'
     assert main(['campaign', '--seed', '0', '--params', str(params), '--replay-case', '4',
                  '--out', str(tmp_path)]) == 0
     assist = yaml.safe_load((tmp_path / 'case-0-4.yaml').read_text())['params']['assist_node']
-    assert assist['mode'] == 'scan' and assist['footprint'].startswith('[[0.7925')
+    assert assist['mode'] == 'corridor' and assist['docking_error_weight'] == 0.05
     assert yaml.safe_load(campaign.case_yaml(4, 0))['params']['assist_node'].get('mode') \
         is None
 
@@ -294,9 +294,7 @@ def test_the_footprint_backs_off_a_board_coming_at_it_through_a_blackout() -> No
     # (camera.blackouts). The corridor mode's bound backs the chair off blind for up to
     # BOUND_MAX_AGE_S; the scan mode's fail-safe dropped its command limit, so the chair
     # stood and the board ran 0.185 m into the body (991 samples of contact)
-    from zcbf_assist.interfaces import config_dir
-    from zcbf_assist.params import load_params_file
-
-    overrides = load_params_file(config_dir() / 'footprint.yaml')
-    row = campaign.run_case(campaign.case_with(139, 0, overrides))
+    # the footprint at config/footprint.yaml's eta1 2 /s (now the defaults' own; the case
+    # draws eta1 otherwise)
+    row = campaign.run_case(campaign.case_with(139, 0, {'assist_node': {'eta1': 2.0}}))
     assert row['feasible'] and row['min_body_clearance_m'] > 0.05, row['min_body_clearance_m']

@@ -169,19 +169,20 @@ def test_the_campaign_command_writes_its_figures_and_rows(tmp_path, capsys) -> N
 
 def test_the_campaign_runs_every_case_with_a_params_file_and_reports_the_body(tmp_path,
                                                                           capsys) -> None:
-    # issue 23 item 2: `campaign2d --params config/footprint.yaml` runs each case with the
-    # footprint barrier; every mode's row has the body's least clearance and its contact
+    # issue 23 item 2: `campaign2d --params FILE` runs each case with FILE (config/point.yaml:
+    # the point barrier, not the defaults' footprint); every mode's row has the body's least
+    # clearance and its contact
     from pathlib import Path
 
     from zcbf_assist.cli import main
 
-    footprint = Path(__file__).resolve().parents[1] / 'config' / 'footprint.yaml'
-    row = campaign2d.run_case_2d(1, 11, ('scan',), str(footprint))
+    point = Path(__file__).resolve().parents[1] / 'config' / 'point.yaml'
+    row = campaign2d.run_case_2d(1, 11, ('scan',), str(point))
     plain = campaign2d.run_case_2d(1, 11, ('scan',))
     assert {'min_body_clearance_m', 'body_contact'} <= set(row['scan'])
-    assert row['scan'] != plain['scan']                  # the footprint ran, not the point
+    assert row['scan'] != plain['scan']                  # the point ran, not the footprint
     assert main(['campaign2d', '--n', '1', '--seed', '11', '--workers', '1', '--modes',
-                 'scan', '--params', str(footprint), '--out', str(tmp_path)]) == 0
+                 'scan', '--params', str(point), '--out', str(tmp_path)]) == 0
     assert 'contact' in capsys.readouterr().out
     bad = tmp_path / 'bad.yaml'
     bad.write_text('assist_node:\n  ros__parameters:\n    footprint_clearance: 0.001\n')

@@ -62,7 +62,7 @@ def test_a_2d_world_runs_with_a_params_file_and_names_a_missing_one(tmp_path, ca
 
     config = Path(__file__).resolve().parents[1] / 'config'
     assert main(['sim', '--scenario', 'turn-toward-wall', '--params',
-                 str(config / 'footprint.yaml'), '--out', str(tmp_path / 'o')]) == 0
+                 str(config / 'point.yaml'), '--out', str(tmp_path / 'o')]) == 0
     assert 'body clearance' in capsys.readouterr().out
     assert main(['sim', '--scenario', 'turn-toward-wall', '--params', str(tmp_path / 'x.yaml'),
                  '--out', str(tmp_path / 'p')]) == 2

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from zcbf_assist.core.assist_params import WATCHDOG_HOLD
-from zcbf_assist.params import dissertation
+from zcbf_assist.interfaces import config_dir
+from zcbf_assist.params import dissertation, load_params_file
 from zcbf_assist.sim.closed_loop import (
     LoopConfig,
     camera_for,
@@ -20,12 +21,19 @@ from zcbf_assist.sim.closed_loop import (
 from zcbf_assist.sim.scenario import load_scenario, parse_scenario, shipped_scenarios
 
 _CACHE: dict = {}
+CONFIG = config_dir()
 
 
 def _run(name: str, design: str = 'defaults'):
-    """Run a shipped scenario offline with the defaults or the dissertation's design."""
+    """Run a shipped scenario offline in a design: the defaults, corridor or dissertation.
+
+    defaults: the footprint; corridor: the corridor mode as it shipped before them
+    (config/corridor.yaml); dissertation: config/dissertation.yaml.
+    """
     if (name, design) not in _CACHE:
         scenario = load_scenario(name)
+        if design == 'corridor':
+            scenario = scenario.with_params(load_params_file(CONFIG / 'corridor.yaml'))
         config = LoopConfig.from_config(scenario)
         if design == 'dissertation':
             config = replace(config, assist=dissertation('assist_node', config.assist),
@@ -92,12 +100,13 @@ def test_paper_43_matches_the_dissertation_reproduction() -> None:
 
 def test_paper_43_with_the_defaults_keeps_the_dissertations_clearance() -> None:
     """Issue 13: the bound and docking cost the sec. 4.3 run no clearance and no early brake."""
-    _s, _r, summary = _run('paper-4.3')
+    _s, _r, summary = _run('paper-4.3', 'corridor')
     assert summary['violations'] == 0
     assert summary['min_clearance_m'] >= 0.49
     assert summary['first_intervention_s'] >= 3.75
     # docking on the newest z2 alone would dock at the oscillation's turning points
     scenario = load_scenario('paper-4.3').with_params(
+        load_params_file(CONFIG / 'corridor.yaml')).with_params(
         {'assist_node': {'docking_still_time': 0.0}})
     config = LoopConfig.from_config(scenario)
     instant = summarize(scenario, run_offline(scenario, config), config.assist, 'offline')
@@ -111,7 +120,8 @@ def _still_wall(**assist) -> dict:
         'obstacle': [{'from': 0.0, 'x': '2.0'}], 'joystick': [{'from': 0.0, 'u': '40'}],
         'camera': {'rate_hz': 30.0, 'width': 212, 'height': 120, 'noise': True,
                    'dropout': 0.0, 'latency': 0.03, 'seed': 3},
-        'params': {'assist_node': {'eta1': 1.5, **assist}}})
+        'params': {'assist_node': {'mode': 'corridor', 'docking_error_weight': 0.05,
+                                   'late_reading_allowance': 0.0, 'eta1': 1.5, **assist}}})
     config = LoopConfig.from_config(scenario)
     return summarize(scenario, run_offline(scenario, config), config.assist, 'offline')
 
@@ -129,12 +139,16 @@ def test_approaching_a_still_wall_is_not_braked_for_the_bound() -> None:
     assert _still_wall(filter_on_lower_bound=True)['over_braking_s'] > 6.0
 
 
-def test_no_false_intervention_while_the_path_is_clear() -> None:
-    _s, record, _sum = _run('paper-4.3')
-    clear = record['cmd_t'] < 3.0                      # obstacle still at 2 m, chair far
+@pytest.mark.parametrize('design', ['defaults', 'corridor'])
+def test_no_false_intervention_while_the_path_is_clear(design: str) -> None:
+    # the scan mode (the defaults) fails safe for its first command at t = 0 only: the Joy
+    # comes before the first odometry it needs
+    start = 0.0 if design == 'corridor' else 0.005
+    _s, record, _sum = _run('paper-4.3', design)
+    clear = (record['cmd_t'] < 3.0) & (record['cmd_t'] >= start)   # obstacle at 2 m, far
     assert np.all(record['cmd_u'][clear] == 0.0)
-    _s, record, _sum = _run('appear-from-out-of-range')
-    clear = record['cmd_t'] < 2.0                      # nothing in view
+    _s, record, _sum = _run('appear-from-out-of-range', design)
+    clear = (record['cmd_t'] < 2.0) & (record['cmd_t'] >= start)   # nothing in view
     assert np.all(record['cmd_u'][clear] == 0.0)
     assert np.all(record['cmd_failsafe'][clear] == 0.0)
 
@@ -144,7 +158,7 @@ def test_time_from_appearance_to_reaction() -> None:
 
     The command is not stopped for the observer to settle (issue 13: no stall on appearance).
     """
-    _s, record, summary = _run('appear-from-out-of-range')
+    _s, record, summary = _run('appear-from-out-of-range', 'corridor')
     t = record['cmd_t']
     seen = t[(t >= 2.0) & np.isfinite(record['cmd_h'])]
     assert seen.size and seen[0] - 2.0 <= 2.0 / 90.0 + 0.01
@@ -195,7 +209,8 @@ def test_summary_and_plot_use_the_runs_margin_limit_and_filter_interventions(tmp
     from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize, write_outputs
     from zcbf_assist.sim.scenario import load_scenario
 
-    scenario = load_scenario('sensor-dropout')
+    scenario = load_scenario('sensor-dropout').with_params(
+        load_params_file(CONFIG / 'corridor.yaml'))
     scenario = replace(scenario, duration=4.0)
     config = LoopConfig.from_config(scenario)
     config = replace(config, assist=replace(config.assist, margin=0.45, input_limit=70.0))
@@ -212,7 +227,7 @@ def test_summary_and_plot_use_the_runs_margin_limit_and_filter_interventions(tmp
 def test_a_dropoff_is_approached_without_docking_into_its_blind_zone() -> None:
     # a kerb: closer than the near edge of the visible floor it cannot be seen (-Inf); the
     # chair rests short of it instead of docking, hunting in and out and backing off blind
-    _s, record, summary = _run('dropoff-ahead')
+    _s, record, summary = _run('dropoff-ahead', 'corridor')
     assert summary['violations'] == 0 and summary['failsafe_events'] == 0
     assert summary['max_reverse_mps'] < 0.01
     assert not np.any(np.isneginf(record['sensing_range']))

@@ -8,6 +8,7 @@ inputs, odometry, parameters and frame size.
 
 import math
 
+from profiles import corridor
 import pytest
 
 from zcbf_assist.core import (
@@ -97,7 +98,7 @@ def test_starting_next_to_a_person_under_the_minimum_depth_is_not_clear(camera) 
 def test_assist_inputs_received_in_the_future_of_the_clock_are_stale() -> None:
     # under use_sim_time the assist's clock is ROS time: a /clock that goes back by 5 s must
     # not make the last estimate "fresh" for 5.2 s
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     for k in range(100):
         _ready(logic, 10.0 + k * 0.01, 100.0, distance=1.5)
         logic.step(10.0 + k * 0.01)
@@ -133,7 +134,7 @@ def test_one_range_stamped_in_the_future_does_not_block_the_correct_ones() -> No
 
 
 def test_assist_takes_a_future_stamped_range_as_no_information() -> None:
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     _ready(logic, 0.0, 60.0, distance=math.inf)
     logic.on_range(0.01, math.inf, 0.28, capture_age=-1000.0)
     cmd = logic.step(0.01)
@@ -142,7 +143,7 @@ def test_assist_takes_a_future_stamped_range_as_no_information() -> None:
 
 # ----------------------------------------------------------- 4: human input sources
 def test_cmd_vel_in_cannot_drive_without_the_enable_button() -> None:
-    logic = AssistLogic(AssistParams(require_enable_button=True, enable_button=0))
+    logic = AssistLogic(corridor(require_enable_button=True, enable_button=0))
     _ready(logic, 0.0, 0.0, distance=math.inf)
     logic.on_joy(0.0, [0.0, 0.0], [0])
     for k in range(60):                     # the joystick goes silent, cmd_vel_in 1.25 m/s
@@ -153,7 +154,7 @@ def test_cmd_vel_in_cannot_drive_without_the_enable_button() -> None:
 
 
 def test_the_joystick_at_rest_has_priority_over_cmd_vel_in() -> None:
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     totals = []
     for k in range(200):                    # both at 50 Hz, interleaved, nothing in view
         now = k * 0.01
@@ -171,7 +172,7 @@ def test_the_joystick_at_rest_has_priority_over_cmd_vel_in() -> None:
 
 
 def test_scales_apply_to_cmd_vel_in() -> None:
-    logic = AssistLogic(AssistParams(scale_linear=0.5, scale_angular=0.25))
+    logic = AssistLogic(corridor(scale_linear=0.5, scale_angular=0.25))
     logic.on_twist(0.0, 1.0, 0.4)              # 0.4 rad/s: half of turn_rate_full_scale
     logic.on_range(0.0, math.inf)
     cmd = logic.step(0.0)
@@ -254,10 +255,10 @@ def test_a_longer_timeout_never_revives_an_expired_input() -> None:
     # found by the stateful adversary: the range went silent for 0.3 s (fail-safe), then a
     # set of sensor_timeout 0.5 s made the 0.3 s old range "fresh" again; an input still
     # fresh at the set lives as long as the new timeout says
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     _ready(logic, 0.0, 60.0)
     logic.step(0.3)
-    logic.set_params(AssistParams(sensor_timeout=0.5, joy_timeout=1.0))
+    logic.set_params(corridor(sensor_timeout=0.5, joy_timeout=1.0))
     cmd = logic.step(0.31)
     assert cmd.failsafe and 'range silent' in cmd.reason and 'joystick silent' not in cmd.reason
     assert logic.step(0.9).u_h == 60.0             # 0.9 s old: fresh under the new 1.0 s
@@ -265,9 +266,9 @@ def test_a_longer_timeout_never_revives_an_expired_input() -> None:
 
 
 def test_assist_parameter_set_keeps_the_inputs() -> None:
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     _ready(logic, 0.0, 60.0, distance=math.inf)
-    logic.set_params(AssistParams(eta1=0.6))
+    logic.set_params(corridor(eta1=0.6))
     assert logic.step(0.01).total == 60.0
 
 
@@ -277,7 +278,7 @@ def test_a_frame_beyond_the_pixel_budget_is_rejected_before_decoding() -> None:
     with pytest.raises(DepthFormatError, match='max_pixels'):
         decode_depth_raw('16UC1', 4000, 3000, 8000, 0, data, DepthParams().max_pixels)
     rejected: list[str] = []
-    graph = GraphLogic(DepthParams(), ObserverParams(), AssistParams(),
+    graph = GraphLogic(DepthParams(), ObserverParams(), corridor(),
                        GraphOutputs(on_rejected_image=lambda t, why: rejected.append(why)))
     assert graph.depth_image(0.0, '16UC1', 4000, 3000, 8000, 0, data) is None
     assert rejected and 'max_pixels' in rejected[0]
@@ -298,8 +299,9 @@ def test_closed_loop_cases_of_the_findings_keep_the_margin(name: str) -> None:
     # joystick +100 % against a still obstacle that approaches at 0.35 m/s from 4 s (the
     # assist reverses at up to 0.4 m/s), or a person who steps up to 0.25 m: the chair never
     # gets closer, and never backs off faster than max_assist_reverse
-    harness = run_finding_case(name)
-    reverse = AssistParams().max_assist_reverse / 0.0125
+    # the corridor mode, where the findings were made (the default scan mode: below)
+    harness = run_finding_case(name, corridor())
+    reverse = corridor().max_assist_reverse / 0.0125
     assert min(total for _, _, _, total in harness.log) >= -reverse - 1e-9
     if name.startswith('person'):
         # under the margin from the step on: the fail-safe ramp from the last command
@@ -309,14 +311,42 @@ def test_closed_loop_cases_of_the_findings_keep_the_margin(name: str) -> None:
         assert min(total for t, _, _, total in harness.log if t > 6.0) == \
             pytest.approx(-reverse)
     else:
-        assert harness.min_gap > AssistParams().margin, harness.min_gap
+        assert harness.min_gap > corridor().margin, harness.min_gap
     if name.startswith('clock'):
         assert harness.assist.clock_jumps >= 1 and harness.observer.clock_jumps >= 1
 
 
+@pytest.mark.parametrize('name', [n for n in FINDING_CASES if not n.startswith('person')])
+def test_the_default_scan_mode_keeps_the_body_off_in_the_findings_cases(name: str) -> None:
+    # the harness feeds hazard_scan and odometry as assist_node takes them (the footprint,
+    # the defaults): the body's front (0.2925 m ahead of the camera) plus its clearance
+    # stays off the obstacle closing in at 0.35 m/s through the clock step, the odometry
+    # jump and the dead camera, and without odometry the chair does not move
+    from zcbf_assist.core.assist_params import AssistParams
+
+    harness = run_finding_case(name)
+    keep_out = AssistParams().keep_out_ahead
+    reverse = AssistParams().max_assist_reverse / 0.0125
+    assert min(total for _, _, _, total in harness.log) >= -reverse - 1e-9
+    if name.startswith('odometry silent'):
+        assert max(total for _, _, _, total in harness.log) == 0.0
+    else:
+        assert harness.min_gap > keep_out, (harness.min_gap, keep_out)
+
+
+@pytest.mark.xfail(strict=True, reason='the scan mode has no close hold: a person stepping '
+                   'to 0.25 m (inside the body outline, under the D435i minimum depth) is '
+                   'seen between the legs as clear, and the resting chair creeps 11 mm on '
+                   'until the floor seen free ends (docs/LIMITS.md); the corridor mode backs '
+                   'off at the reverse limit')
+def test_the_default_scan_mode_never_closes_in_on_a_person_stepping_up() -> None:
+    harness = run_finding_case('person steps up to 0.25 m at 6 s')
+    assert harness.min_gap >= 0.25 - 1e-3, harness.min_gap
+
+
 def test_a_stop_only_assist_stops_for_a_person_stepping_up_and_never_reverses() -> None:
     harness = run_finding_case('person steps up to 0.25 m at 6 s',
-                               AssistParams(allow_assist_reverse=False))
+                               corridor(allow_assist_reverse=False))
     after = [total for t, _, _, total in harness.log if t > 6.0]
     assert min(total for _, _, _, total in harness.log) >= 0.0
     assert max(after[10:]) <= 0.0 + 1e-9          # stopped within 10 steps of the step-up

@@ -5,6 +5,7 @@
 from dataclasses import replace
 import math
 
+from profiles import corridor
 import pytest
 
 from zcbf_assist.core.assist_command import Level
@@ -19,7 +20,7 @@ from zcbf_assist.params import build, dissertation
 RATE = 100.0
 DECEL_PCT = 1.33 * 80.0     # %/s
 #: The dissertation's design (config/dissertation.yaml): the tests of its rules use it.
-DISSERTATION = dissertation('assist_node', AssistParams())
+DISSERTATION = dissertation('assist_node', corridor())
 
 
 def _ready(logic: AssistLogic, now: float, u_h: float, distance: float = 2.5,
@@ -30,14 +31,14 @@ def _ready(logic: AssistLogic, now: float, u_h: float, distance: float = 2.5,
 
 
 def test_clear_path_passes_the_joystick_through() -> None:
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     _ready(logic, 0.0, 40.0, distance=math.inf)
     cmd = logic.step(0.01)
     assert cmd.total == 40.0 and not cmd.failsafe and cmd.level == Level.OK
 
 
 def test_joystick_silence_gives_u_h_zero_after_joy_timeout() -> None:
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     _ready(logic, 0.0, 40.0)
     logic.on_range(0.4, 2.5)
     logic.on_estimate(0.4, 0.0, True)
@@ -130,7 +131,7 @@ def test_settling_observer_may_back_off_but_never_adds_forward() -> None:
 
 
 def test_negative_range_is_rejected_as_nan() -> None:
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     _ready(logic, 0.0, 40.0, distance=-1e200)
     cmd = logic.step(0.0)
     assert cmd.failsafe and 'NaN' in cmd.reason and 'negative' in cmd.reason
@@ -152,7 +153,7 @@ def test_range_is_predicted_from_its_capture_time() -> None:
 
 
 def test_reversing_stays_allowed_in_failsafe() -> None:
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     logic.on_joy(0.0, [0.0, -0.3], [])
     logic.on_range(0.0, math.nan)
     cmd = logic.step(0.0)
@@ -167,7 +168,7 @@ def test_total_is_saturated_to_the_input_limit() -> None:
 
 
 def test_nan_and_short_joy_are_rejected_with_a_reason() -> None:
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     assert 'axes' in logic.on_joy(0.0, [0.5], [])
     assert 'not finite' in logic.on_joy(0.0, [0.0, math.nan], [])
     assert 'not finite' in logic.on_twist(0.0, math.inf, 0.0)
@@ -177,7 +178,7 @@ def test_nan_and_short_joy_are_rejected_with_a_reason() -> None:
 
 
 def test_enable_button_and_scale() -> None:
-    logic = AssistLogic(AssistParams(require_enable_button=True, enable_button=0,
+    logic = AssistLogic(corridor(require_enable_button=True, enable_button=0,
                                      scale_linear=0.5))
     logic.on_range(0.0, math.inf)
     logic.on_joy(0.0, [0.0, 1.0], [0])
@@ -187,7 +188,7 @@ def test_enable_button_and_scale() -> None:
 
 
 def test_bypass_publisher_is_an_error() -> None:
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     _ready(logic, 0.0, 10.0, distance=math.inf)
     logic.bypass_publishers = 1
     cmd = logic.step(0.0)
@@ -197,7 +198,7 @@ def test_bypass_publisher_is_an_error() -> None:
 def test_twist_input_through_the_model() -> None:
     # REP 103: angular.z in rad/s; the turn is the Joy's axis, omega / turn_rate_full_scale
     # (issue 23 finding 5: 0.3 rad/s was taken as 0.3 of a full turn, 0.24 rad/s)
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     logic.on_twist(0.0, 0.25, 0.3)
     logic.on_range(0.0, math.inf)
     cmd = logic.step(0.0)
@@ -222,7 +223,7 @@ def test_recorded_twist_commands_are_in_rad_per_s(tmp_path) -> None:
     from zcbf_assist.bag.format import TYPESTORE, BagRecorder, BagWriter
     from zcbf_assist.core.depth import DepthParams
 
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     logic.on_joy(0.0, [0.5, 0.2], [])
     logic.on_range(0.0, math.inf)
     cmd = logic.step(0.0)
@@ -255,7 +256,7 @@ def test_unknown_and_mistyped_parameters() -> None:
 def test_each_command_names_the_frame_of_the_range_it_used() -> None:
     from zcbf_assist.core.assist_command import STATE_INDEX
 
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     logic.on_joy(0.0, [0.0, 0.4], [])
     assert math.isnan(logic.step(0.0).range_stamp)          # no range yet
     logic.on_range(0.01, 2.0, 0.28, 0.004, 3.0, stamp=1797332641.125361)
@@ -351,7 +352,7 @@ def test_the_command_limit_stops_short_of_its_reserve_and_backs_off_only_for_the
     # where it is (it used to creep on to a = n0 and back off at the next late reading);
     # below n0 the bound itself needs a retreat: v = (a - cbar d) / tau - cbar, as before.
     # eta1 10 1/s: the filter alone would allow more, so the limit is what binds.
-    params = replace(AssistParams(), eta1=10.0, late_reading_allowance=0.1)
+    params = replace(corridor(), eta1=10.0, late_reading_allowance=0.1)
     tau = WATCHDOG_HOLD / params.rate
     cbar, d = params.closing_speed_bound, params.actuation_delay
     at_rest = cbar * (d + tau)

@@ -13,9 +13,10 @@ from dataclasses import replace
 import math
 
 import numpy as np
+from profiles import corridor, point
 import pytest
 
-from zcbf_assist.core.assist_params import WATCHDOG_HOLD, AssistParams
+from zcbf_assist.core.assist_params import WATCHDOG_HOLD
 from zcbf_assist.core.clocks import CLOCK_SKEW_TOLERANCE_S
 from zcbf_assist.core.close_hold import CloseHold
 from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, RawDepth
@@ -39,7 +40,7 @@ def test_the_command_limit_holds_each_command_for_one_and_a_half_periods() -> No
     # keeps the reserve cbar L (L = late_reading_allowance, here 0.1 s), so the largest
     # command is v = (r - delta - margin - cbar (d + L)) / tau - cbar. eta1 10 1/s: the
     # filter alone would allow more (about eta1 h), so the limit is what binds
-    params = replace(AssistParams(), eta1=10.0, late_reading_allowance=0.1)
+    params = replace(corridor(), eta1=10.0, late_reading_allowance=0.1)
     logic = AssistLogic(params)
     r = 0.387
     _fresh(logic, 10.0, r)
@@ -55,7 +56,7 @@ def test_the_command_limit_holds_each_command_for_one_and_a_half_periods() -> No
 def test_the_range_prediction_shrinks_by_the_closing_of_chair_and_obstacle() -> None:
     # a range read 0.1 s ago, the obstacle approaching at 0.3 m/s, the chair at rest: the
     # filter acts on r - (v_chair - v_obstacle) age = 2.0 - 0.3 x 0.1 = 1.97 m (4.69, 4.76)
-    params = AssistParams()
+    params = corridor()
     logic = AssistLogic(params)
     _fresh(logic, 10.0, 2.0, velocity=-0.3, age=0.1)
     command = logic.step(10.0)
@@ -91,10 +92,10 @@ def test_the_retreat_row_acts_on_the_range_lower_bound() -> None:
     # a hazard dead ahead 0.25 m from the look-ahead point (inside the 0.3 m margin), its
     # range lowered by shrink 0.03 m: the rider at rest is backed off at
     # v = -eta1 (margin - (r - shrink)) = -0.5 (0.3 - 0.22) = -0.04 m/s
-    params = AssistParams()
+    params = point()
     assist = params.two_input_assist()
-    point = np.array([[assist.lookahead + 0.25, 0.0]])
-    result, found = assist.filter(point, [0.0, 0.0], shrink=0.03)
+    ahead = np.array([[assist.lookahead + 0.25, 0.0]])
+    result, found = assist.filter(ahead, [0.0, 0.0], shrink=0.03)
     assert found.inside.tolist() == [0]
     v, omega = (float(x) for x in result.total)
     assert v == pytest.approx(-params.eta1 * (params.margin - 0.22), abs=2e-3)

@@ -118,13 +118,13 @@ def test_a_recorded_2d_run_replays_through_the_nodes_logic(tmp_path, capsys) -> 
                                       'behind the chair at start-up) is not kept clear: the '
                                       'README limit; a rear source (issue 25) would fix it'))])
 def test_with_the_footprint_the_body_keeps_its_clearance_while_turning(name) -> None:
-    # issue 23 item 2: config/footprint.yaml (the WHILL outline, 0.05 m clearance): the body,
+    # issue 23 item 2: the defaults (the WHILL outline, 0.05 m clearance): the body,
     # not only the camera, stays beyond the clearance less the range error bound (0.03 m)
     # while the rider turns on the spot or hard beside a wall, a door frame, a post or a box;
     # item 8: asks for a turn on the spot inside a 1.1 x 1.4 m lift (no turn fits: it is
     # stopped), and reverses turning toward a bench it passed (the point barrier puts the
     # rear corner into it: 325 steps of contact)
-    config = Loop2DConfig.from_params_file(scenario_dir_2d().parent / 'footprint.yaml')
+    config = Loop2DConfig()
     assert config.assist.body() is not None and config.assist.footprint_clearance == 0.05
     summary = run_2d(load_scenario_2d(name), 'scan', config)['summary']
     assert summary['violations'] == 0, summary
@@ -157,7 +157,7 @@ def _riders_own_pass_time(scenario: Scenario2D) -> float:
     ('table-legs', 6.0, 2.0), ('corridor-120', 7.0, 1.0 / 0.6)])
 def test_with_the_footprint_the_chair_passes_narrow_doors_at_walking_pace(
         name, duration, slower) -> None:
-    # issue 23 item 3: config/footprint.yaml (eta1 2 /s: the speed-dependent margin, a filter
+    # issue 23 item 3: the defaults (eta1 2 /s: the speed-dependent margin, a filter
     # bound steady between scans, the rest at still hazards) passes a 0.80 m door, square and
     # 15 deg askew, the 0.9 m door 20 deg askew and the 0.9 m gap between two tables on
     # 2.5 cm legs within 2x the rider's own time, and the 1.2 m corridor at >= 60 % of the
@@ -166,7 +166,7 @@ def test_with_the_footprint_the_chair_passes_narrow_doors_at_walking_pace(
     # of the old bound: 201 mm at door-080). Before: door-080 and doorway never passed
     import dataclasses
 
-    config = Loop2DConfig.from_params_file(scenario_dir_2d().parent / 'footprint.yaml')
+    config = Loop2DConfig()
     scenario = dataclasses.replace(load_scenario_2d(name), duration=duration)
     summary = run_2d(scenario, 'scan', config)['summary']
     assert summary['body_contact_steps'] == 0, summary

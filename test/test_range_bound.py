@@ -12,6 +12,7 @@ import os
 from hypothesis import given, settings
 from hypothesis import strategies as st
 import numpy as np
+from profiles import corridor
 import pytest
 
 from zcbf_assist.core.assist_params import AssistParams
@@ -73,9 +74,9 @@ def test_range_lower_bound_is_the_formula() -> None:
 
 def test_a_closing_speed_bound_above_the_reverse_limit_is_refused() -> None:
     with pytest.raises(ParameterError, match='closing_speed_bound'):
-        AssistParams(closing_speed_bound=0.6, max_assist_reverse=0.4)
-    assert AssistParams(closing_speed_bound=0.3).closing_speed == 0.3
-    assert AssistParams().closing_speed == AssistParams().max_assist_reverse == 0.4
+        corridor(closing_speed_bound=0.6, max_assist_reverse=0.4)
+    assert corridor(closing_speed_bound=0.3).closing_speed == 0.3
+    assert corridor().closing_speed == corridor().max_assist_reverse == 0.4
 
 
 def _ready(logic: AssistLogic, now: float, u_h: float, distance: float) -> None:
@@ -86,7 +87,7 @@ def _ready(logic: AssistLogic, now: float, u_h: float, distance: float) -> None:
 
 @pytest.mark.parametrize('allow', [True, False])
 def test_too_close_to_measure_backs_off_at_most_at_max_assist_reverse(allow: bool) -> None:
-    logic = AssistLogic(AssistParams(allow_assist_reverse=allow))
+    logic = AssistLogic(corridor(allow_assist_reverse=allow))
     _ready(logic, 0.0, 60.0, 2.0)
     logic.step(0.0)
     logic.on_range(0.01, -math.inf, 0.28, 0.0)
@@ -100,13 +101,13 @@ def test_too_close_to_measure_backs_off_at_most_at_max_assist_reverse(allow: boo
 def test_an_unconverged_observer_no_longer_stops_the_chair() -> None:
     # an obstacle appears 2 m ahead: the settling observer's fail-safe took 60 % to 0; with
     # the bound the filter on r_lb decides (here: no intervention needed at all)
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     logic.on_joy(0.0, [0.0, 0.6], [])
     logic.on_range(0.0, 2.0, 0.28, 0.0)
     logic.on_estimate(0.0, 0.0, False)
     cmd = logic.step(0.0)
     assert not cmd.failsafe and cmd.total == pytest.approx(60.0)
-    old = AssistLogic(replace(AssistParams(), robust_range_bound=False))
+    old = AssistLogic(replace(corridor(), robust_range_bound=False))
     old.on_joy(0.0, [0.0, 0.6], [])
     old.on_range(0.0, 2.0, 0.28, 0.0)
     old.on_estimate(0.0, 0.0, False)
@@ -114,7 +115,7 @@ def test_an_unconverged_observer_no_longer_stops_the_chair() -> None:
 
 
 def test_a_range_that_ages_shrinks_the_bound_and_the_command() -> None:
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     _ready(logic, 0.0, 100.0, 0.6)
     fresh = logic.step(0.0)
     logic.on_joy(0.15, [0.0, 1.0], [])
@@ -124,7 +125,7 @@ def test_a_range_that_ages_shrinks_the_bound_and_the_command() -> None:
 
 
 def test_a_dead_camera_stops_the_chair_and_never_backs_it_blind() -> None:
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     _ready(logic, 0.0, 60.0, 0.5)
     totals = [logic.step(k / 100.0).total for k in range(1, 400)
               if not logic.on_joy(k / 100.0, [0.0, 0.6], [])]
@@ -150,7 +151,7 @@ def test_the_bound_holds_and_the_margin_is_never_entered(seed, closing, latency,
     brake at the acceleration limit the assist is told.
     """
     rng = np.random.default_rng(seed)
-    params = AssistParams(range_error_bound=0.03, actuation_delay=delay,
+    params = corridor(range_error_bound=0.03, actuation_delay=delay,
                           chair_acceleration_limit=accel)
     logic = AssistLogic(params)
     chair = WhillSimLogic(WhillSimParams(acceleration_limit=accel, actuation_delay=delay))
@@ -193,7 +194,7 @@ def test_a_hazard_that_cannot_be_followed_closer_is_not_docked_at() -> None:
     # dissertation's 1/4 and holds the chair back
     totals = {}
     for min_range in (0.28, 0.6):
-        logic = AssistLogic()
+        logic = AssistLogic(corridor())
         logic.on_joy(0.0, [0.0, 0.6], [])
         logic.on_range(0.0, 0.3 + 0.2 + 0.03, min_range, 0.0, 2.95)
         logic.on_estimate(0.0, 0.0, True)
@@ -245,7 +246,7 @@ def _command(params: AssistParams, estimates: list[tuple[float, float]], now: fl
 def test_an_obstacle_that_just_stopped_is_not_docked_at_until_it_has_been_still() -> None:
     # z2 0.3 m/s until t = 1 s, then 0: kappa stays the moving obstacle's 1/4 for
     # docking_still_time (2 s), then docks (0.05); the filter on the range itself
-    p = AssistParams()
+    p = corridor()
     moving = [(k * 0.05, 0.3 if k * 0.05 < 1.0 else 0.0) for k in range(80)]
     controller = p.controller()
 
@@ -281,7 +282,7 @@ def test_a_still_hazard_outside_the_margin_never_backs_the_chair_off(distance: f
     # outside the margin, the filter (4.83) asked for a reverse to restore the standoff; a
     # still hazard cannot reach a chair at rest (dh/dt = 0 >= -alpha(h)), and the range
     # bound's limit carries the guarantee for an estimate that is wrong: the chair rests
-    p = AssistParams()
+    p = corridor()
     assert min(_resting(p, distance, 0.0)) >= 0.0
     assert min(_resting(p, distance, 0.0, u_h=-20.0)) == -20.0    # the rider's own reverse
     # a hazard that closes at 0.3 m/s is backed off from, as before
@@ -294,7 +295,7 @@ def test_a_hazard_closing_slower_than_still_is_held_at_the_margin_by_the_bound()
     # the rest trusts a z2 under MOVING_OBSTACLE_SPEED; a hazard creeping at 0.04 m/s that
     # the estimate calls still closes on the resting chair until the range bound's limit
     # (cbar, docs/BOUND.md) backs it off: the chair never enters the margin
-    p = AssistParams()
+    p = corridor()
     logic, chair = AssistLogic(p), WhillSimLogic(WhillSimParams())
     obstacle, worst = 0.50, math.inf
     for k in range(1, 801):
@@ -315,7 +316,7 @@ def test_a_hazard_closing_slower_than_still_is_held_at_the_margin_by_the_bound()
 def test_the_filter_acts_on_the_range_and_the_bound_only_limits_it() -> None:
     # far from the margin the bound's limit does not bind: by default the command is the
     # filter on the range itself; filter_on_lower_bound evaluates it at r_lb = r - delta
-    p = AssistParams()
+    p = corridor()
     controller = p.controller()
     still = [(3.0, 0.0)]
     assert _command(p, still, 3.0, 0.9) == pytest.approx(
@@ -333,7 +334,7 @@ def _silent_camera_run(silence: float, latency: float) -> float:
     says the obstacle is still (wrong, the bound is what keeps the margin); the rider at full
     stick; from 3 s no frame is captured for `silence` [s].
     """
-    params = AssistParams(range_error_bound=0.03)
+    params = corridor(range_error_bound=0.03)
     logic, chair = AssistLogic(params), WhillSimLogic(WhillSimParams())
     obstacle, dt, frame = 2.0, 0.001, 1.0 / 30.0
     next_frame, next_step, t, worst, pending = 0.0, 0.0, 0.0, math.inf, []

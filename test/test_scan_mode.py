@@ -5,6 +5,7 @@
 import math
 
 import numpy as np
+from profiles import corridor, point
 import pytest
 
 from zcbf_assist.core.assist_command import Level
@@ -14,7 +15,8 @@ from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 
 BEARINGS = np.linspace(-0.75, 0.75, 61)       # about the D435i's 87 deg, as hazard_scan
-SCAN = AssistParams(mode='scan')
+#: the scan mode's point barrier, as it shipped (the rules below are the scan mode's own)
+SCAN = point()
 
 
 def _wall_scan(distance: float) -> np.ndarray:
@@ -29,13 +31,20 @@ def _drive(logic: AssistLogic, now: float, forward: float, turn: float,
     logic.on_scan(now, BEARINGS, ranges, 0.28, 6.0, near=1.0)
 
 
-def test_the_corridor_mode_stays_the_default_and_a_mode_is_checked_by_name() -> None:
-    assert AssistParams().mode == 'corridor'
+def test_the_footprint_is_the_default_and_a_mode_is_checked_by_name() -> None:
+    # issue 23 item 6: the scan mode with the WHILL Model CR's outline is the default;
+    # config/corridor.yaml selects the corridor mode as it shipped before
+    from zcbf_assist.core.footprint import WHILL_FOOTPRINT
+
+    default = AssistParams()
+    assert default.mode == 'scan' and default.footprint == WHILL_FOOTPRINT
+    assert default.keep_out_ahead == pytest.approx(0.3425)
+    assert corridor().mode == 'corridor' and corridor().eta1 == 0.5
     with pytest.raises(ParameterError, match='mode'):
         AssistParams(mode='sideways')
     # in the corridor mode scans are not read: nothing changes, nothing warns; odometry is
     # (the seen-free floor's heading, core/free_space.py), and bad odometry is refused
-    logic = AssistLogic()
+    logic = AssistLogic(corridor())
     assert logic.on_scan(0.0, BEARINGS, [math.nan] * 3, 0.28, 6.0) == ''
     assert 'not finite' in logic.on_pose(0.0, math.nan, 0.0, 0.0)
     assert logic.on_pose(0.0, 1.0, 0.0, 0.0) == ''
@@ -152,14 +161,14 @@ def test_an_old_scan_brakes_as_a_fresh_one_of_the_wall_nearer_by_the_bound() -> 
     logic.on_joy(0.0, [0.0, 0.8], [])
     logic.on_scan(0.0, BEARINGS, _wall_scan(1.2), 0.28, 6.0, near=1.0, capture_age=age)
     cmd = logic.step(0.0)
-    fresh = AssistParams(mode='scan', robust_range_bound=False).scan_assist()
+    fresh = point(robust_range_bound=False).scan_assist()
     fresh.add_scan(0.0, (0.0, 0.0, 0.0), BEARINGS,
                    _wall_scan(1.2 - delta - cbar * (age + horizon)), 0.28, 6.0, 1.0)
     expected = fresh.command((0.0, 0.0, 0.0), 0.8 * 100.0 * WHILL_GAIN_MPS_PER_PCT, 0.0, 0.0)
     assert cmd.total == pytest.approx(expected.v / WHILL_GAIN_MPS_PER_PCT, rel=1e-6)
     assert cmd.h == pytest.approx(expected.min_h, rel=1e-6)
     # without the bound: the dissertation's design on the newest points, a faster command
-    design = AssistLogic(AssistParams(mode='scan', robust_range_bound=False))
+    design = AssistLogic(point(robust_range_bound=False))
     design.on_pose(0.0, 0.0, 0.0, 0.0)
     design.on_joy(0.0, [0.0, 0.8], [])
     design.on_scan(0.0, BEARINGS, _wall_scan(1.2), 0.28, 6.0, near=1.0, capture_age=age)
@@ -177,7 +186,7 @@ def test_a_hazard_creeping_up_through_over_reading_scans_stays_beyond_the_margin
     from zcbf_assist.core.unicycle import unicycle_step
 
     lookahead, margin = SCAN.camera_ahead, SCAN.margin
-    for params, keeps in ((SCAN, True), (AssistParams(mode='scan', robust_range_bound=False),
+    for params, keeps in ((SCAN, True), (point(robust_range_bound=False),
                                          False)):
         logic = AssistLogic(params)
         pose, v, omega = (0.0, 0.0, 0.0), 0.0, 0.0
@@ -250,7 +259,7 @@ def test_the_scan_mode_plans_for_the_chairs_dynamics_against_the_papers_obstacle
 
 @pytest.mark.parametrize('name', ['person-approach', 'paper-4.3'])
 def test_the_footprint_meets_a_hazard_coming_at_it_with_the_chairs_own_dynamics(name) -> None:
-    # config/footprint.yaml's eta1 2 /s, made for still door frames, let a WHILL Model CR
+    # the footprint's eta1 2 /s (the defaults), made for still door frames, let a WHILL Model CR
     # (config/whill_model_cr.yaml: 0.34 m/s^2 into reverse, 0.1 s delay) drive on toward a
     # person walking up at 0.6 m/s until it could no longer back away: 111 samples of body
     # contact, -0.130 m (corridor mode +0.484 m); approach_eta1 meets an approaching hazard
@@ -268,7 +277,6 @@ def test_the_footprint_meets_a_hazard_coming_at_it_with_the_chairs_own_dynamics(
     data['camera'] = {**data['camera'], 'width': 424, 'height': 240, 'rate_hz': 30.0}
     scenario = parse_scenario(data)
     scenario = scenario.with_params(load_params_file(config_dir / 'whill_model_cr.yaml'))
-    scenario = scenario.with_params(load_params_file(config_dir / 'footprint.yaml'))
     config = LoopConfig.from_config(scenario)
     assert config.assist.body() is not None and config.assist.actuation_delay == 0.1
     summary = summarize(scenario, run_offline(scenario, config), config.assist, 'offline')
@@ -278,19 +286,15 @@ def test_the_footprint_meets_a_hazard_coming_at_it_with_the_chairs_own_dynamics(
 
 def test_a_chair_at_rest_before_a_wall_is_not_backed_off_by_dropped_frames() -> None:
     # sensor-dropout (a still wall, 40 % stick, 30 % of the 90 Hz frames lost) with the
-    # footprint (config/footprint.yaml, eta1 2 /s: the command limit, not the filter, brings
+    # footprint (the defaults, eta1 2 /s: the command limit, not the filter, brings
     # the chair to rest): it rested where the bound had no room to age, and each run of lost
     # frames backed it off in one step (37 commands down to -0.34 m/s, 16 sign flips); with
     # late_reading_allowance's reserve it stops and stays
-    from pathlib import Path
 
-    from zcbf_assist.params import load_params_file
     from zcbf_assist.sim.closed_loop import LoopConfig, run_offline, summarize
     from zcbf_assist.sim.scenario import load_scenario
 
-    config_dir = Path(__file__).resolve().parents[1] / 'config'
-    scenario = load_scenario('sensor-dropout').with_params(
-        load_params_file(config_dir / 'footprint.yaml'))
+    scenario = load_scenario('sensor-dropout')
     config = LoopConfig.from_config(scenario)
     assert config.assist.mode == 'scan' and config.assist.eta1 == 2.0
     summary = summarize(scenario, run_offline(scenario, config), config.assist, 'offline')
@@ -311,8 +315,8 @@ def test_the_1d_loop_measures_the_same_body_in_both_modes() -> None:
     from zcbf_assist.sim.scenario import load_scenario
 
     config_dir = Path(__file__).resolve().parents[1] / 'config'
-    corridor = load_scenario('stationary-stop')
-    footprint = corridor.with_params(load_params_file(config_dir / 'footprint.yaml'))
+    footprint = load_scenario('stationary-stop')
+    corridor = footprint.with_params(load_params_file(config_dir / 'corridor.yaml'))
     figures = {}
     for name, scenario in (('corridor', corridor), ('footprint', footprint)):
         config = LoopConfig.from_config(scenario)
@@ -338,15 +342,11 @@ def test_the_1d_ideal_command_keeps_what_the_assist_keeps_hazards_from() -> None
     # over-braking compares the command with the filter on the true range; with the footprint
     # that filter must keep the body's front and clearance (0.3425 m ahead of the camera), not
     # the camera's 0.3 m margin: at 0.3435 m from a still wall it allowed 6 % forward
-    from pathlib import Path
 
-    from zcbf_assist.params import load_params_file
     from zcbf_assist.sim.closed_loop import LoopConfig, ideal_command
     from zcbf_assist.sim.scenario import load_scenario
 
-    config_dir = Path(__file__).resolve().parents[1] / 'config'
-    scenario = load_scenario('stationary-stop').with_params(
-        load_params_file(config_dir / 'footprint.yaml'))
+    scenario = load_scenario('stationary-stop')
     assist = LoopConfig.from_config(scenario).assist
     wall = float(scenario.nearest_hazard(np.array([0.0]))[0])
     assert assist.keep_out_ahead == pytest.approx(0.3425)

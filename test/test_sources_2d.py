@@ -20,7 +20,7 @@ from zcbf_assist.sim.world2d import Face, World
 
 pytestmark = pytest.mark.unit
 
-FOOTPRINT = config_dir() / 'footprint.yaml'
+POINT = config_dir() / 'point.yaml'
 
 
 def test_a_lidar_sees_the_faces_at_its_height_only() -> None:
@@ -47,7 +47,7 @@ def test_a_scenario_source_is_checked_naming_its_key() -> None:
 
 
 def _run(name: str, footprint: bool = True) -> dict:
-    config = Loop2DConfig.from_params_file(FOOTPRINT if footprint else None)
+    config = Loop2DConfig.from_params_file(None if footprint else POINT)
     return run_2d(load_scenario_2d(name), 'scan', config)
 
 
@@ -96,7 +96,7 @@ def test_sources_pass_through_ros_parameters_and_a_bags_config(tmp_path) -> None
     from zcbf_assist.core.observer_logic import ObserverParams
     from zcbf_assist.params import build, ros_values
 
-    params = Loop2DConfig.from_params_file(FOOTPRINT).assist
+    params = Loop2DConfig.from_params_file(None).assist
     scenario = load_scenario_2d('camera-dies-lidar-lives')
     from zcbf_assist.sim.closed_loop_2d import with_sources
     chair = with_sources(params, scenario)

@@ -5,6 +5,7 @@
 import math
 
 import numpy as np
+from profiles import corridor as corridor_profile
 import pytest
 
 from zcbf_assist.core.close_hold import ODOM_JUMP_M, ODOM_MAX_GAP_S, OdomHistory
@@ -186,13 +187,14 @@ def test_turning_away_from_a_wall_never_reverses_in_the_corridor_mode() -> None:
     # wall mid-turn (range 0.448 -> 0.388 m, h inside kappa/eta1 but outside the margin). A
     # still hazard outside the margin is rested at, never backed off from (CorridorMode)
     scenario = load_scenario_2d('turn-away-from-wall')
-    run = run_2d(scenario, 'corridor')
+    run = run_2d(scenario, 'corridor', Loop2DConfig(assist=corridor_profile()))
     corridor, record = run['summary'], run['record']
     assert corridor['violations'] == 0
     turning = record['omega_h'] != 0.0
     assert turning.sum() > 200 and np.min(record['v'][turning]) >= 0.0
     assert corridor['reverse_m'] == 0.0
-    without = run_2d(scenario, 'corridor', Loop2DConfig(depth_odometry=False))['summary']
+    without = run_2d(scenario, 'corridor', Loop2DConfig(assist=corridor_profile(),
+                                                        depth_odometry=False))['summary']
     # depth_node without /whill/odom: the straight-motion hold's blind retreat (213 mm)
     assert without['min_v_m_s'] < -0.2 and without['reverse_m'] > 0.1
 

@@ -259,9 +259,13 @@ def test_the_travel_to_the_margin_is_where_the_disc_first_touches_a_point() -> N
     assert math.hypot(2.5 - (lookahead + travelled), 0.18) == pytest.approx(margin)
 
 
-def test_an_approach_gain_above_eta1_is_refused_naming_the_key() -> None:
+def test_the_approach_gain_is_at_most_eta1() -> None:
+    # a hazard coming at the chair is never met more loosely than a still one: an eta1 set
+    # below the default approach_eta1 (1 /s) caps it, rather than refusing a params file that
+    # sets eta1 alone (the campaign draws eta1 from 0.3 /s)
     from zcbf_assist.core.assist_params import AssistParams
 
-    with pytest.raises(ParameterError, match='approach_eta1: 1.5 1/s is above eta1 0.5'):
-        AssistParams(mode='scan', approach_eta1=1.5)
-    assert AssistParams(mode='scan', eta1=2.0, approach_eta1=1.0).approach_eta1 == 1.0
+    slow = AssistParams(mode='scan', eta1=0.5).two_input_assist()
+    assert slow.approach_alpha is not None and slow.approach_alpha.eta1 == 0.5
+    fast = AssistParams(mode='scan', eta1=2.0, approach_eta1=1.0).two_input_assist()
+    assert fast.approach_alpha is not None and fast.approach_alpha.eta1 == 1.0

@@ -141,25 +141,18 @@ def test_a_covered_lens_stops_the_chair_in_both_modes(mode) -> None:
 
 
 def test_a_covered_lens_stops_the_whole_body_short_of_the_floor_last_seen_free() -> None:
-    # the footprint (config/footprint.yaml: the WHILL outline, its front 0.2925 m ahead of the
+    # the footprint (the defaults: the WHILL outline, its front 0.2925 m ahead of the
     # camera, 0.05 m clearance): the seen-free rule kept the camera's point margin (0.3 m)
     # short of the floor's end, so the body's clearance zone reached 0.04 m past it, and the
     # first frame after the cover showed the wall inside it (covered-lens: a 0.4 m/s retreat)
-    import yaml
-
-    from zcbf_assist.interfaces import config_dir
-
-    footprint = yaml.safe_load((config_dir() / 'footprint.yaml').read_text())
-    values = {k: v for k, v in footprint['assist_node']['ros__parameters'].items()
-              if k != 'mode'}
-    params = AssistParams(mode='scan', **values)
+    params = AssistParams()
     body_ahead = params.body().front - params.camera_ahead + params.footprint_clearance
 
     def covered(camera, gap, t):
         frame = camera.render(gap)
         return frame if t < 1.0 else np.zeros_like(frame)
 
-    run = _drive(covered, 2.5, 100.0, 8.0, mode='scan', **values)
+    run = _drive(covered, 2.5, 100.0, 8.0, mode='scan')
     assert body_ahead == pytest.approx(0.3425)
     assert run['min_gap'] >= body_ahead + params.range_error_bound, run['min_gap']
     assert run['commands'][-1] <= 0.0 and min(run['commands']) > -1.0   # stopped, no retreat
@@ -176,11 +169,13 @@ def test_a_post_beside_the_chair_is_remembered_through_a_long_wait() -> None:
     # of it here); points now expire only once the camera has also moved 1 m. Since the
     # remembered points' bound has no scan age in it (issue 23 item 3) the camera comes to
     # 0.449 m; expiring by time alone (KEEP_DISTANCE_M = KEEP_RADIUS_M = 0) it comes to 0.422
-    from zcbf_assist.sim.closed_loop_2d import run_2d
+    from profiles import point
+
+    from zcbf_assist.sim.closed_loop_2d import Loop2DConfig, run_2d
     from zcbf_assist.sim.scenarios2d import load_scenario_2d
 
     scenario = load_scenario_2d('long-wait-beside-post')
-    summary = run_2d(scenario, 'scan')['summary']
+    summary = run_2d(scenario, 'scan', Loop2DConfig(assist=point()))['summary']
     assert summary['violations'] == 0
     assert summary['min_clearance_m'] + scenario.margin >= 0.435, summary
 

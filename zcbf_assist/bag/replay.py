@@ -47,6 +47,14 @@ def config_json(depth: DepthParams, observer: ObserverParams, assist: AssistPara
                        'assist': asdict(assist)})
 
 
+#: assist_node's defaults before the footprint-aware scan mode became the default (issue 23
+#: item 6), for the parameters a bag's stored config may lack (the corridor mode as shipped
+#: then: config/corridor.yaml); a bag stores every parameter it was recorded with since.
+BEFORE_FOOTPRINT_DEFAULT = {'mode': 'corridor', 'footprint': 'point', 'eta1': 0.5,
+                            'approach_eta1': 0.0, 'docking_error_weight': 0.05,
+                            'late_reading_allowance': 0.0}
+
+
 def _bag_config(bag: Path) -> tuple[DepthParams, ObserverParams, AssistParams]:
     """Return the parameters stored in the bag, else config/*.yaml."""
     meta = None
@@ -70,7 +78,9 @@ def _bag_config(bag: Path) -> tuple[DepthParams, ObserverParams, AssistParams]:
         observer = dict(data['observer'])
         if observer.get('initial_state') is not None:
             observer['initial_state'] = tuple(observer['initial_state'])
-        assist = dict(data['assist'])
+        # a bag recorded before a parameter existed ran without it, or (for the parameters
+        # whose default the switch to the footprint changed) with the default of its day
+        assist = {**BEFORE_FOOTPRINT_DEFAULT, **dict(data['assist'])}
         # the observation sources' groups, (name, fields) pairs in the JSON
         assist['sources'] = tuple((str(name), SourceParams(**group))
                                   for name, group in assist.get('sources', ()))

@@ -120,7 +120,8 @@ def _verdict_2d(has_pass_line: bool, summaries: dict[str, dict[str, Any]]) -> tu
     """Return (ok, line) of a 2-D run: the assist modes' verdict.
 
     ok: scan and corridor have no violation, and where the scenario has a pass line the scan
-    mode passes it without a full stop. zone-stop is the baseline: reported, not judged.
+    mode passes it without a full stop on the way (stops_before_pass: resting at the wall
+    beyond is no stop in the passage). zone-stop is the baseline: reported, not judged.
     """
     problems = [f'{mode}: {s["violations"]} violating steps' for mode, s in summaries.items()
                 if mode != 'zone-stop' and s['violations']]
@@ -128,8 +129,8 @@ def _verdict_2d(has_pass_line: bool, summaries: dict[str, dict[str, Any]]) -> tu
     if scan is not None and has_pass_line:
         if scan['pass_time_s'] is None:
             problems.append('scan: never passed')
-        elif scan['full_stops']:
-            problems.append(f'scan: {scan["full_stops"]} full stops')
+        elif scan['stops_before_pass']:
+            problems.append(f'scan: {scan["stops_before_pass"]} full stops before passing')
     if problems:
         return False, 'FAILED: ' + '; '.join(problems)
     return True, 'ok: no violation in the assist modes' + (
@@ -520,7 +521,7 @@ def build_parser() -> argparse.ArgumentParser:
                             'topics as the live nodes carry them), for `zcbf-assist replay`')
     sim2d.add_argument('--params', metavar='FILE',
                        help='ROS 2 params file: its depth_node and assist_node sections on '
-                            "top of the parameters' defaults (e.g. config/footprint.yaml)")
+                            "top of the parameters' defaults (e.g. config/corridor.yaml)")
     sim2d.set_defaults(func=_sim2d)
     sim = sub.add_parser('sim', parents=[dds], help='run a scenario through the node graph')
     sim.add_argument('--scenario', default='paper-4.3', help='shipped name or YAML file')
@@ -607,7 +608,7 @@ def build_parser() -> argparse.ArgumentParser:
                             '(default: %(default)s)')
     camp2.add_argument('--params', metavar='FILE',
                        help='ROS 2 params file every case runs with: its depth_node and '
-                            'assist_node sections (e.g. config/footprint.yaml)')
+                            'assist_node sections (e.g. config/corridor.yaml)')
     camp2.add_argument('--source-sets', metavar='SETS',
                        help='the chair sources each case is drawn from, comma-separated '
                             'names of campaign2d.SOURCE_SETS (default: every set; camera: '

@@ -62,17 +62,32 @@ WATCHDOG_HOLD = 1.5
 
 @dataclass(frozen=True)
 class AssistParams:
-    """assist_node parameters (dissertation section 4.3 values as defaults)."""
+    """assist_node parameters.
 
-    eta1: float = spec(0.5, unit='1/s', low=1e-3, high=100.0,
-                       description='alpha(h) = eta1 h + eta2 h|h|, eq. (4.85)')
+    The defaults are the footprint-aware scan mode (issue 23 item 6, docs/TURNING.md "The
+    footprint as the default"): the WHILL Model CR's outline kept footprint_clearance from
+    every hazard, eta1 2 /s, approach_eta1 1 /s, kappa 0.01, late_reading_allowance 0.1 s.
+    config/corridor.yaml restores the corridor mode as it shipped before, and
+    config/dissertation.yaml the dissertation's section 4.3 design.
+    """
+
+    eta1: float = spec(2.0, unit='1/s', low=1e-3, high=100.0,
+                       description='alpha(h) = eta1 h + eta2 h|h|, eq. (4.85). With a '
+                                   'footprint a speed-dependent margin: the chair closes in '
+                                   'on a hazard at most at eta1 (d - clearance), so 2 /s '
+                                   'passes a 0.80 m door at walking pace (0.5 /s, the '
+                                   "dissertation's and config/corridor.yaml's, kept a door "
+                                   'jamb 0.12 m beside the body under 0.1 m/s)')
     approach_eta1: float = spec(
-        0.0, unit='1/s', low=0.0, high=100.0,
+        1.0, unit='1/s', low=0.0, high=100.0,
         description="scan mode: eta1 of the condition of a hazard point moving toward the "
                     "chair (a track's velocity into its barrier): alpha(h) = approach_eta1 h "
-                    '+ eta2 h|h| for it, still ones keep eta1; 0: eta1 for all. Lower than '
+                    '+ eta2 h|h| for it (at most eta1: an eta1 set lower caps it), still '
+                    'ones keep eta1; 0: eta1 for all. Lower than '
                     'eta1, the chair meets a hazard that comes at it earlier, as a chair that '
-                    'reverses slower than a person walks must (config/footprint.yaml)')
+                    'reverses slower than a person walks must (the WHILL: at most 0.4 m/s '
+                    'with 0.34 m/s^2; at 2 /s it drove on toward a person walking up until it '
+                    'could not back away, docs/TURNING.md)')
     eta2: float = spec(0.0, unit='1/(m s)', low=0.0, high=100.0,
                        description='quadratic class-K gain, eq. (4.85)')
     gamma: float = spec(1e-4, unit='m^2/s', low=1e-9, high=10.0,
@@ -141,11 +156,13 @@ class AssistParams:
                     'the velocity estimate error, for a moving obstacle',
         reason=KAPPA_REASON)
     docking_error_weight: float = spec(
-        0.05, low=0.01, high=1.0,
+        0.01, low=0.01, high=1.0,
         description='kappa for a still obstacle (|z2| -> 0; estimate_error_weight from |z2| >= '
                     'MOVING_OBSTACLE_SPEED on): the chair approaches to about h = '
                     'kappa/eta1 and rests; nearer, outside the margin, it rests where it is '
-                    '(robust_range_bound only)',
+                    '(robust_range_bound only). 0.01 with eta1 2 /s: 0.005 m; 0.05 with 0.5 /s '
+                    '(config/corridor.yaml) is 0.1 m, which would close a 0.9 m door to the '
+                    '0.554 m wide body',
         reason=KAPPA_REASON)
     docking_still_time: float = spec(
         2.0, unit='s', low=0.0, high=10.0,
@@ -174,14 +191,14 @@ class AssistParams:
         description='command -> chair response delay assumed by the bound (transport and '
                     'WHILL driver)')
     late_reading_allowance: float = spec(
-        0.0, unit='s', low=0.0, high=1.0,
+        0.1, unit='s', low=0.0, high=1.0,
         description='the command limit drives forward only while the bound could age this '
                     'much longer with the chair at rest: a reading up to this late stops the '
                     'chair where it rests instead of backing it off (the bound itself is kept '
-                    'either way). 0: none; the docking standoff kappa/eta1 (0.1 m at the '
-                    'defaults) is the room then. With a high eta1 and a small kappa '
-                    '(config/footprint.yaml: 0.1 s) the limit brings the chair to rest, and '
-                    'without it every late frame backed the chair off')
+                    'either way). 0: none; the docking standoff kappa/eta1 (0.1 m in '
+                    'config/corridor.yaml) is the room then. With a high eta1 and a small '
+                    'kappa (the defaults) the limit brings the chair to rest, and without it '
+                    'every late frame backed the chair off')
     chair_acceleration_limit: float = spec(
         0.0, unit='m/s^2', low=0.0, high=20.0,
         description='smallest acceleration the chair reaches toward a lower command '
@@ -202,7 +219,7 @@ class AssistParams:
         True, description='compute a command on every range and joystick message (the timer '
                           'at rate stays as a watchdog); false: timer only')
     mode: str = spec(
-        'corridor', choices=ASSIST_MODES,
+        'scan', choices=ASSIST_MODES,
         description='corridor: the 1-D filter (4.83)-(4.85) on obstacle_range, the turn passed '
                     'through (the dissertation design); scan: the two-input filter on '
                     'hazard_scan and odometry (v and turn filtered, still hazards remembered, '
@@ -214,7 +231,8 @@ class AssistParams:
                     "WHILL speed profile): the scan mode's turn, and angular.z of cmd_vel_in "
                     'and the Twist output = turn x this (REP 103)')
     footprint: str = spec(
-        'point', description="scan mode: what the barrier keeps clear: 'point' (the look-ahead "
+        WHILL_FOOTPRINT,
+        description="scan mode: what the barrier keeps clear: 'point' (the look-ahead "
                              "point's margin disc, camera_ahead) or the chair's body as "
                              f"{FOOTPRINT_FORMAT}, each hazard point's barrier of its signed "
                              'distance to it (the WHILL Model CR: ' + WHILL_FOOTPRINT + ')')
@@ -256,10 +274,6 @@ class AssistParams:
             if name not in listed:
                 raise ParameterError(f'{name}.type', 'parameters of a source not listed in '
                                      'observation_sources')
-        if self.approach_eta1 > self.eta1:
-            raise ParameterError('approach_eta1', f'{self.approach_eta1:g} 1/s is above eta1 '
-                                 f'{self.eta1:g} 1/s: the chair would close in faster on a '
-                                 'hazard coming at it than on a still one (0: eta1 for all)')
         reverse = self.reverse_limit_pct * WHILL_GAIN_MPS_PER_PCT
         if self.allow_assist_reverse and self.closing_speed_bound > reverse + 1e-12:
             limit = ('max_assist_reverse' if reverse >= self.max_assist_reverse else
@@ -359,7 +373,7 @@ class AssistParams:
         return TwoInputAssist(
             barrier=WheelchairBarrier(margin, self.curvature, self.simplified_barrier),
             alpha=QuadraticClassK(self.eta1, self.eta2), beta=ReciprocalBeta(self.gamma),
-            approach_alpha=QuadraticClassK(self.approach_eta1, self.eta2)
+            approach_alpha=QuadraticClassK(min(self.approach_eta1, self.eta1), self.eta2)
             if self.approach_eta1 > 0.0 else None,
             error_weight=self.docking_error_weight, lookahead=self.camera_ahead,
             max_speed=self.input_limit * WHILL_GAIN_MPS_PER_PCT,

@@ -289,7 +289,7 @@ def run_case_2d(case_id: int, seed: int, modes: tuple[str, ...] = MODES,
     """Run one case in modes (scan among them); return its row (per mode: its figures).
 
     params: a ROS 2 params file whose depth_node and assist_node sections every case runs
-    with (Loop2DConfig.from_params_file; e.g. config/footprint.yaml); source_sets: what the
+    with (Loop2DConfig.from_params_file; e.g. config/point.yaml); source_sets: what the
     chair's sources are drawn from (generate_case_2d). The sound class is judged on the front
     camera's view alone: a case feasible for it is feasible with more sources.
     """

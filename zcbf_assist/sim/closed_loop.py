@@ -310,7 +310,7 @@ FLIP_BAND_PCT = 1.0
 
 
 #: The careful attendant's clearance [m]: the reference of attendant_lag_m keeps the body's
-#: front this far from a hazard (config/footprint.yaml's footprint_clearance), in every mode.
+#: front this far from a hazard (the default footprint_clearance), in every mode.
 ATTENDANT_CLEARANCE_M = 0.05
 
 

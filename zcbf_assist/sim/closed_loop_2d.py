@@ -348,7 +348,9 @@ def summarize_2d(scenario: Scenario2D, mode: str, record: dict[str, FloatArray],
     """Return min clearance beyond the margin, violations, full stops, changes and passing.
 
     min_body_clearance_m: the body's least distance to a hazard [m]; body_contact_steps:
-    steps with the body touching one (body clearance 0).
+    steps with the body touching one (body clearance 0). full_stops: how often the chair came
+    to rest (|v| < 0.01 m/s, |omega| < 0.01 rad/s) while the rider asked to move;
+    stops_before_pass: those until the pass line was crossed.
     """
     clearance = record['clearance'] - scenario.margin
     asks = (np.abs(record['v_h']) > 0.05) | (np.abs(record['omega_h']) > 0.05)
@@ -364,6 +366,10 @@ def summarize_2d(scenario: Scenario2D, mode: str, record: dict[str, FloatArray],
         if line is not None:
             beyond = np.flatnonzero(coordinate >= line)
             passed = float(record['t'][beyond[0]]) if beyond.size else None
+    # the full stops on the way to the pass line (all of them without one, or never passed):
+    # resting at what lies beyond it is no stop in the passage
+    ahead = stopped if passed is None else stopped[record['t'] <= passed]
+    stops_before = int(np.count_nonzero(np.diff(ahead.astype(int)) == 1) + int(ahead[:1].any()))
     # backwards the rider did not ask for [m]: the assist's own retreats
     unasked = (record['v'] < 0.0) & (record['v_h'] >= 0.0)
     reverse = float(np.sum(-record['v'][unasked]) * STEP_S)
@@ -374,8 +380,8 @@ def summarize_2d(scenario: Scenario2D, mode: str, record: dict[str, FloatArray],
             'body_contact_steps': int(np.count_nonzero(record['body_clearance'] <= 0.0)),
             'violations': int(np.count_nonzero(clearance <= 0.0)),
             'full_stops': stops, 'changed_fraction': float(np.mean(changed)),
-            'pass_time_s': passed, 'infeasible_steps': int(np.count_nonzero(
-                record['feasible'] < 0.5))}
+            'pass_time_s': passed, 'stops_before_pass': stops_before,
+            'infeasible_steps': int(np.count_nonzero(record['feasible'] < 0.5))}
 
 
 def write_2d(out_dir: Path, scenario: Scenario2D, runs: dict[str, dict[str, Any]],

@@ -10,7 +10,10 @@ clock), so an adversary can step the ROS clock, stamp a frame in the future, del
 frames, silence or jump the odometry, and switch the human input source.
 
 Time runs in ticks of TICK_S; the camera at CAMERA_HZ, the joystick and odometry at 50 Hz and
-the assist timer at 100 Hz. The chair follows eq. (4.76) instantly (v = total / 80 m/s).
+the assist timer at 100 Hz. The chair follows eq. (4.76) instantly (v = total / 80 m/s). In
+the scan mode (the default) the assist also takes depth_node's hazard_scan of each frame
+(HazardScanner, as sim/graph.DepthStage) and the odometry pose, as assist_node does; the
+corridor mode takes the range and the observer's estimate.
 """
 
 from __future__ import annotations
@@ -29,8 +32,10 @@ from zcbf_assist.core.depth import DepthParams, DepthProcessor, Intrinsics, deco
 from zcbf_assist.core.errors import UnknownNameError
 from zcbf_assist.core.logic import AssistLogic
 from zcbf_assist.core.observer_logic import ObserverLogic, ObserverParams
+from zcbf_assist.core.scan import HazardScanner
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.sim.camera import SimCameraParams, SimulatedD435i
+from zcbf_assist.sim.graph import source_scan
 
 TICK_S = 0.01
 CAMERA_EVERY = 3          # 33.3 Hz
@@ -80,6 +85,7 @@ class Harness:
         fx, fy, cx, cy = self.camera.params.intrinsics
         self.depth = DepthProcessor(config.depth)
         self.depth.set_intrinsics(Intrinsics(fx, fy, cx, cy, config.width, config.height))
+        self.scanner = HazardScanner()
         self.observer = ObserverLogic(config.observer)
         self.assist = AssistLogic(config.assist)
         self.assist_clock = ClockJumpDetector()
@@ -156,6 +162,13 @@ class Harness:
         self.assist.on_free(self._assist_now(), reading.free, reading.free_near, capture_age)
         self.assist.on_range(self._assist_now(), reading.value, self.depth.params.min_range,
                              capture_age, stamp=stamp)
+        front = self.assist.health.front_camera()
+        if self.assist.params.mode == 'scan' and front is not None:
+            # assist_node's hazard_scan callback (depth_node scans every frame)
+            scan = self.scanner.scan(self.depth, raw, stamp)
+            if scan is not None:
+                self.assist.on_source(self._assist_now(), front, source_scan(scan), capture_age,
+                                      stamp)
         estimate = self.observer.on_range(stamp, reading.value, self._observer_now())
         if estimate is not None:
             self.assist.on_estimate(self._assist_now(), estimate.velocity, estimate.converged,
@@ -173,6 +186,9 @@ class Harness:
             velocity = (self.last.total if self.last is not None else 0.0) \
                 * WHILL_GAIN_MPS_PER_PCT
             self.observer.on_odom(self.ros_now(), self.x + adv.odom_offset, velocity)
+            # assist_node's odometry callback: the scan mode's pose (both modes: the heading
+            # of the floor seen free)
+            self.assist.on_pose(now, self.x + adv.odom_offset, 0.0, 0.0, velocity)
 
     def run(self, until: float, each: Callable[[Harness], None] | None = None) -> None:
         """Step until true time until [s], calling each(self) before every tick."""
