@@ -33,3 +33,14 @@ def corridor(**changes: Any) -> AssistParams:
 def point(**changes: Any) -> AssistParams:
     """Return the scan mode's point barrier as it shipped (config/point.yaml)."""
     return profile('point', **changes)
+
+
+def ros_parameters(name: str, **changes: Any) -> list[Any]:
+    """Return config/<name>.yaml's assist_node parameters (and changes) as rclpy Parameters.
+
+    For AssistNode(parameter_overrides=...): a node of that profile in this process.
+    """
+    from rclpy.parameter import Parameter
+
+    values = {**load_params_file(CONFIG / f'{name}.yaml').get('assist_node', {}), **changes}
+    return [Parameter(key, value=value) for key, value in values.items()]

@@ -12,6 +12,7 @@ import time
 from lifecycle_msgs.msg import Transition
 from lifecycle_msgs.srv import ChangeState, GetState
 from nav_msgs.msg import Odometry
+from profiles import CONFIG, ros_parameters
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -87,8 +88,9 @@ def _drive(executor, pubs, seconds: float) -> None:
 
 
 def test_the_assist_goes_through_its_lifecycle_and_leaves_active_with_a_stop(unstarted) -> None:
+    # the corridor mode (config/corridor.yaml): the test feeds obstacle_range
     executor, probe = unstarted
-    node = AssistNode()
+    node = AssistNode(parameter_overrides=ros_parameters('corridor'))
     executor.add_node(node)
     lifecycle = _Lifecycle(executor, probe, 'assist_lifecycle')
     commands = _collect(probe, Joy, '/whill/controller/joy')
@@ -185,7 +187,8 @@ def test_sigint_on_the_assist_process_sends_a_stop_before_it_exits() -> None:
     executor.add_node(probe)
     commands = _collect(probe, Joy, '/whill/controller/joy')
     pubs = _pubs(probe)
-    process = subprocess.Popen([sys.executable, '-m', 'zcbf_assist.nodes.assist_node'],
+    process = subprocess.Popen([sys.executable, '-m', 'zcbf_assist.nodes.assist_node',
+                                '--ros-args', '--params-file', str(CONFIG / 'corridor.yaml')],
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                env=dict(os.environ), start_new_session=True)
     try:

@@ -9,6 +9,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 import numpy as np
+from profiles import ros_parameters
 import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -226,12 +227,12 @@ def test_depth_node_publishes_the_hazard_scan(ros) -> None:
 
 def test_assist_node_in_scan_mode_brakes_for_the_scan_and_stops_when_it_falls_silent(ros
                                                                                     ) -> None:
-    from rclpy.parameter import Parameter
     from sensor_msgs.msg import LaserScan
     from visualization_msgs.msg import MarkerArray
 
     executor, probe, node, pubs, joy_out, diags = _assist(ros)
-    assert node.set_parameters([Parameter('mode', value='scan')])[0].successful
+    # the scan mode's point barrier as it shipped (config/point.yaml)
+    assert all(r.successful for r in node.set_parameters(ros_parameters('point')))
     scan_pub = probe.create_publisher(LaserScan, _t('hazard_scan'), 10)
     odom_pub = probe.create_publisher(Odometry, _t('odom'), 10)
     assert spin_until(executor, lambda: scan_pub.get_subscription_count() and
@@ -291,7 +292,7 @@ def test_assist_node_takes_a_lidar_and_a_rear_point_cloud_as_observation_sources
     from sensor_msgs.msg import LaserScan, PointCloud2, PointField
 
     executor, probe = ros
-    overrides = [Parameter('mode', value='scan'),
+    overrides = [*ros_parameters('point'),
                  Parameter('observation_sources', value=['lidar', 'rear']),
                  Parameter('lidar.type', value='scan'), Parameter('lidar.topic', value='scan'),
                  Parameter('lidar.x', value=0.4), Parameter('lidar.z', value=0.2),
@@ -432,7 +433,7 @@ def test_assist_node_markers_show_rider_and_sent_speed(ros) -> None:
     from visualization_msgs.msg import MarkerArray
 
     executor, probe = ros
-    node = AssistNode()
+    node = AssistNode(parameter_overrides=ros_parameters('corridor'))
     node.set_parameters([Parameter('base_frame', value='chair')])
     executor.add_node(node)
     markers = _collect(probe, MarkerArray, 'assist/markers', 1)
@@ -456,8 +457,9 @@ def test_assist_node_markers_show_rider_and_sent_speed(ros) -> None:
 
 
 def _assist(ros):
+    # the corridor mode as it shipped (config/corridor.yaml): these tests feed obstacle_range
     executor, probe = ros
-    node = AssistNode()
+    node = AssistNode(parameter_overrides=ros_parameters('corridor'))
     executor.add_node(node)
     joy_out = _collect(probe, Joy, '/whill/controller/joy')
     diags = _collect(probe, DiagnosticArray, '/diagnostics')
@@ -900,7 +902,7 @@ def test_assist_node_publishes_the_footprint_it_protects_and_refuses_a_bad_one(r
     refused = node.set_parameters([Parameter('footprint', value='[[1, 1], [2, 1], [2, 2]]')])[0]
     assert not refused.successful and 'footprint' in refused.reason \
         and 'base_link' in refused.reason
-    assert node.logic.params.footprint == 'point'
+    assert node.logic.params.footprint == WHILL_FOOTPRINT          # the default, kept
     assert node.set_parameters([Parameter('mode', value='scan'),
                                 Parameter('footprint', value=WHILL_FOOTPRINT)])[0].successful
     polygons = _collect(probe, PolygonStamped, FOOTPRINT_TOPIC, 1)

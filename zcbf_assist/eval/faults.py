@@ -36,7 +36,7 @@ from zcbf_assist.bringup.processes import (
     stop_on_signals,
 )
 from zcbf_assist.core.errors import BringupError
-from zcbf_assist.interfaces import DIAGNOSTICS_TOPIC, GRAPH, TOPICS
+from zcbf_assist.interfaces import DIAGNOSTICS_TOPIC, GRAPH, TOPICS, config_dir
 from zcbf_assist.output import write_json
 
 NORMAL_PCT = 30.0
@@ -51,6 +51,11 @@ SAFE_PCT = 0.5
 #: under these is judged as a ride-through (never above normal): the fail-safe that load
 #: triggers is the chair's correct answer, not the fault's effect (issue 26).
 LOAD_SYMPTOMS = ('silent longer than sensor_timeout', 'came back after a gap')
+#: The suite's faults are injected into the corridor mode's inputs (obstacle_range, its
+#: estimate, the depth stream): assist_node runs config/corridor.yaml on top of its params file
+#: (the default scan mode's fault handling: test_scan_mode, test_observation_sources and the
+#: offline harness, sim/harness.py).
+PROFILE = {'assist_node': ['--params-file', str(config_dir() / 'corridor.yaml')]}
 TOPIC_IMAGE = TOPICS['depth'].name
 TOPIC_INFO = TOPICS['camera_info'].name
 TOPIC_RANGE = TOPICS['range'].name
@@ -377,9 +382,12 @@ def run_faults(out: Path, names: list[str] | None = None) -> list[FaultResult]:
     group = ProcessGroup(env, out / 'logs')
     graph = {name: (config, remaps) for name, config, remaps in GRAPH}
 
-    def start(name: str) -> None:
+    def arguments(name: str) -> list[str]:
         config, remaps = graph[name]
-        group.start(name, f'zcbf_assist.nodes.{name}', node_arguments(name, config, remaps))
+        return node_arguments(name, config, remaps) + PROFILE.get(name, [])
+
+    def start(name: str) -> None:
+        group.start(name, f'zcbf_assist.nodes.{name}', arguments(name))
 
     restore = stop_on_signals(group)
     import rclpy
@@ -406,9 +414,7 @@ def run_faults(out: Path, names: list[str] | None = None) -> list[FaultResult]:
             injector.sim_time = True
             sim_time = ['-p', 'use_sim_time:=true']
             for name in ('depth_node', 'observer_node', 'assist_node'):
-                config, remaps = graph[name]
-                group.start(name, f'zcbf_assist.nodes.{name}',
-                            node_arguments(name, config, remaps) + sim_time)
+                group.start(name, f'zcbf_assist.nodes.{name}', arguments(name) + sim_time)
             t0 = time.monotonic()
             if not injector.spin(60.0, None, _normal_reached(injector, t0)):
                 raise BringupError('the sim-time graph did not reach the normal command; '
