@@ -121,6 +121,11 @@ def test_a_bearing_too_close_to_measure_is_a_hazard_until_the_next_scan_only() -
     now = memory.points((-0.1, 0.0, 0.0))
     assert now.shape == (1, 2)
     assert np.hypot(*now[0]) == pytest.approx(0.28)
+    # a scan without data there (NaN) tells nothing: the point stays (unknown is not clear)
+    blind = np.full(15, np.inf)
+    blind[-1] = np.nan
+    memory.add_scan(0.15, (-0.1, 0.0, 0.0), wide, blind, 0.28, 3.0, near=1.08)
+    assert memory.points((-0.1, 0.0, 0.0)).shape == (1, 2)
     # the bearing measured again (nothing there): nothing is left of it
     memory.add_scan(0.2, (-0.2, 0.0, 0.0), wide, np.full(15, np.inf), 0.28, 3.0, near=1.08)
     assert memory.points((-0.2, 0.0, 0.0)).shape == (0, 2)

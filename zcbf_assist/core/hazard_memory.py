@@ -98,10 +98,10 @@ class HazardMemory:
         """Take a scan [rad, m] taken at t [s] from the sensor pose (x, y, heading) [m, rad].
 
         -Inf (closer than range_min) is a hazard at range_min until the source's next scan
-        (it has no place: under the minimum depth, or a drop-off nearer than the floor in
-        view; kept as one that went below the view, such points made a trail inside the
-        WHILL's outline, which ends 0.2925 m ahead of the camera, as the chair moved); +Inf
-        and NaN add no point.
+        tells its bearing (a NaN there keeps it): it has no place (under the minimum depth,
+        or a drop-off nearer than the floor in view; kept as one that went below the view,
+        such points made a trail inside the WHILL's outline, which ends 0.2925 m ahead of
+        the camera, as the chair moved); +Inf and NaN add no point.
         A bearing with data (a range, +Inf) clears the source's points in it out to
         range_max; a NaN bearing (no data) clears nothing: its points stay as ones that left
         the view.
@@ -124,12 +124,6 @@ class HazardMemory:
         fresh = np.column_stack([x + r[seen] * np.cos(heading + angle[seen]),
                                  y + r[seen] * np.sin(heading + angle[seen])])
         self._fresh_cut = view_cut(r)[seen]
-        stale = (self._sources == source) & self._close
-        if np.any(stale):
-            keep = ~stale
-            self._points, self._times = self._points[keep], self._times[keep]
-            self._seen_at, self._sources = self._seen_at[keep], self._sources[keep]
-            self._close = self._close[keep]
         own = self._sources == source
         if np.any(own) and angle.size:
             rel = self._points - np.array([x, y])
@@ -147,7 +141,9 @@ class HazardMemory:
             age = t - self._times
             unmoved = odometer - self._seen_at <= KEEP_DISTANCE_M
             within_reach = distance <= KEEP_RADIUS_M
-            keep = ~own | (~inside & ((age <= self.keep_s) |
+            # a -Inf point goes once its bearing is told again (NaN: kept, unknown)
+            told_again = in_view & told & self._close
+            keep = ~own | (~inside & ~told_again & ((age <= self.keep_s) |
                                       (below & (age <= self.keep_near_s))
                                       | unmoved | within_reach))
             self._points, self._times = self._points[keep], self._times[keep]
