@@ -35,11 +35,15 @@ bags: $(STAMP)
 	mv $(OUT)/bags/noisy-depth/bag bags/noisy-depth
 	du -sh bags/*/
 
+# Everything without DDS on TEST_WORKERS processes (pytest-xdist, a file per worker), then the
+# DDS tier alone, one test at a time: its timing-bound tests see a machine no other test loads.
+TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(PY) -m pytest -q --durations=25
+	$(PY) -m pytest -q --durations=15 -n $(TEST_WORKERS) --dist loadfile -m 'not ros'
+	$(PY) -m pytest -q --durations=15 -m ros
 
 test-fast: $(STAMP)
-	$(PY) -m pytest -q -m unit
+	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile -m unit
 
 # CI never flakes (issue 26): the DDS tier STRESS_RUNS times with STRESS_BUSY CPU-bound
 # processes beside it; prints and writes (OUT/stress.json) how many runs passed.

@@ -199,7 +199,9 @@ def test_generated_cases_are_valid_and_reproducible(case_id) -> None:
 @pytest.fixture(scope='module')
 def reduced_campaign(tmp_path_factory):
     out = tmp_path_factory.mktemp('campaign')
-    assert main(['campaign', '--n', str(CAMPAIGN_N), '--seed', '7', '--out', str(out)]) == 0
+    # in this process: make test runs the files on a process per core already
+    assert main(['campaign', '--n', str(CAMPAIGN_N), '--seed', '7', '--workers', '1',
+                 '--out', str(out)]) == 0
     return out, json.loads((out / 'campaign.json').read_text()), \
         json.loads((out / 'cases.json').read_text())['cases']
 
