@@ -56,6 +56,22 @@ def test_the_report_gives_each_class_per_source_set() -> None:
                for cls in ('feasible', 'infeasible')) == len(ran)
     if len(per_set) > 1:
         assert 'sources' in campaign2d.table_2d(result)
+    # still worlds (no person) and moving ones (case 0 of seed 3 has a person walking)
+    assert rows[0]['world'] == 'moving' and {r['world'] for r in rows[1:]} == {'still'}
+    worlds = result['by_world']
+    assert worlds['moving']['all']['scan']['cases'] == sum(r['world'] == 'moving' for r in ran)
+    assert worlds['still']['all']['scan']['cases'] == sum(r['world'] == 'still' for r in ran)
+    assert 'moving all' in campaign2d.table_2d(result)
+
+
+def test_a_campaign_of_the_moving_worlds_runs_only_the_cases_with_a_person() -> None:
+    still = campaign2d.run_case_2d(1, 3, ('scan',), worlds='moving')
+    assert still['skipped'] == 'a still world (--worlds moving)' and 'scan' not in still
+    assert campaign2d.run_case_2d(1, 3, ('scan',), worlds='still')['world'] == 'still'
+    result = campaign2d.report_2d([still], 1, 3)
+    assert result['skipped_reasons'] == {'another world': 1} and result['ran'] == 0
+    with pytest.raises(ParameterError, match='worlds'):
+        campaign2d.run_case_2d(1, 3, ('scan',), worlds='people')
 
 
 def _record(poses: list[tuple[float, float, float]]) -> dict[str, np.ndarray]:

@@ -358,7 +358,9 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _campaign(args: argparse.Namespace) -> int:
+    from zcbf_assist.core.errors import ZcbfError
     from zcbf_assist.eval import campaign
+    from zcbf_assist.eval.jobs import JOURNAL_NAME, Journal
     from zcbf_assist.params import load_params_file
 
     out = Path(args.out)
@@ -375,7 +377,14 @@ def _campaign(args: argparse.Namespace) -> int:
     if args.n < 1:
         print('zcbf-assist campaign: --n must be >= 1', file=sys.stderr)
         return 2
-    rows = campaign.run_campaign(args.n, args.seed, args.workers, args.scheduler, overrides)
+    try:
+        journal = Journal(out / JOURNAL_NAME, campaign.campaign_key(args.seed, overrides),
+                          args.resume)
+    except ZcbfError as error:
+        print(f'zcbf-assist campaign: {error}', file=sys.stderr)
+        return 2
+    rows = campaign.run_campaign(args.n, args.seed, args.workers, args.scheduler, overrides,
+                                 journal)
     result = campaign.report(rows, args.n, args.seed)
     campaign.write_campaign(out, rows, result)
     print(campaign.table(result))
@@ -384,7 +393,9 @@ def _campaign(args: argparse.Namespace) -> int:
 
 
 def _campaign2d(args: argparse.Namespace) -> int:
+    from zcbf_assist.core.errors import ZcbfError
     from zcbf_assist.eval import campaign2d
+    from zcbf_assist.eval.jobs import JOURNAL_NAME, Journal
 
     out = Path(args.out)
     source_sets = tuple(campaign2d.SOURCE_SETS) if args.source_sets is None else \
@@ -409,16 +420,17 @@ def _campaign2d(args: argparse.Namespace) -> int:
         print(f'zcbf-assist campaign2d: --modes must be among {",".join(campaign2d.MODES)} '
               f'and include scan, got {args.modes!r}', file=sys.stderr)
         return 2
-    if args.params:
-        from zcbf_assist.core.errors import ZcbfError
-        from zcbf_assist.sim.closed_loop_2d import Loop2DConfig
-        try:
+    try:
+        if args.params:
+            from zcbf_assist.sim.closed_loop_2d import Loop2DConfig
             Loop2DConfig.from_params_file(args.params)
-        except (ZcbfError, ValueError) as error:
-            print(f'zcbf-assist campaign2d: {error}', file=sys.stderr)
-            return 2
+        journal = Journal(out / JOURNAL_NAME, campaign2d.campaign_key_2d(
+            args.seed, modes, args.params, source_sets, args.worlds), args.resume)
+    except (ZcbfError, ValueError) as error:
+        print(f'zcbf-assist campaign2d: {error}', file=sys.stderr)
+        return 2
     rows = campaign2d.run_campaign_2d(args.n, args.seed, args.workers, args.scheduler,
-                                      modes, args.params, source_sets)
+                                      modes, args.params, source_sets, args.worlds, journal)
     result = campaign2d.report_2d(rows, args.n, args.seed)
     campaign2d.write_campaign_2d(out, rows, result)
     print(campaign2d.table_2d(result))
@@ -587,6 +599,10 @@ def build_parser() -> argparse.ArgumentParser:
                               'process, no dask)')
     cluster.add_argument('--scheduler', metavar='ADDRESS',
                          help='run on an existing dask.distributed cluster (tcp://host:8786)')
+    cluster.add_argument('--resume', action='store_true',
+                         help="keep the finished cases of OUT/journal.jsonl (a stopped run's) "
+                              'and run only the rest; refused if the code, seed or options '
+                              'differ (without it the journal starts anew)')
     camp = sub.add_parser('campaign', parents=[cluster],
                           help='randomized closed-loop scenarios, classified')
     camp.add_argument('--n', type=int, default=500, help='number of cases (default: %(default)s)')
@@ -613,6 +629,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help='the chair sources each case is drawn from, comma-separated '
                             'names of campaign2d.SOURCE_SETS (default: every set; camera: '
                             'the front camera alone, the campaigns before issue 25)')
+    camp2.add_argument('--worlds', default='all', choices=('all', 'still', 'moving'),
+                       help='the cases run: all, those without a person (still) or those '
+                            'with one walking (moving) (default: %(default)s)')
     camp2.add_argument('--out', default='out/campaign2d',
                        help='output folder (default: %(default)s)')
     camp2.set_defaults(func=_campaign2d)

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
-import os
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +24,7 @@ from zcbf_assist.core.logic import BOUND_MAX_AGE_S
 from zcbf_assist.core.range_bound import ChairResponse, stop_need
 from zcbf_assist.core.wheelchair import WHILL_GAIN_MPS_PER_PCT
 from zcbf_assist.core.whill_sim import WhillSimLogic, WhillSimParams
+from zcbf_assist.eval.jobs import Journal, run_jobs
 from zcbf_assist.output import write_json
 from zcbf_assist.params import load_node_params
 from zcbf_assist.sim import closed_loop
@@ -694,55 +694,24 @@ BATCH_SIZE = 20
 
 def run_campaign(n: int, seed: int, workers: int | None = None,
                  scheduler: str | None = None,
-                 overrides: dict[str, dict[str, Any]] | None = None) -> list[dict[str, Any]]:
+                 overrides: dict[str, dict[str, Any]] | None = None,
+                 journal: Journal | None = None) -> list[dict[str, Any]]:
     """Run cases 0..n-1 of the campaign; return the rows by id.
 
     On dask.distributed: the cluster at scheduler (an address, e.g. tcp://host:8786), else a
     LocalCluster of `workers` single-threaded processes (default: one per core); workers=1
     without a scheduler runs in this process. overrides ({node: {param: value}}, a --params
     file) go on top of every case's own parameters. A case depends only on (seed, id), so the
-    rows are the same however the cases are spread.
+    rows are the same however the cases are spread. journal: the finished batches, kept and
+    skipped (eval/jobs.py; campaign_key names what it must have been written with).
     """
     jobs = [(k, seed, overrides or {}) for k in range(n)]
-    return run_jobs(_run_batch, jobs, BATCH_SIZE, workers, scheduler)
+    return run_jobs(_run_batch, jobs, BATCH_SIZE, workers, scheduler, journal)
 
 
-#: The environment of LocalCluster workers: dask's own (one BLAS thread) and glibc's mmap
-#: threshold fixed at 64 MB. dask sets MALLOC_TRIM_THRESHOLD_, which turns off glibc's
-#: adaptive mmap threshold, so every image-sized numpy array (> 128 kB) was mapped and
-#: unmapped afresh: the 2-D campaign spent 27 s of system time on 40 cases (4.6 s with this).
-WORKER_MMAP_THRESHOLD_BYTES = 64 * 1024 * 1024
-
-
-def run_jobs(batch: Any, jobs: list[Any], batch_size: int, workers: int | None,
-             scheduler: str | None) -> list[dict[str, Any]]:
-    """Run batch(jobs[k:k + batch_size]) for every batch; return all rows sorted by id.
-
-    In this process when workers <= 1 and no scheduler; at scheduler (an address) if given;
-    else on a LocalCluster of `workers` single-threaded processes (default: one per core).
-    """
-    if scheduler is None and (workers or os.cpu_count() or 1) <= 1:
-        rows: list[dict[str, Any]] = batch(jobs)
-        return sorted(rows, key=lambda row: row['id'])
-    import dask
-    from distributed import Client, LocalCluster
-
-    batches = [jobs[k:k + batch_size] for k in range(0, len(jobs), batch_size)]
-
-    def gather(client: Any) -> list[dict[str, Any]]:
-        futures = client.map(batch, batches, pure=False)
-        return [row for part in client.gather(futures) for row in part]
-    if scheduler is not None:
-        with Client(scheduler) as client:
-            rows = gather(client)
-    else:
-        count = max(1, min(workers or os.cpu_count() or 1, len(batches)))
-        with dask.config.set({'distributed.nanny.pre-spawn-environ.MALLOC_MMAP_THRESHOLD_':
-                              WORKER_MMAP_THRESHOLD_BYTES}), \
-                LocalCluster(n_workers=count, threads_per_worker=1, processes=True,
-                             dashboard_address=None) as cluster, Client(cluster) as client:
-            rows = gather(client)
-    return sorted(rows, key=lambda row: row['id'])
+def campaign_key(seed: int, overrides: dict[str, dict[str, Any]] | None) -> dict[str, Any]:
+    """Return what a 1-D campaign's rows depend on besides the case id (a Journal's key)."""
+    return {'campaign': '1d', 'seed': seed, 'overrides': overrides or {}}
 
 
 def _median(values: list[float | None]) -> float | None:

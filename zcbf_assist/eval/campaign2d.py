@@ -23,7 +23,7 @@ import yaml
 
 from zcbf_assist.core.depth import DepthParams
 from zcbf_assist.core.errors import ParameterError
-from zcbf_assist.eval.campaign import run_jobs
+from zcbf_assist.eval.jobs import Journal, file_text, run_jobs
 from zcbf_assist.output import write_json
 from zcbf_assist.sim.camera import SimCameraParams
 from zcbf_assist.sim.closed_loop_2d import MODES, STEP_S, Loop2DConfig, Scenario2D, run_2d
@@ -44,6 +44,9 @@ NEAR_M = 0.25
 OCCLUSION_SLACK_M = 0.01
 #: Cases per dask task.
 BATCH_SIZE = 10
+#: The worlds a campaign runs (--worlds): every case, those without a person (still) or those
+#: with one walking (moving).
+WORLDS = ('all', 'still', 'moving')
 #: A 2-D lidar 0.2 m up at the front of the body, 270 deg (sim/sensors2d.py).
 _LIDAR = {'name': 'lidar', 'type': 'scan', 'x': 0.5, 'z': 0.2, 'fov_deg': 270, 'rate_hz': 15,
           'bins': 541, 'noise': 0.01, 'latency': 0.02}
@@ -283,27 +286,40 @@ def _face_band(scenario: Scenario2D, point: tuple[float, float],
     return band if best < 1e-6 else (0.0, 0.0)
 
 
+def _checked(modes: tuple[str, ...], worlds: str) -> None:
+    if 'scan' not in modes or not set(modes) <= set(MODES):
+        raise ParameterError('modes', f'must be among {MODES} and include scan (the '
+                             f'classifier reads its path), got {modes!r}')
+    if worlds not in WORLDS:
+        raise ParameterError('worlds', f'must be one of {", ".join(WORLDS)}, got {worlds!r}')
+
+
 def run_case_2d(case_id: int, seed: int, modes: tuple[str, ...] = MODES,
                 params: str | None = None,
-                source_sets: tuple[str, ...] = tuple(SOURCE_SETS)) -> dict[str, Any]:
+                source_sets: tuple[str, ...] = tuple(SOURCE_SETS),
+                worlds: str = 'all') -> dict[str, Any]:
     """Run one case in modes (scan among them); return its row (per mode: its figures).
 
     params: a ROS 2 params file whose depth_node and assist_node sections every case runs
     with (Loop2DConfig.from_params_file; e.g. config/point.yaml); source_sets: what the
     chair's sources are drawn from (generate_case_2d). The sound class is judged on the front
-    camera's view alone: a case feasible for it is feasible with more sources.
+    camera's view alone: a case feasible for it is feasible with more sources. worlds
+    (WORLDS): a case of the other kind of world is not run (its row says skipped). The row's
+    world is 'moving' where a person walks, else 'still'.
     """
-    if 'scan' not in modes or not set(modes) <= set(MODES):
-        raise ParameterError('modes', f'must be among {MODES} and include scan (the '
-                             f'classifier reads its path), got {modes!r}')
+    _checked(modes, worlds)
     case = generate_case_2d(case_id, seed, source_sets)
     scenario = parse_scenario_2d(case)
     config = Loop2DConfig.from_params_file(params, seed=case_id)
+    world = 'moving' if scenario.world.movers else 'still'
     row: dict[str, Any] = {'id': case_id, 'source_set': source_set_of(case),
                            'camera_rate_hz': scenario.camera_rate_hz,
-                           'people': len(scenario.world.movers),
+                           'people': len(scenario.world.movers), 'world': world,
                            'dropoffs': len(scenario.world.dropoffs),
                            'doors': len(case['world'].get('doors', []))}
+    if worlds not in ('all', world):
+        row.update({'skipped': f'a {world} world (--worlds {worlds})'})
+        return row
     if not start_is_clear(scenario, config):
         row.update({'skipped': 'starts within the margin + 0.5 m'})
         return row
@@ -326,12 +342,12 @@ def run_case_2d(case_id: int, seed: int, modes: tuple[str, ...] = MODES,
     return row
 
 
-def _run_batch(jobs: list[tuple[int, int, tuple[str, ...], str | None, tuple[str, ...]]]
+def _run_batch(jobs: list[tuple[int, int, tuple[str, ...], str | None, tuple[str, ...], str]]
                ) -> list[dict[str, Any]]:
     rows = []
-    for case_id, seed, modes, params, source_sets in jobs:
+    for case_id, seed, modes, params, source_sets, worlds in jobs:
         try:
-            rows.append(run_case_2d(case_id, seed, modes, params, source_sets))
+            rows.append(run_case_2d(case_id, seed, modes, params, source_sets, worlds))
         except Exception as error:  # noqa: BLE001 - one broken case must not end the campaign
             rows.append({'id': case_id, 'error': f'{type(error).__name__}: {error}'})
     return rows
@@ -340,16 +356,25 @@ def _run_batch(jobs: list[tuple[int, int, tuple[str, ...], str | None, tuple[str
 def run_campaign_2d(n: int, seed: int, workers: int | None = None,
                     scheduler: str | None = None, modes: tuple[str, ...] = MODES,
                     params: str | None = None,
-                    source_sets: tuple[str, ...] = tuple(SOURCE_SETS)) -> list[dict[str, Any]]:
+                    source_sets: tuple[str, ...] = tuple(SOURCE_SETS), worlds: str = 'all',
+                    journal: Journal | None = None) -> list[dict[str, Any]]:
     """Run cases 0..n-1 (in process, on a LocalCluster or at scheduler); return rows by id.
 
-    params, source_sets: as run_case_2d.
+    params, source_sets, worlds: as run_case_2d. journal: the finished batches, kept and
+    skipped (eval/jobs.py; its key must be campaign_key_2d's for these arguments).
     """
-    if 'scan' not in modes or not set(modes) <= set(MODES):
-        raise ParameterError('modes', f'must be among {MODES} and include scan, got {modes!r}')
+    _checked(modes, worlds)
     generate_case_2d(0, seed, source_sets)               # the sets' names, checked once
-    return run_jobs(_run_batch, [(k, seed, tuple(modes), params, tuple(source_sets))
-                                 for k in range(n)], BATCH_SIZE, workers, scheduler)
+    return run_jobs(_run_batch, [(k, seed, tuple(modes), params, tuple(source_sets), worlds)
+                                 for k in range(n)], BATCH_SIZE, workers, scheduler, journal)
+
+
+def campaign_key_2d(seed: int, modes: tuple[str, ...], params: str | None,
+                    source_sets: tuple[str, ...], worlds: str) -> dict[str, Any]:
+    """Return what a 2-D campaign's rows depend on besides the case id (a Journal's key)."""
+    return {'campaign': '2d', 'seed': seed, 'modes': list(modes),
+            'params_text': file_text(params), 'source_sets': list(source_sets),
+            'worlds': worlds}
 
 
 def _mode_figures(rows: list[dict[str, Any]], mode: str) -> dict[str, Any]:
@@ -370,11 +395,22 @@ def _mode_figures(rows: list[dict[str, Any]], mode: str) -> dict[str, Any]:
             'median_progress': float(np.median(progress)) if progress else None}
 
 
+def _world(row: dict[str, Any]) -> str:
+    """Return a row's world (rows written before it was kept: from its people)."""
+    return str(row.get('world') or ('moving' if row['people'] else 'still'))
+
+
 def report_2d(rows: list[dict[str, Any]], n: int, seed: int) -> dict[str, Any]:
     """Return the campaign's figures: per class (sound feasible / infeasible), per mode."""
     ran = [r for r in rows if 'error' not in r and 'skipped' not in r]
+    skipped: dict[str, int] = {}
+    for r in rows:
+        if 'skipped' in r:
+            why = 'another world' if r['skipped'].startswith('a ') else r['skipped']
+            skipped[why] = skipped.get(why, 0) + 1
     out: dict[str, Any] = {'n': n, 'seed': seed, 'ran': len(ran),
                            'skipped': sum('skipped' in r for r in rows),
+                           'skipped_reasons': skipped,
                            'failed': [r['id'] for r in rows if 'error' in r]}
     for name, group in (('feasible', [r for r in ran if r['feasible']]),
                         ('infeasible', [r for r in ran if not r['feasible']]),
@@ -393,6 +429,14 @@ def report_2d(rows: list[dict[str, Any]], n: int, seed: int) -> dict[str, Any]:
                                   ('infeasible', [r for r in members if not r['feasible']]))}
         for name in sorted({r.get('source_set', 'camera') for r in ran})
         for members in [[r for r in ran if r.get('source_set', 'camera') == name]]}
+    # still worlds (no person) against those where a person walks: each class per mode
+    out['by_world'] = {
+        world: {cls: {mode: _mode_figures(group, mode) for mode in MODES}
+                for cls, group in (('feasible', [r for r in members if r['feasible']]),
+                                   ('infeasible', [r for r in members if not r['feasible']]),
+                                   ('all', members))}
+        for world in ('still', 'moving')
+        for members in [[r for r in ran if _world(r) == world]]}
     out['feasible_violating_ids'] = [r['id'] for r in ran if r['feasible'] and
                                      r['scan']['violation']][:20]
     return out
@@ -400,18 +444,24 @@ def report_2d(rows: list[dict[str, Any]], n: int, seed: int) -> dict[str, Any]:
 
 def table_2d(result: dict[str, Any]) -> str:
     """Return the printed table: each class and mode side by side."""
+    skipped = ', '.join(f'{count} {why}' for why, count in
+                        result.get('skipped_reasons', {}).items()) or 'none'
     lines = [f'2-D campaign n={result["n"]} seed={result["seed"]}: {result["ran"]} ran, '
-             f'{result["skipped"]} skipped (start too close), {len(result["failed"])} failed',
-             f'{"class":<11}{"mode":<11}{"cases":>7}{"violating":>10}{"min gap m":>10}'
+             f'{result["skipped"]} skipped ({skipped}), {len(result["failed"])} failed',
+             f'{"class":<18}{"mode":<11}{"cases":>7}{"violating":>10}{"min gap m":>10}'
              f'{"contact":>8}{"body m":>8}{"stops":>7}{"changed":>9}{"progress":>9}']
-    for name in ('feasible', 'infeasible', 'all'):
+    groups = [(name, result[name]) for name in ('feasible', 'infeasible', 'all')]
+    groups += [(f'{world} {name}', classes[name])
+               for world, classes in result.get('by_world', {}).items()
+               for name in ('feasible', 'infeasible', 'all')]
+    for name, figures in groups:
         for mode in MODES:
-            f = result[name][mode]
+            f = figures[mode]
             if not f.get('cases'):
                 continue
             progress = f['median_progress']
             body = f['min_body_clearance_m']
-            lines.append(f'{name:<11}{mode:<11}{f["cases"]:>7}{f["violating"]:>10}'
+            lines.append(f'{name:<18}{mode:<11}{f["cases"]:>7}{f["violating"]:>10}'
                          f'{f["min_clearance_m"]:>10.3f}{f["body_contact_cases"]:>8}'
                          f'{body if body is not None else float("nan"):>8.3f}'
                          f'{f["cases_with_a_full_stop"]:>7}'
@@ -482,6 +532,7 @@ def case_yaml_2d(case_id: int, seed: int,
     return str(yaml.safe_dump(generate_case_2d(case_id, seed, source_sets), sort_keys=False))
 
 
-__all__ = ['MODES', 'NEAR_M', 'SOURCE_SETS', 'SoundClassification2D', 'case_yaml_2d',
+__all__ = ['MODES', 'NEAR_M', 'SOURCE_SETS', 'SoundClassification2D', 'WORLDS',
+           'campaign_key_2d', 'case_yaml_2d',
            'classify_sound_2d', 'generate_case_2d', 'report_2d', 'run_campaign_2d',
            'run_case_2d', 'source_set_of', 'table_2d', 'write_campaign_2d']
