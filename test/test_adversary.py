@@ -213,3 +213,24 @@ def test_adversary_never_drives_the_chair_into_the_obstacle(examples: int) -> No
     machine.settings = settings(max_examples=examples, stateful_step_count=25, deadline=None,
                                 suppress_health_check=[HealthCheck.too_slow])
     machine().runTest()
+
+
+def test_a_person_stepping_up_under_the_minimum_depth_then_flickering_is_not_driven_into(
+        ) -> None:
+    # the sequence hypothesis shrank (CI, stop 43): the chair at rest in the fail-safe of a
+    # blind scan after a person stepped up to 0.18 m (under the D435i's minimum depth); the
+    # range flickered to clear floor for one frame in two, and each clear frame let the
+    # resting chair drive on at the rider's 11.5 %: 0.051 m into the person
+    machine = AdversaryMachine()
+    machine.start(start=1.9, joystick=11.54365821644755, seed=0, person=False)
+    machine.stamp_frames(offset=-5.0, seconds=0.1)
+    machine.drop_frames(seconds=0.1)
+    machine.flicker()
+    machine.drop_frames(seconds=0.3)
+    machine.step_up(gap=0.18)
+    at_step_up = machine.harness.x
+    machine.flicker()
+    machine.flicker()
+    machine.safe()
+    # and it stays stopped: the flickering frames vouch for nothing the camera cannot see
+    assert machine.harness.x - at_step_up <= 0.01, machine.harness.x - at_step_up

@@ -334,12 +334,10 @@ def test_the_default_scan_mode_keeps_the_body_off_in_the_findings_cases(name: st
         assert harness.min_gap > keep_out, (harness.min_gap, keep_out)
 
 
-@pytest.mark.xfail(strict=True, reason='the scan mode has no close hold: a person stepping '
-                   'to 0.25 m (inside the body outline, under the D435i minimum depth) is '
-                   'seen between the legs as clear, and the resting chair creeps 11 mm on '
-                   'until the floor seen free ends (docs/LIMITS.md); the corridor mode backs '
-                   'off at the reverse limit')
 def test_the_default_scan_mode_never_closes_in_on_a_person_stepping_up() -> None:
+    # a person at 0.25 m (inside the body outline, under the D435i minimum depth) is seen
+    # between the legs as clear floor: the close hold reads those bins -Inf (core/scan.py),
+    # where before the resting chair crept 11 mm on until the floor seen free ended
     harness = run_finding_case('person steps up to 0.25 m at 6 s')
     assert harness.min_gap >= 0.25 - 1e-3, harness.min_gap
 

@@ -172,3 +172,54 @@ def test_the_scan_rate_gate_keeps_the_rate_and_tolerates_jittered_stamps(
     grid = np.floor(np.arange(90) / 30.0 * 100.0 + 1e-6) / 100.0
     scanner = HazardScanner()
     assert sum(scanner.scan(processor, raw, float(t)) is not None for t in grid) == 90
+
+
+def test_right_after_a_dark_near_corridor_the_clear_floor_is_read_too_close() -> None:
+    # a person under the minimum depth fills the view (no data), then one frame shows the
+    # floor clear (the person flickers out of it, or is seen between the legs): within
+    # close_hold_time the clear bins are the background past the person, -Inf as the
+    # corridor's reading is; after it the floor is clear again
+    camera, processor = _camera()
+    p = processor.params
+    scanner = HazardScanner()
+    dark = np.zeros((240, 424), dtype=np.uint16)
+    clear = camera.render_boxes([], 6.0)
+    first = processor.process_raw(RawDepth(dark, 0.001), 0.0)
+    assert math.isnan(first.value) and first.background_beyond == 0.0
+    blind = scanner.scan(processor, RawDepth(dark, 0.001), 0.0, first.background_beyond)
+    assert np.all(np.isnan(blind.ranges)) and blind.held_bins == 0   # no data stays NaN
+    reading = processor.process_raw(RawDepth(clear, 0.001), 0.1)
+    assert reading.background_beyond == pytest.approx(p.max_range_rate * 0.1)
+    scan = scanner.scan(processor, RawDepth(clear, 0.001), 0.1, reading.background_beyond)
+    assert np.all(scan.ranges == -np.inf) and scan.held_bins == scan.ranges.size
+    late = p.close_hold_time + 0.2
+    after = processor.process_raw(RawDepth(clear, 0.001), late)
+    assert math.isnan(after.background_beyond) and after.value == np.inf
+    assert np.all(scanner.scan(processor, RawDepth(clear, 0.001), late,
+                               after.background_beyond).ranges == np.inf)
+
+
+def test_during_a_close_hold_a_hazard_nearer_than_its_bound_keeps_its_range() -> None:
+    # a board 1.0 m ahead on the right stays a hazard at its range; the clear bins past a
+    # close reading read -Inf
+    camera, processor = _camera()
+    frame = camera.render_boxes([board_box(1.0, 0.3, 1.0, lateral=0.45)], 6.0)
+    scan = HazardScanner().scan(processor, RawDepth(frame, 0.001), None, 1.5)
+    finite = np.isfinite(scan.ranges)
+    assert finite.any() and np.all(scan.ranges[finite] < 1.5)
+    assert np.all(scan.ranges[~finite] == -np.inf)
+    assert scan.held_bins == int(np.count_nonzero(~finite))
+
+
+def test_a_close_reading_that_jumps_with_the_near_corridor_lit_is_the_scans_own() -> None:
+    # a board 0.5 m ahead (close), then the corridor's reading jumps with the floor near the
+    # camera in view (a door jamb at the corridor's edge, out of its support): the corridor
+    # holds it (-Inf), but nothing can be under the minimum depth unseen, so every scan bin
+    # stays its own reading (the askew 0.80 m door passed again: test_node_loop_2d.py)
+    camera, processor = _camera()
+    near = processor.process_raw(RawDepth(camera.render_boxes([board_box(0.5, 0.3, 1.0)],
+                                                              6.0), 0.001), 0.0)
+    assert 0.0 < near.value < processor.params.close_threshold
+    assert math.isnan(near.background_beyond)
+    jumped = processor.process_raw(RawDepth(camera.render_boxes([], 6.0), 0.001), 0.05)
+    assert jumped.value == -np.inf and math.isnan(jumped.background_beyond)

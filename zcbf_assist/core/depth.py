@@ -91,6 +91,12 @@ class RangeReading:
     the visible floor) to free [m from the chair front] (free <= free_near: none seen beyond
     the near edge: dark, covered, a step or an object on it); NaN: no floor is expected in
     the corridor (no camera_info, or a camera that does not look at the floor).
+    background_beyond: while the close hold reads this frame's solid hazard as too close to
+    measure (-Inf) or unknown (NaN), and the near corridor is dark now or the hold was
+    started by its darkness (something may be under the minimum depth), the distance [m]
+    from the camera beyond which the frame's valid returns are the background past it: the
+    held reading r_c + max_range_rate x the hold's age (0 for a dark one); NaN: none. The
+    hazard scan reads its bins beyond it as -Inf (core/scan.py: HazardScanner.scan).
     """
 
     value: float
@@ -106,6 +112,7 @@ class RangeReading:
     #: the chair's still-world coordinate at this frame [m] (core/own_motion.py: what its
     #: own motion took off a still world's range, summed frame to frame; NaN: none)
     own: float = math.nan
+    background_beyond: float = math.nan
 
     def min_range(self, params: DepthParams) -> float:
         """Return the REP 117 min_range of this reading [m from the chair front].
@@ -368,6 +375,17 @@ class DepthProcessor:
         solid = self._reading(value, support, stamp, now, dark,
                               lambda: self._close_points(geometry, grid, inside, stamp),
                               geometry.view_tan)
+        age = self.hold.age(stamp, now)
+        held = solid.value == -math.inf or (math.isnan(solid.value) and
+                                            age <= p.close_hold_time)
+        if held and (not self.hold.measured or dark() >= p.dark_hold_fraction):
+            # the hold's rule, for the scan, where something may be under the minimum depth
+            # (the near corridor dark now, or the hold started by its darkness): what is
+            # valid beyond r_c + max_range_rate x age is the background past it. A close
+            # reading that jumped with the near corridor in view (a door jamb at the
+            # corridor's edge) is the scan's own to read, bin by bin
+            solid = replace(solid, background_beyond=self.hold.value +
+                            p.max_range_rate * max(age, 0.0))
         reading, edge_forward, edge_right = self._with_dropoff(solid, geometry, grid)
         return replace(reading, own=self._own(geometry, grid, stamp, edge_forward, edge_right))
 

@@ -30,7 +30,7 @@ angle_max in angle_increment steps; ranges are from the floor frame's origin bel
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 
 import numpy as np
@@ -69,6 +69,8 @@ class HazardScan:
     #: per bin, the nearest floor in view [m] (inf: none): a hazard nearer is below the view
     #: (published as the LaserScan's intensities, read by the scan mode's memory)
     near: NDArray[np.float32] = field(default_factory=lambda: np.zeros(0, np.float32))
+    #: bins read -Inf by the close hold: beyond the background_beyond of the frame's range
+    held_bins: int = 0
 
 
 def _sliding_max(values: NDArray[np.float32], width: int, axis: int) -> NDArray[np.float32]:
@@ -209,8 +211,8 @@ class HazardScanner:
         self._last_stamp = -math.inf
         self._due = -math.inf                    # the next scan's nominal stamp [s]
 
-    def scan(self, processor: DepthProcessor, raw: RawDepth,
-             stamp: float | None = None) -> HazardScan | None:
+    def scan(self, processor: DepthProcessor, raw: RawDepth, stamp: float | None = None,
+             background_beyond: float = math.nan) -> HazardScan | None:
         """Return the scan of a decoded frame with the processor's intrinsics and mounting.
 
         None for a float image, without intrinsics of this image size, while the startup
@@ -224,6 +226,14 @@ class HazardScanner:
         "P since the last scan" gate dropped every frame that came early (58 of 90). A stamp
         that goes back (a clock step) is scanned at once. The mounting is the range's own
         (configured or fitted), so both read the same floor.
+
+        background_beyond [m from the camera]: the frame's range reading's
+        (RangeReading.background_beyond): while the depth step's close hold says something is
+        nearer than the camera can measure, every bin with data beyond it (+Inf included) is
+        -Inf, as the corridor's reading is: its clear floor or far wall is the background
+        seen past that something (a person stepped up to the chair, seen between the legs or
+        flickering out of the frame), and -Inf is a hazard under the minimum depth, which the
+        scan mode does not drive into (core/hazard_memory.py). Bins without data stay NaN.
         """
         values = raw.values
         intrinsics, mounting, params = processor.intrinsics, processor.mounting, \
@@ -240,7 +250,13 @@ class HazardScanner:
             self._geometry = geometry
         if stamp is not None:
             self._scanned_at(stamp, params.scan_rate)
-        return geometry.scan(values)          # type: ignore[arg-type]
+        scan = geometry.scan(values)          # type: ignore[arg-type]
+        if not math.isfinite(background_beyond):
+            return scan
+        ranges = scan.ranges
+        held = ~np.isnan(ranges) & (ranges > background_beyond)
+        return replace(scan, ranges=np.where(held, np.float32(-np.inf), ranges),
+                       held_bins=int(np.count_nonzero(held)))
 
     def _due_at(self, stamp: float, scan_rate: float) -> bool:
         """Return whether a frame stamped `stamp` [s] is due for a scan (scan's docstring)."""

@@ -148,7 +148,7 @@ class DepthNode(ManagedNode):
         for kind, value in (('solid', reading.solid), ('dropoff', reading.dropoff)):
             out.range = float(value)
             self.kind_publishers[kind].publish(out)
-        scan = self.scanner.scan(self.processor, depth, stamp)
+        scan = self.scanner.scan(self.processor, depth, stamp, reading.background_beyond)
         if scan is not None:
             message = LaserScan()
             message.header.stamp = msg.header.stamp

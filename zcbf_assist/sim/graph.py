@@ -101,7 +101,8 @@ class DepthStage:
         except DepthFormatError as error:
             return DepthOutput(stamp, None, rejected=str(error))
         reading = self.processor.process_raw(depth, stamp, now)
-        scan = self.scanner.scan(self.processor, depth, stamp) if self.scan else None
+        scan = self.scanner.scan(self.processor, depth, stamp, reading.background_beyond) \
+            if self.scan else None
         return DepthOutput(stamp, reading, scan)
 
     def odom(self, stamp: float, position: float, velocity: float, y: float = 0.0,

@@ -165,7 +165,7 @@ class Harness:
         front = self.assist.health.front_camera()
         if self.assist.params.mode == 'scan' and front is not None:
             # assist_node's hazard_scan callback (depth_node scans every frame)
-            scan = self.scanner.scan(self.depth, raw, stamp)
+            scan = self.scanner.scan(self.depth, raw, stamp, reading.background_beyond)
             if scan is not None:
                 self.assist.on_source(self._assist_now(), front, source_scan(scan), capture_age,
                                       stamp)
