@@ -164,7 +164,7 @@ def test_a_case_runs_every_mode_and_the_runner_gives_the_same_rows_on_a_cluster(
     assert 'scan' in campaign2d.table_2d(result)
 
 
-def test_the_campaign_command_writes_its_figures_and_rows(tmp_path, capsys) -> None:
+def test_the_campaign_command_writes_its_figures_and_rows(tmp_path, capsys, monkeypatch) -> None:
     import json
 
     from zcbf_assist.cli import main
@@ -176,6 +176,22 @@ def test_the_campaign_command_writes_its_figures_and_rows(tmp_path, capsys) -> N
     assert len(json.loads((tmp_path / 'cases2d.json').read_text())['cases']) == 2
     assert (tmp_path / 'campaign2d.png').stat().st_size > 10_000
     assert 'feasible' in capsys.readouterr().out
+    # its journal holds both cases: resumed, nothing is run again and the rows are the same
+    rows = json.loads((tmp_path / 'cases2d.json').read_text())
+    journal = (tmp_path / 'journal.jsonl').read_text()
+    from zcbf_assist.eval import campaign2d as module
+    ran = []
+    original = module.run_case_2d
+    monkeypatch.setattr(module, 'run_case_2d',
+                        lambda *args, **kw: ran.append(args) or original(*args, **kw))
+    assert main(['campaign2d', '--n', '2', '--seed', '11', '--workers', '1', '--resume',
+                 '--out', str(tmp_path)]) == 0
+    assert ran == [] and json.loads((tmp_path / 'cases2d.json').read_text()) == rows
+    assert (tmp_path / 'journal.jsonl').read_text() == journal
+    # another world selection is another campaign: refused on the same journal
+    assert main(['campaign2d', '--n', '2', '--seed', '11', '--workers', '1', '--resume',
+                 '--worlds', 'still', '--out', str(tmp_path)]) == 2
+    assert 'worlds' in capsys.readouterr().err
     assert main(['campaign2d', '--replay-case', '1', '--seed', '11', '--out',
                  str(tmp_path)]) == 0
     scenario = parse_scenario_2d(__import__('yaml').safe_load(
