@@ -232,5 +232,7 @@ def test_a_person_stepping_up_under_the_minimum_depth_then_flickering_is_not_dri
     machine.flicker()
     machine.flicker()
     machine.safe()
-    # and it stays stopped: the flickering frames vouch for nothing the camera cannot see
+    # and it stays stopped: the flickering frames vouch for nothing the camera cannot see,
+    # saying why (not a retreat: there is no place inside the body to back off from)
     assert machine.harness.x - at_step_up <= 0.01, machine.harness.x - at_step_up
+    assert 'inside the chair body' in machine.harness.last.reason, machine.harness.last

@@ -259,6 +259,11 @@ class ScanMode:
         lg.scan_command = command
         if not command.feasible:
             notes.append('no command keeps every hazard of the scan: closing in on none')
+        elif command.blocked:
+            # a -Inf bin (closer than the camera can measure, or held so by the close hold)
+            # puts a hazard inside the body itself: no retreat is planned from it
+            notes.append('a hazard inside the chair body (closer than the camera can '
+                         'measure): no forward command')
         elif command.inside:
             notes.append(f'{command.inside} hazard point(s) inside the safety margin: retreat')
         return ModeStep(command.v / WHILL_GAIN_MPS_PER_PCT,
