@@ -236,3 +236,23 @@ def test_a_person_stepping_up_under_the_minimum_depth_then_flickering_is_not_dri
     # saying why (not a retreat: there is no place inside the body to back off from)
     assert machine.harness.x - at_step_up <= 0.01, machine.harness.x - at_step_up
     assert 'inside the chair body' in machine.harness.last.reason, machine.harness.last
+
+
+def test_a_person_stepping_up_after_a_close_reading_then_flickering_is_not_driven_into(
+        ) -> None:
+    # the second sequence hypothesis found (300 examples, stop 43): a board read at 0.59 m
+    # started a measured close hold; a person stepped up to 0.25 m (the view dark, the hold
+    # renewed by it), then the frames flickered lit. The scan read the lit frames as the
+    # background past the person only for a hold started dark, so the chair drove 64 mm on
+    machine = AdversaryMachine()
+    machine.start(start=1.8161436455995124, joystick=43.0, person=False, seed=0)
+    for _ in range(4):
+        machine.flicker()
+    machine.drop_frames(seconds=0.1)
+    machine.stamp_frames(offset=-1.0, seconds=0.5)
+    machine.step_up(gap=0.25)
+    at_step_up = machine.harness.x
+    machine.flicker()
+    machine.flicker()
+    machine.safe()
+    assert machine.harness.x - at_step_up <= 0.01, machine.harness.x - at_step_up

@@ -172,6 +172,9 @@ class CloseHold:
         self.now = -math.inf             # reception time of the anchor [s]
         self.value = math.inf            # the close reading [m from the camera]
         self.measured = False            # started by a measured close reading (not dark)
+        #: started or renewed by a dark near corridor since its close reading: something
+        #: may be under the minimum depth (the hazard scan's hold, core/scan.py)
+        self.darkened = False
         self.points: FloatArray | None = None   # held place in odometry (N x 2) [m]
         self.epoch = -1                          # OdomHistory.epoch of the points' frame
 
@@ -189,6 +192,11 @@ class CloseHold:
         """Renew the hold at this frame."""
         self.time, self.now = stamp, now
 
+    def renew_dark(self, stamp: float, now: float) -> None:
+        """Renew the hold at this frame because the near corridor is dark."""
+        self.anchor(stamp, now)
+        self.darkened = True
+
     def close(self, stamp: float, now: float, value: float, points: FloatArray | None,
               epoch: int = 0) -> None:
         """Start (or renew) the hold on a measured close reading value [m] and its place.
@@ -198,6 +206,7 @@ class CloseHold:
         self.anchor(stamp, now)
         self.value = max(value, 0.0)
         self.measured = True
+        self.darkened = False
         self.points = points
         self.epoch = epoch
 
@@ -206,11 +215,13 @@ class CloseHold:
         self.anchor(stamp, now)
         self.value = 0.0
         self.measured = False
+        self.darkened = True
         self.points = None
 
     def end(self) -> None:
         """End the hold: the chair's own motion took the held place out of the corridor."""
         self.time = self.now = -math.inf
+        self.darkened = False
         self.points = None
 
     def verdict(self, pose: Pose | None, half_width: float, view_tan: float,

@@ -92,8 +92,8 @@ class RangeReading:
     the near edge: dark, covered, a step or an object on it); NaN: no floor is expected in
     the corridor (no camera_info, or a camera that does not look at the floor).
     background_beyond: while the close hold reads this frame's solid hazard as too close to
-    measure (-Inf) or unknown (NaN), and the near corridor is dark now or the hold was
-    started by its darkness (something may be under the minimum depth), the distance [m]
+    measure (-Inf) or unknown (NaN), and the near corridor is dark now or was since the
+    hold's close reading (something may be under the minimum depth), the distance [m]
     from the camera beyond which the frame's valid returns are the background past it: the
     held reading r_c + max_range_rate x the hold's age (0 for a dark one); NaN: none. The
     hazard scan reads its bins beyond it as -Inf (core/scan.py: HazardScanner.scan).
@@ -378,12 +378,13 @@ class DepthProcessor:
         age = self.hold.age(stamp, now)
         held = solid.value == -math.inf or (math.isnan(solid.value) and
                                             age <= p.close_hold_time)
-        if held and (not self.hold.measured or dark() >= p.dark_hold_fraction):
+        if held and (self.hold.darkened or dark() >= p.dark_hold_fraction):
             # the hold's rule, for the scan, where something may be under the minimum depth
-            # (the near corridor dark now, or the hold started by its darkness): what is
-            # valid beyond r_c + max_range_rate x age is the background past it. A close
-            # reading that jumped with the near corridor in view (a door jamb at the
-            # corridor's edge) is the scan's own to read, bin by bin
+            # (the near corridor dark now, or the hold started or renewed by its darkness
+            # since its close reading: a person who stepped under the minimum depth, their
+            # frames flickering lit): what is valid beyond r_c + max_range_rate x age is the
+            # background past it. A close reading that jumped with the near corridor never
+            # dark (a door jamb at the corridor's edge) is the scan's own to read, bin by bin
             solid = replace(solid, background_beyond=self.hold.value +
                             p.max_range_rate * max(age, 0.0))
         reading, edge_forward, edge_right = self._with_dropoff(solid, geometry, grid)
@@ -525,7 +526,7 @@ class DepthProcessor:
                 beside = max(verdict.beside - p.camera_to_front, 0.0)
         if holding and jumped and not math.isfinite(beside):
             if dark() >= p.dark_hold_fraction:
-                hold.anchor(stamp, now)
+                hold.renew_dark(stamp, now)
             if support < p.min_points:
                 if hold.measured:
                     return RangeReading(-math.inf, support, 'region dark right after a close '
@@ -540,7 +541,7 @@ class DepthProcessor:
                                 f'{hold.value:.2f} m: too close to measure')
         if math.isfinite(beside):
             if dark() >= p.dark_hold_fraction:
-                hold.anchor(stamp, now)
+                hold.renew_dark(stamp, now)
             own = self._own_reading(value, support, stamp, now, dark, close_points,
                                     start_holds=False)
             if own.value <= beside:
