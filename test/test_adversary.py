@@ -215,6 +215,16 @@ def test_adversary_never_drives_the_chair_into_the_obstacle(examples: int) -> No
     machine().runTest()
 
 
+def _creep_after_stepping_up(machine: AdversaryMachine, gap: float) -> float:
+    """Step a person up to gap [m], flicker the frames twice; return how far the chair moved."""
+    machine.step_up(gap=gap)
+    at_step_up = machine.harness.x
+    machine.flicker()
+    machine.flicker()
+    machine.safe()
+    return machine.harness.x - at_step_up
+
+
 def test_a_person_stepping_up_under_the_minimum_depth_then_flickering_is_not_driven_into(
         ) -> None:
     # the sequence hypothesis shrank (CI, stop 43): the chair at rest in the fail-safe of a
@@ -227,14 +237,9 @@ def test_a_person_stepping_up_under_the_minimum_depth_then_flickering_is_not_dri
     machine.drop_frames(seconds=0.1)
     machine.flicker()
     machine.drop_frames(seconds=0.3)
-    machine.step_up(gap=0.18)
-    at_step_up = machine.harness.x
-    machine.flicker()
-    machine.flicker()
-    machine.safe()
-    # and it stays stopped: the flickering frames vouch for nothing the camera cannot see,
-    # saying why (not a retreat: there is no place inside the body to back off from)
-    assert machine.harness.x - at_step_up <= 0.01, machine.harness.x - at_step_up
+    # it stays stopped: the flickering frames vouch for nothing the camera cannot see, and
+    # it says why (not a retreat: there is no place inside the body to back off from)
+    assert _creep_after_stepping_up(machine, 0.18) <= 0.01
     assert 'inside the chair body' in machine.harness.last.reason, machine.harness.last
 
 
@@ -250,9 +255,4 @@ def test_a_person_stepping_up_after_a_close_reading_then_flickering_is_not_drive
         machine.flicker()
     machine.drop_frames(seconds=0.1)
     machine.stamp_frames(offset=-1.0, seconds=0.5)
-    machine.step_up(gap=0.25)
-    at_step_up = machine.harness.x
-    machine.flicker()
-    machine.flicker()
-    machine.safe()
-    assert machine.harness.x - at_step_up <= 0.01, machine.harness.x - at_step_up
+    assert _creep_after_stepping_up(machine, 0.25) <= 0.01
