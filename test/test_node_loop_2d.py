@@ -8,6 +8,7 @@ import math
 import pytest
 
 from zcbf_assist.cli import main
+from zcbf_assist.eval.campaign2d import generate_case_2d
 from zcbf_assist.sim.closed_loop_2d import Loop2DConfig, Scenario2D, run_2d
 from zcbf_assist.sim.scenarios2d import load_scenario_2d, parse_scenario_2d, scenario_dir_2d
 
@@ -128,6 +129,26 @@ def test_with_the_footprint_the_body_keeps_its_clearance_while_turning(name) -> 
     assert config.assist.body() is not None and config.assist.footprint_clearance == 0.05
     summary = run_2d(load_scenario_2d(name), 'scan', config)['summary']
     assert summary['violations'] == 0, summary
+    assert summary['body_contact_steps'] == 0, summary
+    assert summary['min_body_clearance_m'] > 0.05 - 0.03, summary
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('case_id', [6085, 6637])
+@pytest.mark.parametrize('sources', [
+    pytest.param('camera', marks=pytest.mark.xfail(
+        strict=True, reason='what the camera never saw is not kept clear: the face of a box '
+        'beside a turn, outside the 87 deg view (6085) or beyond a remembered corner (6637); '
+        "no seen-free region for the body's sweep (README limit, docs/TURNING.md)")),
+    'camera+lidar', 'camera+ultrasonics'])
+def test_a_box_beside_a_turn_that_the_camera_never_saw_is_kept_clear_by_a_side_source(
+        case_id, sources) -> None:
+    # the two body contacts of the n = 10,000 2-D campaign's still worlds (seed 0): a box on
+    # the inside of a left turn whose face toward the chair the front camera never saw; the
+    # same world and rider with a 2-D lidar or the ultrasonic ring (the campaign's source
+    # sets) keeps the body clear, the camera alone does not (0.13 m into the box)
+    scenario = parse_scenario_2d(generate_case_2d(case_id, 0, (sources,)))
+    summary = run_2d(scenario, 'scan', Loop2DConfig())['summary']
     assert summary['body_contact_steps'] == 0, summary
     assert summary['min_body_clearance_m'] > 0.05 - 0.03, summary
 
