@@ -113,7 +113,8 @@ def test_a_recorded_2d_run_replays_through_the_nodes_logic(tmp_path, capsys) -> 
 @pytest.mark.slow
 @pytest.mark.parametrize('name', ['doorway-turn-after', 'turn-away-from-wall-parked',
                                   'turn-toward-wall-beside', 'long-wait-beside-post',
-                                  'turn-toward-low-box', 'lift-drive-in', 'parallel-park',
+                                  'turn-toward-low-box', 'lift-drive-in', 'lift-turn-on-spot',
+                                  'parallel-park',
                                   pytest.param('post-behind-at-start', marks=pytest.mark.xfail(
                                       strict=True, reason='what the camera never saw (a post '
                                       'behind the chair at start-up) is not kept clear: the '
@@ -122,9 +123,10 @@ def test_with_the_footprint_the_body_keeps_its_clearance_while_turning(name) -> 
     # issue 23 item 2: the defaults (the WHILL outline, 0.05 m clearance): the body,
     # not only the camera, stays beyond the clearance less the range error bound (0.03 m)
     # while the rider turns on the spot or hard beside a wall, a door frame, a post or a box;
-    # item 8: asks for a turn on the spot inside a 1.1 x 1.4 m lift (no turn fits: it is
-    # stopped), and reverses turning toward a bench it passed (the point barrier puts the
-    # rear corner into it: 325 steps of contact)
+    # item 8: asks for a turn on the spot inside a 1.1 x 1.4 m lift, driven into or switched
+    # on inside it (no turn fits: it is stopped; the corridor mode reverses 0.84 m out through
+    # the door and its body meets the door frame), and reverses turning toward a bench it
+    # passed (the point barrier puts the rear corner into it: 325 steps of contact)
     config = Loop2DConfig()
     assert config.assist.body() is not None and config.assist.footprint_clearance == 0.05
     summary = run_2d(load_scenario_2d(name), 'scan', config)['summary']
