@@ -21,11 +21,17 @@ from dataclasses import dataclass
 import json
 from math import comb
 from pathlib import Path
-import statistics
 import sys
 from typing import Any
 
+# the campaign's own per-mode figures (what campaign2d.json reports), so a column reads as
+# that run's table does
+from zcbf_assist.eval.campaign2d import _mode_figures
+
 Row = dict[str, Any]
+#: The columns of the table: campaign2d's per-mode figures (report_2d's).
+FIGURES = ('cases', 'violating', 'body_contact_cases', 'cases_with_a_full_stop',
+           'median_changed_fraction', 'median_progress')
 
 
 @dataclass(frozen=True)
@@ -47,7 +53,11 @@ def parse_column(text: str) -> Column:
 
 
 def read_journal(path: Path) -> dict[int, Row]:
-    """Return the journal's rows that ran (by case id); a torn last line is left out."""
+    """Return the journal's rows that ran (by case id); a torn last line is left out.
+
+    Read only: eval.jobs.Journal reads a journal to resume it (it checks the run's key and
+    rewrites the file without a torn line), which a table of finished runs must not do.
+    """
     lines = path.read_text().splitlines()
     rows: dict[int, Row] = {}
     for number, line in enumerate(lines[1:], start=2):
@@ -72,18 +82,6 @@ def mcnemar_exact(only_first: int, only_second: int) -> float:
     return min(1.0, 2 * sum(comb(n, i) for i in range(k + 1)) / float(2 ** n))
 
 
-def figures(runs: list[Row]) -> dict[str, Any]:
-    """Return the counts and medians of one mode's per-case figures (campaign2d's rows)."""
-    progress = [r['progress'] for r in runs if r['progress'] is not None]
-    return {'cases': len(runs),
-            'violating': sum(bool(r['violation']) for r in runs),
-            'body contact': sum(bool(r['body_contact']) for r in runs),
-            'cases with a full stop': sum(r['full_stops'] > 0 for r in runs),
-            'median changed share': (statistics.median(r['changed_fraction'] for r in runs)
-                                     if runs else float('nan')),
-            'median progress': statistics.median(progress) if progress else float('nan')}
-
-
 def side_by_side(columns: list[Column]) -> str:
     """Return the markdown table of the columns on their common cases and the paired tests."""
     journals = {c.journal: read_journal(c.journal) for c in columns}
@@ -95,13 +93,13 @@ def side_by_side(columns: list[Column]) -> str:
     common = sorted(set.intersection(*(set(journals[c.journal]) for c in columns)))
     runs = {c.label: [journals[c.journal][i][c.mode] for i in common] for c in columns}
     table = [f'{len(common)} cases that every column ran', '']
-    names = list(figures([]))
-    table += ['| mode | ' + ' | '.join(names) + ' |', '|---' * (len(names) + 1) + '|']
+    table += ['| mode | ' + ' | '.join(FIGURES) + ' |', '|---' * (len(FIGURES) + 1) + '|']
     for c in columns:
-        values = figures(runs[c.label])
+        values = _mode_figures([journals[c.journal][i] for i in common], c.mode)
         table.append(f'| {c.label} | ' + ' | '.join(
+            '-' if values.get(k) is None else
             f'{values[k]:.3f}' if isinstance(values[k], float) else str(values[k])
-            for k in names) + ' |')
+            for k in FIGURES) + ' |')
     first = columns[0]
     for other in columns[1:]:
         pairs = list(zip(runs[first.label], runs[other.label]))
